@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because CMake's FindHDF5 needs it.
+project(caldera VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CALDERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CALDERA_BUILD_TESTS "Build the test suite" ON)
+option(CALDERA_BUILD_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+# Bitwise reproducibility: never fuse a*b+c into an FMA behind our back, whatever -march says.
+set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+set(CALDERA_FP_FLAGS -ffp-contract=off -fno-fast-math)
+
+if(CALDERA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB_RECURSE CALDERA_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER CALDERA_LIB_SOURCES EXCLUDE REGEX ".*/src/cli/main\\.cpp$")
+
+add_library(caldera_lib STATIC ${CALDERA_LIB_SOURCES})
+target_include_directories(caldera_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(caldera_lib PRIVATE ${CALDERA_WARNINGS} PUBLIC ${CALDERA_FP_FLAGS})
+target_compile_definitions(caldera_lib PUBLIC CALDERA_VERSION="${PROJECT_VERSION}"
+                                              CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(caldera_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+                                         CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(caldera src/cli/main.cpp)
+target_compile_options(caldera PRIVATE ${CALDERA_WARNINGS})
+target_link_libraries(caldera PRIVATE caldera_lib)
+
+if(CALDERA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB_RECURSE CALDERA_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*_test.cpp)
+  add_executable(caldera_tests ${CALDERA_TEST_SOURCES})
+  target_compile_options(caldera_tests PRIVATE ${CALDERA_WARNINGS})
+  target_link_libraries(caldera_tests PRIVATE caldera_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(caldera_tests PRIVATE
+      CALDERA_BINARY="$<TARGET_FILE:caldera>" CALDERA_WORKFLOWS="${PROJECT_SOURCE_DIR}/workflows")
+  add_dependencies(caldera_tests caldera)
+  gtest_discover_tests(caldera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()
+
+if(CALDERA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(caldera_bench bench/step_bench.cpp)
+  target_compile_options(caldera_bench PRIVATE ${CALDERA_WARNINGS})
+  target_link_libraries(caldera_bench PRIVATE caldera_lib benchmark::benchmark)
+endif()

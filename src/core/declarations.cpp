@@ -1,0 +1,157 @@
+// The declaration of every parameter a study may set. Add a parameter here, once; parsing,
+// `caldera params` and error messages follow from it.
+
+#include <limits>
+
+#include "core/params.hpp"
+
+namespace caldera {
+namespace {
+
+ParamSpec real(std::string key, std::string unit, std::optional<Bound> lo, std::optional<Bound> hi,
+               std::optional<double> fallback, std::string description, bool physics = true) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::Real;
+  s.unit = std::move(unit);
+  s.min = lo;
+  s.max = hi;
+  if (fallback) s.fallback = ParamValue{*fallback};
+  s.description = std::move(description);
+  s.physics = physics;
+  return s;
+}
+
+ParamSpec integer(std::string key, std::int64_t lo, std::int64_t hi, std::int64_t fallback,
+                  std::string description, bool physics = true) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::Integer;
+  s.min = Bound{static_cast<double>(lo)};
+  s.max = Bound{static_cast<double>(hi)};
+  s.fallback = ParamValue{fallback};
+  s.description = std::move(description);
+  s.physics = physics;
+  return s;
+}
+
+ParamSpec choice(std::string key, std::vector<std::string> choices, std::string fallback,
+                 std::string description, bool physics = true) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::Choice;
+  s.choices = std::move(choices);
+  s.fallback = ParamValue{std::move(fallback)};
+  s.description = std::move(description);
+  s.physics = physics;
+  return s;
+}
+
+ParamSpec text(std::string key, std::string fallback, std::string derived, std::string description) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::Text;
+  if (derived.empty()) s.fallback = ParamValue{std::move(fallback)};
+  s.derived_default = std::move(derived);
+  s.description = std::move(description);
+  s.physics = false;
+  return s;
+}
+
+ParamSpec boolean(std::string key, bool fallback, std::string description) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::Boolean;
+  s.fallback = ParamValue{fallback};
+  s.description = std::move(description);
+  return s;
+}
+
+constexpr Bound closed(double v) { return Bound{v, false}; }
+constexpr Bound open(double v) { return Bound{v, true}; }
+
+std::vector<ParamSpec> make_declarations() {
+  std::vector<ParamSpec> d;
+  // --- the study itself (not physics) ---
+  d.push_back(text("study.name", "", "the study file's name without .toml",
+                   "name of the study, used in reports and the catalogue"));
+  d.push_back(text("study.description", "", "", "free text describing the study"));
+
+  // --- scene: the 2-D plane-strain trapdoor box ---
+  d.push_back(choice("scene.type", {"trapdoor"}, "trapdoor",
+                     "scene builder: a box of soil with a trapdoor centred in its base"));
+  d.push_back(real("scene.L", "m", open(0), closed(1e5), 0.6, "inner width of the box"));
+  d.push_back(real("scene.H", "m", open(0), closed(1e5), 0.2, "height of the soil layer"));
+  d.push_back(real("scene.B", "m", open(0), closed(1e5), 0.2, "width of the trapdoor, centred in the base"));
+  d.push_back(real("scene.dx", "m", open(0), closed(1e3), 0.004,
+                   "initial particle spacing (square lattice); L, H and B must be multiples of it"));
+  d.push_back(choice("scene.wall", {"no-slip", "free-slip"}, "no-slip",
+                     "condition of every wall (sides, base and trapdoor) on the soil's tangential motion"));
+  d.push_back(real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
+
+  // --- material ---
+  d.push_back(choice("material.model", {"elastic"}, "elastic",
+                     "constitutive model: linear isotropic elasticity"));
+  d.push_back(real("material.rho", "kg/m^3", open(0), closed(1e5), 1800.0, "initial mass density"));
+  d.push_back(real("material.E", "Pa", open(0), closed(1e13), 1.0e7, "Young's modulus"));
+  d.push_back(real("material.nu", "", closed(0), open(0.5), 0.3, "Poisson's ratio"));
+  d.push_back(real("material.c", "Pa", closed(0), closed(1e10), 0.0, "cohesion (Drucker-Prager, Eq. 30)"));
+  d.push_back(real("material.phi0", "degrees", closed(0), closed(89), 30.0,
+                   "initial (peak) friction angle (Eqs. 30, 33)"));
+  d.push_back(real("material.phir", "degrees", closed(0), closed(89), 30.0,
+                   "residual friction angle, reached after softening (Eq. 33); at most phi0"));
+  d.push_back(real("material.psi0", "degrees", closed(0), closed(89), 0.0,
+                   "initial dilatancy angle (Eqs. 32, 34); at most phi0"));
+  d.push_back(real("material.eta_c", "", open(0), closed(1e9), 0.1,
+                   "characteristic plastic strain of the softening (Eqs. 33-34)"));
+
+  // --- numerics ---
+  d.push_back(real("numerics.h_over_dx", "", closed(1.0), closed(2.5), 1.5,
+                   "smoothing length h over the particle spacing; the kernel support is 2h"));
+  d.push_back(real("numerics.cfl", "", open(0), closed(5), 0.1,
+                   "time step coefficient a in dt = a h / sqrt(E/rho) (Eq. A.7)"));
+  d.push_back(real("numerics.alpha_visc", "", closed(0), closed(10), 0.4,
+                   "linear artificial viscosity coefficient (Eq. A.9)"));
+  d.push_back(real("numerics.beta_visc", "", closed(0), closed(10), 0.0,
+                   "quadratic artificial viscosity coefficient (Eq. A.9)"));
+  d.push_back(boolean("numerics.kernel_correction", true,
+                      "correct the kernel gradient in the velocity gradient and continuity (Eqs. A.11-A.12)"));
+  d.push_back(integer("numerics.sort_every", 1, 1000000, 20,
+                      "re-sort the particles by cell every this many steps (changes round-off only)"));
+  d.push_back(integer("numerics.threads", 0, 4096, 0,
+                      "OpenMP threads; 0 uses every available core (results do not depend on it)",
+                      /*physics=*/false));
+
+  // --- stage: geostatic initialisation ---
+  d.push_back(choice("stages.geostatic.init", {"k0", "gravity"}, "k0",
+                     "k0: start from sigma_yy = -rho g depth, sigma_xx = sigma_zz = K0 sigma_yy and relax; "
+                     "gravity: start unstressed and load by gravity with damping"));
+  {
+    ParamSpec s = real("stages.geostatic.K0", "", closed(0), closed(10), std::nullopt,
+                       "lateral earth pressure coefficient of the k0 start");
+    s.derived_default = "nu/(1-nu), the elastic value";
+    d.push_back(std::move(s));
+  }
+  d.push_back(real("stages.geostatic.damping", "", closed(0), closed(10), 1.0,
+                   "velocity damping as a fraction of critical for the column's fundamental mode"));
+  d.push_back(real("stages.geostatic.kinetic_tol", "", open(0), open(1), 1e-6,
+                   "stop when kinetic over elastic strain energy stays below this for one fundamental period"));
+  d.push_back(integer("stages.geostatic.max_steps", 1, 1000000000, 200000,
+                      "give up (the run fails) if not converged within this many steps"));
+
+  // --- stage: trapdoor lowering ---
+  d.push_back(real("stages.lowering.speed", "m/s", open(0), closed(1e4), 0.01,
+                   "final downward speed of the trapdoor"));
+  d.push_back(real("stages.lowering.delta_max", "m", open(0), closed(1e5), 0.04,
+                   "trapdoor displacement at which the lowering stops"));
+  return d;
+}
+
+}  // namespace
+
+const std::vector<ParamSpec>& declared_parameters() {
+  static const std::vector<ParamSpec> declarations = make_declarations();
+  return declarations;
+}
+
+}  // namespace caldera

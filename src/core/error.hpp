@@ -1,0 +1,24 @@
+#pragma once
+// Errors thrown by library code. Only `main` catches them and turns them into messages and exit
+// codes: InputError → exit 2 (nothing was run or written), RunError → exit 1.
+
+#include <stdexcept>
+#include <string>
+
+namespace caldera {
+
+/// Bad input: a study file, a `--set` override or a command-line value that cannot be used.
+/// The message already names the source (file, and line where known), the key and what was
+/// expected, e.g. "quick.toml:7: scene.dx: expected a number > 0 (m), got -0.004".
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A run that started and could not finish (no convergence, numerical failure, I/O failure).
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace caldera

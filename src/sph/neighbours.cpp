@@ -1,0 +1,129 @@
+#include "sph/neighbours.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace caldera::sph {
+
+std::size_t NeighbourSearch::cell_of(double px, double py) const {
+  const auto cx = static_cast<std::size_t>((px - x0_) * inv_cell_);
+  const auto cy = static_cast<std::size_t>((py - y0_) * inv_cell_);
+  return std::min(cy, ny_ - 1) * nx_ + std::min(cx, nx_ - 1);
+}
+
+void NeighbourSearch::bin(const Particles& p, double cell_size) {
+  const std::size_t n = p.size();
+  if (n == 0) throw std::logic_error("NeighbourSearch: no particles");
+  double xmin = p.x[0], xmax = p.x[0], ymin = p.y[0], ymax = p.y[0];
+  for (std::size_t i = 1; i < n; ++i) {
+    xmin = std::min(xmin, p.x[i]);
+    xmax = std::max(xmax, p.x[i]);
+    ymin = std::min(ymin, p.y[i]);
+    ymax = std::max(ymax, p.y[i]);
+  }
+  if (!std::isfinite(xmin + xmax + ymin + ymax)) {
+    throw std::runtime_error("NeighbourSearch: a particle position is not finite");
+  }
+  x0_ = xmin;
+  y0_ = ymin;
+  inv_cell_ = 1.0 / cell_size;
+  nx_ = static_cast<std::size_t>((xmax - xmin) * inv_cell_) + 1;
+  ny_ = static_cast<std::size_t>((ymax - ymin) * inv_cell_) + 1;
+  if (static_cast<double>(nx_) * static_cast<double>(ny_) > 4.0 * static_cast<double>(n) + 1e6) {
+    // Particles scattered far apart (a blown-up run): a dense grid would exhaust memory.
+    throw std::runtime_error("NeighbourSearch: particles are spread over too many cells");
+  }
+  const std::size_t ncell = nx_ * ny_;
+  cell_start_.assign(ncell + 1, 0);
+  std::vector<std::uint32_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    key[i] = static_cast<std::uint32_t>(cell_of(p.x[i], p.y[i]));
+    ++cell_start_[key[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_items_[fill[key[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+std::vector<std::uint32_t> NeighbourSearch::cell_order(const Particles& p, double cell_size) {
+  bin(p, cell_size);
+  std::vector<std::uint32_t> order;
+  order.reserve(p.size());
+  // cell_items_ lists particles by cell and by index within a cell: take soil first, then the rest.
+  for (const std::uint32_t i : cell_items_) {
+    if (i < p.n_soil) order.push_back(i);
+  }
+  for (const std::uint32_t i : cell_items_) {
+    if (i >= p.n_soil) order.push_back(i);
+  }
+  return order;
+}
+
+void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int threads,
+                            NeighbourList& out) {
+  const double support = kernel.support();
+  bin(p, support);
+  const std::size_t n = p.size();
+  const double r2max = support * support;
+  out.offset.assign(n + 1, 0);
+  const int nthreads = std::max(threads, 1);
+  thread_index_.resize(static_cast<std::size_t>(nthreads));
+  thread_factor_.resize(static_cast<std::size_t>(nthreads));
+
+#pragma omp parallel num_threads(nthreads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t begin = n * t / nt;
+    const std::size_t end = n * (t + 1) / nt;
+    std::vector<std::uint32_t>& idx = thread_index_[t];
+    std::vector<double>& fac = thread_factor_[t];
+    idx.clear();
+    fac.clear();
+    for (std::size_t i = begin; i < end; ++i) {
+      const double xi = p.x[i], yi = p.y[i];
+      const bool soil = p.is_soil(i);
+      const auto cx = static_cast<std::ptrdiff_t>(std::min(
+          static_cast<std::size_t>((xi - x0_) * inv_cell_), nx_ - 1));
+      const auto cy = static_cast<std::ptrdiff_t>(std::min(
+          static_cast<std::size_t>((yi - y0_) * inv_cell_), ny_ - 1));
+      std::size_t count = 0;
+      for (std::ptrdiff_t gy = std::max<std::ptrdiff_t>(cy - 1, 0);
+           gy <= std::min<std::ptrdiff_t>(cy + 1, static_cast<std::ptrdiff_t>(ny_) - 1); ++gy) {
+        for (std::ptrdiff_t gx = std::max<std::ptrdiff_t>(cx - 1, 0);
+             gx <= std::min<std::ptrdiff_t>(cx + 1, static_cast<std::ptrdiff_t>(nx_) - 1); ++gx) {
+          const std::size_t c = static_cast<std::size_t>(gy) * nx_ + static_cast<std::size_t>(gx);
+          for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const std::uint32_t j = cell_items_[k];
+            if (j == i || (!soil && j >= p.n_soil)) continue;
+            const double rx = xi - p.x[j], ry = yi - p.y[j];
+            const double r2 = rx * rx + ry * ry;
+            if (r2 >= r2max) continue;
+            idx.push_back(j);
+            fac.push_back(kernel.gradient_factor(std::sqrt(r2)));
+            ++count;
+          }
+        }
+      }
+      out.offset[i + 1] = count;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+      out.index.resize(out.offset[n]);
+      out.factor.resize(out.offset[n]);
+    }
+    if (!idx.empty()) {
+      std::memcpy(out.index.data() + out.offset[begin], idx.data(), idx.size() * sizeof(std::uint32_t));
+      std::memcpy(out.factor.data() + out.offset[begin], fac.data(), fac.size() * sizeof(double));
+    }
+  }
+}
+
+}  // namespace caldera::sph

@@ -1,0 +1,48 @@
+#pragma once
+// Cell-linked-list neighbour search. Cells are squares of the kernel support 2h laid over the
+// particles' bounding box; each particle's neighbours are gathered from the 3x3 block of cells
+// around it, in a fixed order (cell rows bottom to top, cells left to right, particles by
+// index), so every sum over neighbours is independent of the number of threads.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "sph/kernel.hpp"
+#include "sph/particles.hpp"
+
+namespace caldera::sph {
+
+/// Compressed rows: the neighbours of particle i are entries [offset[i], offset[i+1]).
+/// A soil particle's row holds every particle within 2h (soil and boundary); a boundary
+/// particle's row holds only soil particles (it needs them for its stress extrapolation).
+struct NeighbourList {
+  std::vector<std::size_t> offset;
+  std::vector<std::uint32_t> index;
+  std::vector<double> factor;  ///< F(r_ij) = W'(r_ij)/r_ij, so grad_i W_ij = F (x_i - x_j)
+
+  std::size_t pairs() const { return index.size(); }
+};
+
+class NeighbourSearch {
+ public:
+  /// Rebuilds `out` for the particles' current positions.
+  void build(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out);
+
+  /// The permutation that sorts particles by cell (row-major), stably, soil and boundary
+  /// particles each in their own range. Feed it to Particles::permute.
+  std::vector<std::uint32_t> cell_order(const Particles& p, double cell_size);
+
+ private:
+  void bin(const Particles& p, double cell_size);
+  std::size_t cell_of(double px, double py) const;
+
+  double x0_ = 0.0, y0_ = 0.0, inv_cell_ = 1.0;
+  std::size_t nx_ = 0, ny_ = 0;
+  std::vector<std::uint32_t> cell_start_;  // size nx*ny + 1
+  std::vector<std::uint32_t> cell_items_;  // particle indices, grouped by cell, by index within
+  std::vector<std::vector<std::uint32_t>> thread_index_;
+  std::vector<std::vector<double>> thread_factor_;
+};
+
+}  // namespace caldera::sph

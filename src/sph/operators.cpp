@@ -1,0 +1,139 @@
+#include "sph/operators.hpp"
+
+#include <cmath>
+
+namespace caldera::sph::ops {
+namespace {
+
+/// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j.
+inline void pair_term(const Particles& p, const Numerics& num,
+                      const StepFields& f, std::size_t i, std::size_t j, double factor, double& tx,
+                      double& ty) {
+  const double rx = p.x[i] - p.x[j];
+  const double ry = p.y[i] - p.y[j];
+  const double gx = factor * rx;
+  const double gy = factor * ry;
+  const double sxx = p.sxx[i] + p.sxx[j];
+  const double syy = p.syy[i] + p.syy[j];
+  const double sxy = p.sxy[i] + p.sxy[j];
+  const double k = f.inv_rho[i] * f.inv_rho[j];
+  tx = k * (sxx * gx + sxy * gy);
+  ty = k * (sxy * gx + syy * gy);
+  const double vr = (p.vx[i] - p.vx[j]) * rx + (p.vy[i] - p.vy[j]) * ry;  // v_ij . x_ij
+  if (vr < 0.0) {
+    const double h = num.h;
+    const double mu = h * vr / (rx * rx + ry * ry + 0.01 * h * h);
+    const double c = 0.5 * (f.sound[i] + f.sound[j]);
+    const double rho = 0.5 * (p.rho[i] + p.rho[j]);
+    const double pi = (-num.alpha_visc * c * mu + num.beta_visc * mu * mu) / rho;
+    tx -= pi * gx;
+    ty -= pi * gy;
+  }
+}
+
+}  // namespace
+
+void particle_quantities(const Particles& p, const Numerics& num, StepFields& f) {
+  const std::size_t n = p.size();
+  f.resize(n);
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    f.volume[i] = p.mass[i] / p.rho[i];
+    f.inv_rho[i] = 1.0 / p.rho[i];
+    f.sound[i] = std::sqrt(num.young / p.rho[i]);
+  }
+}
+
+Mat2 correction_inverse(const Mat2& m, bool enabled) {
+  const double det = m.det();
+  if (!enabled || !(det > kMinCorrectionDet)) return {1.0, 0.0, 0.0, 1.0};
+  const double inv = 1.0 / det;
+  return {m.d * inv, -m.b * inv, -m.c * inv, m.a * inv};
+}
+
+void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num,
+                       StepFields& f) {
+  const std::size_t n = p.n_soil;
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Mat2 m, g, dm;  // correction matrix, velocity gradient sum, mass-weighted sum for continuity
+    for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = nl.index[k];
+      const double ex = p.x[j] - p.x[i];
+      const double ey = p.y[j] - p.y[i];
+      const double gx = -nl.factor[k] * ex;  // grad_i W_ij = F (x_i - x_j)
+      const double gy = -nl.factor[k] * ey;
+      const double vj = f.volume[j];
+      m.a += vj * ex * gx;
+      m.b += vj * ex * gy;
+      m.c += vj * ey * gx;
+      m.d += vj * ey * gy;
+      const double dvx = p.vx[j] - p.vx[i];
+      const double dvy = p.vy[j] - p.vy[i];
+      g.a += vj * dvx * gx;
+      g.b += vj * dvx * gy;
+      g.c += vj * dvy * gx;
+      g.d += vj * dvy * gy;
+      const double mj = p.mass[j];
+      dm.a -= mj * dvx * gx;
+      dm.b -= mj * dvx * gy;
+      dm.c -= mj * dvy * gx;
+      dm.d -= mj * dvy * gy;
+    }
+    const Mat2 l = correction_inverse(m, num.kernel_correction);
+    // grad v = G L, row-major: (grad v)_ab = dv_a/dx_b.
+    const double vxx = g.a * l.a + g.b * l.c;
+    const double vxy = g.a * l.b + g.b * l.d;
+    const double vyx = g.c * l.a + g.d * l.c;
+    const double vyy = g.c * l.b + g.d * l.d;
+    f.dxx[i] = vxx;
+    f.dyy[i] = vyy;
+    f.dxy[i] = 0.5 * (vxy + vyx);
+    f.wxy[i] = 0.5 * (vxy - vyx);
+    // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
+    f.drho[i] = dm.a * l.a + dm.b * l.c + dm.c * l.b + dm.d * l.d;
+  }
+}
+
+void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+  const std::size_t n = p.n_soil;
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double ax = 0.0, ay = 0.0;
+    for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = nl.index[k];
+      double tx, ty;
+      pair_term(p, num, f, i, j, nl.factor[k], tx, ty);
+      ax += p.mass[j] * tx;
+      ay += p.mass[j] * ty;
+    }
+    f.ax[i] = ax + num.gx - num.damping * p.vx[i];
+    f.ay[i] = ay + num.gy - num.damping * p.vy[i];
+  }
+}
+
+void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
+                     const Numerics& num, StepFields& f) {
+  const std::size_t n = p.size();
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t b = p.n_soil; b < n; ++b) {
+    double fx = 0.0, fy = 0.0;
+    for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
+      const std::size_t i = nl.index[k];  // a soil particle
+      double tx, ty;
+      pair_term(p, num, f, i, b, nl.factor[k], tx, ty);
+      const double mm = p.mass[i] * p.mass[b];
+      fx -= mm * tx;
+      fy -= mm * ty;
+    }
+    f.bfx[b] = fx;
+    f.bfy[b] = fy;
+  }
+  for (Body& body : bodies) body.fx = body.fy = 0.0;
+  for (std::size_t b = p.n_soil; b < n; ++b) {
+    bodies[p.body[b]].fx += f.bfx[b];
+    bodies[p.body[b]].fy += f.bfy[b];
+  }
+}
+
+}  // namespace caldera::sph::ops

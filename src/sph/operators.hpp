@@ -1,0 +1,43 @@
+#pragma once
+// The SPH operators of one step, each a gather over the neighbour list: particle i sums its
+// own neighbours in list order and writes only its own outputs, so results do not depend on
+// how particles are split between threads.
+
+#include <vector>
+
+#include "sph/neighbours.hpp"
+#include "sph/particles.hpp"
+#include "sph/simulation.hpp"
+
+namespace caldera::sph::ops {
+
+/// Volume m/rho, 1/rho and the numerical sound speed sqrt(E/rho) of every particle.
+void particle_quantities(const Particles& p, const Numerics& num, StepFields& f);
+
+/// Velocity gradient with the kernel gradient correction (Eqs. A.11-A.12):
+///   G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij,  M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
+///   grad v_i = G_i M_i^-1,  d = sym(grad v),  omega = skew(grad v),
+/// and continuity (Eq. 20) with the corrected gradient: drho_i/dt = sum_j m_j v_ij . M_i^-T grad_i W_ij.
+/// Fills f.dxx, f.dyy, f.dxy, f.wxy and f.drho for soil particles.
+void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num,
+                       StepFields& f);
+
+/// Momentum (Eq. 19 with A.8-A.10), with the uncorrected kernel gradient so that momentum is
+/// conserved: a_i = sum_j m_j [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij + g - c v_i.
+/// Fills f.ax, f.ay for soil particles.
+void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
+
+/// The force the soil exerts on each boundary particle (the negative of its share in the
+/// momentum sums above) and, summed in index order, on each body (Body::fx, fy).
+void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
+                     const Numerics& num, StepFields& f);
+
+/// Inverse of the correction matrix M, or the identity where the correction is off or M is
+/// too close to singular (a particle with too few neighbours): then the plain gradient is used.
+Mat2 correction_inverse(const Mat2& m, bool enabled);
+
+/// Smallest det(M) for which the correction is applied (det M is about 1 inside the soil,
+/// about 0.5 at a flat free surface and 0.25 at a free corner).
+inline constexpr double kMinCorrectionDet = 0.05;
+
+}  // namespace caldera::sph::ops

@@ -1,0 +1,109 @@
+#include "sph/simulation.hpp"
+
+#include <span>
+#include <stdexcept>
+
+#include "sph/boundary.hpp"
+#include "sph/operators.hpp"
+
+namespace caldera::sph {
+
+void StepFields::resize(std::size_t n) {
+  for (std::vector<double>* a : {&volume, &inv_rho, &sound, &ax, &ay, &drho, &dxx, &dyy, &dxy, &wxy,
+                                 &bfx, &bfy}) {
+    a->resize(n);
+  }
+}
+
+Simulation::Simulation(Particles particles, std::vector<Body> bodies, const material::Material& material,
+                       Numerics numerics)
+    : particles_(std::move(particles)),
+      bodies_(std::move(bodies)),
+      material_(material),
+      numerics_(numerics),
+      kernel_(numerics.h) {
+  if (!(numerics_.h > 0.0) || !(numerics_.dt > 0.0)) {
+    throw std::invalid_argument("Simulation: h and dt must be positive");
+  }
+  if (numerics_.threads < 1) throw std::invalid_argument("Simulation: threads must be >= 1");
+  if (numerics_.sort_every < 1) throw std::invalid_argument("Simulation: sort_every must be >= 1");
+  for (std::size_t i = particles_.n_soil; i < particles_.size(); ++i) {
+    if (particles_.body[i] == kSoil || particles_.body[i] >= bodies_.size()) {
+      throw std::invalid_argument("Simulation: boundary particle without a valid body");
+    }
+  }
+  for (const Body& b : bodies_) {
+    if (b.free_slip && b.nx * b.nx + b.ny * b.ny == 0.0) {
+      throw std::invalid_argument("Simulation: free-slip body '" + b.name + "' has no normal");
+    }
+  }
+  fields_.resize(particles_.size());
+}
+
+void Simulation::sort_particles() {
+  particles_.permute(search_.cell_order(particles_, kernel_.support()));
+}
+
+void Simulation::step() {
+  if (steps_ % numerics_.sort_every == 0) sort_particles();
+  apply_body_velocities(particles_, bodies_);
+  search_.build(particles_, kernel_, numerics_.threads, neighbours_);
+  ops::particle_quantities(particles_, numerics_, fields_);
+  extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
+  ops::velocity_gradient(particles_, neighbours_, numerics_, fields_);
+  ops::momentum(particles_, neighbours_, numerics_, fields_);
+  ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
+  integrate();
+  ++steps_;
+  time_ += numerics_.dt;
+}
+
+void Simulation::integrate() {
+  Particles& p = particles_;
+  const StepFields& f = fields_;
+  const double dt = numerics_.dt;
+  const std::size_t ns = p.n_soil;
+  const std::size_t nstate = p.n_state;
+  const material::Material& mat = material_;
+#pragma omp parallel for num_threads(numerics_.threads) schedule(static)
+  for (std::size_t i = 0; i < ns; ++i) {
+    // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
+    p.vx[i] += f.ax[i] * dt;
+    p.vy[i] += f.ay[i] * dt;
+    p.x[i] += p.vx[i] * dt;
+    p.y[i] += p.vy[i] * dt;
+    p.rho[i] += f.drho[i] * dt;  // Eq. A.5
+    // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), then the constitutive response.
+    const double r = dt * f.wxy[i];
+    const double sxy = p.sxy[i];
+    Sym3 s{p.sxx[i] + 2.0 * r * sxy, p.syy[i] - 2.0 * r * sxy, p.szz[i],
+           sxy + r * (p.syy[i] - p.sxx[i])};
+    const Sym3 de{f.dxx[i] * dt, f.dyy[i] * dt, 0.0, f.dxy[i] * dt};
+    s = mat.update(s, de, std::span<double>(p.state.data() + i * nstate, nstate));
+    p.set_stress(i, s);
+    p.exx[i] += de.xx;  // Eq. A.6
+    p.eyy[i] += de.yy;
+    p.exy[i] += de.xy;
+  }
+  for (std::size_t b = ns; b < p.size(); ++b) {  // rigid bodies move with their own velocity
+    p.x[b] += bodies_[p.body[b]].vx * dt;
+    p.y[b] += bodies_[p.body[b]].vy * dt;
+  }
+}
+
+double Simulation::kinetic_energy() const {
+  const Particles& p = particles_;
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.n_soil; ++i) e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  const Particles& p = particles_;
+  const material::ElasticModuli m = material_.moduli();
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.n_soil; ++i) e += p.mass[i] / p.rho[i] * m.energy_density(p.stress(i));
+  return e;
+}
+
+}  // namespace caldera::sph

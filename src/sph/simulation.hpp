@@ -1,0 +1,93 @@
+#pragma once
+// One SPH simulation: particles, rigid boundary bodies, a material and the numerics, advanced
+// by symplectic Euler (Eqs. A.3-A.6 of Mullet, Segall & Favero Neto 2023). Everything a step
+// reads is passed in; nothing here knows about files, studies or terminals.
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "material/material.hpp"
+#include "sph/kernel.hpp"
+#include "sph/neighbours.hpp"
+#include "sph/particles.hpp"
+
+namespace caldera::sph {
+
+/// A rigid boundary body made of dummy particles (a wall, the trapdoor). Its particles move
+/// with its velocity; their stress is extrapolated from the soil each step.
+struct Body {
+  std::string name;
+  double vx = 0.0, vy = 0.0;  ///< velocity of the body (m/s)
+  double nx = 0.0, ny = 0.0;  ///< unit normal into the soil; zero where none applies (corners)
+  bool free_slip = false;     ///< no tangential friction on the soil (needs a normal)
+  double fx = 0.0, fy = 0.0;  ///< force the soil exerts on the body in the last step (N/m)
+};
+
+struct Numerics {
+  double h = 0.0;             ///< smoothing length (m)
+  double dt = 0.0;            ///< time step (s)
+  double young = 0.0;         ///< E, for the numerical sound speed c_s = sqrt(E/rho) (Eq. A.7)
+  double alpha_visc = 0.4;    ///< Eq. A.9
+  double beta_visc = 0.0;     ///< Eq. A.9
+  bool kernel_correction = true;
+  int threads = 1;
+  int sort_every = 20;
+  double gx = 0.0, gy = 0.0;  ///< gravity (m/s^2)
+  double damping = 0.0;       ///< velocity damping coefficient c in a -= c v (1/s); 0 = none
+};
+
+/// Per-particle quantities of one step that are not state (recomputed every step).
+struct StepFields {
+  std::vector<double> volume, inv_rho, sound;  // m/rho, 1/rho, sqrt(E/rho)
+  std::vector<double> ax, ay, drho;            // accelerations, density rate
+  std::vector<double> dxx, dyy, dxy, wxy;      // strain rate d and spin omega_xy
+  std::vector<double> bfx, bfy;                // force on each boundary particle from the soil
+  void resize(std::size_t n);
+};
+
+class Simulation {
+ public:
+  Simulation(Particles particles, std::vector<Body> bodies, const material::Material& material,
+             Numerics numerics);
+
+  /// Advances one time step.
+  void step();
+
+  Particles& particles() { return particles_; }
+  const Particles& particles() const { return particles_; }
+  std::vector<Body>& bodies() { return bodies_; }
+  const std::vector<Body>& bodies() const { return bodies_; }
+  Numerics& numerics() { return numerics_; }
+  const Numerics& numerics() const { return numerics_; }
+  const material::Material& material() const { return material_; }
+  const WendlandC2& kernel() const { return kernel_; }
+  const StepFields& fields() const { return fields_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+
+  long steps() const { return steps_; }
+  double time() const { return time_; }
+
+  /// Kinetic energy of the soil, sum of m v^2 / 2 (J/m).
+  double kinetic_energy() const;
+  /// Elastic strain energy of the soil, sum of V w(sigma) with the material's moduli (J/m).
+  double elastic_energy() const;
+
+ private:
+  void sort_particles();
+  void integrate();
+
+  Particles particles_;
+  std::vector<Body> bodies_;
+  const material::Material& material_;
+  Numerics numerics_;
+  WendlandC2 kernel_;
+  NeighbourSearch search_;
+  NeighbourList neighbours_;
+  StepFields fields_;
+  long steps_ = 0;
+  double time_ = 0.0;
+};
+
+}  // namespace caldera::sph

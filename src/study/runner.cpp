@@ -1,0 +1,77 @@
+#include "study/runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "material/factory.hpp"
+#include "stage/geostatic.hpp"
+
+namespace caldera {
+
+sph::Numerics make_numerics(const ParamSet& params) {
+  sph::Numerics n;
+  n.h = params.real("numerics.h_over_dx") * params.real("scene.dx");
+  n.young = params.real("material.E");
+  n.dt = params.real("numerics.cfl") * n.h / std::sqrt(n.young / params.real("material.rho"));
+  n.alpha_visc = params.real("numerics.alpha_visc");
+  n.beta_visc = params.real("numerics.beta_visc");
+  n.kernel_correction = params.boolean("numerics.kernel_correction");
+  const auto threads = params.integer("numerics.threads");
+  n.threads = threads > 0 ? static_cast<int>(threads) : omp_get_max_threads();
+  n.sort_every = static_cast<int>(params.integer("numerics.sort_every"));
+  n.gx = 0.0;
+  n.gy = -params.real("scene.g");
+  return n;
+}
+
+Assembled assemble(const ParamSet& params) {
+  Assembled a;
+  a.scene = scene::build_scene(params);
+  a.material = material::make_material(params);
+  a.scene.particles.set_state_variables(a.material->state_variables());
+  const std::vector<double> init = a.material->initial_state();
+  for (std::size_t i = 0; i < a.scene.particles.size(); ++i) {
+    for (std::size_t k = 0; k < init.size(); ++k) a.scene.particles.state[i * init.size() + k] = init[k];
+  }
+  a.sim = std::make_unique<sph::Simulation>(std::move(a.scene.particles), a.scene.bodies, *a.material,
+                                            make_numerics(params));
+  a.scene.particles = sph::Particles{};  // they live in the simulation now
+  return a;
+}
+
+std::vector<std::unique_ptr<stage::Stage>> make_stages(const ParamSet&) {
+  std::vector<std::unique_ptr<stage::Stage>> stages;
+  stages.push_back(std::make_unique<stage::Geostatic>());
+  return stages;
+}
+
+RunResult run_study(const Study& study, stage::ProgressSink* progress) {
+  RunResult result;
+  result.study = study.name;
+  result.path = study.path;
+  result.parameters = study.params.resolved();
+
+  const auto start = std::chrono::steady_clock::now();
+  Assembled a = assemble(study.params);
+  stage::RunContext ctx{study.params, a.scene, *a.sim, result.metrics, progress};
+  for (const auto& s : make_stages(study.params)) {
+    s->run(ctx);
+    result.stages.emplace_back(s->name());
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const sph::Particles& p = a.sim->particles();
+  const double total = static_cast<double>(p.size());
+  const double steps = static_cast<double>(a.sim->steps());
+  result.metrics.add("particles", static_cast<double>(p.n_soil));
+  result.metrics.add("boundary_particles", static_cast<double>(p.size() - p.n_soil));
+  result.metrics.add("steps", steps);
+  result.metrics.add("threads", static_cast<double>(a.sim->numerics().threads));
+  result.metrics.add("wall_seconds", wall, "s");
+  result.metrics.add("ns_per_particle_step", steps > 0 ? wall * 1e9 / (steps * total) : 0.0, "ns");
+  return result;
+}
+
+}  // namespace caldera

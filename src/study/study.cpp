@@ -1,0 +1,391 @@
+// Study files and `--set` overrides → a validated ParamSet. Every refusal names where the bad
+// value came from (file:line or the override as typed), the key and what was expected.
+
+#include "study/study.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace caldera {
+namespace {
+
+constexpr const char* kSeeParams = "; see 'caldera params' for the declared keys";
+
+// --- keys -------------------------------------------------------------------------------------
+
+/// True when `key` names a group of declared parameters ("scene", "stages.geostatic").
+bool is_table_prefix(std::string_view key) {
+  const auto& all = declared_parameters();
+  return std::any_of(all.begin(), all.end(), [&](const ParamSpec& s) {
+    return s.key.size() > key.size() && s.key.compare(0, key.size(), key) == 0 &&
+           s.key[key.size()] == '.';
+  });
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string_view last_segment(std::string_view key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string_view::npos ? key : key.substr(dot + 1);
+}
+
+/// " (did you mean 'scene.dx'?)" or "". A one-letter slip beats a key in the wrong table
+/// ("scene.nu" → "material.nu"), which beats a two-letter slip.
+std::string suggestion(std::string_view key) {
+  // A group name ("scene") is close to its own short keys ("scene.g"); suggesting them misleads.
+  if (is_table_prefix(key)) return "";
+  const ParamSpec* closest = nullptr;
+  std::size_t closest_distance = 3;
+  const ParamSpec* same_last = nullptr;
+  for (const ParamSpec& spec : declared_parameters()) {
+    const std::size_t d = edit_distance(key, spec.key);
+    if (d < closest_distance) {
+      closest = &spec;
+      closest_distance = d;
+    }
+    if (same_last == nullptr && last_segment(spec.key) == last_segment(key)) same_last = &spec;
+  }
+  const ParamSpec* pick = closest != nullptr && closest_distance <= 1 ? closest
+                          : same_last != nullptr                      ? same_last
+                                                                      : closest;
+  return pick == nullptr ? "" : " (did you mean '" + pick->key + "'?)";
+}
+
+[[noreturn]] void throw_unknown_key(const std::string& where, const std::string& key) {
+  throw InputError(where + ": unknown key '" + key + "'" + kSeeParams + suggestion(key));
+}
+
+// --- values -----------------------------------------------------------------------------------
+
+/// A TOML value as an error message names it: "the string \"tall\"", "the float 30.0".
+std::string describe_node(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string:
+      return "the string " + format_value(ParamValue{node.as_string()->get()});
+    case toml::node_type::integer:
+      return "the integer " + format_value(ParamValue{node.as_integer()->get()});
+    case toml::node_type::floating_point:
+      return "the float " + format_value(ParamValue{node.as_floating_point()->get()});
+    case toml::node_type::boolean:
+      return "the boolean " + format_value(ParamValue{node.as_boolean()->get()});
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+[[noreturn]] void throw_expected(const std::string& where, const ParamSpec& spec,
+                                 const std::string& got) {
+  throw InputError(where + ": " + spec.key + ": expected " + describe_expected(spec) + ", got " +
+                   got);
+}
+
+bool in_range(const ParamSpec& spec, double v) {
+  // NaN fails every comparison below; inf would pass a one-sided range, so refuse it outright.
+  if ((spec.min || spec.max) && !std::isfinite(v)) return false;
+  if (spec.min && !(spec.min->open ? v > spec.min->value : v >= spec.min->value)) return false;
+  if (spec.max && !(spec.max->open ? v < spec.max->value : v <= spec.max->value)) return false;
+  return true;
+}
+
+/// Refuses a value of the declared type that its range or choices exclude; `written` is the
+/// value as the user wrote it.
+void check_allowed(const ParamSpec& spec, const ParamValue& value, const std::string& written,
+                   const std::string& where) {
+  bool ok = true;
+  if (const auto* d = std::get_if<double>(&value)) ok = in_range(spec, *d);
+  if (const auto* i = std::get_if<std::int64_t>(&value)) {
+    ok = in_range(spec, static_cast<double>(*i));
+  }
+  if (spec.type == ParamType::Choice) {
+    const auto& name = std::get<std::string>(value);
+    ok = std::find(spec.choices.begin(), spec.choices.end(), name) != spec.choices.end();
+  }
+  if (!ok) throw_expected(where, spec, written);
+}
+
+/// The value of `node` for `spec`, type- and range-checked.
+ParamValue convert(const ParamSpec& spec, const toml::node& node, const std::string& where) {
+  std::optional<ParamValue> value;
+  std::string written;
+  switch (spec.type) {
+    case ParamType::Real:
+      if (const auto* f = node.as_floating_point()) {
+        value = f->get();
+        written = format_value(*value);
+      } else if (const auto* i = node.as_integer()) {
+        value = static_cast<double>(i->get());
+        written = format_value(ParamValue{i->get()});  // "30", as written, not "30.0"
+      }
+      break;
+    case ParamType::Integer:
+      if (const auto* i = node.as_integer()) value = i->get();
+      break;
+    case ParamType::Text:
+    case ParamType::Choice:
+      if (const auto* s = node.as_string()) value = s->get();
+      break;
+    case ParamType::Boolean:
+      if (const auto* b = node.as_boolean()) value = b->get();
+      break;
+  }
+  if (!value) throw_expected(where, spec, describe_node(node));
+  if (written.empty()) written = format_value(*value);
+  check_allowed(spec, *value, written, where);
+  return *value;
+}
+
+// --- the study file ---------------------------------------------------------------------------
+
+std::string read_text(const std::string& path) {
+  if (std::filesystem::is_directory(path)) {
+    throw InputError(path + ": cannot read the study file (it is a directory)");
+  }
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    throw InputError(path + ": cannot read the study file (" + std::strerror(errno) + ")");
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, file)) > 0) text.append(buf, n);
+  const bool failed = std::ferror(file) != 0;
+  const int error = errno;
+  std::fclose(file);
+  if (failed) {
+    throw InputError(path + ": cannot read the study file (" + std::strerror(error) + ")");
+  }
+  return text;
+}
+
+struct Leaf {
+  std::string key;
+  const toml::node* node;
+  toml::source_position position;
+};
+
+/// Flattens the document into dotted keys. Tables are entered unless they sit at a declared
+/// key, so an unknown key is reported whole ("scen.dx", which suggests "scene.dx").
+void collect(const toml::table& table, const std::string& prefix, std::vector<Leaf>& out) {
+  for (auto&& [name, node] : table) {
+    const std::string key =
+        prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+    const toml::table* sub = node.as_table();
+    if (sub != nullptr && find_parameter(key) == nullptr &&
+        (!sub->empty() || is_table_prefix(key))) {
+      collect(*sub, key, out);
+    } else {
+      out.push_back({key, &node, node.source().begin});
+    }
+  }
+}
+
+void apply_file(ParamSet& params, const toml::table& doc, const std::string& path) {
+  std::vector<Leaf> leaves;
+  collect(doc, "", leaves);
+  // Tables iterate in key order; report the first problem as it appears in the file.
+  std::stable_sort(leaves.begin(), leaves.end(), [](const Leaf& a, const Leaf& b) {
+    return a.position.line != b.position.line ? a.position.line < b.position.line
+                                              : a.position.column < b.position.column;
+  });
+  for (const Leaf& leaf : leaves) {
+    const ParamOrigin origin{path, static_cast<int>(leaf.position.line)};
+    const std::string where = origin.where();
+    const ParamSpec* spec = find_parameter(leaf.key);
+    if (spec == nullptr) {
+      if (is_table_prefix(leaf.key)) {
+        const auto& first =
+            *std::find_if(declared_parameters().begin(), declared_parameters().end(),
+                          [&](const ParamSpec& s) { return s.key.rfind(leaf.key + ".", 0) == 0; });
+        throw InputError(where + ": " + leaf.key + ": expected a table of parameters such as '" +
+                         first.key + "', got " + describe_node(*leaf.node));
+      }
+      throw_unknown_key(where, leaf.key);
+    }
+    params.set(leaf.key, convert(*spec, *leaf.node, where), origin);
+  }
+}
+
+// --- overrides --------------------------------------------------------------------------------
+
+std::string trim(std::string_view s) {
+  const auto begin = s.find_first_not_of(" \t");
+  if (begin == std::string_view::npos) return "";
+  const auto end = s.find_last_not_of(" \t");
+  return std::string(s.substr(begin, end - begin + 1));
+}
+
+struct Assignment {
+  std::string key;
+  std::string value;
+};
+
+Assignment split_assignment(const std::string& text) {
+  const auto eq = text.find('=');
+  Assignment a;
+  if (eq != std::string::npos) {
+    a = {trim(std::string_view(text).substr(0, eq)), trim(std::string_view(text).substr(eq + 1))};
+  }
+  if (a.key.empty()) throw InputError("--set " + text + ": expected key=value");
+  return a;
+}
+
+// --- cross-checks -----------------------------------------------------------------------------
+
+/// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
+bool is_multiple(double value, double dx) {
+  const double ratio = value / dx;
+  const double n = std::nearbyint(ratio);
+  return n >= 1 && std::fabs(ratio - n) <= 1e-6 * n;
+}
+
+/// Derived quantities carry round-off (0.20199999999999999); six significant digits hide it.
+std::string approx(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+std::string fv(double v) { return format_value(ParamValue{v}); }
+
+void cross_check(const ParamSet& params, const std::function<std::string(const char*)>& where) {
+  const double phi0 = params.real("material.phi0");
+  const double psi0 = params.real("material.psi0");
+  const double phir = params.real("material.phir");
+  const std::string& angle = find_parameter("material.phi0")->unit;
+  if (psi0 > phi0) {
+    throw InputError(where("material.psi0") +
+                     ": material.psi0: expected psi0 <= phi0 = " + fv(phi0) + " " + angle +
+                     " (a dilatancy angle above the friction angle makes the plastic work "
+                     "negative), got " +
+                     fv(psi0));
+  }
+  if (phir > phi0) {
+    throw InputError(where("material.phir") +
+                     ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " + angle +
+                     " (the residual friction angle cannot exceed the peak), got " + fv(phir));
+  }
+
+  const double L = params.real("scene.L");
+  const double B = params.real("scene.B");
+  const double dx = params.real("scene.dx");
+  const std::string& m = find_parameter("scene.dx")->unit;
+  if (B >= L) {
+    throw InputError(where("scene.B") + ": scene.B: expected less than scene.L = " + fv(L) + " " +
+                     m + ", got " + fv(B));
+  }
+  for (const char* key : {"scene.H", "scene.B", "scene.L"}) {
+    const double v = params.real(key);
+    if (!is_multiple(v, dx)) {
+      throw InputError(where(key) + ": " + key + ": expected a multiple of scene.dx = " + fv(dx) +
+                       " " + m + ", got " + fv(v) + " (" + approx(v / dx) + " dx)");
+    }
+  }
+  const double half = (L - B) / 2;
+  if (!is_multiple(half, dx)) {
+    throw InputError(
+        where("scene.B") +
+        ": scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) + " " +
+        m + " so the trapdoor's edges fall between particles, got (L - B)/2 = " + approx(half) +
+        " " + m + " (" + approx(half / dx) + " dx)");
+  }
+}
+
+}  // namespace
+
+void apply_override(ParamSet& params, const std::string& assignment) {
+  const std::string where = "--set " + assignment;
+  const Assignment a = split_assignment(assignment);
+  const ParamSpec* spec = find_parameter(a.key);
+  if (spec == nullptr) throw_unknown_key(where, a.key);
+
+  // The value is read as TOML ("x = <value>") so 0.004, 30, true and "quoted" mean what they
+  // would in a study file.
+  std::optional<toml::table> doc;
+  try {
+    doc = toml::parse("x = " + a.value);
+  } catch (const toml::parse_error&) {
+  }
+  const toml::node* node = doc && doc->size() == 1 ? doc->get("x") : nullptr;
+  if (node != nullptr) {
+    params.set(a.key, convert(*spec, *node, where), ParamOrigin{"--set", 0});
+    return;
+  }
+  // Unquoted names are the natural way to type a string on a command line.
+  if (spec->type == ParamType::Text || spec->type == ParamType::Choice) {
+    const ParamValue value{a.value};
+    check_allowed(*spec, value, format_value(value), where);
+    params.set(a.key, value, ParamOrigin{"--set", 0});
+    return;
+  }
+  throw_expected(where, *spec, "'" + a.value + "'");
+}
+
+Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
+  Study study;
+  study.path = path;
+  const std::string text = read_text(path);
+  toml::table doc;
+  try {
+    doc = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& begin = e.source().begin;
+    throw InputError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) +
+                     ": invalid TOML: " + std::string(e.description()));
+  }
+  apply_file(study.params, doc, path);
+
+  // ParamSet records an override's origin as "--set"; the messages below quote it in full.
+  std::map<std::string, std::string, std::less<>> override_text;
+  for (const std::string& assignment : overrides) {
+    apply_override(study.params, assignment);
+    override_text[split_assignment(assignment).key] = "--set " + assignment;
+  }
+  cross_check(study.params, [&](const char* key) {
+    if (const auto it = override_text.find(key); it != override_text.end()) return it->second;
+    return study.params.is_set(key) ? study.params.origin(key).where() : path;
+  });
+
+  const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
+  study.name =
+      named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
+  return study;
+}
+
+}  // namespace caldera

@@ -1,0 +1,386 @@
+#include "study/study.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "core/error.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kSee = "; see 'caldera params' for the declared keys";
+
+// Each test gets its own directory so that the paths in the messages are predictable.
+class StudyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("caldera_") + info->test_suite_name() + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "s.toml").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  /// The message of the InputError that loading `text` (plus `overrides`) throws.
+  std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+    write("s.toml", text);
+    try {
+      load_study(path_, overrides);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+
+  fs::path dir_;
+  std::string path_;  ///< the file error_of writes, for the expected messages
+};
+
+const char* const kValid = R"(# a small valid study
+[study]
+name = "quick"
+
+[scene]
+L = 0.6
+H = 0.2
+B = 0.2
+dx = 0.004
+wall = "free-slip"
+
+[material]
+phi0 = 30
+nu = 0.25
+
+[numerics]
+sort_every = 10
+kernel_correction = false
+
+[stages.geostatic]
+init = "gravity"
+K0 = 0.5
+)";
+
+TEST_F(StudyTest, ValidStudyLoadsTypedValuesWithOrigins) {
+  const std::string path = write("quick_study.toml", kValid);
+  const Study s = load_study(path);
+  EXPECT_EQ(s.path, path);
+  EXPECT_EQ(s.name, "quick");
+  EXPECT_EQ(s.params.real("scene.dx"), 0.004);
+  EXPECT_EQ(s.params.text("scene.wall"), "free-slip");
+  EXPECT_EQ(s.params.real("material.phi0"), 30.0);
+  EXPECT_EQ(s.params.integer("numerics.sort_every"), 10);
+  EXPECT_FALSE(s.params.boolean("numerics.kernel_correction"));
+  EXPECT_EQ(s.params.text("stages.geostatic.init"), "gravity");
+  EXPECT_EQ(s.params.real("stages.geostatic.K0"), 0.5);
+  EXPECT_EQ(s.params.real("material.E"), 1.0e7);  // a default
+  EXPECT_FALSE(s.params.is_set("material.E"));
+
+  EXPECT_EQ(s.params.origin("scene.dx").where(), path + ":9");
+  EXPECT_EQ(s.params.origin("material.phi0").where(), path + ":13");
+  EXPECT_EQ(s.params.origin("stages.geostatic.K0").where(), path + ":22");
+  EXPECT_EQ(s.params.origin("material.E").where(), "default");
+
+  // `phi0 = 30` is a TOML integer given for a Real: it is stored as the double 30.0.
+  for (const auto& [key, value] : s.params.resolved()) {
+    if (key == "material.phi0") {
+      EXPECT_EQ(value, ParamValue{30.0});
+    }
+  }
+}
+
+TEST_F(StudyTest, NameFallsBackToTheFileStem) {
+  EXPECT_EQ(load_study(write("wide_box.toml", "[scene]\nL = 0.8\n")).name, "wide_box");
+  EXPECT_EQ(load_study(write("unnamed.toml", "[study]\nname = \"\"\n")).name, "unnamed");
+  EXPECT_EQ(load_study(write("empty.toml", "")).name, "empty");
+}
+
+TEST_F(StudyTest, LoadingTwiceGivesTheSameValues) {
+  const std::string path = write("quick.toml", kValid);
+  EXPECT_EQ(load_study(path).params.resolved(), load_study(path).params.resolved());
+}
+
+TEST_F(StudyTest, LoadingWritesNothing) {
+  const std::string path = write("quick.toml", kValid);
+  load_study(path, {"scene.dx=0.002"});
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_)) files.push_back(entry.path());
+  EXPECT_EQ(files, std::vector<fs::path>{fs::path(path)});
+}
+
+TEST_F(StudyTest, OverridesParseLikeTomlAndWinOverTheFile) {
+  const std::string path = write("quick.toml", kValid);
+  const Study s = load_study(
+      path, {"scene.dx=0.002", " material.phi0 = 35 ", "numerics.sort_every=7",
+             "scene.wall=no-slip", "stages.geostatic.init=\"k0\"",
+             "numerics.kernel_correction=true", "study.description=two words", "scene.dx=0.005"});
+  EXPECT_EQ(s.params.real("scene.dx"), 0.005);  // the last override of a key wins
+  EXPECT_EQ(s.params.real("material.phi0"), 35.0);
+  EXPECT_EQ(s.params.integer("numerics.sort_every"), 7);
+  EXPECT_EQ(s.params.text("scene.wall"), "no-slip");
+  EXPECT_EQ(s.params.text("stages.geostatic.init"), "k0");
+  EXPECT_TRUE(s.params.boolean("numerics.kernel_correction"));
+  EXPECT_EQ(s.params.text("study.description"), "two words");
+  EXPECT_EQ(s.params.origin("scene.dx").where(), "--set");
+  EXPECT_EQ(s.params.origin("scene.H").where(), path + ":7");
+}
+
+TEST_F(StudyTest, ApplyOverrideAlone) {
+  ParamSet p;
+  apply_override(p, "material.nu=0.2");
+  EXPECT_EQ(p.real("material.nu"), 0.2);
+  EXPECT_EQ(p.origin("material.nu").where(), "--set");
+  apply_override(p, "stages.geostatic.K0=1");
+  EXPECT_EQ(p.real("stages.geostatic.K0"), 1.0);
+}
+
+// --- unknown keys -----------------------------------------------------------------------------
+
+TEST_F(StudyTest, UnknownKeySuggestsTheClosestDeclaredKey) {
+  EXPECT_EQ(error_of("[scene]\nL = 0.6\ndz = 0.004\n"),
+            path_ + ":3: unknown key 'scene.dz'" + kSee + " (did you mean 'scene.dx'?)");
+}
+
+TEST_F(StudyTest, UnknownKeyInTheWrongTableSuggestsTheRightTable) {
+  EXPECT_EQ(error_of("[scene]\nnu = 0.3\n"),
+            path_ + ":2: unknown key 'scene.nu'" + kSee + " (did you mean 'material.nu'?)");
+}
+
+TEST_F(StudyTest, UnknownTableIsReportedByItsFullKey) {
+  EXPECT_EQ(error_of("[scen]\ndx = 0.004\n"),
+            path_ + ":2: unknown key 'scen.dx'" + kSee + " (did you mean 'scene.dx'?)");
+  EXPECT_EQ(error_of("[output]\nformat = \"vtk\"\n"),
+            path_ + ":2: unknown key 'output.format'" + kSee);
+  EXPECT_EQ(error_of("[scene.extra]\n"), path_ + ":1: unknown key 'scene.extra'" + kSee);
+}
+
+TEST_F(StudyTest, ValueWhereATableBelongs) {
+  EXPECT_EQ(error_of("scene = 3\n"),
+            path_ +
+                ":1: scene: expected a table of parameters such as 'scene.type', got the "
+                "integer 3");
+}
+
+TEST_F(StudyTest, FirstProblemInTheFileIsReported) {
+  // "material" sorts before "scene", but the scene error comes first in the file.
+  EXPECT_EQ(
+      error_of("[scene]\nwall = 3\n[material]\nnu = 0.6\n"),
+      path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
+}
+
+// --- wrong types ------------------------------------------------------------------------------
+
+TEST_F(StudyTest, StringForAReal) {
+  EXPECT_EQ(error_of("[scene]\ndx = \"tall\"\n"),
+            path_ + ":2: scene.dx: expected a number in (0, 1000] (m), got the string \"tall\"");
+}
+
+TEST_F(StudyTest, FloatForAnInteger) {
+  EXPECT_EQ(error_of("[numerics]\nsort_every = 30.0\n"),
+            path_ +
+                ":2: numerics.sort_every: expected an integer in [1, 1000000], got the float "
+                "30.0");
+}
+
+TEST_F(StudyTest, IntegerForAChoice) {
+  EXPECT_EQ(
+      error_of("[scene]\nwall = 3\n"),
+      path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
+}
+
+TEST_F(StudyTest, OtherWrongTypes) {
+  EXPECT_EQ(error_of("[numerics]\nkernel_correction = \"yes\"\n"),
+            path_ +
+                ":2: numerics.kernel_correction: expected true or false, got the string "
+                "\"yes\"");
+  EXPECT_EQ(error_of("[study]\nname = true\n"),
+            path_ + ":2: study.name: expected a string, got the boolean true");
+  EXPECT_EQ(error_of("[scene]\ndx = [0.004]\n"),
+            path_ + ":2: scene.dx: expected a number in (0, 1000] (m), got an array");
+  EXPECT_EQ(error_of("[scene.dx]\nvalue = 0.004\n"),
+            path_ + ":1: scene.dx: expected a number in (0, 1000] (m), got a table");
+  EXPECT_EQ(error_of("[study]\nname = 2024-01-01\n"),
+            path_ + ":2: study.name: expected a string, got a date");
+}
+
+// --- values out of range ----------------------------------------------------------------------
+
+TEST_F(StudyTest, ValueAboveItsRange) {
+  EXPECT_EQ(error_of("[material]\nnu = 0.6\n"),
+            path_ + ":2: material.nu: expected a number in [0, 0.5), got 0.6");
+  EXPECT_EQ(error_of("[material]\nnu = 0.5\n"),
+            path_ + ":2: material.nu: expected a number in [0, 0.5), got 0.5");
+  EXPECT_EQ(error_of("[material]\nnu = 1\n"),
+            path_ + ":2: material.nu: expected a number in [0, 0.5), got 1");
+}
+
+TEST_F(StudyTest, ValueBelowItsRange) {
+  EXPECT_EQ(error_of("[scene]\ndx = -0.004\n"),
+            path_ + ":2: scene.dx: expected a number in (0, 1000] (m), got -0.004");
+  EXPECT_EQ(error_of("[numerics]\nsort_every = 0\n"),
+            path_ + ":2: numerics.sort_every: expected an integer in [1, 1000000], got 0");
+}
+
+TEST_F(StudyTest, NanAndInfAreOutOfRange) {
+  EXPECT_EQ(error_of("[material]\nnu = nan\n"),
+            path_ + ":2: material.nu: expected a number in [0, 0.5), got nan");
+  EXPECT_EQ(error_of("[material]\nE = inf\n"),
+            path_ + ":2: material.E: expected a number in (0, 1e+13] (Pa), got inf");
+}
+
+TEST_F(StudyTest, ChoiceNotInTheList) {
+  EXPECT_EQ(error_of("[scene]\nwall = \"sticky\"\n"),
+            path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got \"sticky\"");
+}
+
+// --- cross-checks -----------------------------------------------------------------------------
+
+TEST_F(StudyTest, DilatancyAboveFriction) {
+  EXPECT_EQ(error_of("[material]\nphi0 = 30\npsi0 = 40\n"),
+            path_ +
+                ":3: material.psi0: expected psi0 <= phi0 = 30.0 degrees (a dilatancy angle "
+                "above the friction angle makes the plastic work negative), got 40.0");
+}
+
+TEST_F(StudyTest, ResidualFrictionAbovePeak) {
+  EXPECT_EQ(error_of("[material]\nphir = 35\n"),
+            path_ +
+                ":2: material.phir: expected phir <= phi0 = 30.0 degrees (the residual "
+                "friction angle cannot exceed the peak), got 35.0");
+  // phir left at its default: the message names the file alone.
+  EXPECT_EQ(error_of("[material]\nphi0 = 25\n"),
+            path_ +
+                ": material.phir: expected phir <= phi0 = 25.0 degrees (the residual "
+                "friction angle cannot exceed the peak), got 30.0");
+}
+
+TEST_F(StudyTest, HeightNotAMultipleOfDx) {
+  EXPECT_EQ(error_of("[scene]\ndx = 0.004\nH = 0.201\n"),
+            path_ + ":3: scene.H: expected a multiple of scene.dx = 0.004 m, got 0.201 (50.25 dx)");
+}
+
+TEST_F(StudyTest, TrapdoorWidthNotAMultipleOfDx) {
+  EXPECT_EQ(error_of("[scene]\nB = 0.203\n"),
+            path_ + ":2: scene.B: expected a multiple of scene.dx = 0.004 m, got 0.203 (50.75 dx)");
+}
+
+TEST_F(StudyTest, BoxWidthNotAMultipleOfDx) {
+  EXPECT_EQ(
+      error_of("[scene]\nL = 0.601\n"),
+      path_ + ":2: scene.L: expected a multiple of scene.dx = 0.004 m, got 0.601 (150.25 dx)");
+}
+
+TEST_F(StudyTest, DxLargerThanTheHeightIsNotAMultiple) {
+  // H keeps its default, so the message names the file alone.
+  EXPECT_EQ(error_of("[scene]\ndx = 0.5\n"),
+            path_ + ": scene.H: expected a multiple of scene.dx = 0.5 m, got 0.2 (0.4 dx)");
+}
+
+TEST_F(StudyTest, TrapdoorEdgesMustFallBetweenParticles) {
+  EXPECT_EQ(error_of("[scene]\nL = 0.6\nB = 0.196\n"),
+            path_ +
+                ":3: scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = "
+                "0.004 m so the trapdoor's edges fall between particles, got (L - B)/2 = "
+                "0.202 m (50.5 dx)");
+}
+
+TEST_F(StudyTest, TrapdoorWiderThanTheBox) {
+  EXPECT_EQ(error_of("[scene]\nB = 0.8\n"),
+            path_ + ":2: scene.B: expected less than scene.L = 0.6 m, got 0.8");
+  EXPECT_EQ(error_of("[scene]\nB = 0.6\n"),
+            path_ + ":2: scene.B: expected less than scene.L = 0.6 m, got 0.6");
+}
+
+TEST_F(StudyTest, CrossChecksSeeTheOverrides) {
+  EXPECT_EQ(error_of("[material]\nphi0 = 30\n", {"material.psi0=40"}),
+            "--set material.psi0=40: material.psi0: expected psi0 <= phi0 = 30.0 degrees (a "
+            "dilatancy angle above the friction angle makes the plastic work negative), got 40.0");
+  // An override can also repair the file.
+  EXPECT_EQ(error_of("[scene]\nB = 0.8\n", {"scene.B=0.2"}), "(no error)");
+}
+
+// --- overrides --------------------------------------------------------------------------------
+
+TEST_F(StudyTest, MalformedOverride) {
+  EXPECT_EQ(error_of("", {"scene.dx"}), "--set scene.dx: expected key=value");
+  EXPECT_EQ(error_of("", {"=0.004"}), "--set =0.004: expected key=value");
+  EXPECT_EQ(error_of("", {" = 1"}), "--set  = 1: expected key=value");
+}
+
+TEST_F(StudyTest, UnknownOverrideKey) {
+  EXPECT_EQ(error_of("", {"scene.dz=0.004"}),
+            std::string("--set scene.dz=0.004: unknown key 'scene.dz'") + kSee +
+                " (did you mean 'scene.dx'?)");
+  EXPECT_EQ(error_of("", {"scene=3"}), std::string("--set scene=3: unknown key 'scene'") + kSee);
+}
+
+TEST_F(StudyTest, OverrideOutOfRangeOrOfTheWrongType) {
+  EXPECT_EQ(error_of("", {"material.nu=0.6"}),
+            "--set material.nu=0.6: material.nu: expected a number in [0, 0.5), got 0.6");
+  EXPECT_EQ(error_of("", {"scene.dx=abc"}),
+            "--set scene.dx=abc: scene.dx: expected a number in (0, 1000] (m), got 'abc'");
+  EXPECT_EQ(error_of("", {"numerics.sort_every=2.5"}),
+            "--set numerics.sort_every=2.5: numerics.sort_every: expected an integer in [1, "
+            "1000000], got the float 2.5");
+  EXPECT_EQ(error_of("", {"scene.wall=sticky"}),
+            "--set scene.wall=sticky: scene.wall: expected one of \"no-slip\", \"free-slip\", got "
+            "\"sticky\"");
+  EXPECT_EQ(error_of("", {"numerics.kernel_correction=yes"}),
+            "--set numerics.kernel_correction=yes: numerics.kernel_correction: expected true or "
+            "false, got 'yes'");
+  EXPECT_EQ(error_of("", {"scene.dx=1\ny = 2"}),
+            "--set scene.dx=1\ny = 2: scene.dx: expected a number in (0, 1000] (m), got '1\ny = "
+            "2'");
+}
+
+// --- the file itself --------------------------------------------------------------------------
+
+TEST_F(StudyTest, InvalidTomlSyntax) {
+  EXPECT_EQ(error_of("[scene]\ndx = 0.004\nL = \n"),
+            path_ +
+                ":3:5: invalid TOML: Error while parsing key-value pair: expected value, saw "
+                "'\\n'");
+}
+
+TEST_F(StudyTest, DuplicateKeyIsInvalidToml) {
+  EXPECT_EQ(error_of("[scene]\ndx = 0.004\ndx = 0.002\n"),
+            path_ +
+                ":3:6: invalid TOML: Error while parsing key-value pair: cannot redefine "
+                "existing floating-point 'dx'");
+}
+
+TEST_F(StudyTest, MissingFile) {
+  const std::string path = (dir_ / "absent.toml").string();
+  try {
+    load_study(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": cannot read the study file (No such file or directory)");
+  }
+}
+
+TEST_F(StudyTest, DirectoryInsteadOfAFile) {
+  const std::string path = dir_.string();
+  try {
+    load_study(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot read the study file (it is a directory)");
+  }
+}
+
+}  // namespace
+}  // namespace caldera
