@@ -55,7 +55,9 @@ if(CALDERA_BUILD_TESTS)
   target_compile_definitions(caldera_tests PRIVATE
       CALDERA_BINARY="$<TARGET_FILE:caldera>" CALDERA_WORKFLOWS="${PROJECT_SOURCE_DIR}/workflows")
   add_dependencies(caldera_tests caldera)
-  gtest_discover_tests(caldera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Passive OpenMP waiting keeps a test fast even when another process holds a core.
+  gtest_discover_tests(caldera_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endif()
 
 if(CALDERA_BUILD_BENCH)

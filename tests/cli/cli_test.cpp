@@ -1,0 +1,410 @@
+// End-to-end tests of the `caldera` command: the real binary runs as a child process, with its
+// working directory set to a fresh temporary folder and stdout and stderr captured separately.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/params.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const char* const kSee = "; see 'caldera params' for the declared keys";
+
+struct Outcome {
+  int status = -1;  ///< the exit status; 128 + the signal if the child was killed
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Every entry under `dir`, recursively, sorted.
+std::vector<fs::path> listing(const fs::path& dir) {
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) entries.push_back(e.path());
+  std::sort(entries.begin(), entries.end());
+  return entries;
+}
+
+// Each test gets a directory for the study (the child's cwd) and one for the captured output,
+// so that the study directory holds nothing but what the test and the child put there.
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::path(::testing::TempDir()) /
+            (std::string("caldera_") + info->test_suite_name() + "_" + info->name());
+    fs::remove_all(root_);
+    dir_ = root_ / "study";
+    capture_ = root_ / "capture";
+    fs::create_directories(dir_);
+    fs::create_directories(capture_);
+    path_ = (dir_ / "study.toml").string();
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  std::string write(const std::string& text) {
+    std::ofstream(path_) << text;
+    return path_;
+  }
+
+  /// Runs `caldera args...` in `dir_` with stdin from /dev/null.
+  Outcome run(const std::vector<std::string>& args) {
+    const std::string out_path = (capture_ / "stdout").string();
+    const std::string err_path = (capture_ / "stderr").string();
+    const std::string cwd = dir_.string();
+    std::vector<std::string> words = {CALDERA_BINARY};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+
+    const pid_t pid = fork();
+    if (pid == 0) {  // only async-signal-safe calls from here to exec
+      const int in = open("/dev/null", O_RDONLY);
+      const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (in < 0 || out < 0 || err < 0 || chdir(cwd.c_str()) != 0) _exit(126);
+      dup2(in, STDIN_FILENO);
+      dup2(out, STDOUT_FILENO);
+      dup2(err, STDERR_FILENO);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    Outcome o;
+    int wstatus = 0;
+    if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) return o;
+    if (WIFEXITED(wstatus)) o.status = WEXITSTATUS(wstatus);
+    if (WIFSIGNALED(wstatus)) o.status = 128 + WTERMSIG(wstatus);
+    o.out = slurp(out_path);
+    o.err = slurp(err_path);
+    return o;
+  }
+
+  /// Runs `caldera run <file> extra...` (file: path_ unless given) and checks that it is refused
+  /// as bad input with `message`, printing nothing on stdout and writing nothing: afterwards the
+  /// child's working directory holds the study file written by the test, if any, and no more.
+  void expect_refused(const std::vector<std::string>& extra, const std::string& message,
+                      const std::string& file = "") {
+    std::vector<std::string> args = {"run", file.empty() ? path_ : file};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<fs::path> only;
+    if (fs::exists(path_)) only.push_back(path_);
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2);
+    EXPECT_EQ(o.err, "caldera: error: " + message + "\n");
+    EXPECT_EQ(o.out, "");
+    EXPECT_EQ(listing(dir_), only) << "the run wrote into its working directory";
+  }
+
+  fs::path root_;
+  fs::path dir_;      ///< the study's folder and the child's working directory
+  fs::path capture_;  ///< where the child's stdout and stderr go
+  std::string path_;  ///< the study file, for the expected messages
+};
+
+// --- bad input: exit 2, the message on stderr, nothing else -----------------------------------
+
+class CliBadInputTest : public CliTest {};
+
+TEST_F(CliBadInputTest, UnknownKey) {
+  write("[scene]\nL = 0.6\ndz = 0.004\n");
+  expect_refused({}, path_ + ":3: unknown key 'scene.dz'" + kSee + " (did you mean 'scene.dx'?)");
+}
+
+TEST_F(CliBadInputTest, UnknownKeyWithARelativePath) {
+  // The child runs in dir_, so a bare file name is found there and quoted as typed.
+  write("[material]\nmu = 0.3\n");
+  expect_refused({},
+                 std::string("study.toml:2: unknown key 'material.mu'") + kSee +
+                     " (did you mean 'material.nu'?)",
+                 "study.toml");
+}
+
+TEST_F(CliBadInputTest, WrongType) {
+  write("[scene]\ndx = \"tall\"\n");
+  expect_refused({}, path_ +
+                         ":2: scene.dx: expected a number in (0, 1000] (m), got the string "
+                         "\"tall\"");
+}
+
+TEST_F(CliBadInputTest, ValueOutOfRange) {
+  write("[material]\nnu = 0.6\n");
+  expect_refused({}, path_ + ":2: material.nu: expected a number in [0, 0.5), got 0.6");
+}
+
+TEST_F(CliBadInputTest, DilatancyAboveFriction) {
+  write("[material]\nphi0 = 30\npsi0 = 40\n");
+  expect_refused({}, path_ +
+                         ":3: material.psi0: expected psi0 <= phi0 = 30.0 degrees (a dilatancy "
+                         "angle above the friction angle makes the plastic work negative), got "
+                         "40.0");
+}
+
+TEST_F(CliBadInputTest, HeightNotAMultipleOfDx) {
+  write("[scene]\ndx = 0.004\nH = 0.201\n");
+  expect_refused(
+      {}, path_ + ":3: scene.H: expected a multiple of scene.dx = 0.004 m, got 0.201 (50.25 dx)");
+}
+
+TEST_F(CliBadInputTest, TrapdoorWidthNotAMultipleOfDx) {
+  write("[scene]\nB = 0.203\n");
+  expect_refused(
+      {}, path_ + ":2: scene.B: expected a multiple of scene.dx = 0.004 m, got 0.203 (50.75 dx)");
+}
+
+TEST_F(CliBadInputTest, TrapdoorNotNarrowerThanTheBox) {
+  write("[scene]\nB = 0.8\n");
+  expect_refused({}, path_ + ":2: scene.B: expected less than scene.L = 0.6 m, got 0.8");
+  write("[scene]\nL = 0.3\nB = 0.3\n");
+  expect_refused({}, path_ + ":3: scene.B: expected less than scene.L = 0.3 m, got 0.3");
+}
+
+TEST_F(CliBadInputTest, OverrideWithAnUnknownKey) {
+  write("[scene]\ndx = 0.004\n");
+  expect_refused({"--set", "scene.dz=0.004"}, std::string("--set scene.dz=0.004: unknown key "
+                                                          "'scene.dz'") +
+                                                  kSee + " (did you mean 'scene.dx'?)");
+}
+
+TEST_F(CliBadInputTest, OverrideOutOfRange) {
+  write("[material]\nnu = 0.3\n");
+  expect_refused({"--set", "material.nu=0.6"},
+                 "--set material.nu=0.6: material.nu: expected a number in [0, 0.5), got 0.6");
+}
+
+TEST_F(CliBadInputTest, OverrideFailsACrossCheck) {
+  write("[material]\nphi0 = 30\n");
+  expect_refused({"--set", "scene.dx=0.005", "--set", "material.psi0=40"},
+                 "--set material.psi0=40: material.psi0: expected psi0 <= phi0 = 30.0 degrees (a "
+                 "dilatancy angle above the friction angle makes the plastic work negative), got "
+                 "40.0");
+}
+
+TEST_F(CliBadInputTest, MissingStudyFile) {
+  const std::string absent = (dir_ / "absent.toml").string();
+  expect_refused({}, absent + ": cannot read the study file (No such file or directory)", absent);
+  EXPECT_TRUE(listing(dir_).empty());
+}
+
+TEST_F(CliBadInputTest, InvalidToml) {
+  write("[scene]\ndx = 0.004\nL = \n");
+  expect_refused({}, path_ +
+                         ":3:5: invalid TOML: Error while parsing key-value pair: expected value, "
+                         "saw '\\n'");
+}
+
+// --- usage errors -----------------------------------------------------------------------------
+
+class CliUsageTest : public CliTest {};
+
+TEST_F(CliUsageTest, UsageErrorsExitWithTwoAndPrintNothingOnStdout) {
+  const std::string quickstart = std::string(CALDERA_WORKFLOWS) + "/quickstart.toml";
+  const std::vector<std::vector<std::string>> cases = {
+      {"frobnicate"}, {"run"}, {}, {"run", quickstart, "--format", "xml"}};
+  for (const auto& args : cases) {
+    SCOPED_TRACE(::testing::PrintToString(args));
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2);
+    EXPECT_EQ(o.out, "");
+    EXPECT_NE(o.err, "");  // CLI11 says what is wrong
+    EXPECT_TRUE(listing(dir_).empty());
+  }
+}
+
+// --- caldera params ---------------------------------------------------------------------------
+
+class CliParamsTest : public CliTest {};
+
+TEST_F(CliParamsTest, ListsEveryDeclaredKeyWithItsDescription) {
+  const Outcome o = run({"params"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err, "");
+  ASSERT_FALSE(declared_parameters().empty());
+  const std::string text = "\n" + o.out;
+  for (const ParamSpec& spec : declared_parameters()) {
+    const auto at = text.find("\n" + spec.key + " ");
+    ASSERT_NE(at, std::string::npos) << "no line starts with " << spec.key;
+    EXPECT_EQ(text.find("\n" + spec.key + " ", at + 1), std::string::npos) << "listed twice";
+    // The block runs to the next line that is not indented; the description is in it.
+    auto end = at + 1;
+    while ((end = text.find('\n', end)) != std::string::npos && end + 1 < text.size() &&
+           text[end + 1] == ' ') {
+      ++end;
+    }
+    const std::string block = text.substr(at, end == std::string::npos ? end : end - at);
+    EXPECT_NE(block.find(spec.description), std::string::npos) << block;
+  }
+}
+
+// --- caldera run, JSON ------------------------------------------------------------------------
+
+class CliRunTest : public CliTest {
+ protected:
+  static std::string quickstart() { return std::string(CALDERA_WORKFLOWS) + "/quickstart.toml"; }
+
+  /// The parsed stdout of a successful `caldera run quickstart --format json extra...`.
+  json run_json(const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"run", quickstart(), "--format", "json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 0) << o.err;
+    EXPECT_EQ(o.err, "");
+    json doc = json::parse(o.out, nullptr, /*allow_exceptions=*/false);
+    EXPECT_FALSE(doc.is_discarded()) << o.out;
+    return doc;
+  }
+};
+
+double metric(const json& doc, const std::string& name) {
+  const json& v = doc.at("metrics").at(name);
+  if (!v.is_number()) ADD_FAILURE() << name << " is not a number: " << v;
+  return v.is_number() ? v.get<double>() : NAN;
+}
+
+TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
+  const json doc = run_json({});
+  ASSERT_TRUE(doc.is_object());
+  EXPECT_EQ(doc.value("status", ""), "done");
+  ASSERT_TRUE(doc.contains("parameters") && doc["parameters"].is_object());
+  ASSERT_TRUE(doc.contains("metrics") && doc["metrics"].is_object());
+
+  // What quickstart.toml sets; every other parameter with a default must show that default.
+  const std::map<std::string, json> in_file = {
+      {"study.name", "quickstart"},
+      {"study.description", "coarse box at rest under gravity"},
+      {"scene.L", 0.3},
+      {"scene.H", 0.1},
+      {"scene.B", 0.1},
+      {"scene.dx", 0.005},
+      {"scene.wall", "no-slip"},
+      {"material.model", "elastic"},
+      {"material.rho", 1800.0},
+      {"material.E", 1.0e7},
+      {"material.nu", 0.3},
+      {"stages.geostatic.init", "k0"}};
+  const json& params = doc["parameters"];
+  for (const ParamSpec& spec : declared_parameters()) {
+    const auto it = in_file.find(spec.key);
+    if (!spec.fallback && it == in_file.end()) continue;
+    ASSERT_TRUE(params.contains(spec.key)) << spec.key;
+    const json expected = it != in_file.end()
+                              ? it->second
+                              : std::visit([](const auto& x) { return json(x); }, *spec.fallback);
+    EXPECT_EQ(params[spec.key], expected) << spec.key;
+    if (spec.type == ParamType::Real) {
+      EXPECT_TRUE(params[spec.key].is_number_float()) << spec.key;
+    }
+    if (spec.type == ParamType::Integer) {
+      EXPECT_TRUE(params[spec.key].is_number_integer()) << spec.key;
+    }
+  }
+  for (const auto& [key, value] : params.items()) {
+    EXPECT_NE(find_parameter(key), nullptr) << "undeclared key in parameters: " << key;
+  }
+  EXPECT_TRUE(params["scene.dx"].is_number());
+  EXPECT_EQ(params.value("scene.dx", 0.0), 0.005);
+
+  for (const char* name : {"F0", "F0_expected", "geostatic.sigma_yy_error", "geostatic.K0",
+                           "geostatic.kinetic_ratio", "geostatic.steps"}) {
+    ASSERT_TRUE(doc["metrics"].contains(name)) << name;
+    EXPECT_TRUE(std::isfinite(metric(doc, name))) << name;
+  }
+  // The geostatic stage on the coarse box: the trapdoor carries the overburden, the vertical
+  // stress is lithostatic, the lateral ratio is the elastic K0 = nu/(1-nu), and it is at rest.
+  const double F0_expected = metric(doc, "F0_expected");
+  EXPECT_NEAR(F0_expected, 1800.0 * 9.81 * 0.1 * 0.1, 1e-9);
+  EXPECT_LE(std::fabs(metric(doc, "F0") / F0_expected - 1), 0.01);
+  EXPECT_GE(metric(doc, "geostatic.sigma_yy_error"), 0.0);
+  EXPECT_LE(metric(doc, "geostatic.sigma_yy_error"), 0.01);
+  EXPECT_LE(std::fabs(metric(doc, "geostatic.K0") / (0.3 / 0.7) - 1), 0.03);
+  EXPECT_GE(metric(doc, "geostatic.kinetic_ratio"), 0.0);
+  EXPECT_LT(metric(doc, "geostatic.kinetic_ratio"), 1e-6);
+  EXPECT_GT(metric(doc, "geostatic.steps"), 0.0);
+}
+
+TEST_F(CliRunTest, MetricsDoNotDependOnTheThreadCount) {
+  const json one = run_json({"--set", "numerics.threads=1"});
+  const json two = run_json({"--set", "numerics.threads=2"});
+  ASSERT_TRUE(one.contains("metrics") && two.contains("metrics"));
+  EXPECT_EQ(metric(one, "threads"), 1.0);
+  EXPECT_EQ(metric(two, "threads"), 2.0);
+  EXPECT_EQ(one["parameters"]["numerics.threads"], 1);
+  EXPECT_EQ(two["parameters"]["numerics.threads"], 2);
+  json params_one = one["parameters"];
+  json params_two = two["parameters"];
+  params_one.erase("numerics.threads");
+  params_two.erase("numerics.threads");
+  EXPECT_EQ(params_one, params_two);
+  const auto timing = [](const std::string& name) {
+    return name == "wall_seconds" || name == "ns_per_particle_step" || name == "threads";
+  };
+  std::vector<std::string> names_one;
+  std::vector<std::string> names_two;
+  for (const auto& [name, value] : one["metrics"].items()) names_one.push_back(name);
+  for (const auto& [name, value] : two["metrics"].items()) names_two.push_back(name);
+  EXPECT_EQ(names_one, names_two);
+  int compared = 0;
+  for (const auto& [name, value] : one["metrics"].items()) {
+    if (timing(name) || !two["metrics"].contains(name)) continue;
+    EXPECT_EQ(value, two["metrics"][name]) << name;  // exact: JSON doubles round-trip
+    ++compared;
+  }
+  EXPECT_GE(compared, 6);
+}
+
+// --- caldera run, text ------------------------------------------------------------------------
+
+class CliTextTest : public CliRunTest {};
+
+/// The value on the line whose first word is `name`, or NaN when there is no such line.
+double text_metric(const std::string& out, const std::string& name) {
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string first;
+    double value = NAN;
+    if (words >> first && first == name && words >> value) return value;
+  }
+  return NAN;
+}
+
+TEST_F(CliTextTest, DefaultFormatPrintsMetricLinesAndNoProgress) {
+  const Outcome o = run({"run", quickstart()});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err, "") << "progress output although stderr is not a terminal";
+  EXPECT_NE(("\n" + o.out).find("\nF0 "), std::string::npos) << o.out;
+  EXPECT_NE(("\n" + o.out).find("\ngeostatic.sigma_yy_error "), std::string::npos) << o.out;
+  const double F0 = text_metric(o.out, "F0");
+  const double F0_expected = text_metric(o.out, "F0_expected");
+  EXPECT_NEAR(F0_expected, 176.58, 1e-6);
+  EXPECT_LE(std::fabs(F0 / F0_expected - 1), 0.01) << o.out;
+  EXPECT_LE(text_metric(o.out, "geostatic.sigma_yy_error"), 0.01) << o.out;
+  EXPECT_EQ(o.out.find('{'), std::string::npos) << "text output looks like JSON";
+}
+
+}  // namespace
+}  // namespace caldera

@@ -1,0 +1,57 @@
+#include "scene/trapdoor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace caldera::scene {
+namespace {
+
+TEST(TrapdoorScene, LatticeWallsAndTrapdoor) {
+  const TrapdoorGeometry g{.L = 0.6, .H = 0.2, .B = 0.2, .dx = 0.004, .h = 0.006, .rho = 1800.0};
+  const Scene s = build_trapdoor(g);
+  const sph::Particles& p = s.particles;
+  EXPECT_EQ(s.boundary_layers, 3);  // 2h = 3 dx
+  EXPECT_EQ(p.n_soil, 150u * 50u);
+  // Sides: 3 layers x 50 rows each; base: 3 rows under the soil and both side walls.
+  EXPECT_EQ(p.size() - p.n_soil, 2u * 3u * 50u + 3u * (150u + 6u));
+  std::size_t trapdoor = 0;
+  double left = 1e9, right = -1e9;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_DOUBLE_EQ(p.mass[i], 1800.0 * 0.004 * 0.004);
+    if (p.is_soil(i)) {
+      EXPECT_GT(p.x[i], 0.0);
+      EXPECT_LT(p.x[i], g.L);
+      EXPECT_GT(p.y[i], 0.0);
+      EXPECT_LT(p.y[i], g.H);
+      continue;
+    }
+    const bool outside = p.x[i] < 0.0 || p.x[i] > g.L || p.y[i] < 0.0;
+    EXPECT_TRUE(outside) << i;
+    if (p.body[i] == s.trapdoor) {
+      ++trapdoor;
+      left = std::min(left, p.x[i]);
+      right = std::max(right, p.x[i]);
+      EXPECT_LT(p.y[i], 0.0);
+    }
+  }
+  EXPECT_EQ(trapdoor, 3u * 50u);
+  EXPECT_NEAR(left - 0.5 * g.dx, s.trapdoor_left(), 1e-12);
+  EXPECT_NEAR(right + 0.5 * g.dx, s.trapdoor_right(), 1e-12);
+  EXPECT_DOUBLE_EQ(s.trapdoor_right() - s.trapdoor_left(), g.B);
+}
+
+TEST(TrapdoorScene, WallsCoverTheKernelSupport) {
+  const TrapdoorGeometry g{.L = 0.1, .H = 0.05, .B = 0.02, .dx = 0.005, .h = 0.01, .rho = 1000.0};
+  const Scene s = build_trapdoor(g);
+  EXPECT_EQ(s.boundary_layers, 4);  // 2h = 4 dx
+  EXPECT_TRUE(s.bodies[s.trapdoor].name == "trapdoor");
+}
+
+TEST(TrapdoorScene, RefusesInconsistentGeometry) {
+  EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.1, .dx = 0.005}), std::invalid_argument);
+  EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.025, .dx = 0.005}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace caldera::scene
