@@ -4,6 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "core/params.hpp"
 #include "stage/geostatic.hpp"
 #include "study/runner.hpp"
@@ -28,14 +30,18 @@ void BM_ElasticBoxStep(benchmark::State& state) {
   caldera::Assembled a = caldera::assemble(params);
   caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 0.2, 0.3 / 0.7);
   for (int k = 0; k < 20; ++k) a.sim->step();
-  for (auto _ : state) a.sim->step();
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    a.sim->step();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   const double n = static_cast<double>(a.sim->particles().size());
   state.counters["particles"] = n;
   state.counters["neighbours_per_particle"] =
       static_cast<double>(a.sim->neighbours().pairs()) / n;
   state.counters["ns_per_particle_step"] =
-      benchmark::Counter(n * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
-                                       benchmark::Counter::kInvert);
+      seconds * 1e9 / (n * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ElasticBoxStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 

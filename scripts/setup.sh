@@ -25,10 +25,11 @@ fi
 sanitize=${CALDERA_SANITIZE:-0}
 if [[ $sanitize == 1 ]]; then
   build=${CALDERA_BUILD_DIR:-build-asan}
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCALDERA_SANITIZE=ON >/dev/null
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCALDERA_SANITIZE=ON -DCALDERA_BUILD_TESTS=ON -DCALDERA_BUILD_BENCH=ON >/dev/null
 else
   build=${CALDERA_BUILD_DIR:-build}
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCALDERA_SANITIZE=OFF -DCALDERA_BUILD_TESTS=ON \
+    -DCALDERA_BUILD_BENCH=ON >/dev/null
 fi
 cmake --build "$build" -j "$(nproc)" >/dev/null
 echo "$build"

@@ -81,8 +81,10 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t begin = n * t / nt;
     const std::size_t end = n * (t + 1) / nt;
-    std::vector<std::uint32_t>& idx = thread_index_[t];
-    std::vector<double>& fac = thread_factor_[t];
+    // Work on vectors local to the thread (their begin/end pointers would share a cache line in
+    // the member array and every push_back would bounce it between cores); keep the capacity.
+    std::vector<std::uint32_t> idx = std::move(thread_index_[t]);
+    std::vector<double> fac = std::move(thread_factor_[t]);
     idx.clear();
     fac.clear();
     for (std::size_t i = begin; i < end; ++i) {
@@ -123,6 +125,8 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
       std::memcpy(out.index.data() + out.offset[begin], idx.data(), idx.size() * sizeof(std::uint32_t));
       std::memcpy(out.factor.data() + out.offset[begin], fac.data(), fac.size() * sizeof(double));
     }
+    thread_index_[t] = std::move(idx);
+    thread_factor_[t] = std::move(fac);
   }
 }
 
