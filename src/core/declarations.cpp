@@ -90,20 +90,34 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
 
   // --- material ---
-  d.push_back(choice("material.model", {"elastic"}, "elastic",
-                     "constitutive model: linear isotropic elasticity"));
+  d.push_back(choice("material.model", {"elastic", "drucker-prager"}, "elastic",
+                     "constitutive model: linear isotropic elasticity, or non-associative "
+                     "Drucker-Prager plasticity (Eqs. 29-32)"));
   d.push_back(real("material.rho", "kg/m^3", open(0), closed(1e5), 1800.0, "initial mass density"));
   d.push_back(real("material.E", "Pa", open(0), closed(1e13), 1.0e7, "Young's modulus"));
   d.push_back(real("material.nu", "", closed(0), open(0.5), 0.3, "Poisson's ratio"));
   d.push_back(real("material.c", "Pa", closed(0), closed(1e10), 0.0, "cohesion (Drucker-Prager, Eq. 30)"));
   d.push_back(real("material.phi0", "degrees", closed(0), closed(89), 30.0,
                    "initial (peak) friction angle (Eqs. 30, 33)"));
-  d.push_back(real("material.phir", "degrees", closed(0), closed(89), 30.0,
-                   "residual friction angle, reached after softening (Eq. 33); at most phi0"));
+  {
+    ParamSpec s = real("material.phir", "degrees", closed(0), closed(89), std::nullopt,
+                       "residual friction angle, reached after softening (Eq. 33); at most phi0");
+    s.derived_default = "phi0 (no softening of the friction)";
+    d.push_back(std::move(s));
+  }
   d.push_back(real("material.psi0", "degrees", closed(0), closed(89), 0.0,
                    "initial dilatancy angle (Eqs. 32, 34); at most phi0"));
+  d.push_back(boolean("material.softening", false,
+                      "soften phi and psi with the accumulated plastic strain (Eqs. 33-34); "
+                      "otherwise they stay phi0 and psi0"));
   d.push_back(real("material.eta_c", "", open(0), closed(1e9), 0.1,
                    "characteristic plastic strain of the softening (Eqs. 33-34)"));
+  {
+    ParamSpec s = real("material.ell", "m", open(0), closed(1e5), std::nullopt,
+                       "intrinsic length: when given, eta_c = ell/h (Eq. 35); not with eta_c");
+    s.derived_default = "none (eta_c is used)";
+    d.push_back(std::move(s));
+  }
 
   // --- numerics ---
   d.push_back(real("numerics.h_over_dx", "", closed(1.0), closed(2.5), 1.5,

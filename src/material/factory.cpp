@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "material/drucker_prager.hpp"
 #include "material/elastic.hpp"
 
 namespace caldera::material {
@@ -14,10 +15,25 @@ std::unique_ptr<Material> elastic(const ParamSet& p) {
   return std::make_unique<Elastic>(p.real("material.E"), p.real("material.nu"));
 }
 
+std::unique_ptr<Material> drucker_prager(const ParamSet& p) {
+  DruckerPragerParams d;
+  d.E = p.real("material.E");
+  d.nu = p.real("material.nu");
+  d.c = p.real("material.c");
+  d.phi0 = p.real("material.phi0");
+  d.phir = p.has("material.phir") ? p.real("material.phir") : d.phi0;
+  d.psi0 = p.real("material.psi0");
+  d.softening = p.boolean("material.softening");
+  const double h = p.real("numerics.h_over_dx") * p.real("scene.dx");
+  d.eta_c = p.has("material.ell") ? p.real("material.ell") / h : p.real("material.eta_c");
+  return std::make_unique<DruckerPrager>(d);
+}
+
 // One line per constitutive model; `material.model` names one of them.
 const std::map<std::string, std::function<std::unique_ptr<Material>(const ParamSet&)>>& models() {
   static const std::map<std::string, std::function<std::unique_ptr<Material>(const ParamSet&)>> table = {
       {"elastic", elastic},
+      {"drucker-prager", drucker_prager},
   };
   return table;
 }

@@ -287,7 +287,7 @@ std::string fv(double v) { return format_value(ParamValue{v}); }
 void cross_check(const ParamSet& params, const std::function<std::string(const char*)>& where) {
   const double phi0 = params.real("material.phi0");
   const double psi0 = params.real("material.psi0");
-  const double phir = params.real("material.phir");
+  const double phir = params.has("material.phir") ? params.real("material.phir") : phi0;
   const std::string& angle = find_parameter("material.phi0")->unit;
   if (psi0 > phi0) {
     throw InputError(where("material.psi0") +
@@ -300,6 +300,11 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
     throw InputError(where("material.phir") +
                      ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " + angle +
                      " (the residual friction angle cannot exceed the peak), got " + fv(phir));
+  }
+  if (params.is_set("material.ell") && params.is_set("material.eta_c")) {
+    throw InputError(where("material.ell") +
+                     ": material.ell: expected either material.eta_c or material.ell "
+                     "(eta_c = ell/h, Eq. 35), not both");
   }
 
   const double L = params.real("scene.L");

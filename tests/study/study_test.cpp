@@ -259,11 +259,15 @@ TEST_F(StudyTest, ResidualFrictionAbovePeak) {
             path_ +
                 ":2: material.phir: expected phir <= phi0 = 30.0 degrees (the residual "
                 "friction angle cannot exceed the peak), got 35.0");
-  // phir left at its default: the message names the file alone.
-  EXPECT_EQ(error_of("[material]\nphi0 = 25\n"),
+  // phir left out: it follows phi0, so a lower phi0 alone is fine.
+  EXPECT_EQ(error_of("[material]\nphi0 = 25\n"), "(no error)");
+}
+
+TEST_F(StudyTest, EllAndEtaCTogether) {
+  EXPECT_EQ(error_of("[material]\neta_c = 0.1\nell = 0.0006\n"),
             path_ +
-                ": material.phir: expected phir <= phi0 = 25.0 degrees (the residual "
-                "friction angle cannot exceed the peak), got 30.0");
+                ":3: material.ell: expected either material.eta_c or material.ell "
+                "(eta_c = ell/h, Eq. 35), not both");
 }
 
 TEST_F(StudyTest, HeightNotAMultipleOfDx) {

@@ -1,0 +1,140 @@
+// One material point through the Drucker-Prager update (Eqs. 29-34).
+
+#include "material/drucker_prager.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace caldera::material {
+namespace {
+
+constexpr double kE = 1e7, kNu = 0.3;
+
+DruckerPragerParams sand(double phi, double psi) {
+  return {.E = kE, .nu = kNu, .c = 0.0, .phi0 = phi, .phir = phi, .psi0 = psi};
+}
+
+// A confined, compressed starting point: sigma_yy = -10 kPa, sigma_xx = sigma_zz = K0 sigma_yy.
+Sym3 geostatic_point() { return {-0.5e4, -1e4, -0.5e4, 0.0}; }
+
+TEST(DruckerPrager, PlaneStrainFits) {
+  // alpha = sqrt(2) tan(phi) / sqrt(9 + 12 tan^2 phi): tan 45 = 1 gives sqrt(2)/sqrt(21).
+  EXPECT_NEAR(dp_alpha(45.0), std::sqrt(2.0) / std::sqrt(21.0), 1e-15);
+  EXPECT_NEAR(dp_kc(1000.0, 45.0), 3.0 * std::sqrt(2.0) * 1000.0 / std::sqrt(21.0), 1e-11);
+  EXPECT_EQ(dp_alpha(0.0), 0.0);
+}
+
+TEST(DruckerPrager, ElasticBelowYield) {
+  const DruckerPrager dp(sand(30.0, 10.0));
+  std::vector<double> state = dp.initial_state();
+  const Sym3 de{1e-7, -2e-7, 0.0, 0.5e-7};
+  const Sym3 s = dp.update(geostatic_point(), de, state);
+  const Sym3 elastic = geostatic_point() + dp.moduli().stress_increment(de);
+  EXPECT_EQ(s.xx, elastic.xx);
+  EXPECT_EQ(s.yy, elastic.yy);
+  EXPECT_EQ(s.zz, elastic.zz);
+  EXPECT_EQ(s.xy, elastic.xy);
+  EXPECT_LT(dp.yield(s, 30.0), 0.0);
+  EXPECT_EQ(state[DruckerPrager::kEpAcc], 0.0);
+}
+
+// Simple shear in small increments: the point yields, then stays on the cone.
+void shear_to_the_cone(const DruckerPragerParams& params, int steps) {
+  const DruckerPrager dp(params);
+  std::vector<double> state = dp.initial_state();
+  Sym3 s = geostatic_point();
+  bool yielded = false;
+  const double scale = 1e4;
+  for (int k = 0; k < steps; ++k) {
+    const Sym3 before{state[0], state[1], state[2], state[3]};
+    s = dp.update(s, {0.0, 0.0, 0.0, 2e-5}, state);
+    const double f = dp.yield(s, state[DruckerPrager::kPhi]);
+    ASSERT_LE(f, 1e-9 * scale) << "step " << k;
+    const Sym3 dep = Sym3{state[0], state[1], state[2], state[3]} - before;
+    if (dep.norm() > 0.0) {
+      yielded = true;
+      EXPECT_NEAR(f, 0.0, 1e-9 * scale) << "plastic step " << k << " must end on the surface";
+      // Plastic strain direction: dQ/dsigma = s/|s| + alpha_psi 1, so the plastic volume change
+      // over the deviatoric plastic strain is 3 alpha_psi (the dilatancy ratio).
+      const double psi = params.softening ? state[DruckerPrager::kPsi] : params.psi0;
+      const double ratio = dep.trace() / dep.deviator().norm();
+      EXPECT_NEAR(ratio, 3.0 * dp_alpha(psi), params.softening ? 0.05 : 1e-9) << "step " << k;
+    }
+  }
+  EXPECT_TRUE(yielded);
+}
+
+TEST(DruckerPrager, OnTheConeAfterPlasticShearAssociative) { shear_to_the_cone(sand(30.0, 30.0), 40); }
+
+TEST(DruckerPrager, OnTheConeAfterPlasticShearNonAssociative) {
+  shear_to_the_cone(sand(49.0, 10.0), 40);
+  shear_to_the_cone(sand(30.0, 0.0), 40);
+}
+
+TEST(DruckerPrager, OnTheSoftenedConeWithSoftening) {
+  DruckerPragerParams p = sand(49.0, 30.0);
+  p.phir = 15.0;
+  p.softening = true;
+  p.eta_c = 0.01;
+  shear_to_the_cone(p, 200);
+}
+
+TEST(DruckerPrager, PureTensionReturnsToTheApex) {
+  const DruckerPrager dp(sand(30.0, 10.0));
+  std::vector<double> state = dp.initial_state();
+  const Sym3 s = dp.update({}, {1e-4, 1e-4, 0.0, 0.0}, state);
+  EXPECT_EQ(s.xx, 0.0);
+  EXPECT_EQ(s.yy, 0.0);
+  EXPECT_EQ(s.zz, 0.0);
+  EXPECT_EQ(s.xy, 0.0);
+  EXPECT_GT(state[DruckerPrager::kEpAcc], 0.0);
+  // With cohesion the apex is the mean stress c cot(phi).
+  DruckerPragerParams cohesive = sand(30.0, 10.0);
+  cohesive.c = 1000.0;
+  const DruckerPrager dc(cohesive);
+  std::vector<double> st = dc.initial_state();
+  const Sym3 t = dc.update({}, {1e-3, 1e-3, 0.0, 2e-4}, st);
+  const double apex = 1000.0 / std::tan(30.0 * std::numbers::pi / 180.0);
+  EXPECT_NEAR(t.xx, apex, 1e-9 * apex);
+  EXPECT_NEAR(t.zz, apex, 1e-9 * apex);
+  EXPECT_EQ(t.xy, 0.0);
+  EXPECT_LE(dc.yield(t, 30.0), 1e-9 * apex);
+}
+
+TEST(DruckerPrager, SofteningCurveFollowsEqs33And34) {
+  DruckerPragerParams p = sand(49.0, 30.0);
+  p.phir = 15.0;
+  p.softening = true;
+  p.eta_c = 0.1;
+  const DruckerPrager dp(p);
+  for (const double e : {0.0, 0.05, 0.1, 0.3, 1.0}) {
+    EXPECT_NEAR(dp.friction(e), 15.0 + 34.0 * std::exp(-e / 0.1), 1e-12) << e;
+    EXPECT_NEAR(dp.dilatancy(e), 30.0 * std::exp(-e / 0.1), 1e-12) << e;
+  }
+  // Through the update: the state's angles follow its accumulated plastic strain.
+  std::vector<double> state = dp.initial_state();
+  Sym3 s = geostatic_point();
+  for (int k = 0; k < 300; ++k) s = dp.update(s, {0.0, 0.0, 0.0, 1e-3}, state);
+  const double eps = state[DruckerPrager::kEpAcc];
+  EXPECT_GT(eps, 0.1);
+  EXPECT_NEAR(state[DruckerPrager::kPhi], 15.0 + 34.0 * std::exp(-eps / 0.1), 1e-12);
+  EXPECT_NEAR(state[DruckerPrager::kPsi], 30.0 * std::exp(-eps / 0.1), 1e-12);
+  const Sym3 ep{state[0], state[1], state[2], state[3]};
+  EXPECT_NEAR(eps, ep.norm(), 1e-15);
+  // Constant parameters: the angles never move.
+  const DruckerPrager constant(sand(30.0, 10.0));
+  EXPECT_EQ(constant.friction(5.0), 30.0);
+  EXPECT_EQ(constant.dilatancy(5.0), 10.0);
+}
+
+TEST(DruckerPrager, DilatancyAboveFrictionIsRefused) {
+  EXPECT_THROW(DruckerPrager(sand(30.0, 31.0)), std::invalid_argument);
+  DruckerPragerParams p = sand(30.0, 10.0);
+  p.phir = 35.0;
+  EXPECT_THROW(DruckerPrager{p}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace caldera::material
