@@ -72,12 +72,9 @@ void Geostatic::run(RunContext& ctx) {
     sim.step();
     ++steps;
     if (steps % check_every != 0) continue;
+    enforce_guards(ctx, 0.0, 0.0);
     const double ee = sim.elastic_energy();
     ratio = ee > 0.0 ? sim.kinetic_energy() / ee : INFINITY;
-    if (!std::isfinite(ratio) && ee > 0.0) {
-      throw RunError("geostatic stage: the kinetic energy is not finite at step " +
-                     std::to_string(sim.steps()) + " (the run blew up)");
-    }
     quiet = ratio < tol ? quiet + check_every : 0;
     const auto now = std::chrono::steady_clock::now();
     if (ctx.progress && now - last_report > std::chrono::milliseconds(250)) {

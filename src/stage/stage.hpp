@@ -57,6 +57,12 @@ struct RunContext {
 /// when the soil pushes the trapdoor down, as measured in the simulation's last step.
 double trapdoor_load(const RunContext& ctx);
 
+/// Checks the run-time guards (sph/guards.hpp) for the scene and throws RunError naming the
+/// step, time, trapdoor displacement, particle and check when one fails. `speed` is the
+/// loading speed (m/s): the speed limit is 10 times it plus twice the free-fall speed over
+/// the box, sqrt(2 g (H + delta_max)).
+void enforce_guards(const RunContext& ctx, double delta, double speed);
+
 class Stage {
  public:
   virtual ~Stage() = default;

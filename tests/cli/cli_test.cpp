@@ -406,5 +406,14 @@ TEST_F(CliTextTest, DefaultFormatPrintsMetricLinesAndNoProgress) {
   EXPECT_EQ(o.out.find('{'), std::string::npos) << "text output looks like JSON";
 }
 
+// A deliberately unstable run ends with the error and exit status 1, never with numbers.
+TEST_F(CliTextTest, UnstableRunFailsWithoutResults) {
+  const Outcome o = run({"run", quickstart(), "--set", "numerics.cfl=2", "--format", "json"});
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_EQ(o.out, "");
+  EXPECT_EQ(o.err.rfind("caldera: run failed: step ", 0), 0u) << o.err;
+  EXPECT_NE(o.err.find("' check: "), std::string::npos) << o.err;
+}
+
 }  // namespace
 }  // namespace caldera

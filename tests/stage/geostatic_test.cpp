@@ -79,5 +79,26 @@ TEST(Geostatic, NotConvergingIsAnError) {
   }
 }
 
+// A time step twenty times the default blows the run up; the guards stop it with the step,
+// time and particle, before any metric exists.
+TEST(Geostatic, UnstableRunIsCaughtByTheGuards) {
+  ParamSet p = coarse_box();
+  p.set("numerics.cfl", 2.0, {"test", 0});
+  p.set("stages.geostatic.init", std::string("gravity"), {"test", 0});
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr};
+  try {
+    stage::Geostatic().run(ctx);
+    FAIL() << "expected a RunError";
+  } catch (const RunError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("step ", 0), 0u) << what;
+    EXPECT_NE(what.find("failed the '"), std::string::npos) << what;
+    EXPECT_NE(what.find("particle "), std::string::npos) << what;
+  }
+  EXPECT_TRUE(m.all().empty());
+}
+
 }  // namespace
 }  // namespace caldera
