@@ -7,6 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "core/error.hpp"
+
 namespace caldera::sph {
 
 std::size_t NeighbourSearch::cell_of(double px, double py) const {
@@ -26,17 +28,19 @@ void NeighbourSearch::bin(const Particles& p, double cell_size) {
     ymax = std::max(ymax, p.y[i]);
   }
   if (!std::isfinite(xmin + xmax + ymin + ymax)) {
-    throw std::runtime_error("NeighbourSearch: a particle position is not finite");
+    throw RunError("neighbour search: a particle position is not finite (the run blew up)");
   }
   x0_ = xmin;
   y0_ = ymin;
   inv_cell_ = 1.0 / cell_size;
-  nx_ = static_cast<std::size_t>((xmax - xmin) * inv_cell_) + 1;
-  ny_ = static_cast<std::size_t>((ymax - ymin) * inv_cell_) + 1;
-  if (static_cast<double>(nx_) * static_cast<double>(ny_) > 4.0 * static_cast<double>(n) + 1e6) {
+  const double ex = std::floor((xmax - xmin) * inv_cell_) + 1.0;
+  const double ey = std::floor((ymax - ymin) * inv_cell_) + 1.0;
+  if (ex * ey > 4.0 * static_cast<double>(n) + 1e6) {
     // Particles scattered far apart (a blown-up run): a dense grid would exhaust memory.
-    throw std::runtime_error("NeighbourSearch: particles are spread over too many cells");
+    throw RunError("neighbour search: particles are spread over too many cells (the run blew up)");
   }
+  nx_ = static_cast<std::size_t>(ex);
+  ny_ = static_cast<std::size_t>(ey);
   const std::size_t ncell = nx_ * ny_;
   cell_start_.assign(ncell + 1, 0);
   std::vector<std::uint32_t> key(n);
