@@ -38,10 +38,8 @@ void BM_ElasticBoxStep(benchmark::State& state) {
   }
   const double n = static_cast<double>(a.sim->particles().size());
   state.counters["particles"] = n;
-  state.counters["neighbours_per_particle"] =
-      static_cast<double>(a.sim->neighbours().pairs()) / n;
-  state.counters["ns_per_particle_step"] =
-      seconds * 1e9 / (n * static_cast<double>(state.iterations()));
+  state.counters["neighbours_per_particle"] = static_cast<double>(a.sim->neighbours().pairs()) / n;
+  state.counters["ns_per_particle_step"] = seconds * 1e9 / (n * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ElasticBoxStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 

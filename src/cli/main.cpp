@@ -50,7 +50,8 @@ void print_text(const caldera::RunResult& r) {
   }
 }
 
-int run_command(const std::string& path, const std::vector<std::string>& overrides, const std::string& format) {
+int run_command(const std::string& path, const std::vector<std::string>& overrides,
+                const std::string& format) {
   const caldera::Study study = caldera::load_study(path, overrides);
   caldera::cli::TerminalProgress progress(isatty(STDERR_FILENO) != 0);
   const caldera::RunResult result = caldera::run_study(study, &progress);

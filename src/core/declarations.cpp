@@ -87,7 +87,8 @@ std::vector<ParamSpec> make_declarations() {
                    "initial particle spacing (square lattice); L, H and B must be multiples of it"));
   d.push_back(choice("scene.wall", {"no-slip", "free-slip"}, "no-slip",
                      "condition of every wall (sides, base and trapdoor) on the soil's tangential motion"));
-  d.push_back(real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
+  d.push_back(
+      real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
 
   // --- material ---
   d.push_back(choice("material.model", {"elastic", "drucker-prager"}, "elastic",
@@ -128,8 +129,9 @@ std::vector<ParamSpec> make_declarations() {
                    "linear artificial viscosity coefficient (Eq. A.9)"));
   d.push_back(real("numerics.beta_visc", "", closed(0), closed(10), 0.0,
                    "quadratic artificial viscosity coefficient (Eq. A.9)"));
-  d.push_back(boolean("numerics.kernel_correction", true,
-                      "correct the kernel gradient in the velocity gradient and continuity (Eqs. A.11-A.12)"));
+  d.push_back(
+      boolean("numerics.kernel_correction", true,
+              "correct the kernel gradient in the velocity gradient and continuity (Eqs. A.11-A.12)"));
   d.push_back(integer("numerics.sort_every", 1, 1000000, 20,
                       "re-sort the particles by cell every this many steps (changes round-off only)"));
   d.push_back(integer("numerics.threads", 0, 4096, 0,
@@ -148,8 +150,9 @@ std::vector<ParamSpec> make_declarations() {
   }
   d.push_back(real("stages.geostatic.damping", "", closed(0), closed(10), 1.0,
                    "velocity damping as a fraction of critical for the column's fundamental mode"));
-  d.push_back(real("stages.geostatic.kinetic_tol", "", open(0), open(1), 1e-6,
-                   "stop when kinetic over elastic strain energy stays below this for one fundamental period"));
+  d.push_back(
+      real("stages.geostatic.kinetic_tol", "", open(0), open(1), 1e-6,
+           "stop when kinetic over elastic strain energy stays below this for one fundamental period"));
   d.push_back(integer("stages.geostatic.max_steps", 1, 1000000000, 200000,
                       "give up (the run fails) if not converged within this many steps"));
 

@@ -128,8 +128,7 @@ const ParamSpec& declared(std::string_view key) {
 
 void require_type(const ParamSpec& spec, bool ok, const char* wanted) {
   if (!ok) {
-    throw std::logic_error("parameter '" + spec.key + "' is " + type_word(spec.type) + ", not " +
-                           wanted);
+    throw std::logic_error("parameter '" + spec.key + "' is " + type_word(spec.type) + ", not " + wanted);
   }
 }
 
@@ -143,8 +142,7 @@ const ParamValue& require_value(const ParamValue* value, std::string_view key) {
 
 const ParamSpec* find_parameter(std::string_view key) {
   const auto& all = declared_parameters();
-  const auto it =
-      std::find_if(all.begin(), all.end(), [&](const ParamSpec& s) { return s.key == key; });
+  const auto it = std::find_if(all.begin(), all.end(), [&](const ParamSpec& s) { return s.key == key; });
   return it == all.end() ? nullptr : &*it;
 }
 
@@ -187,8 +185,7 @@ std::string format_parameter_listing() {
       out += type_word(spec.type);
     }
     if (!spec.unit.empty()) out += ", " + spec.unit;
-    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer) &&
-        (spec.min || spec.max)) {
+    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer) && (spec.min || spec.max)) {
       out += ", in " + format_interval(spec);
     }
     if (spec.fallback) {
@@ -202,9 +199,7 @@ std::string format_parameter_listing() {
   return out;
 }
 
-std::string ParamOrigin::where() const {
-  return line > 0 ? source + ":" + std::to_string(line) : source;
-}
+std::string ParamOrigin::where() const { return line > 0 ? source + ":" + std::to_string(line) : source; }
 
 void ParamSet::set(const std::string& key, ParamValue value, ParamOrigin origin) {
   const ParamSpec& spec = declared(key);

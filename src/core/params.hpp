@@ -26,16 +26,16 @@ struct Bound {
 };
 
 struct ParamSpec {
-  std::string key;                      ///< full dotted name, e.g. "scene.dx"
+  std::string key;  ///< full dotted name, e.g. "scene.dx"
   ParamType type = ParamType::Real;
-  std::string unit;                     ///< "m", "Pa", "kg/m^3", "degrees", "" if dimensionless
-  std::optional<Bound> min;             ///< numeric lower bound (Real, Integer)
-  std::optional<Bound> max;             ///< numeric upper bound (Real, Integer)
-  std::vector<std::string> choices;     ///< allowed names (Choice)
-  std::optional<ParamValue> fallback;   ///< the default; nullopt when derived from others
-  std::string derived_default;          ///< for derived defaults, how, e.g. "nu/(1-nu)"
-  std::string description;              ///< one line
-  bool physics = true;                  ///< changes the results (part of a run's identity)
+  std::string unit;                    ///< "m", "Pa", "kg/m^3", "degrees", "" if dimensionless
+  std::optional<Bound> min;            ///< numeric lower bound (Real, Integer)
+  std::optional<Bound> max;            ///< numeric upper bound (Real, Integer)
+  std::vector<std::string> choices;    ///< allowed names (Choice)
+  std::optional<ParamValue> fallback;  ///< the default; nullopt when derived from others
+  std::string derived_default;         ///< for derived defaults, how, e.g. "nu/(1-nu)"
+  std::string description;             ///< one line
+  bool physics = true;                 ///< changes the results (part of a run's identity)
 };
 
 /// All declared parameters, in the order `caldera params` lists them.

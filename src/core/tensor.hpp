@@ -21,15 +21,24 @@ struct Sym3 {
   double norm() const { return std::sqrt(dot(*this)); }
 
   constexpr Sym3& operator+=(const Sym3& b) {
-    xx += b.xx; yy += b.yy; zz += b.zz; xy += b.xy;
+    xx += b.xx;
+    yy += b.yy;
+    zz += b.zz;
+    xy += b.xy;
     return *this;
   }
   constexpr Sym3& operator-=(const Sym3& b) {
-    xx -= b.xx; yy -= b.yy; zz -= b.zz; xy -= b.xy;
+    xx -= b.xx;
+    yy -= b.yy;
+    zz -= b.zz;
+    xy -= b.xy;
     return *this;
   }
   constexpr Sym3& operator*=(double s) {
-    xx *= s; yy *= s; zz *= s; xy *= s;
+    xx *= s;
+    yy *= s;
+    zz *= s;
+    xy *= s;
     return *this;
   }
   static constexpr Sym3 identity() { return {1.0, 1.0, 1.0, 0.0}; }

@@ -19,12 +19,12 @@ namespace caldera::material {
 
 struct DruckerPragerParams {
   double E = 1e7, nu = 0.3;
-  double c = 0.0;             ///< cohesion (Pa)
-  double phi0 = 30.0;         ///< initial friction angle (degrees)
-  double phir = 30.0;         ///< residual friction angle (degrees)
-  double psi0 = 0.0;          ///< initial dilatancy angle (degrees)
-  bool softening = false;     ///< phi and psi follow Eqs. 33-34; otherwise constant
-  double eta_c = 0.1;         ///< characteristic plastic strain of the softening
+  double c = 0.0;          ///< cohesion (Pa)
+  double phi0 = 30.0;      ///< initial friction angle (degrees)
+  double phir = 30.0;      ///< residual friction angle (degrees)
+  double psi0 = 0.0;       ///< initial dilatancy angle (degrees)
+  bool softening = false;  ///< phi and psi follow Eqs. 33-34; otherwise constant
+  double eta_c = 0.1;      ///< characteristic plastic strain of the softening
 };
 
 /// alpha of Eqs. 30 and 32 for an angle in degrees.

@@ -18,8 +18,8 @@ struct Scene {
   std::string type;
   double L = 0.0, H = 0.0, B = 0.0, dx = 0.0, h = 0.0;
   sph::Particles particles;
-  std::vector<sph::Body> bodies;   ///< bodies[0] stands for the soil itself
-  sph::BodyId trapdoor = 0;        ///< the body that the lowering stage moves
+  std::vector<sph::Body> bodies;  ///< bodies[0] stands for the soil itself
+  sph::BodyId trapdoor = 0;       ///< the body that the lowering stage moves
   int boundary_layers = 0;
 
   double trapdoor_left() const { return 0.5 * (L - B); }

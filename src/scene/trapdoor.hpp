@@ -7,8 +7,8 @@ namespace caldera::scene {
 
 struct TrapdoorGeometry {
   double L = 0.6, H = 0.2, B = 0.2, dx = 0.004;
-  double h = 0.006;          ///< smoothing length; the walls are at least 2h thick
-  double rho = 1800.0;       ///< initial density of soil and dummy particles
+  double h = 0.006;     ///< smoothing length; the walls are at least 2h thick
+  double rho = 1800.0;  ///< initial density of soil and dummy particles
   bool free_slip = false;
 };
 

@@ -5,7 +5,7 @@
 namespace caldera::sph {
 
 void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
-                                 const WendlandC2& kernel, const Numerics& num, const StepFields& f) {
+                          const WendlandC2& kernel, const Numerics& num, const StepFields& f) {
   const std::size_t n = p.size();
 #pragma omp parallel for num_threads(num.threads) schedule(static)
   for (std::size_t b = p.n_soil; b < n; ++b) {

@@ -20,7 +20,7 @@ namespace caldera::sph {
 /// keeps its body's velocity (Appendix A). Without soil neighbours the stress is zero and the
 /// velocity the body's.
 void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
-                                 const WendlandC2& kernel, const Numerics& num, const StepFields& f);
+                          const WendlandC2& kernel, const Numerics& num, const StepFields& f);
 
 /// Sets every boundary particle's velocity to its body's (before the extrapolation above).
 void apply_body_velocities(Particles& p, const std::vector<Body>& bodies);

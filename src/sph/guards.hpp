@@ -20,10 +20,10 @@ struct GuardLimits {
 };
 
 struct GuardViolation {
-  std::string check;         ///< "non-finite state", "speed", "left the box", "density"
-  std::uint32_t particle;    ///< the particle's identity (its index at creation)
-  double x, y;               ///< where it was
-  std::string detail;        ///< the offending value against its limit
+  std::string check;       ///< "non-finite state", "speed", "left the box", "density"
+  std::uint32_t particle;  ///< the particle's identity (its index at creation)
+  double x, y;             ///< where it was
+  std::string detail;      ///< the offending value against its limit
 };
 
 /// The first violation among the soil particles (in index order), or nothing.

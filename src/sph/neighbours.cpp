@@ -68,8 +68,7 @@ std::vector<std::uint32_t> NeighbourSearch::cell_order(const Particles& p, doubl
   return order;
 }
 
-void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int threads,
-                            NeighbourList& out) {
+void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out) {
   const double support = kernel.support();
   bin(p, support);
   const std::size_t n = p.size();
@@ -94,10 +93,10 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
     for (std::size_t i = begin; i < end; ++i) {
       const double xi = p.x[i], yi = p.y[i];
       const bool soil = p.is_soil(i);
-      const auto cx = static_cast<std::ptrdiff_t>(std::min(
-          static_cast<std::size_t>((xi - x0_) * inv_cell_), nx_ - 1));
-      const auto cy = static_cast<std::ptrdiff_t>(std::min(
-          static_cast<std::size_t>((yi - y0_) * inv_cell_), ny_ - 1));
+      const auto cx =
+          static_cast<std::ptrdiff_t>(std::min(static_cast<std::size_t>((xi - x0_) * inv_cell_), nx_ - 1));
+      const auto cy =
+          static_cast<std::ptrdiff_t>(std::min(static_cast<std::size_t>((yi - y0_) * inv_cell_), ny_ - 1));
       std::size_t count = 0;
       for (std::ptrdiff_t gy = std::max<std::ptrdiff_t>(cy - 1, 0);
            gy <= std::min<std::ptrdiff_t>(cy + 1, static_cast<std::ptrdiff_t>(ny_) - 1); ++gy) {

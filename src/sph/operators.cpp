@@ -6,9 +6,8 @@ namespace caldera::sph::ops {
 namespace {
 
 /// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j.
-inline void pair_term(const Particles& p, const Numerics& num,
-                      const StepFields& f, std::size_t i, std::size_t j, double factor, double& tx,
-                      double& ty) {
+inline void pair_term(const Particles& p, const Numerics& num, const StepFields& f, std::size_t i,
+                      std::size_t j, double factor, double& tx, double& ty) {
   const double rx = p.x[i] - p.x[j];
   const double ry = p.y[i] - p.y[j];
   const double gx = factor * rx;
@@ -51,8 +50,7 @@ Mat2 correction_inverse(const Mat2& m, bool enabled) {
   return {m.d * inv, -m.b * inv, -m.c * inv, m.a * inv};
 }
 
-void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num,
-                       StepFields& f) {
+void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
   const std::size_t n = p.n_soil;
 #pragma omp parallel for num_threads(num.threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {

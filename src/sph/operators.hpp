@@ -19,8 +19,7 @@ void particle_quantities(const Particles& p, const Numerics& num, StepFields& f)
 ///   grad v_i = G_i M_i^-1,  d = sym(grad v),  omega = skew(grad v),
 /// and continuity (Eq. 20) with the corrected gradient: drho_i/dt = sum_j m_j v_ij . M_i^-T grad_i W_ij.
 /// Fills f.dxx, f.dyy, f.dxy, f.wxy and f.drho for soil particles.
-void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num,
-                       StepFields& f);
+void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
 
 /// Momentum (Eq. 19 with A.8-A.10), with the uncorrected kernel gradient so that momentum is
 /// conserved: a_i = sum_j m_j [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij + g - c v_i.

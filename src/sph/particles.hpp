@@ -19,14 +19,14 @@ inline constexpr BodyId kSoil = 0;
 struct Particles {
   std::size_t n_soil = 0;
 
-  std::vector<double> x, y;        // position (m)
-  std::vector<double> vx, vy;      // velocity (m/s)
-  std::vector<double> mass;        // per unit thickness (kg/m)
-  std::vector<double> rho;         // density (kg/m^3)
+  std::vector<double> x, y;                // position (m)
+  std::vector<double> vx, vy;              // velocity (m/s)
+  std::vector<double> mass;                // per unit thickness (kg/m)
+  std::vector<double> rho;                 // density (kg/m^3)
   std::vector<double> sxx, syy, szz, sxy;  // Cauchy stress, tension positive (Pa)
   std::vector<double> exx, eyy, exy;       // accumulated total strain (Eq. A.6); ezz = 0
-  std::vector<BodyId> body;        // kSoil or a boundary body
-  std::vector<std::uint32_t> id;   // identity: the index at creation, kept through sorting
+  std::vector<BodyId> body;                // kSoil or a boundary body
+  std::vector<std::uint32_t> id;           // identity: the index at creation, kept through sorting
 
   /// Material state variables, particle-major: state[i * n_state + k].
   std::size_t n_state = 0;
@@ -38,7 +38,10 @@ struct Particles {
 
   Sym3 stress(std::size_t i) const { return {sxx[i], syy[i], szz[i], sxy[i]}; }
   void set_stress(std::size_t i, const Sym3& s) {
-    sxx[i] = s.xx; syy[i] = s.yy; szz[i] = s.zz; sxy[i] = s.xy;
+    sxx[i] = s.xx;
+    syy[i] = s.yy;
+    szz[i] = s.zz;
+    sxy[i] = s.xy;
   }
 
   /// Appends one particle (all fields zero except those given); soil particles must all be added
@@ -51,9 +54,19 @@ struct Particles {
   /// Calls f(name, vector) for every per-particle double array with one value per particle.
   template <class F>
   void for_each_array(F&& f) {
-    f("x", x); f("y", y); f("vx", vx); f("vy", vy); f("mass", mass); f("rho", rho);
-    f("sxx", sxx); f("syy", syy); f("szz", szz); f("sxy", sxy);
-    f("exx", exx); f("eyy", eyy); f("exy", exy);
+    f("x", x);
+    f("y", y);
+    f("vx", vx);
+    f("vy", vy);
+    f("mass", mass);
+    f("rho", rho);
+    f("sxx", sxx);
+    f("syy", syy);
+    f("szz", szz);
+    f("sxy", sxy);
+    f("exx", exx);
+    f("eyy", eyy);
+    f("exy", exy);
   }
 
   /// Reorders every array so that new index k holds old particle order[k]. `order` must keep

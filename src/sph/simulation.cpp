@@ -9,8 +9,8 @@
 namespace caldera::sph {
 
 void StepFields::resize(std::size_t n) {
-  for (std::vector<double>* a : {&volume, &inv_rho, &sound, &ax, &ay, &drho, &dxx, &dyy, &dxy, &wxy,
-                                 &bfx, &bfy}) {
+  for (std::vector<double>* a :
+       {&volume, &inv_rho, &sound, &ax, &ay, &drho, &dxx, &dyy, &dxy, &wxy, &bfx, &bfy}) {
     a->resize(n);
   }
 }
@@ -40,9 +40,7 @@ Simulation::Simulation(Particles particles, std::vector<Body> bodies, const mate
   fields_.resize(particles_.size());
 }
 
-void Simulation::sort_particles() {
-  particles_.permute(search_.cell_order(particles_, kernel_.support()));
-}
+void Simulation::sort_particles() { particles_.permute(search_.cell_order(particles_, kernel_.support())); }
 
 void Simulation::step() {
   if (steps_ % numerics_.sort_every == 0) sort_particles();
@@ -76,8 +74,7 @@ void Simulation::integrate() {
     // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), then the constitutive response.
     const double r = dt * f.wxy[i];
     const double sxy = p.sxy[i];
-    Sym3 s{p.sxx[i] + 2.0 * r * sxy, p.syy[i] - 2.0 * r * sxy, p.szz[i],
-           sxy + r * (p.syy[i] - p.sxx[i])};
+    Sym3 s{p.sxx[i] + 2.0 * r * sxy, p.syy[i] - 2.0 * r * sxy, p.szz[i], sxy + r * (p.syy[i] - p.sxx[i])};
     const Sym3 de{f.dxx[i] * dt, f.dyy[i] * dt, 0.0, f.dxy[i] * dt};
     s = mat.update(s, de, std::span<double>(p.state.data() + i * nstate, nstate));
     p.set_stress(i, s);

@@ -26,11 +26,11 @@ struct Body {
 };
 
 struct Numerics {
-  double h = 0.0;             ///< smoothing length (m)
-  double dt = 0.0;            ///< time step (s)
-  double young = 0.0;         ///< E, for the numerical sound speed c_s = sqrt(E/rho) (Eq. A.7)
-  double alpha_visc = 0.4;    ///< Eq. A.9
-  double beta_visc = 0.0;     ///< Eq. A.9
+  double h = 0.0;           ///< smoothing length (m)
+  double dt = 0.0;          ///< time step (s)
+  double young = 0.0;       ///< E, for the numerical sound speed c_s = sqrt(E/rho) (Eq. A.7)
+  double alpha_visc = 0.4;  ///< Eq. A.9
+  double beta_visc = 0.0;   ///< Eq. A.9
   bool kernel_correction = true;
   int threads = 1;
   int sort_every = 20;

@@ -29,8 +29,9 @@ GeostaticCheck check_geostatic(const sph::Particles& p, const scene::Scene& s, d
     ++c.count;
   }
   if (c.count == 0) {
-    throw RunError("geostatic check: no soil particle lies farther than 2h from every wall and the "
-                   "free surface; make the box larger or dx smaller");
+    throw RunError(
+        "geostatic check: no soil particle lies farther than 2h from every wall and the "
+        "free surface; make the box larger or dx smaller");
   }
   c.K0 = ratio_sum / static_cast<double>(c.count);
   return c;
@@ -64,8 +65,8 @@ void Geostatic::run(RunContext& ctx) {
   while (quiet < window) {
     if (steps >= max_steps) {
       std::ostringstream msg;
-      msg << "geostatic stage did not converge in " << max_steps << " steps (kinetic/elastic energy "
-          << ratio << ", stages.geostatic.kinetic_tol = " << tol
+      msg << "geostatic stage did not converge in " << max_steps << " steps (kinetic/elastic energy " << ratio
+          << ", stages.geostatic.kinetic_tol = " << tol
           << "); raise stages.geostatic.max_steps or check the damping";
       throw RunError(msg.str());
     }

@@ -41,8 +41,8 @@ void enforce_guards(const RunContext& ctx, double delta, double speed) {
   std::ostringstream msg;
   msg.precision(6);
   msg << "step " << ctx.sim.steps() << ", t = " << ctx.sim.time() << " s, delta = " << delta
-      << " m: particle " << v->particle << " at (" << v->x << ", " << v->y << ") failed the '"
-      << v->check << "' check: " << v->detail << " (the run is unstable: lower numerics.cfl, "
+      << " m: particle " << v->particle << " at (" << v->x << ", " << v->y << ") failed the '" << v->check
+      << "' check: " << v->detail << " (the run is unstable: lower numerics.cfl, "
       << "raise numerics.alpha_visc, or refine the scene)";
   throw RunError(msg.str());
 }

@@ -33,10 +33,10 @@ class Metrics {
 struct ProgressInfo {
   std::string_view stage;
   long step = 0;
-  double delta = 0.0;     ///< trapdoor displacement (m)
-  double fy = 0.0;        ///< trapdoor load F_y (N/m)
-  double fraction = -1;   ///< share of the stage done, in [0, 1]; negative when unknown
-  std::string detail;     ///< stage-specific, e.g. "KE/Ee 3.1e-05 (target 1e-06)"
+  double delta = 0.0;    ///< trapdoor displacement (m)
+  double fy = 0.0;       ///< trapdoor load F_y (N/m)
+  double fraction = -1;  ///< share of the stage done, in [0, 1]; negative when unknown
+  std::string detail;    ///< stage-specific, e.g. "KE/Ee 3.1e-05 (target 1e-06)"
 };
 
 class ProgressSink {

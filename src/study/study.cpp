@@ -29,8 +29,7 @@ constexpr const char* kSeeParams = "; see 'caldera params' for the declared keys
 bool is_table_prefix(std::string_view key) {
   const auto& all = declared_parameters();
   return std::any_of(all.begin(), all.end(), [&](const ParamSpec& s) {
-    return s.key.size() > key.size() && s.key.compare(0, key.size(), key) == 0 &&
-           s.key[key.size()] == '.';
+    return s.key.size() > key.size() && s.key.compare(0, key.size(), key) == 0 && s.key[key.size()] == '.';
   });
 }
 
@@ -109,10 +108,8 @@ std::string describe_node(const toml::node& node) {
   return "nothing";
 }
 
-[[noreturn]] void throw_expected(const std::string& where, const ParamSpec& spec,
-                                 const std::string& got) {
-  throw InputError(where + ": " + spec.key + ": expected " + describe_expected(spec) + ", got " +
-                   got);
+[[noreturn]] void throw_expected(const std::string& where, const ParamSpec& spec, const std::string& got) {
+  throw InputError(where + ": " + spec.key + ": expected " + describe_expected(spec) + ", got " + got);
 }
 
 bool in_range(const ParamSpec& spec, double v) {
@@ -203,11 +200,9 @@ struct Leaf {
 /// key, so an unknown key is reported whole ("scen.dx", which suggests "scene.dx").
 void collect(const toml::table& table, const std::string& prefix, std::vector<Leaf>& out) {
   for (auto&& [name, node] : table) {
-    const std::string key =
-        prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+    const std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
     const toml::table* sub = node.as_table();
-    if (sub != nullptr && find_parameter(key) == nullptr &&
-        (!sub->empty() || is_table_prefix(key))) {
+    if (sub != nullptr && find_parameter(key) == nullptr && (!sub->empty() || is_table_prefix(key))) {
       collect(*sub, key, out);
     } else {
       out.push_back({key, &node, node.source().begin});
@@ -232,8 +227,8 @@ void apply_file(ParamSet& params, const toml::table& doc, const std::string& pat
         const auto& first =
             *std::find_if(declared_parameters().begin(), declared_parameters().end(),
                           [&](const ParamSpec& s) { return s.key.rfind(leaf.key + ".", 0) == 0; });
-        throw InputError(where + ": " + leaf.key + ": expected a table of parameters such as '" +
-                         first.key + "', got " + describe_node(*leaf.node));
+        throw InputError(where + ": " + leaf.key + ": expected a table of parameters such as '" + first.key +
+                         "', got " + describe_node(*leaf.node));
       }
       throw_unknown_key(where, leaf.key);
     }
@@ -290,16 +285,15 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   const double phir = params.has("material.phir") ? params.real("material.phir") : phi0;
   const std::string& angle = find_parameter("material.phi0")->unit;
   if (psi0 > phi0) {
-    throw InputError(where("material.psi0") +
-                     ": material.psi0: expected psi0 <= phi0 = " + fv(phi0) + " " + angle +
+    throw InputError(where("material.psi0") + ": material.psi0: expected psi0 <= phi0 = " + fv(phi0) + " " +
+                     angle +
                      " (a dilatancy angle above the friction angle makes the plastic work "
                      "negative), got " +
                      fv(psi0));
   }
   if (phir > phi0) {
-    throw InputError(where("material.phir") +
-                     ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " + angle +
-                     " (the residual friction angle cannot exceed the peak), got " + fv(phir));
+    throw InputError(where("material.phir") + ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " +
+                     angle + " (the residual friction angle cannot exceed the peak), got " + fv(phir));
   }
   if (params.is_set("material.ell") && params.is_set("material.eta_c")) {
     throw InputError(where("material.ell") +
@@ -312,23 +306,22 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   const double dx = params.real("scene.dx");
   const std::string& m = find_parameter("scene.dx")->unit;
   if (B >= L) {
-    throw InputError(where("scene.B") + ": scene.B: expected less than scene.L = " + fv(L) + " " +
-                     m + ", got " + fv(B));
+    throw InputError(where("scene.B") + ": scene.B: expected less than scene.L = " + fv(L) + " " + m +
+                     ", got " + fv(B));
   }
   for (const char* key : {"scene.H", "scene.B", "scene.L"}) {
     const double v = params.real(key);
     if (!is_multiple(v, dx)) {
-      throw InputError(where(key) + ": " + key + ": expected a multiple of scene.dx = " + fv(dx) +
-                       " " + m + ", got " + fv(v) + " (" + approx(v / dx) + " dx)");
+      throw InputError(where(key) + ": " + key + ": expected a multiple of scene.dx = " + fv(dx) + " " + m +
+                       ", got " + fv(v) + " (" + approx(v / dx) + " dx)");
     }
   }
   const double half = (L - B) / 2;
   if (!is_multiple(half, dx)) {
-    throw InputError(
-        where("scene.B") +
-        ": scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) + " " +
-        m + " so the trapdoor's edges fall between particles, got (L - B)/2 = " + approx(half) +
-        " " + m + " (" + approx(half / dx) + " dx)");
+    throw InputError(where("scene.B") +
+                     ": scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) +
+                     " " + m + " so the trapdoor's edges fall between particles, got (L - B)/2 = " +
+                     approx(half) + " " + m + " (" + approx(half / dx) + " dx)");
   }
 }
 
@@ -388,8 +381,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& overri
   });
 
   const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
-  study.name =
-      named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
+  study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
   return study;
 }
 

@@ -137,10 +137,9 @@ TEST_F(CliBadInputTest, UnknownKey) {
 TEST_F(CliBadInputTest, UnknownKeyWithARelativePath) {
   // The child runs in dir_, so a bare file name is found there and quoted as typed.
   write("[material]\nmu = 0.3\n");
-  expect_refused({},
-                 std::string("study.toml:2: unknown key 'material.mu'") + kSee +
-                     " (did you mean 'material.nu'?)",
-                 "study.toml");
+  expect_refused(
+      {}, std::string("study.toml:2: unknown key 'material.mu'") + kSee + " (did you mean 'material.nu'?)",
+      "study.toml");
 }
 
 TEST_F(CliBadInputTest, WrongType) {
@@ -165,14 +164,12 @@ TEST_F(CliBadInputTest, DilatancyAboveFriction) {
 
 TEST_F(CliBadInputTest, HeightNotAMultipleOfDx) {
   write("[scene]\ndx = 0.004\nH = 0.201\n");
-  expect_refused(
-      {}, path_ + ":3: scene.H: expected a multiple of scene.dx = 0.004 m, got 0.201 (50.25 dx)");
+  expect_refused({}, path_ + ":3: scene.H: expected a multiple of scene.dx = 0.004 m, got 0.201 (50.25 dx)");
 }
 
 TEST_F(CliBadInputTest, TrapdoorWidthNotAMultipleOfDx) {
   write("[scene]\nB = 0.203\n");
-  expect_refused(
-      {}, path_ + ":2: scene.B: expected a multiple of scene.dx = 0.004 m, got 0.203 (50.75 dx)");
+  expect_refused({}, path_ + ":2: scene.B: expected a multiple of scene.dx = 0.004 m, got 0.203 (50.75 dx)");
 }
 
 TEST_F(CliBadInputTest, TrapdoorNotNarrowerThanTheBox) {
@@ -292,27 +289,25 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   ASSERT_TRUE(doc.contains("metrics") && doc["metrics"].is_object());
 
   // What quickstart.toml sets; every other parameter with a default must show that default.
-  const std::map<std::string, json> in_file = {
-      {"study.name", "quickstart"},
-      {"study.description", "coarse box at rest under gravity"},
-      {"scene.L", 0.3},
-      {"scene.H", 0.1},
-      {"scene.B", 0.1},
-      {"scene.dx", 0.005},
-      {"scene.wall", "no-slip"},
-      {"material.model", "elastic"},
-      {"material.rho", 1800.0},
-      {"material.E", 1.0e7},
-      {"material.nu", 0.3},
-      {"stages.geostatic.init", "k0"}};
+  const std::map<std::string, json> in_file = {{"study.name", "quickstart"},
+                                               {"study.description", "coarse box at rest under gravity"},
+                                               {"scene.L", 0.3},
+                                               {"scene.H", 0.1},
+                                               {"scene.B", 0.1},
+                                               {"scene.dx", 0.005},
+                                               {"scene.wall", "no-slip"},
+                                               {"material.model", "elastic"},
+                                               {"material.rho", 1800.0},
+                                               {"material.E", 1.0e7},
+                                               {"material.nu", 0.3},
+                                               {"stages.geostatic.init", "k0"}};
   const json& params = doc["parameters"];
   for (const ParamSpec& spec : declared_parameters()) {
     const auto it = in_file.find(spec.key);
     if (!spec.fallback && it == in_file.end()) continue;
     ASSERT_TRUE(params.contains(spec.key)) << spec.key;
-    const json expected = it != in_file.end()
-                              ? it->second
-                              : std::visit([](const auto& x) { return json(x); }, *spec.fallback);
+    const json expected =
+        it != in_file.end() ? it->second : std::visit([](const auto& x) { return json(x); }, *spec.fallback);
     EXPECT_EQ(params[spec.key], expected) << spec.key;
     if (spec.type == ParamType::Real) {
       EXPECT_TRUE(params[spec.key].is_number_float()) << spec.key;

@@ -178,8 +178,8 @@ TEST(ParamsSet, AnIntegerStoredForARealReadsAsADouble) {
   p.set("material.phi0", std::int64_t{30}, ParamOrigin{"a.toml", 1});
   EXPECT_EQ(p.real("material.phi0"), 30.0);
   const auto all = p.resolved();
-  const auto it = std::find_if(all.begin(), all.end(),
-                               [](const auto& e) { return e.first == "material.phi0"; });
+  const auto it =
+      std::find_if(all.begin(), all.end(), [](const auto& e) { return e.first == "material.phi0"; });
   ASSERT_NE(it, all.end());
   EXPECT_EQ(it->second, ParamValue{30.0});
 }
@@ -265,22 +265,18 @@ TEST(ParamsListing, HasABlockForEveryKeyInOrder) {
 TEST(ParamsListing, HeaderLinesShowTypeUnitRangeAndDefault) {
   const std::string listing = format_parameter_listing();
   auto has_line = [&](const std::string& line) {
-    return listing.rfind(line + "\n", 0) == 0 ||
-           listing.find("\n" + line + "\n") != std::string::npos;
+    return listing.rfind(line + "\n", 0) == 0 || listing.find("\n" + line + "\n") != std::string::npos;
   };
   EXPECT_TRUE(has_line("scene.dx  real, m, in (0, 1000], default 0.004"));
-  EXPECT_TRUE(has_line(
-      "    initial particle spacing (square lattice); L, H and B must be multiples of it"));
+  EXPECT_TRUE(has_line("    initial particle spacing (square lattice); L, H and B must be multiples of it"));
   EXPECT_TRUE(has_line("scene.wall  choice of \"no-slip\", \"free-slip\", default \"no-slip\""));
   EXPECT_TRUE(has_line("material.nu  real, in [0, 0.5), default 0.3"));
   EXPECT_TRUE(has_line("material.phi0  real, degrees, in [0, 89], default 30.0"));
   EXPECT_TRUE(has_line("numerics.sort_every  integer, in [1, 1000000], default 20"));
   EXPECT_TRUE(has_line("numerics.threads  integer, in [0, 4096], default 0 (not physics)"));
   EXPECT_TRUE(has_line("numerics.kernel_correction  boolean, default true"));
-  EXPECT_TRUE(
-      has_line("stages.geostatic.K0  real, in [0, 10], default: nu/(1-nu), the elastic value"));
-  EXPECT_TRUE(
-      has_line("study.name  string, default: the study file's name without .toml (not physics)"));
+  EXPECT_TRUE(has_line("stages.geostatic.K0  real, in [0, 10], default: nu/(1-nu), the elastic value"));
+  EXPECT_TRUE(has_line("study.name  string, default: the study file's name without .toml (not physics)"));
   EXPECT_TRUE(has_line("study.description  string, default \"\" (not physics)"));
 }
 

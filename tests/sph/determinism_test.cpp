@@ -45,9 +45,8 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
   std::vector<std::vector<double>*> arrays2;
   p2.for_each_array([&](const char*, std::vector<double>& a) { arrays2.push_back(&a); });
   std::size_t k = 0;
-  p1.for_each_array([&](const char* name, std::vector<double>& a) {
-    EXPECT_TRUE(same_bits(a, *arrays2[k++])) << name;
-  });
+  p1.for_each_array(
+      [&](const char* name, std::vector<double>& a) { EXPECT_TRUE(same_bits(a, *arrays2[k++])) << name; });
   EXPECT_TRUE(same_bits(p1.id, p2.id));
   EXPECT_TRUE(same_bits(p1.state, p2.state));
   const double f1 = one.sim->bodies()[one.scene.trapdoor].fy;

@@ -15,8 +15,13 @@ Particles three() {
   return p;
 }
 
-const GuardLimits kLimits{.max_speed = 1.0, .x_min = 0.0, .x_max = 0.1, .y_min = 0.0, .y_max = 0.1,
-                          .rho_min = 500.0, .rho_max = 1500.0};
+const GuardLimits kLimits{.max_speed = 1.0,
+                          .x_min = 0.0,
+                          .x_max = 0.1,
+                          .y_min = 0.0,
+                          .y_max = 0.1,
+                          .rho_min = 500.0,
+                          .rho_max = 1500.0};
 
 TEST(Guards, HealthyStatePasses) { EXPECT_FALSE(check_guards(three(), kLimits).has_value()); }
 

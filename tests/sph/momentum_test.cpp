@@ -29,8 +29,13 @@ TEST(Momentum, ConservedWithoutWallsOrGravity) {
     p.set_stress(i, {1e4 * u(rng), 1e4 * u(rng), 1e4 * u(rng), 1e4 * u(rng)});
   }
   const material::Elastic elastic(E, 0.3);
-  Numerics num{.h = 1.5 * dx, .dt = 0.1 * 1.5 * dx / std::sqrt(E / rho), .young = E,
-               .alpha_visc = 0.4, .beta_visc = 0.2, .threads = 2, .sort_every = 7};
+  Numerics num{.h = 1.5 * dx,
+               .dt = 0.1 * 1.5 * dx / std::sqrt(E / rho),
+               .young = E,
+               .alpha_visc = 0.4,
+               .beta_visc = 0.2,
+               .threads = 2,
+               .sort_every = 7};
   Simulation sim(std::move(p), {Body{.name = "soil"}}, elastic, num);
 
   const auto total = [&](double& px, double& py, double& scale) {

@@ -43,9 +43,7 @@ TEST(Geostatic, ExpectedLoadIsRhoGHB) {
   EXPECT_DOUBLE_EQ(m.at("F0_expected"), 1800.0 * 9.81 * 0.1 * 0.1);
 }
 
-TEST(Geostatic, K0StartNoSlip) {
-  expect_geostatic(run_geostatic(coarse_box()), 0.3 / 0.7);
-}
+TEST(Geostatic, K0StartNoSlip) { expect_geostatic(run_geostatic(coarse_box()), 0.3 / 0.7); }
 
 TEST(Geostatic, PrescribedK0FreeSlip) {
   ParamSet p = coarse_box();

@@ -122,10 +122,10 @@ TEST_F(StudyTest, LoadingWritesNothing) {
 
 TEST_F(StudyTest, OverridesParseLikeTomlAndWinOverTheFile) {
   const std::string path = write("quick.toml", kValid);
-  const Study s = load_study(
-      path, {"scene.dx=0.002", " material.phi0 = 35 ", "numerics.sort_every=7",
-             "scene.wall=no-slip", "stages.geostatic.init=\"k0\"",
-             "numerics.kernel_correction=true", "study.description=two words", "scene.dx=0.005"});
+  const Study s =
+      load_study(path, {"scene.dx=0.002", " material.phi0 = 35 ", "numerics.sort_every=7",
+                        "scene.wall=no-slip", "stages.geostatic.init=\"k0\"",
+                        "numerics.kernel_correction=true", "study.description=two words", "scene.dx=0.005"});
   EXPECT_EQ(s.params.real("scene.dx"), 0.005);  // the last override of a key wins
   EXPECT_EQ(s.params.real("material.phi0"), 35.0);
   EXPECT_EQ(s.params.integer("numerics.sort_every"), 7);
@@ -161,8 +161,7 @@ TEST_F(StudyTest, UnknownKeyInTheWrongTableSuggestsTheRightTable) {
 TEST_F(StudyTest, UnknownTableIsReportedByItsFullKey) {
   EXPECT_EQ(error_of("[scen]\ndx = 0.004\n"),
             path_ + ":2: unknown key 'scen.dx'" + kSee + " (did you mean 'scene.dx'?)");
-  EXPECT_EQ(error_of("[output]\nformat = \"vtk\"\n"),
-            path_ + ":2: unknown key 'output.format'" + kSee);
+  EXPECT_EQ(error_of("[output]\nformat = \"vtk\"\n"), path_ + ":2: unknown key 'output.format'" + kSee);
   EXPECT_EQ(error_of("[scene.extra]\n"), path_ + ":1: unknown key 'scene.extra'" + kSee);
 }
 
@@ -175,9 +174,8 @@ TEST_F(StudyTest, ValueWhereATableBelongs) {
 
 TEST_F(StudyTest, FirstProblemInTheFileIsReported) {
   // "material" sorts before "scene", but the scene error comes first in the file.
-  EXPECT_EQ(
-      error_of("[scene]\nwall = 3\n[material]\nnu = 0.6\n"),
-      path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
+  EXPECT_EQ(error_of("[scene]\nwall = 3\n[material]\nnu = 0.6\n"),
+            path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
 }
 
 // --- wrong types ------------------------------------------------------------------------------
@@ -195,9 +193,8 @@ TEST_F(StudyTest, FloatForAnInteger) {
 }
 
 TEST_F(StudyTest, IntegerForAChoice) {
-  EXPECT_EQ(
-      error_of("[scene]\nwall = 3\n"),
-      path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
+  EXPECT_EQ(error_of("[scene]\nwall = 3\n"),
+            path_ + ":2: scene.wall: expected one of \"no-slip\", \"free-slip\", got the integer 3");
 }
 
 TEST_F(StudyTest, OtherWrongTypes) {
@@ -281,9 +278,8 @@ TEST_F(StudyTest, TrapdoorWidthNotAMultipleOfDx) {
 }
 
 TEST_F(StudyTest, BoxWidthNotAMultipleOfDx) {
-  EXPECT_EQ(
-      error_of("[scene]\nL = 0.601\n"),
-      path_ + ":2: scene.L: expected a multiple of scene.dx = 0.004 m, got 0.601 (150.25 dx)");
+  EXPECT_EQ(error_of("[scene]\nL = 0.601\n"),
+            path_ + ":2: scene.L: expected a multiple of scene.dx = 0.004 m, got 0.601 (150.25 dx)");
 }
 
 TEST_F(StudyTest, DxLargerThanTheHeightIsNotAMultiple) {
@@ -324,9 +320,8 @@ TEST_F(StudyTest, MalformedOverride) {
 }
 
 TEST_F(StudyTest, UnknownOverrideKey) {
-  EXPECT_EQ(error_of("", {"scene.dz=0.004"}),
-            std::string("--set scene.dz=0.004: unknown key 'scene.dz'") + kSee +
-                " (did you mean 'scene.dx'?)");
+  EXPECT_EQ(error_of("", {"scene.dz=0.004"}), std::string("--set scene.dz=0.004: unknown key 'scene.dz'") +
+                                                  kSee + " (did you mean 'scene.dx'?)");
   EXPECT_EQ(error_of("", {"scene=3"}), std::string("--set scene=3: unknown key 'scene'") + kSee);
 }
 
@@ -371,8 +366,7 @@ TEST_F(StudyTest, MissingFile) {
     load_study(path);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path + ": cannot read the study file (No such file or directory)");
+    EXPECT_EQ(std::string(e.what()), path + ": cannot read the study file (No such file or directory)");
   }
 }
 
