@@ -20,7 +20,7 @@ namespace caldera::sph {
 struct Body {
   std::string name;
   double vx = 0.0, vy = 0.0;  ///< velocity of the body (m/s)
-  double nx = 0.0, ny = 0.0;  ///< unit normal into the soil; zero where none applies (corners)
+  double nx = 0.0, ny = 0.0;  ///< unit normal into the soil; zero where none applies (the soil entry)
   bool free_slip = false;     ///< no tangential friction on the soil (needs a normal)
   double fx = 0.0, fy = 0.0;  ///< force the soil exerts on the body in the last step (N/m)
 };
