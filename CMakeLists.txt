@@ -19,6 +19,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # Bitwise reproducibility: never fuse a*b+c into an FMA behind our back, whatever -march says.
 set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -38,7 +39,7 @@ target_compile_options(caldera_lib PRIVATE ${CALDERA_WARNINGS} PUBLIC ${CALDERA_
 target_compile_definitions(caldera_lib PUBLIC CALDERA_VERSION="${PROJECT_VERSION}"
                                               CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(caldera_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                                         CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                         CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5)
 
 add_executable(caldera src/cli/main.cpp)
 target_compile_options(caldera PRIVATE ${CALDERA_WARNINGS})

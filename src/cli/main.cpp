@@ -36,6 +36,25 @@ void print_json(const caldera::RunResult& r) {
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const auto& m : r.metrics.all()) metrics[m.name] = m.value;
   out["metrics"] = metrics;
+  if (!r.results_file.empty()) out["results_file"] = r.results_file;
+  if (!r.curve.samples.empty()) {
+    // Column-wise, as a plotting script wants it.
+    nlohmann::ordered_json curve = nlohmann::ordered_json::object();
+    const auto column = [&](const char* name, auto member) {
+      nlohmann::json values = nlohmann::json::array();
+      for (const auto& s : r.curve.samples) values.push_back(s.*member);
+      curve[name] = values;
+    };
+    using S = caldera::stage::LoadSample;
+    column("delta", &S::delta);
+    column("fy", &S::fy);
+    column("kinetic", &S::kinetic);
+    column("work_trapdoor", &S::work_trapdoor);
+    column("work_gravity", &S::work_gravity);
+    column("time", &S::time);
+    column("step", &S::step);
+    out["load_curve"] = curve;
+  }
   std::cout << out.dump(2) << '\n';
 }
 
@@ -48,13 +67,18 @@ void print_text(const caldera::RunResult& r) {
   for (const auto& m : r.metrics.all()) {
     std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
   }
+  if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
 }
 
-int run_command(const std::string& path, const std::vector<std::string>& overrides,
-                const std::string& format) {
+int run_command(const std::string& path, const std::vector<std::string>& overrides, const std::string& format,
+                const std::string& output) {
   const caldera::Study study = caldera::load_study(path, overrides);
   caldera::cli::TerminalProgress progress(isatty(STDERR_FILENO) != 0);
-  const caldera::RunResult result = caldera::run_study(study, &progress);
+  caldera::RunOptions options;
+  options.progress = &progress;
+  options.results_dir = output.empty() ? "runs/" + study.name : output;
+  if (output == "none") options.results_dir.clear();
+  const caldera::RunResult result = caldera::run_study(study, options);
   progress.finish();
   if (format == "json") {
     print_json(result);
@@ -80,6 +104,9 @@ int main(int argc, char** argv) {
   run->add_option("study", study_path, "Study file (TOML)")->required();
   run->add_option("--set", overrides, "Override a parameter: key=value (repeatable)");
   run->add_option("--format", format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
+  std::string output;
+  run->add_option("--output", output,
+                  "Directory for results.h5 and results.xdmf (default runs/<study name>; 'none' writes no files)");
 
   try {
     app.parse(argc, argv);
@@ -99,7 +126,7 @@ int main(int argc, char** argv) {
       std::cout << caldera::format_parameter_listing();
       return 0;
     }
-    if (*run) return run_command(study_path, overrides, format);
+    if (*run) return run_command(study_path, overrides, format, output);
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;

@@ -161,6 +161,43 @@ std::vector<ParamSpec> make_declarations() {
                    "final downward speed of the trapdoor"));
   d.push_back(real("stages.lowering.delta_max", "m", open(0), closed(1e5), 0.04,
                    "trapdoor displacement at which the lowering stops"));
+  d.push_back(boolean("stages.lowering.enabled", true,
+                      "lower the trapdoor and analyse the result; false stops after the geostatic stage"));
+  {
+    ParamSpec s = real("stages.lowering.ramp", "m", closed(0), closed(1e5), std::nullopt,
+                       "displacement over which the speed rises from rest, as (1 - cos)/2 in time");
+    s.derived_default = "the larger of delta_max/100 and pi speed^2/(0.4 g) (peak acceleration g/10)";
+    d.push_back(std::move(s));
+  }
+  {
+    ParamSpec s = real("stages.lowering.record_every", "m", open(0), closed(1e5), std::nullopt,
+                       "displacement between samples of the load curve F_y(delta) (each the mean over its "
+                       "interval)");
+    s.derived_default = "delta_max/400";
+    d.push_back(std::move(s));
+  }
+
+  // --- analysis: the shear-band angle ---
+  d.push_back(integer("analysis.theta_count", 2, 100000, 20,
+                      "particles of largest accumulated shear strain per side that the theta line is fit through"));
+  d.push_back(real("analysis.extent_fraction", "", open(0), open(1), 0.25,
+                   "share of a side's largest shear strain above which a particle is in the shearing region"));
+
+  // --- output (not physics) ---
+  {
+    ParamSpec s;
+    s.key = "output.snapshots";
+    s.type = ParamType::RealList;
+    s.unit = "m";
+    s.min = closed(0);
+    s.max = closed(1e5);
+    s.fallback = ParamValue{RealList{}};
+    s.description = "trapdoor displacements at which field snapshots are written (the final state always is)";
+    s.physics = false;
+    d.push_back(std::move(s));
+  }
+  d.push_back(integer("output.guard_every", 1, 1000000, 10,
+                      "steps between checks for NaN, runaway speed, escaped particles and density", false));
   return d;
 }
 

@@ -100,6 +100,8 @@ const char* type_word(ParamType type) {
       return "choice";
     case ParamType::Boolean:
       return "boolean";
+    case ParamType::RealList:
+      return "list of reals";
   }
   return "?";
 }
@@ -115,6 +117,8 @@ bool holds_declared_type(const ParamSpec& spec, const ParamValue& value) {
       return std::holds_alternative<std::string>(value);
     case ParamType::Boolean:
       return std::holds_alternative<bool>(value);
+    case ParamType::RealList:
+      return std::holds_alternative<RealList>(value);
   }
   return false;
 }
@@ -161,6 +165,11 @@ std::string describe_expected(const ParamSpec& spec) {
       return "true or false";
     case ParamType::Text:
       return "a string";
+    case ParamType::RealList: {
+      std::string s = "an array of numbers in " + format_interval(spec);
+      if (!spec.unit.empty()) s += " (" + spec.unit + ")";
+      return s;
+    }
   }
   return "?";
 }
@@ -169,6 +178,14 @@ std::string format_value(const ParamValue& value) {
   if (const auto* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
   if (const auto* i = std::get_if<std::int64_t>(&value)) return format_int(*i);
   if (const auto* s = std::get_if<std::string>(&value)) return quote(*s);
+  if (const auto* list = std::get_if<RealList>(&value)) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      if (i > 0) s += ", ";
+      s += format_value(ParamValue{(*list)[i]});
+    }
+    return s + "]";
+  }
   // A double prints with a '.' so that 30.0 is not mistaken for the integer 30.
   std::string s = shortest(std::get<double>(value));
   if (s.find_first_of(".en") == std::string::npos) s += ".0";
@@ -185,7 +202,8 @@ std::string format_parameter_listing() {
       out += type_word(spec.type);
     }
     if (!spec.unit.empty()) out += ", " + spec.unit;
-    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer) && (spec.min || spec.max)) {
+    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer || spec.type == ParamType::RealList) &&
+        (spec.min || spec.max)) {
       out += ", in " + format_interval(spec);
     }
     if (spec.fallback) {
@@ -255,6 +273,12 @@ bool ParamSet::boolean(std::string_view key) const {
   const ParamSpec& spec = declared(key);
   require_type(spec, spec.type == ParamType::Boolean, "boolean");
   return std::get<bool>(require_value(lookup(key), key));
+}
+
+const RealList& ParamSet::real_list(std::string_view key) const {
+  const ParamSpec& spec = declared(key);
+  require_type(spec, spec.type == ParamType::RealList, "list of reals");
+  return std::get<RealList>(require_value(lookup(key), key));
 }
 
 ParamOrigin ParamSet::origin(std::string_view key) const {

@@ -13,11 +13,13 @@
 
 namespace caldera {
 
-enum class ParamType { Real, Integer, Text, Choice, Boolean };
+enum class ParamType { Real, Integer, Text, Choice, Boolean, RealList };
 
 /// A parameter value. Integer and Real stay distinct: a Real parameter given as `30` in TOML is
-/// stored as the double 30.0; an Integer parameter given as `30.0` is refused.
-using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
+/// stored as the double 30.0; an Integer parameter given as `30.0` is refused. A RealList is a
+/// TOML array of numbers (output cadences such as snapshot displacements), each in the range.
+using RealList = std::vector<double>;
+using ParamValue = std::variant<bool, std::int64_t, double, std::string, RealList>;
 
 /// One end of a numeric range; `open` excludes the bound itself.
 struct Bound {
@@ -51,7 +53,8 @@ std::string format_parameter_listing();
 /// "a number in (0, 1000] (m)", "one of no-slip, free-slip", ...: what a value must be.
 std::string describe_expected(const ParamSpec& spec);
 
-/// Formats a value the way a user would write it in TOML ("0.004", "30", "\"no-slip\"", "true").
+/// Formats a value the way a user would write it in TOML ("0.004", "30", "\"no-slip\"", "true",
+/// "[0.01, 0.02]").
 std::string format_value(const ParamValue& value);
 
 /// Where a value came from, for error messages.
@@ -79,6 +82,7 @@ class ParamSet {
   std::int64_t integer(std::string_view key) const;
   const std::string& text(std::string_view key) const;  ///< Text and Choice
   bool boolean(std::string_view key) const;
+  const RealList& real_list(std::string_view key) const;
 
   /// The origin of an explicit value; {"default", 0} otherwise.
   ParamOrigin origin(std::string_view key) const;

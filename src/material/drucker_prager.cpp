@@ -91,11 +91,27 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   if (cone) {
     double dl = dl_linear;
     if (p_.softening) {
-      // g(0) > 0 >= g(dl_apex): bisect, keeping the end where g <= 0 (never outside the surface).
-      double lo = 0.0, hi = dl_apex;
-      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (g(mid) > 0.0 ? lo : hi) = mid;
+      // g(0) > 0 >= g(dl_apex): regula falsi with the Illinois modification on the bracket,
+      // keeping the end where g <= 0 (never outside the surface). It stops once that end is
+      // within 1e-12 of the stress scale of the surface, typically after 3 to 6 evaluations.
+      const double tol = 1e-12 * (q_trial + std::abs(dp_alpha(phi_n) * i1_trial) + dp_kc(p_.c, phi_n));
+      double lo = 0.0, hi = dl_apex, g_lo = f_trial, g_hi = g(dl_apex);
+      int side = 0;
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi && g_hi < -tol; ++it) {
+        double x = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+        const double gx = g(x);
+        if (gx > 0.0) {
+          lo = x;
+          g_lo = gx;
+          if (side == 1) g_hi *= 0.5;
+          side = 1;
+        } else {
+          hi = x;
+          g_hi = gx;
+          if (side == -1) g_lo *= 0.5;
+          side = -1;
+        }
       }
       dl = hi;
     }

@@ -42,6 +42,7 @@ class DruckerPrager final : public Material {
   /// ep_xx, ep_yy, ep_zz, ep_xy: accumulated plastic strain tensor; ep_acc: its Frobenius
   /// norm; phi, psi: the current angles (degrees), kept for outputs.
   std::vector<std::string> state_variables() const override;
+  std::vector<std::string> state_units() const override { return {"", "", "", "", "", "degrees", "degrees"}; }
   std::vector<double> initial_state() const override;
   ElasticModuli moduli() const override { return moduli_; }
   Sym3 update(const Sym3& stress, const Sym3& de, std::span<double> state) const override;

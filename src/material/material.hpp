@@ -44,6 +44,10 @@ class Material {
   virtual std::string_view name() const = 0;
   /// Names of the per-point state variables, in storage order (empty for elasticity).
   virtual std::vector<std::string> state_variables() const = 0;
+  /// Units of the state variables, same order ("" for dimensionless; the default).
+  virtual std::vector<std::string> state_units() const {
+    return std::vector<std::string>(state_variables().size());
+  }
   /// Initial values of the state variables of a fresh point (same order).
   virtual std::vector<double> initial_state() const = 0;
   virtual ElasticModuli moduli() const = 0;

@@ -6,7 +6,7 @@
 namespace caldera::scene {
 namespace {
 
-constexpr sph::BodyId kLeft = 1, kRight = 2, kBase = 3, kTrapdoor = 4;
+constexpr sph::BodyId kLeft = 1, kRight = 2, kBase = 3, kTrapdoor = 4, kSlotLeft = 5, kSlotRight = 6;
 
 long cells(double length, double dx) { return std::lround(length / dx); }
 
@@ -34,6 +34,8 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
       {.name = "right wall", .nx = -1.0, .free_slip = slip},
       {.name = "base", .ny = 1.0, .free_slip = slip},
       {.name = "trapdoor", .ny = 1.0, .free_slip = slip},
+      {.name = "left slot wall", .nx = 1.0, .free_slip = slip},
+      {.name = "right slot wall", .nx = -1.0, .free_slip = slip},
   };
 
   const double m = g.rho * g.dx * g.dx;
@@ -57,6 +59,13 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
         b = i < 0 ? kLeft : kRight;
       }
       p.add(at(i), at(j), m, g.rho, b);
+    }
+  }
+  const long slot = static_cast<long>(std::ceil(g.slot_depth / g.dx - 1e-9));
+  for (long j = -layers - slot; j < -layers; ++j) {
+    for (long k = 0; k < layers; ++k) {
+      p.add(at(i0 - 1 - k), at(j), m, g.rho, kSlotLeft);
+      p.add(at(i1 + k), at(j), m, g.rho, kSlotRight);
     }
   }
   return s;

@@ -20,9 +20,11 @@ void Particles::add(double px, double py, double m, double density, BodyId b) {
   if (b == kSoil) ++n_soil;
 }
 
-void Particles::set_state_variables(std::vector<std::string> names) {
+void Particles::set_state_variables(std::vector<std::string> names, std::vector<std::string> units) {
   state_names = std::move(names);
   n_state = state_names.size();
+  state_units = std::move(units);
+  state_units.resize(n_state);
   state.assign(size() * n_state, 0.0);
 }
 

@@ -31,6 +31,7 @@ struct Particles {
   /// Material state variables, particle-major: state[i * n_state + k].
   std::size_t n_state = 0;
   std::vector<std::string> state_names;
+  std::vector<std::string> state_units;  ///< same order; "" for dimensionless
   std::vector<double> state;
 
   std::size_t size() const { return x.size(); }
@@ -48,8 +49,9 @@ struct Particles {
   /// before the first boundary particle.
   void add(double px, double py, double m, double density, BodyId b);
 
-  /// Declares the material's state variables and sizes `state` (zero-filled).
-  void set_state_variables(std::vector<std::string> names);
+  /// Declares the material's state variables and sizes `state` (zero-filled). `units` may be
+  /// empty (all dimensionless).
+  void set_state_variables(std::vector<std::string> names, std::vector<std::string> units = {});
 
   /// Calls f(name, vector) for every per-particle double array with one value per particle.
   template <class F>

@@ -1,6 +1,8 @@
 #include "stage/stage.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -20,6 +22,21 @@ double Metrics::at(std::string_view name) const {
   throw std::out_of_range("no metric '" + std::string(name) + "'");
 }
 
+double lowering_ramp(const ParamSet& params) {
+  if (params.has("stages.lowering.ramp")) return params.real("stages.lowering.ramp");
+  // The (1 - cos)/2 ramp over a displacement r peaks at an acceleration pi V^2 / (4 r); at g/10
+  // the soil follows the trapdoor instead of being left behind in free fall.
+  const double v = params.real("stages.lowering.speed");
+  const double g = params.real("scene.g");
+  const double gentle = g > 0.0 ? std::numbers::pi * v * v / (0.4 * g) : 0.0;
+  return std::max(params.real("stages.lowering.delta_max") / 100.0, gentle);
+}
+
+double lowering_record_every(const ParamSet& params) {
+  return params.has("stages.lowering.record_every") ? params.real("stages.lowering.record_every")
+                                                    : params.real("stages.lowering.delta_max") / 400.0;
+}
+
 double trapdoor_load(const RunContext& ctx) { return -ctx.sim.bodies()[ctx.scene.trapdoor].fy; }
 
 void enforce_guards(const RunContext& ctx, double delta, double speed) {
@@ -34,7 +51,11 @@ void enforce_guards(const RunContext& ctx, double delta, double speed) {
   lim.x_max = s.L + 0.5 * s.dx;
   lim.y_min = -delta - 0.5 * s.dx;
   lim.y_max = s.H + std::max(s.H, 10.0 * s.dx);
-  lim.rho_min = 0.5 * rho0;
+  // Sand does not compress by half, so 1.5 rho0 means a blow-up. Dilatant flow legitimately
+  // lowers the density: with a constant dilatancy angle the model dilates without bound, and
+  // particles at the trapdoor's corners of an associative psi = 30 degrees run reach 0.55 rho0
+  // by delta = H/6. Below 0.1 rho0 a particle has lost its neighbours and SPH means nothing.
+  lim.rho_min = 0.1 * rho0;
   lim.rho_max = 1.5 * rho0;
   const auto v = sph::check_guards(ctx.sim.particles(), lim);
   if (!v) return;

@@ -45,13 +45,57 @@ class ProgressSink {
   virtual void update(const ProgressInfo& info) = 0;
 };
 
+/// One sample of the load curve: the means over one `record_every` interval of displacement.
+struct LoadSample {
+  double delta = 0.0;          ///< trapdoor displacement at the end of the interval (m)
+  double fy = 0.0;             ///< mean F_y over the interval (N/m)
+  double kinetic = 0.0;        ///< kinetic energy of the soil at the end of the interval (J/m)
+  double work_trapdoor = 0.0;  ///< integral of F_y d delta so far: energy the trapdoor took out (J/m)
+  double work_gravity = 0.0;   ///< potential energy the soil has released so far (J/m)
+  double time = 0.0;           ///< time since the lowering began (s)
+  long step = 0;               ///< simulation step
+};
+
+/// The F_y(delta) series of the lowering stage.
+struct LoadCurve {
+  std::vector<LoadSample> samples;
+};
+
+/// What a field snapshot records besides the particles.
+struct SnapshotInfo {
+  int index = 0;               ///< 0, 1, ... in the order written
+  double delta = 0.0;          ///< trapdoor displacement (m)
+  double time = 0.0;           ///< simulation time (s)
+  long step = 0;
+  double fy = 0.0;             ///< F_y in the last step (N/m)
+  std::vector<Metric> bands;   ///< theta_left, ... of this state
+};
+
+/// Receives field snapshots (the results file, in a run); stages call it, never files.
+class SnapshotSink {
+ public:
+  virtual ~SnapshotSink() = default;
+  /// `shear_strain` holds eps_s of each soil particle; `spin` omega_xy of each particle in the
+  /// last step (1/s).
+  virtual void snapshot(const SnapshotInfo& info, const sph::Particles& particles,
+                        const std::vector<double>& shear_strain, const std::vector<double>& spin) = 0;
+};
+
 struct RunContext {
   const ParamSet& params;
   const scene::Scene& scene;  ///< geometry; its particles now live in `sim`
   sph::Simulation& sim;
   Metrics& metrics;
-  ProgressSink* progress = nullptr;  ///< may be null
+  ProgressSink* progress = nullptr;    ///< may be null
+  SnapshotSink* snapshots = nullptr;   ///< may be null
+  LoadCurve curve;                     ///< filled by the lowering stage
 };
+
+/// The lowering ramp's displacement: stages.lowering.ramp, or by default the larger of
+/// delta_max/100 and pi V^2 / (0.4 g), where the ramp's peak acceleration is g/10.
+double lowering_ramp(const ParamSet& params);
+/// The load curve's sampling interval: stages.lowering.record_every, or delta_max/400.
+double lowering_record_every(const ParamSet& params);
 
 /// F_y: the vertical force the soil exerts on the trapdoor per unit thickness (N/m), positive
 /// when the soil pushes the trapdoor down, as measured in the simulation's last step.

@@ -36,11 +36,19 @@ struct RunResult {
   std::vector<std::pair<std::string, ParamValue>> parameters;
   std::vector<std::string> stages;
   stage::Metrics metrics;
+  stage::LoadCurve curve;    ///< empty when the study does not lower the trapdoor
+  std::string results_file;  ///< results.h5, when one was written
+};
+
+struct RunOptions {
+  stage::ProgressSink* progress = nullptr;  ///< may be null
+  std::string results_dir;                  ///< where results.h5 and .xdmf go; empty: none
 };
 
 /// Runs every stage of `study` and returns its metrics, including `particles`,
 /// `boundary_particles`, `steps`, `threads`, `wall_seconds` and `ns_per_particle_step` (wall time
-/// over steps times all particles, soil and dummy). Throws RunError when a stage fails.
-RunResult run_study(const Study& study, stage::ProgressSink* progress);
+/// over steps times all particles, soil and dummy). Throws RunError when a stage fails, after
+/// marking the results file failed (it keeps the snapshots and load curve written so far).
+RunResult run_study(const Study& study, const RunOptions& options);
 
 }  // namespace caldera

@@ -129,6 +129,9 @@ void check_allowed(const ParamSpec& spec, const ParamValue& value, const std::st
   if (const auto* i = std::get_if<std::int64_t>(&value)) {
     ok = in_range(spec, static_cast<double>(*i));
   }
+  if (const auto* list = std::get_if<RealList>(&value)) {
+    ok = std::all_of(list->begin(), list->end(), [&](double v) { return in_range(spec, v); });
+  }
   if (spec.type == ParamType::Choice) {
     const auto& name = std::get<std::string>(value);
     ok = std::find(spec.choices.begin(), spec.choices.end(), name) != spec.choices.end();
@@ -159,6 +162,21 @@ ParamValue convert(const ParamSpec& spec, const toml::node& node, const std::str
       break;
     case ParamType::Boolean:
       if (const auto* b = node.as_boolean()) value = b->get();
+      break;
+    case ParamType::RealList:
+      if (const auto* arr = node.as_array()) {
+        RealList list;
+        for (const toml::node& item : *arr) {
+          if (const auto* f = item.as_floating_point()) {
+            list.push_back(f->get());
+          } else if (const auto* i = item.as_integer()) {
+            list.push_back(static_cast<double>(i->get()));
+          } else {
+            throw_expected(where, spec, "an array holding " + describe_node(item));
+          }
+        }
+        value = std::move(list);
+      }
       break;
   }
   if (!value) throw_expected(where, spec, describe_node(node));

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/params.hpp"
+#include "io/hdf5.hpp"
 
 namespace caldera {
 namespace {
@@ -289,18 +290,27 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   ASSERT_TRUE(doc.contains("metrics") && doc["metrics"].is_object());
 
   // What quickstart.toml sets; every other parameter with a default must show that default.
-  const std::map<std::string, json> in_file = {{"study.name", "quickstart"},
-                                               {"study.description", "coarse box at rest under gravity"},
-                                               {"scene.L", 0.3},
-                                               {"scene.H", 0.1},
-                                               {"scene.B", 0.1},
-                                               {"scene.dx", 0.005},
-                                               {"scene.wall", "no-slip"},
-                                               {"material.model", "elastic"},
-                                               {"material.rho", 1800.0},
-                                               {"material.E", 1.0e7},
-                                               {"material.nu", 0.3},
-                                               {"stages.geostatic.init", "k0"}};
+  const std::map<std::string, json> in_file = {
+      {"study.name", "quickstart"},
+      {"study.description", "coarse critical-state box, trapdoor lowered 1 cm"},
+      {"scene.L", 0.3},
+      {"scene.H", 0.1},
+      {"scene.B", 0.1},
+      {"scene.dx", 0.005},
+      {"scene.wall", "no-slip"},
+      {"material.model", "drucker-prager"},
+      {"material.rho", 1800.0},
+      {"material.E", 1.0e6},
+      {"material.nu", 0.3},
+      {"material.phi0", 49.0},
+      {"material.phir", 15.0},
+      {"material.psi0", 30.0},
+      {"material.softening", true},
+      {"material.eta_c", 0.1},
+      {"stages.geostatic.init", "k0"},
+      {"stages.lowering.speed", 0.025},
+      {"stages.lowering.delta_max", 0.01},
+      {"output.snapshots", json::array({0.0025, 0.005})}};
   const json& params = doc["parameters"];
   for (const ParamSpec& spec : declared_parameters()) {
     const auto it = in_file.find(spec.key);
@@ -338,6 +348,30 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_GE(metric(doc, "geostatic.kinetic_ratio"), 0.0);
   EXPECT_LT(metric(doc, "geostatic.kinetic_ratio"), 1e-6);
   EXPECT_GT(metric(doc, "geostatic.steps"), 0.0);
+
+  // The lowering and the analysis: the load curve, its metrics and the shear bands.
+  for (const char* name : {"Fy_min", "delta_at_Fy_min", "Fy_final", "Fy_min_ratio", "Fy_final_ratio", "theta_left",
+                           "theta_right", "theta", "theta_extent", "lowering.steps", "snapshot_2.theta"}) {
+    ASSERT_TRUE(doc["metrics"].contains(name)) << name;
+    EXPECT_TRUE(std::isfinite(metric(doc, name))) << name;
+  }
+  EXPECT_EQ(metric(doc, "Fy_min_ratio"), metric(doc, "Fy_min") / metric(doc, "F0"));
+  EXPECT_LT(metric(doc, "Fy_min_ratio"), 1.0);
+  ASSERT_TRUE(doc.contains("load_curve"));
+  const json& curve = doc["load_curve"];
+  ASSERT_EQ(curve["delta"].size(), 400u);  // record_every = delta_max/400
+  EXPECT_GE(curve["delta"].back().get<double>(), 0.01 * (1 - 1e-12));
+  EXPECT_EQ(curve["fy"].back().get<double>(), metric(doc, "Fy_final"));
+  // The results file, in the default place under the working directory.
+  EXPECT_EQ(doc.value("results_file", ""), "runs/quickstart/results.h5");
+  EXPECT_TRUE(fs::exists(dir_ / "runs/quickstart/results.h5"));
+  EXPECT_TRUE(fs::exists(dir_ / "runs/quickstart/results.xdmf"));
+}
+
+TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
+  const Outcome o = run({"run", quickstart(), "--output", "none", "--set", "stages.lowering.delta_max=0.001"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(listing(dir_), std::vector<fs::path>{}) << "the run wrote into its working directory";
 }
 
 TEST_F(CliRunTest, MetricsDoNotDependOnTheThreadCount) {
@@ -408,6 +442,13 @@ TEST_F(CliTextTest, UnstableRunFailsWithoutResults) {
   EXPECT_EQ(o.out, "");
   EXPECT_EQ(o.err.rfind("caldera: run failed: step ", 0), 0u) << o.err;
   EXPECT_NE(o.err.find("' check: "), std::string::npos) << o.err;
+  // The results file keeps what was written and says the run failed; it holds no metrics.
+  const std::string h5 = (dir_ / "runs/quickstart/results.h5").string();
+  ASSERT_TRUE(fs::exists(h5));
+  const io::Handle f = io::open_file_read(h5);
+  EXPECT_EQ(io::read_string_attribute(f.get(), "status", h5), "failed");
+  EXPECT_EQ(o.err, "caldera: run failed: " + io::read_string_attribute(f.get(), "error", h5) + "\n");
+  EXPECT_FALSE(io::has_link(f.get(), "metrics"));
 }
 
 }  // namespace

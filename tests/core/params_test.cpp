@@ -44,7 +44,7 @@ TEST(ParamsDeclarations, EachHasADescriptionAndExactlyOneKindOfDefault) {
 
 TEST(ParamsDeclarations, FallbacksAreOfTheirOwnTypeAndInTheirOwnRange) {
   for (const ParamSpec& spec : declared_parameters()) {
-    if (spec.type == ParamType::Real || spec.type == ParamType::Integer) {
+    if (spec.type == ParamType::Real || spec.type == ParamType::Integer || spec.type == ParamType::RealList) {
       EXPECT_TRUE(spec.min && spec.max) << spec.key << ": numeric parameters are bounded";
     }
     if (spec.type == ParamType::Choice) {
@@ -72,6 +72,10 @@ TEST(ParamsDeclarations, FallbacksAreOfTheirOwnTypeAndInTheirOwnRange) {
         break;
       case ParamType::Boolean:
         EXPECT_TRUE(std::holds_alternative<bool>(v)) << spec.key;
+        break;
+      case ParamType::RealList:
+        ASSERT_TRUE(std::holds_alternative<RealList>(v)) << spec.key;
+        for (const double x : std::get<RealList>(v)) EXPECT_TRUE(within(spec, x)) << spec.key;
         break;
     }
   }

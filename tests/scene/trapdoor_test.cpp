@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace caldera::scene {
 namespace {
@@ -46,6 +47,32 @@ TEST(TrapdoorScene, WallsCoverTheKernelSupport) {
   const Scene s = build_trapdoor(g);
   EXPECT_EQ(s.boundary_layers, 4);  // 2h = 4 dx
   EXPECT_TRUE(s.bodies[s.trapdoor].name == "trapdoor");
+}
+
+TEST(TrapdoorScene, SlotWallsLineTheTrapdoorsPath) {
+  const TrapdoorGeometry g{
+      .L = 0.3, .H = 0.1, .B = 0.1, .dx = 0.005, .h = 0.0075, .rho = 1800.0, .slot_depth = 0.012};
+  const Scene s = build_trapdoor(g);
+  const sph::Particles& p = s.particles;
+  // 3 columns beside each edge, ceil(0.012 / 0.005) = 3 rows below the base's 3 rows.
+  std::size_t left = 0, right = 0;
+  for (std::size_t i = p.n_soil; i < p.size(); ++i) {
+    const std::string& name = s.bodies[p.body[i]].name;
+    if (name != "left slot wall" && name != "right slot wall") continue;
+    const bool is_left = name == "left slot wall";
+    (is_left ? left : right) += 1;
+    EXPECT_LT(p.y[i], -3.0 * g.dx);
+    EXPECT_GT(p.y[i], -6.0 * g.dx);
+    if (is_left) {
+      EXPECT_LT(p.x[i], s.trapdoor_left());
+      EXPECT_GT(p.x[i], s.trapdoor_left() - 3.0 * g.dx);
+    } else {
+      EXPECT_GT(p.x[i], s.trapdoor_right());
+      EXPECT_LT(p.x[i], s.trapdoor_right() + 3.0 * g.dx);
+    }
+  }
+  EXPECT_EQ(left, 9u);
+  EXPECT_EQ(right, 9u);
 }
 
 TEST(TrapdoorScene, RefusesInconsistentGeometry) {

@@ -24,7 +24,7 @@ ParamSet coarse_box() {
 stage::Metrics run_geostatic(const ParamSet& params) {
   Assembled a = assemble(params);
   stage::Metrics m;
-  stage::RunContext ctx{params, a.scene, *a.sim, m, nullptr};
+  stage::RunContext ctx{params, a.scene, *a.sim, m, nullptr, nullptr, {}};
   stage::Geostatic().run(ctx);
   return m;
 }
@@ -85,7 +85,7 @@ TEST(Geostatic, UnstableRunIsCaughtByTheGuards) {
   p.set("stages.geostatic.init", std::string("gravity"), {"test", 0});
   Assembled a = assemble(p);
   stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr};
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
   try {
     stage::Geostatic().run(ctx);
     FAIL() << "expected a RunError";

@@ -1,0 +1,108 @@
+#!/usr/bin/python3
+"""Figures of one run from its results file: the load curve F/F0 against delta and a picture of
+a snapshot's accumulated shear strain (or any other field of the snapshot), as PNG.
+
+    /usr/bin/python3 analysis/plot_run.py runs/quickstart/results.h5 [--snapshot K] [--field NAME]
+        [--out DIR]
+
+Writes DIR/load_curve.png and DIR/<field>_<K>.png (DIR defaults to the results file's folder).
+Needs Debian's python3-h5py, python3-matplotlib and python3-numpy (hence /usr/bin/python3).
+"""
+import argparse
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def metric(f, name):
+    return float(f["metrics"][name][0]) if "metrics" in f and name in f["metrics"] else None
+
+
+def plot_load_curve(f, out):
+    curve = f["load_curve"]
+    delta = np.asarray(curve["delta"])
+    fy = np.asarray(curve["fy"])
+    f0 = metric(f, "F0")
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.plot(delta * 100.0, fy / f0, lw=1.5)
+    ax.set_xlabel("trapdoor displacement δ (cm)")
+    ax.set_ylabel("F / F0")
+    ax.set_xlim(0, delta.max() * 100.0)
+    ax.set_ylim(0, max(1.05, float(np.max(fy / f0)) * 1.05))
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{f.attrs['study']}: load on the trapdoor")
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def plot_snapshot(f, key, field, out):
+    g = f["snapshots"][key]
+    kind = np.asarray(g["kind"])
+    soil = kind == 0
+    x = np.asarray(g["x"])[soil]
+    y = np.asarray(g["y"])[soil]
+    v = np.asarray(g[field])[soil]
+    dx = float(f["parameters"].attrs["scene.dx"])
+    width = x.max() - x.min() + dx
+    height = y.max() - y.min() + dx
+    fig, ax = plt.subplots(figsize=(8, 8 * height / width + 1.2))
+    # Squares of side dx: marker size in points^2 from the axes' data-to-points scale.
+    sc = ax.scatter(x, y, c=v, s=1, marker="s", cmap="viridis", linewidths=0)
+    ax.set_aspect("equal")
+    ax.set_xlim(x.min() - dx, x.max() + dx)
+    ax.set_ylim(y.min() - dx, y.max() + dx)
+    fig.canvas.draw()
+    pts_per_m = ax.transData.transform((1.0, 0.0))[0] - ax.transData.transform((0.0, 0.0))[0]
+    sc.set_sizes([(dx * pts_per_m * 72.0 / fig.dpi) ** 2])
+    units = g[field].attrs.get("units", "")
+    fig.colorbar(sc, ax=ax, label=f"{field}" + (f" ({units})" if units else ""), shrink=0.8)
+    theta = g.attrs.get("theta")
+    title = f"δ = {g.attrs['delta'] * 100:.2f} cm"
+    if theta is not None:
+        title += f", θ = {theta:.1f}° (extent fit {g.attrs['theta_extent']:.1f}°)"
+    ax.set_title(title)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("results")
+    ap.add_argument("--snapshot", type=int, default=-1, help="snapshot index (default: the last)")
+    ap.add_argument("--field", default="shear_strain")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    out = args.out or os.path.dirname(os.path.abspath(args.results))
+    os.makedirs(out, exist_ok=True)
+    with h5py.File(args.results, "r") as f:
+        if f.attrs.get("status") != "done":
+            print(f"{args.results}: the run is {f.attrs.get('status')}; drawing what it wrote", file=sys.stderr)
+        written = []
+        if "load_curve" in f and "metrics" in f:
+            path = os.path.join(out, "load_curve.png")
+            plot_load_curve(f, path)
+            written.append(path)
+        keys = sorted(f["snapshots"].keys())
+        if keys:
+            key = keys[args.snapshot]
+            if args.field not in f["snapshots"][key]:
+                sys.exit(f"{args.results}: snapshot {key} has no field '{args.field}'")
+            path = os.path.join(out, f"{args.field}_{key}.png")
+            plot_snapshot(f, key, args.field, path)
+            written.append(path)
+    for p in written:
+        print(p)
+
+
+if __name__ == "__main__":
+    main()

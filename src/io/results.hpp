@@ -1,0 +1,80 @@
+#pragma once
+// The results file of one run, `results.h5`, and its XDMF sidecar `results.xdmf`:
+//
+//   /                 attributes: format = "caldera-results", format_version, code_version,
+//                     study, status ("running", "done" or "failed"), error (when failed)
+//   /parameters       one attribute per resolved parameter (its TOML value)
+//   /load_curve/<c>   one dataset per column of the F_y(delta) series, with units
+//   /metrics/<name>   one scalar-like dataset (length 1) per metric, with units; written only
+//                     when the run is done
+//   /snapshots/NNNN   one group per field snapshot: attributes delta, time, step, fy and the
+//                     snapshot's theta metrics; datasets x, y, z (zeros, for ParaView), vx, vy,
+//                     sxx, syy, szz, sxy, rho, exx, eyy, exy, shear_strain, omega_xy, kind (0 soil,
+//                     else the boundary body), id, and every material state variable by name
+//
+// Every dataset is chunked, shuffled, deflated and Fletcher32-checksummed. The file is flushed
+// after each snapshot, so a run that fails keeps what it wrote, marked "failed". The XDMF
+// sidecar is rewritten (atomically) after each snapshot and lists the snapshots as a temporal
+// collection whose "time" is the trapdoor displacement delta in metres.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/params.hpp"
+#include "io/hdf5.hpp"
+#include "sph/particles.hpp"
+
+namespace caldera::io {
+
+struct NamedValue {
+  std::string name;
+  double value = 0.0;
+  std::string unit;
+};
+
+struct Column {
+  std::string name;
+  std::string unit;
+  std::vector<double> values;
+};
+
+struct SnapshotHeader {
+  int index = 0;
+  double delta = 0.0, time = 0.0, fy = 0.0;
+  long step = 0;
+  std::vector<NamedValue> attributes;  ///< theta metrics and the like
+};
+
+class ResultsWriter {
+ public:
+  /// Creates (truncating) `directory`/results.h5; creates the directory when missing.
+  ResultsWriter(const std::string& directory, const std::string& study,
+                const std::vector<std::pair<std::string, ParamValue>>& parameters);
+
+  void write_snapshot(const SnapshotHeader& header, const sph::Particles& p, const std::vector<double>& shear_strain,
+                      const std::vector<double>& spin);
+  /// Writes the load curve and the metrics, and marks the file done.
+  void finish(const std::vector<Column>& load_curve, const std::vector<NamedValue>& metrics);
+  /// Writes what is known of the load curve and marks the file failed with `error`.
+  void fail(const std::vector<Column>& load_curve, const std::string& error);
+
+  const std::string& path() const { return path_; }
+  const std::string& xdmf_path() const { return xdmf_; }
+
+ private:
+  void write_load_curve(const std::vector<Column>& load_curve);
+  void write_xdmf() const;
+
+  struct Written {
+    std::string group;
+    double delta;
+    std::size_t count;
+    std::vector<std::pair<std::string, std::string>> fields;  // name, XDMF number type + precision
+  };
+  std::string path_, xdmf_;
+  Handle file_;
+  std::vector<Written> snapshots_;
+};
+
+}  // namespace caldera::io

@@ -1,0 +1,133 @@
+#include "stage/analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "core/error.hpp"
+
+namespace caldera::stage {
+
+std::vector<double> shear_strain(const sph::Particles& p) {
+  std::vector<double> eps(p.n_soil);
+  for (std::size_t i = 0; i < p.n_soil; ++i) {
+    const double mean = (p.exx[i] + p.eyy[i]) / 3.0;
+    const double dxx = p.exx[i] - mean, dyy = p.eyy[i] - mean, dzz = -mean;
+    const double ee = dxx * dxx + dyy * dyy + dzz * dzz + 2.0 * p.exy[i] * p.exy[i];
+    eps[i] = std::sqrt(2.0 / 3.0 * ee);
+  }
+  return eps;
+}
+
+namespace {
+
+/// The line x = a + b y through `members`; `left` says which side, for the sign of the angle.
+BandFit fit_line(const sph::Particles& p, const std::vector<std::size_t>& members, bool left) {
+  BandFit f;
+  f.count = members.size();
+  if (members.empty()) return f;
+  // Sums in the fixed order of `members` (sorted by strain, then id), so the fit is bitwise
+  // reproducible whatever the particles' storage order.
+  double my = 0.0, mx = 0.0;
+  for (const std::size_t i : members) {
+    my += p.y[i];
+    mx += p.x[i];
+  }
+  const double n = static_cast<double>(members.size());
+  my /= n;
+  mx /= n;
+  double syy = 0.0, sxy = 0.0;
+  for (const std::size_t i : members) {
+    syy += (p.y[i] - my) * (p.y[i] - my);
+    sxy += (p.y[i] - my) * (p.x[i] - mx);
+  }
+  const double deg = 180.0 / std::numbers::pi;
+  if (syy <= 1e-24 * std::max(1.0, my * my)) {
+    f.angle = 90.0;
+    f.a = mx;
+    return f;
+  }
+  f.b = sxy / syy;
+  f.a = mx - f.b * my;
+  // Leaning over the trapdoor: going up, x moves toward the centre line (b > 0 on the left).
+  const double lean = left ? f.b : -f.b;
+  f.angle = std::copysign(std::atan(std::abs(f.b)) * deg, lean);
+  return f;
+}
+
+}  // namespace
+
+ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
+                               std::size_t count, double extent_fraction) {
+  ShearBands bands;
+  for (const bool left : {true, false}) {
+    std::vector<std::size_t> side;
+    for (std::size_t i = 0; i < p.n_soil; ++i) {
+      if ((p.x[i] < centre) == left) side.push_back(i);
+    }
+    std::sort(side.begin(), side.end(), [&](std::size_t a, std::size_t b) {
+      if (eps_s[a] != eps_s[b]) return eps_s[a] > eps_s[b];
+      return p.id[a] < p.id[b];
+    });
+    std::vector<std::size_t> top(side.begin(), side.begin() + std::min(count, side.size()));
+    std::vector<std::size_t> extent;
+    if (!side.empty()) {
+      const double threshold = extent_fraction * eps_s[side.front()];
+      for (const std::size_t i : side) {
+        if (eps_s[i] <= threshold) break;
+        extent.push_back(i);
+      }
+    }
+    (left ? bands.left : bands.right) = fit_line(p, top, left);
+    (left ? bands.extent_left : bands.extent_right) = fit_line(p, extent, left);
+  }
+  return bands;
+}
+
+void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::string& prefix) {
+  metrics.add(prefix + "theta_left", bands.left.angle, "degrees");
+  metrics.add(prefix + "theta_right", bands.right.angle, "degrees");
+  metrics.add(prefix + "theta", bands.theta(), "degrees");
+  metrics.add(prefix + "theta_extent_left", bands.extent_left.angle, "degrees");
+  metrics.add(prefix + "theta_extent_right", bands.extent_right.angle, "degrees");
+  metrics.add(prefix + "theta_extent", bands.theta_extent(), "degrees");
+}
+
+LoadCurveSummary summarise_load_curve(const LoadCurve& curve, double ramp) {
+  LoadCurveSummary s;
+  bool any = false;
+  for (const LoadSample& sample : curve.samples) {
+    if (sample.delta < ramp) continue;
+    if (!any || sample.fy < s.fy_min) {
+      s.fy_min = sample.fy;
+      s.delta_at_fy_min = sample.delta;
+    }
+    any = true;
+  }
+  if (!any) {
+    throw RunError("analysis: the load curve has no sample after the ramp (delta >= " + std::to_string(ramp) +
+                   " m); lower stages.lowering.record_every or stages.lowering.ramp");
+  }
+  s.fy_final = curve.samples.back().fy;
+  return s;
+}
+
+void Analysis::run(RunContext& ctx) {
+  const double ramp = lowering_ramp(ctx.params);
+  const LoadCurveSummary s = summarise_load_curve(ctx.curve, ramp);
+  const double f0 = ctx.metrics.at("F0");
+  ctx.metrics.add("Fy_min", s.fy_min, "N/m");
+  ctx.metrics.add("delta_at_Fy_min", s.delta_at_fy_min, "m");
+  ctx.metrics.add("Fy_final", s.fy_final, "N/m");
+  ctx.metrics.add("Fy_min_ratio", s.fy_min / f0);
+  ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
+  const sph::Particles& p = ctx.sim.particles();
+  const ShearBands bands =
+      measure_shear_bands(p, shear_strain(p), 0.5 * ctx.scene.L,
+                          static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
+                          ctx.params.real("analysis.extent_fraction"));
+  add_band_metrics(ctx.metrics, bands, "");
+}
+
+}  // namespace caldera::stage

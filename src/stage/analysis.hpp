@@ -1,0 +1,59 @@
+#pragma once
+// Analysis of a lowered trapdoor (PHYSICS.md, "Stages" 3): the load-curve metrics and the
+// shear-band angle theta, measured as in Mullet, Segall & Favero Neto 2023 (Fig. 2, Fig. 5).
+
+#include <cstddef>
+#include <vector>
+
+#include "scene/scene.hpp"
+#include "sph/particles.hpp"
+#include "stage/stage.hpp"
+
+namespace caldera::stage {
+
+/// Equivalent deviatoric strain eps_s = sqrt(2/3 e:e), e = dev(eps), of each soil particle's
+/// accumulated total strain (ezz = 0 in plane strain). Index i is particle i.
+std::vector<double> shear_strain(const sph::Particles& p);
+
+/// A least-squares line x = a + b y through a set of particles on one side of the trapdoor.
+struct BandFit {
+  double angle = 0.0;     ///< atan|b| in degrees, positive when the band leans over the trapdoor
+  double a = 0.0, b = 0.0;
+  std::size_t count = 0;  ///< particles in the fit
+};
+
+struct ShearBands {
+  BandFit left, right;                ///< top-`count` fits
+  BandFit extent_left, extent_right;  ///< fits through every particle above the extent threshold
+  double theta() const { return 0.5 * (left.angle + right.angle); }
+  double theta_extent() const { return 0.5 * (extent_left.angle + extent_right.angle); }
+};
+
+/// Fits the shear bands on both sides of the trapdoor's centre line x = L/2: through the
+/// `count` soil particles of largest eps_s on each side (ties broken by particle id, so the
+/// choice does not depend on storage order), and through every soil particle on that side whose
+/// eps_s exceeds `extent_fraction` times that side's largest. A side whose chosen particles all
+/// sit at one height has a horizontal band: its angle is +90 degrees.
+ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
+                               std::size_t count, double extent_fraction);
+
+/// Adds theta_left, theta_right, theta, theta_extent_left, theta_extent_right and theta_extent
+/// (degrees) to `metrics`, each name prefixed by `prefix`.
+void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::string& prefix);
+
+/// The load-curve metrics over the samples recorded after the ramp (delta >= ramp): Fy_min,
+/// delta_at_Fy_min, Fy_final and, with F0, Fy_min_ratio and Fy_final_ratio.
+struct LoadCurveSummary {
+  double fy_min = 0.0, delta_at_fy_min = 0.0, fy_final = 0.0;
+};
+LoadCurveSummary summarise_load_curve(const LoadCurve& curve, double ramp);
+
+/// The analysis stage: load-curve metrics and theta of the final state. Needs the lowering
+/// stage's curve in the context.
+class Analysis final : public Stage {
+ public:
+  std::string_view name() const override { return "analysis"; }
+  void run(RunContext& ctx) override;
+};
+
+}  // namespace caldera::stage

@@ -1,0 +1,128 @@
+#include "stage/lowering.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "stage/analysis.hpp"
+
+namespace caldera::stage {
+namespace {
+
+double potential_energy(const sph::Particles& p, double g) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.n_soil; ++i) e += p.mass[i] * g * p.y[i];
+  return e;
+}
+
+}  // namespace
+
+void Lowering::run(RunContext& ctx) {
+  const ParamSet& prm = ctx.params;
+  sph::Simulation& sim = ctx.sim;
+  const double speed = prm.real("stages.lowering.speed");
+  const double delta_max = prm.real("stages.lowering.delta_max");
+  const double ramp = std::min(lowering_ramp(prm), delta_max);
+  const double record_every = lowering_record_every(prm);
+  const double g = prm.real("scene.g");
+  const long guard_every = prm.integer("output.guard_every");
+  const std::size_t theta_count = static_cast<std::size_t>(prm.integer("analysis.theta_count"));
+  const double extent_fraction = prm.real("analysis.extent_fraction");
+  const double centre = 0.5 * (ctx.scene.trapdoor_left() + ctx.scene.trapdoor_right());
+  const double f0 = ctx.metrics.at("F0");
+  const double dt = sim.numerics().dt;
+  const double t_ramp = ramp > 0.0 ? 2.0 * ramp / speed : 0.0;
+
+  std::vector<double> snapshots = prm.real_list("output.snapshots");
+  std::sort(snapshots.begin(), snapshots.end());
+  snapshots.erase(std::remove_if(snapshots.begin(), snapshots.end(), [&](double d) { return d >= delta_max; }),
+                  snapshots.end());
+  std::size_t next_snapshot = 0;
+  int snapshot_index = 0;
+
+  sph::Body& door = sim.bodies()[ctx.scene.trapdoor];
+  const double pe0 = potential_energy(sim.particles(), g);
+  double delta = 0.0, t = 0.0, work = 0.0, fy_sum = 0.0, kinetic_ratio_max = 0.0;
+  long interval_steps = 0, steps = 0;
+  long next_record = 1;  // sample k is due once delta >= k record_every
+  auto last_report = std::chrono::steady_clock::now();
+
+  const auto take_snapshot = [&]() {
+    SnapshotInfo info;
+    info.index = snapshot_index;
+    info.delta = delta;
+    info.time = sim.time();
+    info.step = sim.steps();
+    info.fy = trapdoor_load(ctx);
+    const sph::Particles& p = sim.particles();
+    const std::vector<double> eps = shear_strain(p);
+    const ShearBands bands = measure_shear_bands(p, eps, centre, theta_count, extent_fraction);
+    Metrics m;
+    add_band_metrics(m, bands, "");
+    info.bands = m.all();
+    const std::string prefix = "snapshot_" + std::to_string(snapshot_index) + ".";
+    ctx.metrics.add(prefix + "delta", delta, "m");
+    add_band_metrics(ctx.metrics, bands, prefix);
+    if (ctx.snapshots) ctx.snapshots->snapshot(info, p, eps, sim.fields().wxy);
+    ++snapshot_index;
+  };
+
+  // The loop ends at the first step that reaches delta_max (to within rounding).
+  const double end = delta_max * (1.0 - 1e-12);
+  while (delta < end) {
+    const double v = t < t_ramp ? 0.5 * speed * (1.0 - std::cos(std::numbers::pi * t / t_ramp)) : speed;
+    door.vx = 0.0;
+    door.vy = -v;
+    sim.step();
+    ++steps;
+    ++interval_steps;
+    const double fy = trapdoor_load(ctx);
+    delta += v * dt;
+    t += dt;
+    work += fy * v * dt;
+    fy_sum += fy;
+    if (steps % guard_every == 0) enforce_guards(ctx, delta, speed);
+
+    const bool last = delta >= end;
+    if (delta >= static_cast<double>(next_record) * record_every || last) {
+      LoadSample s;
+      s.delta = delta;
+      s.fy = fy_sum / static_cast<double>(interval_steps);
+      s.kinetic = sim.kinetic_energy();
+      s.work_trapdoor = work;
+      s.work_gravity = pe0 - potential_energy(sim.particles(), g);
+      s.time = t;
+      s.step = sim.steps();
+      ctx.curve.samples.push_back(s);
+      if (delta >= ramp && f0 > 0.0) kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
+      fy_sum = 0.0;
+      interval_steps = 0;
+      while (static_cast<double>(next_record) * record_every <= delta) ++next_record;
+    }
+    while (next_snapshot < snapshots.size() && delta >= snapshots[next_snapshot]) {
+      enforce_guards(ctx, delta, speed);  // never write a snapshot of a blown-up state
+      take_snapshot();
+      ++next_snapshot;
+    }
+
+    const auto now = std::chrono::steady_clock::now();
+    if (ctx.progress && now - last_report > std::chrono::milliseconds(250)) {
+      last_report = now;
+      ctx.progress->update({.stage = name(),
+                            .step = sim.steps(),
+                            .delta = delta,
+                            .fy = ctx.curve.samples.empty() ? fy : ctx.curve.samples.back().fy,
+                            .fraction = delta / delta_max,
+                            .detail = ""});
+    }
+  }
+  enforce_guards(ctx, delta, speed);
+  door.vy = 0.0;
+  take_snapshot();  // the final state
+  ctx.metrics.add("lowering.steps", static_cast<double>(steps));
+  ctx.metrics.add("lowering.kinetic_ratio_max", kinetic_ratio_max);
+}
+
+}  // namespace caldera::stage

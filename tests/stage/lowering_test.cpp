@@ -1,0 +1,122 @@
+// The lowering stage on a small box of sand: the load curve is sampled at fixed increments of
+// displacement, the trapdoor ends exactly where the displacement says, snapshots come at the
+// displacements asked for, and a run that blows up during the lowering fails with the guard's
+// message instead of numbers.
+
+#include "stage/lowering.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "stage/geostatic.hpp"
+#include "study/runner.hpp"
+
+namespace caldera {
+namespace {
+
+ParamSet small_box() {
+  ParamSet p;
+  const ParamOrigin o{"test", 0};
+  p.set("scene.L", 0.1, o);
+  p.set("scene.H", 0.05, o);
+  p.set("scene.B", 0.04, o);
+  p.set("scene.dx", 0.005, o);
+  p.set("material.model", std::string("drucker-prager"), o);
+  p.set("material.E", 1e6, o);
+  p.set("stages.lowering.speed", 0.02, o);
+  p.set("stages.lowering.delta_max", 0.002, o);
+  p.set("stages.lowering.ramp", 0.0003, o);
+  p.set("stages.lowering.record_every", 0.0001, o);
+  p.set("numerics.threads", std::int64_t{1}, o);
+  return p;
+}
+
+class RecordingSink final : public stage::SnapshotSink {
+ public:
+  void snapshot(const stage::SnapshotInfo& info, const sph::Particles& p, const std::vector<double>& eps,
+                const std::vector<double>& spin) override {
+    infos.push_back(info);
+    EXPECT_EQ(eps.size(), p.n_soil);
+    EXPECT_EQ(spin.size(), p.size());
+  }
+  std::vector<stage::SnapshotInfo> infos;
+};
+
+TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
+  ParamSet p = small_box();
+  p.set("output.snapshots", RealList{0.0015, 0.0005, 0.01}, {"test", 0});
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  RecordingSink sink;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, &sink, {}};
+  stage::Geostatic().run(ctx);
+  // The trapdoor's dummy particles, by identity, before the lowering.
+  std::vector<double> y0(a.sim->particles().size());
+  for (std::size_t i = 0; i < a.sim->particles().size(); ++i) y0[a.sim->particles().id[i]] = a.sim->particles().y[i];
+  stage::Lowering().run(ctx);
+
+  const auto& samples = ctx.curve.samples;
+  ASSERT_EQ(samples.size(), 20u);
+  const double dt = a.sim->numerics().dt;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    // Sample k closes the interval ending at (k + 1) record_every, within one step's travel.
+    EXPECT_GE(samples[k].delta, 0.0001 * static_cast<double>(k + 1) * (1 - 1e-12)) << k;
+    EXPECT_LT(samples[k].delta, 0.0001 * static_cast<double>(k + 1) + 0.02 * dt) << k;
+    EXPECT_GT(samples[k].fy, 0.0) << k;
+    if (k > 0) EXPECT_GT(samples[k].step, samples[k - 1].step);
+  }
+  const double delta = samples.back().delta;
+  // The trapdoor went down by exactly the recorded displacement.
+  const sph::Particles& q = a.sim->particles();
+  for (std::size_t i = q.n_soil; i < q.size(); ++i) {
+    if (q.body[i] == a.scene.trapdoor) ASSERT_NEAR(q.y[i] - y0[q.id[i]], -delta, 1e-12);
+  }
+  // The work the trapdoor took out is the integral of F_y d delta. At constant speed an interval's
+  // time mean of F_y is its displacement mean, so past the ramp (0.3 mm) the samples integrate
+  // the work exactly, up to the one step by which each interval's ends miss the nominal values.
+  std::size_t first = 0;
+  while (samples[first].delta < 0.0004) ++first;
+  double integral = 0.0;
+  for (std::size_t k = first + 1; k < samples.size(); ++k) {
+    integral += samples[k].fy * (samples[k].delta - samples[k - 1].delta);
+  }
+  EXPECT_NEAR((samples.back().work_trapdoor - samples[first].work_trapdoor) / integral, 1.0, 0.01);
+  EXPECT_GT(samples.back().work_gravity, 0.0);
+  // The load falls as the trapdoor opens.
+  EXPECT_LT(samples.back().fy, m.at("F0"));
+
+  // Snapshots at 0.5 and 1.5 mm (sorted; 10 mm is beyond delta_max) and the final state.
+  ASSERT_EQ(sink.infos.size(), 3u);
+  EXPECT_GE(sink.infos[0].delta, 0.0005);
+  EXPECT_LT(sink.infos[0].delta, 0.0005 + 0.02 * dt);
+  EXPECT_GE(sink.infos[1].delta, 0.0015);
+  EXPECT_EQ(sink.infos[2].delta, delta);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(sink.infos[static_cast<std::size_t>(k)].index, k);
+  EXPECT_EQ(m.at("snapshot_2.theta"), sink.infos[2].bands[2].value);
+  EXPECT_EQ(m.at("lowering.steps"), static_cast<double>(samples.back().step - samples.front().step) +
+                                        static_cast<double>(samples.front().step - m.at("geostatic.steps")));
+}
+
+TEST(Lowering, ABlowUpDuringTheLoweringIsCaughtByTheGuards) {
+  const ParamSet p = small_box();
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  a.sim->numerics().dt *= 25.0;  // CFL 2.5: unstable
+  try {
+    stage::Lowering().run(ctx);
+    FAIL() << "the unstable lowering finished";
+  } catch (const RunError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("delta = "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("failed the '"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("the run is unstable"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace caldera
