@@ -59,12 +59,12 @@ BandFit fit_line(const sph::Particles& p, const std::vector<std::size_t>& member
 }  // namespace
 
 ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
-                               std::size_t count, double extent_fraction) {
+                               std::size_t count, double extent_fraction, double base) {
   ShearBands bands;
   for (const bool left : {true, false}) {
     std::vector<std::size_t> side;
     for (std::size_t i = 0; i < p.n_soil; ++i) {
-      if ((p.x[i] < centre) == left) side.push_back(i);
+      if ((p.x[i] < centre) == left && p.y[i] >= base) side.push_back(i);
     }
     std::sort(side.begin(), side.end(), [&](std::size_t a, std::size_t b) {
       if (eps_s[a] != eps_s[b]) return eps_s[a] > eps_s[b];
@@ -124,9 +124,9 @@ void Analysis::run(RunContext& ctx) {
   ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
   const sph::Particles& p = ctx.sim.particles();
   const ShearBands bands =
-      measure_shear_bands(p, shear_strain(p), 0.5 * ctx.scene.L,
+      measure_shear_bands(p, shear_strain(p), 0.5 * (ctx.scene.trapdoor_left() + ctx.scene.trapdoor_right()),
                           static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
-                          ctx.params.real("analysis.extent_fraction"));
+                          ctx.params.real("analysis.extent_fraction"), 0.0);
   add_band_metrics(ctx.metrics, bands, "");
 }
 

@@ -29,13 +29,15 @@ struct ShearBands {
   double theta_extent() const { return 0.5 * (extent_left.angle + extent_right.angle); }
 };
 
-/// Fits the shear bands on both sides of the trapdoor's centre line x = L/2: through the
+/// Fits the shear bands on both sides of the trapdoor's centre line x = `centre`: through the
 /// `count` soil particles of largest eps_s on each side (ties broken by particle id, so the
 /// choice does not depend on storage order), and through every soil particle on that side whose
-/// eps_s exceeds `extent_fraction` times that side's largest. A side whose chosen particles all
-/// sit at one height has a horizontal band: its angle is +90 degrees.
+/// eps_s exceeds `extent_fraction` times that side's largest. Only particles at or above `base`
+/// count: below the base (y = 0) soil has followed the trapdoor into its slot, where it shears
+/// along the slot walls, not in the band. A side whose chosen particles all sit at one height has
+/// a horizontal band: its angle is +90 degrees.
 ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
-                               std::size_t count, double extent_fraction);
+                               std::size_t count, double extent_fraction, double base = 0.0);
 
 /// Adds theta_left, theta_right, theta, theta_extent_left, theta_extent_right and theta_extent
 /// (degrees) to `metrics`, each name prefixed by `prefix`.

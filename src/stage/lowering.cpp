@@ -58,7 +58,7 @@ void Lowering::run(RunContext& ctx) {
     info.fy = trapdoor_load(ctx);
     const sph::Particles& p = sim.particles();
     const std::vector<double> eps = shear_strain(p);
-    const ShearBands bands = measure_shear_bands(p, eps, centre, theta_count, extent_fraction);
+    const ShearBands bands = measure_shear_bands(p, eps, centre, theta_count, extent_fraction, 0.0);
     Metrics m;
     add_band_metrics(m, bands, "");
     info.bands = m.all();

@@ -65,6 +65,19 @@ TEST(ShearBands, TopFitRecoversTheAnglesOfBothSides) {
   EXPECT_NEAR(b.extent_right.angle, 35.0, 1e-9);
 }
 
+TEST(ShearBands, SoilInTheTrapdoorsSlotDoesNotCount) {
+  std::vector<double> eps;
+  sph::Particles p = two_bands(25.0, 35.0, eps);
+  // Soil that followed the trapdoor below the base, sheared hardest along the slot walls.
+  for (int k = 1; k <= 10; ++k) {
+    p.add(0.25, -0.002 * k, 1.0, 1.0, sph::kSoil);
+    eps.push_back(10.0);
+  }
+  const ShearBands b = measure_shear_bands(p, eps, 0.5, 20, 0.25, 0.0);
+  EXPECT_NEAR(b.left.angle, 25.0, 1e-9);
+  EXPECT_EQ(b.extent_left.count, 30u);
+}
+
 TEST(ShearBands, LeaningAwayFromTheTrapdoorIsNegative) {
   std::vector<double> eps;
   const sph::Particles p = two_bands(-15.0, -5.0, eps);

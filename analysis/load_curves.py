@@ -1,0 +1,57 @@
+#!/usr/bin/python3
+"""F/F0 against delta for several results files on one plot (Mullet, Segall & Favero Neto 2023,
+Fig. 8), each labelled by its study and the parameters given with --label-keys.
+
+    /usr/bin/python3 analysis/load_curves.py OUT.png RESULTS.h5... [--label-keys k1,k2]
+        [--by-height]  (plot against delta/H instead of delta, as in Fig. 10)
+
+Prints Fy_min/F0, delta at the minimum, Fy_final/F0 and the wall time of each run.
+"""
+import argparse
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("out")
+    ap.add_argument("results", nargs="+")
+    ap.add_argument("--label-keys", default="material.softening,material.phir")
+    ap.add_argument("--by-height", action="store_true")
+    args = ap.parse_args()
+    keys = [k for k in args.label_keys.split(",") if k]
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    print(f"{'Fy_min/F0':>9} {'at (mm)':>8} {'Fy_final/F0':>11} {'wall_s':>8} {'steps':>8}  run")
+    for path in args.results:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("status") != "done":
+                print(f"{path}: skipped, the run is {f.attrs.get('status')}", file=sys.stderr)
+                continue
+            p = f["parameters"].attrs
+            m = {k: float(v[0]) for k, v in f["metrics"].items()}
+            delta = np.asarray(f["load_curve"]["delta"])
+            fy = np.asarray(f["load_curve"]["fy"])
+            label = f.attrs["study"] + "".join(f", {k.split('.')[-1]}={p[k]}" for k in keys if k in p)
+            x = delta / float(p["scene.H"]) if args.by_height else delta * 100.0
+            ax.plot(x, fy / m["F0"], lw=1.3, label=label)
+            print(f"{m['Fy_min_ratio']:9.3f} {m['delta_at_Fy_min'] * 1000:8.2f} {m['Fy_final_ratio']:11.3f} "
+                  f"{m['wall_seconds']:8.1f} {int(m['steps']):8d}  {path}")
+    ax.set_xlabel("δ / H" if args.by_height else "trapdoor displacement δ (cm)")
+    ax.set_ylabel("F / F0")
+    ax.set_ylim(0, 1.05)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=150)
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,57 @@
+// Plastic collapse on a coarse box (H = B = 0.1 m, dx = 5 mm): the paper's contrast between
+// constant-parameter and critical-state sand (Mullet, Segall & Favero Neto 2023, Fig. 8). With
+// softening the load on the trapdoor recovers after its minimum; with constant phi and psi it
+// does not.
+
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "study/runner.hpp"
+
+namespace caldera {
+namespace {
+
+Study coarse_sand(bool softening) {
+  Study s;
+  s.name = softening ? "critical-state" : "constant";
+  s.path = "(test)";
+  const ParamOrigin o{"test", 0};
+  ParamSet& p = s.params;
+  p.set("scene.L", 0.3, o);
+  p.set("scene.H", 0.1, o);
+  p.set("scene.B", 0.1, o);
+  p.set("scene.dx", 0.005, o);
+  p.set("material.model", std::string("drucker-prager"), o);
+  p.set("material.E", 1e6, o);
+  p.set("material.phi0", 49.0, o);
+  p.set("material.psi0", 30.0, o);
+  if (softening) {
+    p.set("material.softening", true, o);
+    p.set("material.phir", 15.0, o);
+    p.set("material.eta_c", 0.1, o);
+  }
+  p.set("stages.lowering.speed", 0.025, o);
+  p.set("stages.lowering.delta_max", 0.01, o);
+  return s;
+}
+
+TEST(Collapse, CriticalStateLoadRecoversAfterItsMinimum) {
+  const RunResult r = run_study(coarse_sand(true), {});
+  const stage::Metrics& m = r.metrics;
+  EXPECT_LT(m.at("Fy_min_ratio"), 0.7);
+  EXPECT_GE(m.at("Fy_final_ratio") - m.at("Fy_min_ratio"), 0.05)
+      << "Fy_min/F0 " << m.at("Fy_min_ratio") << " at " << m.at("delta_at_Fy_min") << " m, Fy_final/F0 "
+      << m.at("Fy_final_ratio");
+}
+
+TEST(Collapse, ConstantParameterLoadDoesNotRecover) {
+  const RunResult r = run_study(coarse_sand(false), {});
+  const stage::Metrics& m = r.metrics;
+  EXPECT_LT(m.at("Fy_min_ratio"), 0.7);
+  EXPECT_LT(m.at("Fy_final_ratio") - m.at("Fy_min_ratio"), 0.02)
+      << "Fy_min/F0 " << m.at("Fy_min_ratio") << " at " << m.at("delta_at_Fy_min") << " m, Fy_final/F0 "
+      << m.at("Fy_final_ratio");
+}
+
+}  // namespace
+}  // namespace caldera
