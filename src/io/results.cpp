@@ -23,7 +23,11 @@ void write_parameter(hid_t group, const std::string& key, const ParamValue& valu
 }  // namespace
 
 ResultsWriter::ResultsWriter(const std::string& directory, const std::string& study,
-                             const std::vector<std::pair<std::string, ParamValue>>& parameters) {
+                             const std::vector<std::pair<std::string, ParamValue>>& parameters,
+                             const std::vector<std::string>& kinds) {
+  for (std::size_t k = 0; k < kinds.size(); ++k) {
+    kinds_ += (k > 0 ? "; " : "") + std::to_string(k) + " " + kinds[k];
+  }
   quiet_hdf5_errors();
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
@@ -36,6 +40,7 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
   write_attribute(file_.get(), "code_version", std::string(CALDERA_VERSION), path_);
   write_attribute(file_.get(), "study", study, path_);
   write_attribute(file_.get(), "status", std::string("running"), path_);
+  write_attribute(file_.get(), "kinds", kinds_, path_);
   const Handle prm = create_group(file_.get(), "parameters", path_);
   for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, path_);
   create_group(file_.get(), "snapshots", path_);
@@ -83,6 +88,10 @@ void ResultsWriter::write_snapshot(const SnapshotHeader& header, const sph::Part
     real(p.state_names[k], column, k < p.state_units.size() ? p.state_units[k] : "");
   }
   write_array(g.get(), "kind", p.body, "", path_);
+  {
+    const Handle kind(H5Dopen2(g.get(), "kind", H5P_DEFAULT), H5Dclose);
+    write_attribute(kind.get(), "meaning", kinds_, path_);
+  }
   w.fields.emplace_back("kind", "NumberType=\"UChar\" Precision=\"1\"");
   write_array(g.get(), "id", p.id, "", path_);
   w.fields.emplace_back("id", "NumberType=\"UInt\" Precision=\"4\"");

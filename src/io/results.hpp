@@ -2,7 +2,8 @@
 // The results file of one run, `results.h5`, and its XDMF sidecar `results.xdmf`:
 //
 //   /                 attributes: format = "caldera-results", format_version, code_version,
-//                     study, status ("running", "done" or "failed"), error (when failed)
+//                     study, status ("running", "done" or "failed"), error (when failed),
+//                     kinds ("0 soil; 1 left wall; ..." : what the kind field's values mean)
 //   /parameters       one attribute per resolved parameter (its TOML value)
 //   /load_curve/<c>   one dataset per column of the F_y(delta) series, with units
 //   /metrics/<name>   one scalar-like dataset (length 1) per metric, with units; written only
@@ -49,8 +50,10 @@ struct SnapshotHeader {
 class ResultsWriter {
  public:
   /// Creates (truncating) `directory`/results.h5; creates the directory when missing.
+  /// `kinds` names the values of the snapshots' kind field ("soil", "left wall", ...), in order.
   ResultsWriter(const std::string& directory, const std::string& study,
-                const std::vector<std::pair<std::string, ParamValue>>& parameters);
+                const std::vector<std::pair<std::string, ParamValue>>& parameters,
+                const std::vector<std::string>& kinds = {});
 
   void write_snapshot(const SnapshotHeader& header, const sph::Particles& p, const std::vector<double>& shear_strain,
                       const std::vector<double>& spin);
@@ -72,7 +75,7 @@ class ResultsWriter {
     std::size_t count;
     std::vector<std::pair<std::string, std::string>> fields;  // name, XDMF number type + precision
   };
-  std::string path_, xdmf_;
+  std::string path_, xdmf_, kinds_;
   Handle file_;
   std::vector<Written> snapshots_;
 };

@@ -28,7 +28,9 @@ std::optional<GuardViolation> check_guards(const Particles& p, const GuardLimits
     if (speed > lim.max_speed) return fail("speed", "|v| = " + describe(speed, ">", lim.max_speed) + " m/s");
     if (p.x[i] < lim.x_min) return fail("left the box", "x = " + describe(p.x[i], "<", lim.x_min) + " m");
     if (p.x[i] > lim.x_max) return fail("left the box", "x = " + describe(p.x[i], ">", lim.x_max) + " m");
-    if (p.y[i] < lim.y_min) return fail("left the box", "y = " + describe(p.y[i], "<", lim.y_min) + " m");
+    const bool over_gap = lim.gap_x1 > lim.gap_x0 && p.x[i] >= lim.gap_x0 && p.x[i] <= lim.gap_x1;
+    const double floor = over_gap ? lim.gap_floor : lim.y_min;
+    if (p.y[i] < floor) return fail("left the box", "y = " + describe(p.y[i], "<", floor) + " m");
     if (p.y[i] > lim.y_max) return fail("left the box", "y = " + describe(p.y[i], ">", lim.y_max) + " m");
     if (p.rho[i] < lim.rho_min)
       return fail("density", "rho = " + describe(p.rho[i], "<", lim.rho_min) + " kg/m^3");

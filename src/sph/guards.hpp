@@ -16,6 +16,9 @@ struct GuardLimits {
   double max_speed = 0.0;           ///< m/s
   double x_min = 0.0, x_max = 0.0;  ///< soil must stay within [x_min, x_max]
   double y_min = 0.0, y_max = 0.0;  ///< and [y_min, y_max] (walls and a generous ceiling)
+  /// A gap in the floor (the trapdoor's slot): soil with gap_x0 <= x <= gap_x1 may go down to
+  /// gap_floor instead of y_min. No gap when gap_x1 <= gap_x0.
+  double gap_x0 = 0.0, gap_x1 = 0.0, gap_floor = 0.0;
   double rho_min = 0.0, rho_max = 0.0;
 };
 

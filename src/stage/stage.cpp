@@ -49,7 +49,10 @@ void enforce_guards(const RunContext& ctx, double delta, double speed) {
   // A soil particle sits at least dx/2 inside a wall; beyond the wall line it has gone through.
   lim.x_min = -0.5 * s.dx;
   lim.x_max = s.L + 0.5 * s.dx;
-  lim.y_min = -delta - 0.5 * s.dx;
+  lim.y_min = -0.5 * s.dx;  // through the fixed base
+  lim.gap_x0 = s.trapdoor_left() - 0.5 * s.dx;
+  lim.gap_x1 = s.trapdoor_right() + 0.5 * s.dx;
+  lim.gap_floor = -delta - 0.5 * s.dx;  // through the trapdoor
   lim.y_max = s.H + std::max(s.H, 10.0 * s.dx);
   // Sand does not compress by half, so 1.5 rho0 means a blow-up. Dilatant flow legitimately
   // lowers the density: with a constant dilatancy angle the model dilates without bound, and

@@ -102,7 +102,9 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   std::optional<io::ResultsWriter> writer;
   std::optional<ResultsSnapshots> sink;
   if (!options.results_dir.empty()) {
-    writer.emplace(options.results_dir, study.name, result.parameters);
+    std::vector<std::string> kinds;
+    for (const sph::Body& b : a.sim->bodies()) kinds.push_back(b.name);
+    writer.emplace(options.results_dir, study.name, result.parameters, kinds);
     sink.emplace(*writer);
   }
   stage::RunContext ctx{study.params, a.scene, *a.sim, result.metrics, options.progress,

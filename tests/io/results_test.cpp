@@ -63,6 +63,8 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
   EXPECT_EQ(io::read_string_attribute(f.get(), "format", h5), "caldera-results");
   EXPECT_EQ(io::read_string_attribute(f.get(), "status", h5), "done");
   EXPECT_EQ(io::read_string_attribute(f.get(), "study", h5), "short");
+  EXPECT_EQ(io::read_string_attribute(f.get(), "kinds", h5),
+            "0 soil; 1 left wall; 2 right wall; 3 base; 4 trapdoor; 5 left slot wall; 6 right slot wall");
   {
     const io::Handle prm = io::open_group(f.get(), "parameters", h5);
     EXPECT_EQ(io::read_double_attribute(prm.get(), "scene.dx", h5), 0.005);

@@ -25,6 +25,25 @@ const GuardLimits kLimits{.max_speed = 1.0,
 
 TEST(Guards, HealthyStatePasses) { EXPECT_FALSE(check_guards(three(), kLimits).has_value()); }
 
+TEST(Guards, SoilMayGoDownTheTrapdoorsSlotButNotThroughTheBase) {
+  GuardLimits lim = kLimits;
+  lim.gap_x0 = 0.015;
+  lim.gap_x1 = 0.025;
+  lim.gap_floor = -0.02;
+  Particles p = three();
+  p.y[1] = -0.015;  // x = 0.02: over the slot, above its floor
+  EXPECT_FALSE(check_guards(p, lim).has_value());
+  p.y[1] = -0.021;  // through the trapdoor
+  ASSERT_TRUE(check_guards(p, lim).has_value());
+  EXPECT_EQ(check_guards(p, lim)->particle, 1u);
+  p = three();
+  p.y[0] = -0.001;  // x = 0.01: through the fixed base beside the slot
+  const auto v = check_guards(p, lim);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->check, "left the box");
+  EXPECT_EQ(v->particle, 0u);
+}
+
 TEST(Guards, EachCheckNamesTheParticle) {
   struct Case {
     void (*spoil)(Particles&);
