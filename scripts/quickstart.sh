@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the quickstart study, printing its results.
+# Installs what is missing, builds, runs the quickstart study (printing its results into the
+# terminal and its results file into runs/quickstart/), then draws its figures as PNG.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$(bash scripts/setup.sh)
-exec "$build/caldera" run workflows/quickstart.toml "$@"
+"$build/caldera" run workflows/quickstart.toml "$@"
+echo
+echo "figures:"
+/usr/bin/python3 analysis/plot_run.py runs/quickstart/results.h5

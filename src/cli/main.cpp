@@ -105,8 +105,9 @@ int main(int argc, char** argv) {
   run->add_option("--set", overrides, "Override a parameter: key=value (repeatable)");
   run->add_option("--format", format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
   std::string output;
-  run->add_option("--output", output,
-                  "Directory for results.h5 and results.xdmf (default runs/<study name>; 'none' writes no files)");
+  run->add_option(
+      "--output", output,
+      "Directory for results.h5 and results.xdmf (default runs/<study name>; 'none' writes no files)");
 
   try {
     app.parse(argc, argv);

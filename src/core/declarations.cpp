@@ -178,10 +178,12 @@ std::vector<ParamSpec> make_declarations() {
   }
 
   // --- analysis: the shear-band angle ---
-  d.push_back(integer("analysis.theta_count", 2, 100000, 20,
-                      "particles of largest accumulated shear strain per side that the theta line is fit through"));
-  d.push_back(real("analysis.extent_fraction", "", open(0), open(1), 0.25,
-                   "share of a side's largest shear strain above which a particle is in the shearing region"));
+  d.push_back(
+      integer("analysis.theta_count", 2, 100000, 20,
+              "particles of largest accumulated shear strain per side that the theta line is fit through"));
+  d.push_back(
+      real("analysis.extent_fraction", "", open(0), open(1), 0.25,
+           "share of a side's largest shear strain above which a particle is in the shearing region"));
 
   // --- output (not physics) ---
   {

@@ -202,7 +202,8 @@ std::string format_parameter_listing() {
       out += type_word(spec.type);
     }
     if (!spec.unit.empty()) out += ", " + spec.unit;
-    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer || spec.type == ParamType::RealList) &&
+    if ((spec.type == ParamType::Real || spec.type == ParamType::Integer ||
+         spec.type == ParamType::RealList) &&
         (spec.min || spec.max)) {
       out += ", in " + format_interval(spec);
     }

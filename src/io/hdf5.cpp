@@ -52,9 +52,9 @@ void write_typed(hid_t parent, const std::string& name, const std::vector<T>& va
     check(H5Pset_shuffle(plist.get()), file, what);
     check(H5Pset_deflate(plist.get(), 4), file, what);
   }
-  const Handle set = check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(),
-                                      H5P_DEFAULT),
-                           H5Dclose, file, what);
+  const Handle set =
+      check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+            H5Dclose, file, what);
   if (n > 0) check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file, what);
   if (!units.empty()) write_attribute(set.get(), "units", units, file);
 }
@@ -89,7 +89,9 @@ Handle open_group(hid_t parent, const std::string& name, const std::string& file
   return check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose, file, "no group '" + name + "'");
 }
 
-bool has_link(hid_t parent, const std::string& name) { return H5Lexists(parent, name.c_str(), H5P_DEFAULT) > 0; }
+bool has_link(hid_t parent, const std::string& name) {
+  return H5Lexists(parent, name.c_str(), H5P_DEFAULT) > 0;
+}
 
 void write_array(hid_t parent, const std::string& name, const std::vector<double>& values,
                  const std::string& units, const std::string& file) {
@@ -115,7 +117,8 @@ std::vector<double> read_doubles(hid_t parent, const std::string& name, const st
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   if (n < 0) fail(file, what);
   std::vector<double> values(static_cast<std::size_t>(n));
-  if (n > 0) check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file, what);
+  if (n > 0)
+    check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file, what);
   return values;
 }
 
@@ -145,8 +148,8 @@ void write_attribute(hid_t obj, const std::string& name, const std::string& valu
   check(H5Tset_size(type.get(), H5T_VARIABLE), file, what);
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), file, what);
   const Handle space = attribute_space(file);
-  const Handle a =
-      check(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, file, what);
+  const Handle a = check(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         H5Aclose, file, what);
   const char* text = value.c_str();
   check(H5Awrite(a.get(), type.get(), &text), file, what);
 }

@@ -61,7 +61,8 @@ void ResultsWriter::write_snapshot(const SnapshotHeader& header, const sph::Part
   for (const NamedValue& a : header.attributes) write_attribute(g.get(), a.name, a.value, path_);
 
   Written w{group_path, header.delta, p.size(), {}};
-  const auto real = [&](const std::string& field, const std::vector<double>& values, const std::string& units) {
+  const auto real = [&](const std::string& field, const std::vector<double>& values,
+                        const std::string& units) {
     write_array(g.get(), field, values, units, path_);
     w.fields.emplace_back(field, "NumberType=\"Float\" Precision=\"8\"");
   };
@@ -109,7 +110,8 @@ void ResultsWriter::write_load_curve(const std::vector<Column>& load_curve) {
 void ResultsWriter::finish(const std::vector<Column>& load_curve, const std::vector<NamedValue>& metrics) {
   write_load_curve(load_curve);
   const Handle g = create_group(file_.get(), "metrics", path_);
-  for (const NamedValue& m : metrics) write_array(g.get(), m.name, std::vector<double>{m.value}, m.unit, path_);
+  for (const NamedValue& m : metrics)
+    write_array(g.get(), m.name, std::vector<double>{m.value}, m.unit, path_);
   write_attribute(file_.get(), "status", std::string("done"), path_);
   if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) throw RunError(path_ + ": HDF5: cannot flush the file");
   file_.reset();
@@ -131,8 +133,8 @@ void ResultsWriter::write_xdmf() const {
   for (const Written& w : snapshots_) {
     const auto item = [&](const std::string& field, const std::string& type) {
       std::ostringstream s;
-      s << "<DataItem Dimensions=\"" << w.count << "\" " << type << " Format=\"HDF\">" << h5 << ":/" << w.group
-        << "/" << field << "</DataItem>";
+      s << "<DataItem Dimensions=\"" << w.count << "\" " << type << " Format=\"HDF\">" << h5 << ":/"
+        << w.group << "/" << field << "</DataItem>";
       return s.str();
     };
     x.precision(17);
@@ -141,7 +143,8 @@ void ResultsWriter::write_xdmf() const {
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << w.count
       << "\" NodesPerElement=\"1\"/>\n"
       << "    <Geometry GeometryType=\"X_Y_Z\">\n";
-    for (const char* c : {"x", "y", "z"}) x << "     " << item(c, "NumberType=\"Float\" Precision=\"8\"") << "\n";
+    for (const char* c : {"x", "y", "z"})
+      x << "     " << item(c, "NumberType=\"Float\" Precision=\"8\"") << "\n";
     x << "    </Geometry>\n";
     for (const auto& [field, type] : w.fields) {
       if (field == "x" || field == "y" || field == "z") continue;

@@ -17,7 +17,7 @@ std::vector<double> shear_strain(const sph::Particles& p);
 
 /// A least-squares line x = a + b y through a set of particles on one side of the trapdoor.
 struct BandFit {
-  double angle = 0.0;     ///< atan|b| in degrees, positive when the band leans over the trapdoor
+  double angle = 0.0;  ///< atan|b| in degrees, positive when the band leans over the trapdoor
   double a = 0.0, b = 0.0;
   std::size_t count = 0;  ///< particles in the fit
 };

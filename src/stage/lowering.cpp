@@ -37,8 +37,9 @@ void Lowering::run(RunContext& ctx) {
 
   std::vector<double> snapshots = prm.real_list("output.snapshots");
   std::sort(snapshots.begin(), snapshots.end());
-  snapshots.erase(std::remove_if(snapshots.begin(), snapshots.end(), [&](double d) { return d >= delta_max; }),
-                  snapshots.end());
+  snapshots.erase(
+      std::remove_if(snapshots.begin(), snapshots.end(), [&](double d) { return d >= delta_max; }),
+      snapshots.end());
   std::size_t next_snapshot = 0;
   int snapshot_index = 0;
 
@@ -96,7 +97,8 @@ void Lowering::run(RunContext& ctx) {
       s.time = t;
       s.step = sim.steps();
       ctx.curve.samples.push_back(s);
-      if (delta >= ramp && f0 > 0.0) kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
+      if (delta >= ramp && f0 > 0.0)
+        kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
       fy_sum = 0.0;
       interval_steps = 0;
       while (static_cast<double>(next_record) * record_every <= delta) ++next_record;

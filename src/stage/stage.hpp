@@ -63,12 +63,12 @@ struct LoadCurve {
 
 /// What a field snapshot records besides the particles.
 struct SnapshotInfo {
-  int index = 0;               ///< 0, 1, ... in the order written
-  double delta = 0.0;          ///< trapdoor displacement (m)
-  double time = 0.0;           ///< simulation time (s)
+  int index = 0;       ///< 0, 1, ... in the order written
+  double delta = 0.0;  ///< trapdoor displacement (m)
+  double time = 0.0;   ///< simulation time (s)
   long step = 0;
-  double fy = 0.0;             ///< F_y in the last step (N/m)
-  std::vector<Metric> bands;   ///< theta_left, ... of this state
+  double fy = 0.0;            ///< F_y in the last step (N/m)
+  std::vector<Metric> bands;  ///< theta_left, ... of this state
 };
 
 /// Receives field snapshots (the results file, in a run); stages call it, never files.
@@ -86,9 +86,9 @@ struct RunContext {
   const scene::Scene& scene;  ///< geometry; its particles now live in `sim`
   sph::Simulation& sim;
   Metrics& metrics;
-  ProgressSink* progress = nullptr;    ///< may be null
-  SnapshotSink* snapshots = nullptr;   ///< may be null
-  LoadCurve curve;                     ///< filled by the lowering stage
+  ProgressSink* progress = nullptr;   ///< may be null
+  SnapshotSink* snapshots = nullptr;  ///< may be null
+  LoadCurve curve;                    ///< filled by the lowering stage
 };
 
 /// The lowering ramp's displacement: stages.lowering.ramp, or by default the larger of

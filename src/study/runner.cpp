@@ -74,9 +74,9 @@ class ResultsSnapshots final : public stage::SnapshotSink {
 };
 
 std::vector<io::Column> load_curve_columns(const stage::LoadCurve& curve) {
-  std::vector<io::Column> c = {{"delta", "m", {}},         {"fy", "N/m", {}},           {"kinetic", "J/m", {}},
-                               {"work_trapdoor", "J/m", {}}, {"work_gravity", "J/m", {}}, {"time", "s", {}},
-                               {"step", "", {}}};
+  std::vector<io::Column> c = {
+      {"delta", "m", {}},          {"fy", "N/m", {}}, {"kinetic", "J/m", {}}, {"work_trapdoor", "J/m", {}},
+      {"work_gravity", "J/m", {}}, {"time", "s", {}}, {"step", "", {}}};
   for (const stage::LoadSample& s : curve.samples) {
     c[0].values.push_back(s.delta);
     c[1].values.push_back(s.fy);
@@ -107,8 +107,8 @@ RunResult run_study(const Study& study, const RunOptions& options) {
     writer.emplace(options.results_dir, study.name, result.parameters, kinds);
     sink.emplace(*writer);
   }
-  stage::RunContext ctx{study.params, a.scene, *a.sim, result.metrics, options.progress,
-                        sink ? &*sink : nullptr, {}};
+  stage::RunContext ctx{
+      study.params, a.scene, *a.sim, result.metrics, options.progress, sink ? &*sink : nullptr, {}};
   try {
     for (const auto& s : make_stages(study.params)) {
       s->run(ctx);

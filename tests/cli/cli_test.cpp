@@ -350,8 +350,9 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_GT(metric(doc, "geostatic.steps"), 0.0);
 
   // The lowering and the analysis: the load curve, its metrics and the shear bands.
-  for (const char* name : {"Fy_min", "delta_at_Fy_min", "Fy_final", "Fy_min_ratio", "Fy_final_ratio", "theta_left",
-                           "theta_right", "theta", "theta_extent", "lowering.steps", "snapshot_2.theta"}) {
+  for (const char* name :
+       {"Fy_min", "delta_at_Fy_min", "Fy_final", "Fy_min_ratio", "Fy_final_ratio", "theta_left",
+        "theta_right", "theta", "theta_extent", "lowering.steps", "snapshot_2.theta"}) {
     ASSERT_TRUE(doc["metrics"].contains(name)) << name;
     EXPECT_TRUE(std::isfinite(metric(doc, name))) << name;
   }
@@ -369,7 +370,8 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
 }
 
 TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
-  const Outcome o = run({"run", quickstart(), "--output", "none", "--set", "stages.lowering.delta_max=0.001"});
+  const Outcome o =
+      run({"run", quickstart(), "--output", "none", "--set", "stages.lowering.delta_max=0.001"});
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{}) << "the run wrote into its working directory";
 }

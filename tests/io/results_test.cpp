@@ -37,8 +37,8 @@ Study short_study() {
 class ResultsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           (std::string("caldera_results_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::path(::testing::TempDir()) / (std::string("caldera_results_") +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -98,8 +98,9 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
     const io::Handle g = io::open_group(f.get(), key, h5);
     const std::vector<double> x = io::read_doubles(g.get(), "x", h5);
     EXPECT_GT(x.size(), 0u);
-    for (const char* field : {"y", "z", "vx", "vy", "sxx", "syy", "szz", "sxy", "rho", "exx", "eyy", "exy",
-                              "shear_strain", "omega_xy", "ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi", "psi"}) {
+    for (const char* field : {"y",     "z",     "vx",    "vy",    "sxx",    "syy",          "szz",
+                              "sxy",   "rho",   "exx",   "eyy",   "exy",    "shear_strain", "omega_xy",
+                              "ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi",          "psi"}) {
       EXPECT_EQ(io::read_doubles(g.get(), field, h5).size(), x.size()) << field;
     }
     EXPECT_EQ(units_of(g.get(), "sxx", h5), "Pa");
@@ -120,13 +121,15 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
   const std::string xdmf = text.str();
   EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos);
   std::size_t items = 0;
-  for (std::size_t at = xdmf.find("results.h5:/"); at != std::string::npos; at = xdmf.find("results.h5:/", at + 1)) {
+  for (std::size_t at = xdmf.find("results.h5:/"); at != std::string::npos;
+       at = xdmf.find("results.h5:/", at + 1)) {
     const std::size_t end = xdmf.find('<', at);
     const std::string path = xdmf.substr(at + 12, end - at - 12);
     EXPECT_GT(H5Lexists(f.get(), path.c_str(), H5P_DEFAULT), 0) << path;
     ++items;
   }
-  EXPECT_EQ(items, 2u * (3u + 10u + 1u + 1u + 7u + 2u));  // geometry, fields, eps_s, omega, state, kind and id
+  EXPECT_EQ(items,
+            2u * (3u + 10u + 1u + 1u + 7u + 2u));  // geometry, fields, eps_s, omega, state, kind and id
 }
 
 TEST_F(ResultsTest, AFailedRunKeepsWhatItWroteAndSaysSo) {

@@ -20,8 +20,8 @@ TEST(ShearStrain, SimpleShearAndUniaxialStrain) {
   p.add(0.0, 0.0, 1.0, 1.0, sph::kSoil);
   p.add(1.0, 0.0, 1.0, 1.0, sph::kSoil);
   p.add(2.0, 0.0, 1.0, 1.0, sph::kSoil);
-  p.exy[0] = 0.05;  // simple shear, gamma = 0.1: eps_s = gamma / sqrt(3)
-  p.eyy[1] = -0.03;  // confined compression: e = (0.01, -0.02, 0.01), eps_s = sqrt(2/3 * 6e-4)
+  p.exy[0] = 0.05;             // simple shear, gamma = 0.1: eps_s = gamma / sqrt(3)
+  p.eyy[1] = -0.03;            // confined compression: e = (0.01, -0.02, 0.01), eps_s = sqrt(2/3 * 6e-4)
   p.exx[2] = p.eyy[2] = 0.02;  // in-plane dilation still has the deviator (x, x, -2x)/3
   const std::vector<double> e = shear_strain(p);
   EXPECT_NEAR(e[0], 0.1 / std::sqrt(3.0), 1e-15);

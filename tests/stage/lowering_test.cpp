@@ -54,7 +54,8 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   stage::Geostatic().run(ctx);
   // The trapdoor's dummy particles, by identity, before the lowering.
   std::vector<double> y0(a.sim->particles().size());
-  for (std::size_t i = 0; i < a.sim->particles().size(); ++i) y0[a.sim->particles().id[i]] = a.sim->particles().y[i];
+  for (std::size_t i = 0; i < a.sim->particles().size(); ++i)
+    y0[a.sim->particles().id[i]] = a.sim->particles().y[i];
   stage::Lowering().run(ctx);
 
   const auto& samples = ctx.curve.samples;
