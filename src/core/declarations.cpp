@@ -187,15 +187,11 @@ std::vector<ParamSpec> make_declarations() {
 
   // --- output (not physics) ---
   {
-    ParamSpec s;
-    s.key = "output.snapshots";
+    ParamSpec s = real("output.snapshots", "m", closed(0), closed(1e5), std::nullopt,
+                       "trapdoor displacements at which field snapshots are written (the final state always is)",
+                       false);
     s.type = ParamType::RealList;
-    s.unit = "m";
-    s.min = closed(0);
-    s.max = closed(1e5);
     s.fallback = ParamValue{RealList{}};
-    s.description = "trapdoor displacements at which field snapshots are written (the final state always is)";
-    s.physics = false;
     d.push_back(std::move(s));
   }
   d.push_back(integer("output.guard_every", 1, 1000000, 10,

@@ -66,13 +66,17 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
     EXPECT_GE(samples[k].delta, 0.0001 * static_cast<double>(k + 1) * (1 - 1e-12)) << k;
     EXPECT_LT(samples[k].delta, 0.0001 * static_cast<double>(k + 1) + 0.02 * dt) << k;
     EXPECT_GT(samples[k].fy, 0.0) << k;
-    if (k > 0) EXPECT_GT(samples[k].step, samples[k - 1].step);
+    if (k > 0) {
+      EXPECT_GT(samples[k].step, samples[k - 1].step);
+    }
   }
   const double delta = samples.back().delta;
   // The trapdoor went down by exactly the recorded displacement.
   const sph::Particles& q = a.sim->particles();
   for (std::size_t i = q.n_soil; i < q.size(); ++i) {
-    if (q.body[i] == a.scene.trapdoor) ASSERT_NEAR(q.y[i] - y0[q.id[i]], -delta, 1e-12);
+    if (q.body[i] == a.scene.trapdoor) {
+      ASSERT_NEAR(q.y[i] - y0[q.id[i]], -delta, 1e-12);
+    }
   }
   // The work the trapdoor took out is the integral of F_y d delta. At constant speed an interval's
   // time mean of F_y is its displacement mean, so past the ramp (0.3 mm) the samples integrate
