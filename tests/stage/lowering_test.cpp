@@ -100,8 +100,7 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   EXPECT_EQ(sink.infos[2].delta, delta);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(sink.infos[static_cast<std::size_t>(k)].index, k);
   EXPECT_EQ(m.at("snapshot_2.theta"), sink.infos[2].bands[2].value);
-  EXPECT_EQ(m.at("lowering.steps"), static_cast<double>(samples.back().step - samples.front().step) +
-                                        static_cast<double>(samples.front().step - m.at("geostatic.steps")));
+  EXPECT_EQ(m.at("lowering.steps"), static_cast<double>(samples.back().step) - m.at("geostatic.steps"));
 }
 
 TEST(Lowering, ABlowUpDuringTheLoweringIsCaughtByTheGuards) {
