@@ -13,6 +13,7 @@
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "study/identity.hpp"
 #include "study/runner.hpp"
 #include "study/study.hpp"
 
@@ -24,8 +25,9 @@ nlohmann::json to_json(const ParamValue& v) {
   return std::visit([](const auto& x) { return nlohmann::json(x); }, v);
 }
 
-void print_json(const caldera::RunResult& r) {
+nlohmann::ordered_json report_json(const std::string& id, const caldera::RunResult& r) {
   nlohmann::ordered_json out;
+  out["id"] = id;
   out["study"] = r.study;
   out["file"] = r.path;
   out["status"] = "done";
@@ -55,11 +57,12 @@ void print_json(const caldera::RunResult& r) {
     column("step", &S::step);
     out["load_curve"] = curve;
   }
-  std::cout << out.dump(2) << '\n';
+  return out;
 }
 
-void print_text(const caldera::RunResult& r) {
+void print_text(const std::string& id, const caldera::RunResult& r) {
   std::printf("study   %s (%s)\n", r.study.c_str(), r.path.c_str());
+  std::printf("run     %s\n", id.c_str());
   std::string stages;
   for (const auto& s : r.stages) stages += (stages.empty() ? "" : ", ") + s;
   std::printf("stages  %s\n\n", stages.c_str());
@@ -70,21 +73,50 @@ void print_text(const caldera::RunResult& r) {
   if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
 }
 
+std::string describe_swept(const caldera::Study& run) {
+  std::string s;
+  for (const auto& [key, value] : run.swept)
+    s += (s.empty() ? "" : ", ") + key + " = " + caldera::format_value(value);
+  return s;
+}
+
 int run_command(const std::string& path, const std::vector<std::string>& overrides, const std::string& format,
-                const std::string& output) {
-  const caldera::Study study = caldera::load_study(path, overrides);
-  caldera::cli::TerminalProgress progress(isatty(STDERR_FILENO) != 0);
-  caldera::RunOptions options;
-  options.progress = &progress;
-  options.results_dir = output.empty() ? "runs/" + study.name : output;
-  if (output == "none") options.results_dir.clear();
-  const caldera::RunResult result = caldera::run_study(study, options);
-  progress.finish();
-  if (format == "json") {
-    print_json(result);
-  } else {
-    print_text(result);
+                const std::string& output, bool dry_run) {
+  const std::vector<caldera::Study> runs = caldera::expand_study(path, overrides);
+  std::vector<std::string> ids;
+  for (const caldera::Study& run : runs) ids.push_back(caldera::run_id(run.params));
+  if (dry_run) {
+    std::printf("%zu run%s of %s\n", runs.size(), runs.size() == 1 ? "" : "s", path.c_str());
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      std::printf("%s  %s\n", ids[k].c_str(), describe_swept(runs[k]).c_str());
+    }
+    return 0;
   }
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    caldera::cli::TerminalProgress progress(isatty(STDERR_FILENO) != 0);
+    caldera::RunOptions options;
+    options.progress = &progress;
+    // Each run in its own directory, named by its id: runs/<id>, or <output>/<id> for a sweep.
+    if (output == "none") {
+      options.results_dir.clear();
+    } else if (output.empty()) {
+      options.results_dir = "runs/" + ids[k];
+    } else {
+      options.results_dir = runs.size() == 1 ? output : output + "/" + ids[k];
+    }
+    const caldera::RunResult result = caldera::run_study(runs[k], options);
+    progress.finish();
+    if (format == "json") {
+      all.push_back(report_json(ids[k], result));
+    } else {
+      if (k > 0) std::printf("\n");
+      if (!runs[k].swept.empty()) std::printf("sweep   %s\n", describe_swept(runs[k]).c_str());
+      print_text(ids[k], result);
+    }
+  }
+  // One run prints one object; a sweep prints the array of its runs.
+  if (format == "json") std::cout << (runs.size() == 1 ? all.front() : all).dump(2) << '\n';
   return 0;
 }
 
@@ -107,7 +139,11 @@ int main(int argc, char** argv) {
   std::string output;
   run->add_option(
       "--output", output,
-      "Directory for results.h5 and results.xdmf (default runs/<study name>; 'none' writes no files)");
+      "Directory for results.h5 and results.xdmf (default runs/<run id>; for a sweep, DIR/<run id>; "
+      "'none' writes no files)");
+  bool dry_run = false;
+  run->add_flag("--dry-run", dry_run,
+                "List the runs the study expands into (id and swept values); run nothing");
 
   try {
     app.parse(argc, argv);
@@ -127,7 +163,7 @@ int main(int argc, char** argv) {
       std::cout << caldera::format_parameter_listing();
       return 0;
     }
-    if (*run) return run_command(study_path, overrides, format, output);
+    if (*run) return run_command(study_path, overrides, format, output, dry_run);
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;

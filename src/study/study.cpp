@@ -373,34 +373,170 @@ void apply_override(ParamSet& params, const std::string& assignment) {
   throw_expected(where, *spec, "'" + a.value + "'");
 }
 
-Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
-  Study study;
-  study.path = path;
+// --- sweeps -----------------------------------------------------------------------------------
+
+namespace {
+
+/// One axis of the sweep: a single key, or a zipped group whose keys move together.
+struct Axis {
+  std::vector<std::string> keys;
+  std::vector<int> lines;                       // where each key's list is, per key
+  std::vector<std::vector<ParamValue>> values;  // values[k][i]: key k at point i
+  std::size_t size() const { return values.empty() ? 0 : values.front().size(); }
+};
+
+/// Reads the values of `key` (an array) into `axis`.
+void add_sweep_key(Axis& axis, const std::string& key, const toml::node& node, const std::string& path) {
+  const std::string where = path + ":" + std::to_string(node.source().begin.line);
+  const ParamSpec* spec = find_parameter(key);
+  if (spec == nullptr) throw_unknown_key(where, key);
+  const toml::array* list = node.as_array();
+  if (list == nullptr || list->empty()) {
+    throw InputError(where + ": sweep." + key + ": expected a non-empty array of values for " + key +
+                     ", got " + (list == nullptr ? describe_node(node) : std::string("an empty array")));
+  }
+  std::vector<ParamValue> values;
+  for (const toml::node& item : *list) values.push_back(convert(*spec, item, where));
+  axis.keys.push_back(key);
+  axis.lines.push_back(static_cast<int>(node.source().begin.line));
+  axis.values.push_back(std::move(values));
+}
+
+std::vector<Axis> read_sweep(const toml::table& sweep, const std::string& path) {
+  std::vector<Axis> axes;
+  std::vector<Leaf> leaves;
+  const toml::node* zip = sweep.get("zip");
+  collect(sweep, "", leaves);  // the original table: a copy would lose the source lines
+  std::erase_if(leaves, [](const Leaf& leaf) { return leaf.key == "zip"; });
+  std::stable_sort(leaves.begin(), leaves.end(),
+                   [](const Leaf& a, const Leaf& b) { return a.position.line < b.position.line; });
+  for (const Leaf& leaf : leaves) {
+    Axis axis;
+    add_sweep_key(axis, leaf.key, *leaf.node, path);
+    axes.push_back(std::move(axis));
+  }
+  if (zip != nullptr) {
+    const toml::array* groups = zip->as_array();
+    const std::string where = path + ":" + std::to_string(zip->source().begin.line);
+    if (groups == nullptr || !groups->is_array_of_tables()) {
+      throw InputError(where + ": sweep.zip: expected [[sweep.zip]] tables of equally long arrays, got " +
+                       describe_node(*zip));
+    }
+    for (const toml::node& group : *groups) {
+      std::vector<Leaf> members;
+      collect(*group.as_table(), "", members);
+      std::stable_sort(members.begin(), members.end(),
+                       [](const Leaf& a, const Leaf& b) { return a.position.line < b.position.line; });
+      Axis axis;
+      for (const Leaf& m : members) add_sweep_key(axis, m.key, *m.node, path);
+      for (std::size_t k = 1; k < axis.keys.size(); ++k) {
+        if (axis.values[k].size() != axis.values[0].size()) {
+          throw InputError(path + ":" + std::to_string(axis.lines[k]) + ": sweep.zip: " + axis.keys[k] +
+                           ": expected " + std::to_string(axis.values[0].size()) + " values, as many as " +
+                           axis.keys[0] + " in the same group, got " + std::to_string(axis.values[k].size()));
+        }
+      }
+      if (!axis.keys.empty()) axes.push_back(std::move(axis));
+    }
+  }
+  // A key swept twice would make the product ambiguous.
+  std::map<std::string, int> seen;
+  for (const Axis& a : axes) {
+    for (std::size_t k = 0; k < a.keys.size(); ++k) {
+      if (!seen.emplace(a.keys[k], a.lines[k]).second) {
+        throw InputError(path + ":" + std::to_string(a.lines[k]) + ": sweep: " + a.keys[k] +
+                         ": swept twice (first at line " + std::to_string(seen[a.keys[k]]) + ")");
+      }
+    }
+  }
+  return axes;
+}
+
+/// Validates one run's parameters (the cross-checks) and names it.
+void finish_run(Study& study, const std::string& path,
+                const std::map<std::string, std::string, std::less<>>& texts) {
+  cross_check(study.params, [&](const char* key) {
+    if (const auto it = texts.find(key); it != texts.end()) return it->second;
+    return study.params.is_set(key) ? study.params.origin(key).where() : path;
+  });
+  const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
+  study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
+}
+
+toml::table parse_file(const std::string& path) {
   const std::string text = read_text(path);
-  toml::table doc;
   try {
-    doc = toml::parse(text, path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& begin = e.source().begin;
     throw InputError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) +
                      ": invalid TOML: " + std::string(e.description()));
   }
-  apply_file(study.params, doc, path);
+}
 
-  // ParamSet records an override's origin as "--set"; the messages below quote it in full.
-  std::map<std::string, std::string, std::less<>> override_text;
-  for (const std::string& assignment : overrides) {
-    apply_override(study.params, assignment);
-    override_text[split_assignment(assignment).key] = "--set " + assignment;
+}  // namespace
+
+std::vector<Study> expand_study(const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table doc = parse_file(path);
+  std::vector<Axis> axes;
+  if (const toml::node* sweep = doc.get("sweep")) {
+    if (!sweep->is_table()) {
+      throw InputError(path + ":" + std::to_string(sweep->source().begin.line) +
+                       ": sweep: expected a table of parameter lists, got " + describe_node(*sweep));
+    }
+    axes = read_sweep(*sweep->as_table(), path);
+    doc.erase("sweep");
   }
-  cross_check(study.params, [&](const char* key) {
-    if (const auto it = override_text.find(key); it != override_text.end()) return it->second;
-    return study.params.is_set(key) ? study.params.origin(key).where() : path;
-  });
+  Study base;
+  base.path = path;
+  apply_file(base.params, doc, path);
+  std::map<std::string, std::string, std::less<>> texts;
+  for (const std::string& assignment : overrides) {
+    const std::string key = split_assignment(assignment).key;
+    for (const Axis& a : axes) {
+      for (std::size_t k = 0; k < a.keys.size(); ++k) {
+        if (a.keys[k] == key) {
+          throw InputError("--set " + assignment + ": " + key +
+                           ": expected a key the study does not sweep (" + path + ":" +
+                           std::to_string(a.lines[k]) + " sweeps it)");
+        }
+      }
+    }
+    apply_override(base.params, assignment);
+    texts[key] = "--set " + assignment;
+  }
 
-  const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
-  study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
-  return study;
+  // The Cartesian product of the axes, the last axis varying fastest.
+  std::vector<Study> runs;
+  std::vector<std::size_t> index(axes.size(), 0);
+  while (true) {
+    Study run = base;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      for (std::size_t k = 0; k < axes[a].keys.size(); ++k) {
+        run.params.set(axes[a].keys[k], axes[a].values[k][index[a]], ParamOrigin{path, axes[a].lines[k]});
+        run.swept.emplace_back(axes[a].keys[k], axes[a].values[k][index[a]]);
+      }
+    }
+    finish_run(run, path, texts);
+    runs.push_back(std::move(run));
+    std::size_t a = axes.size();
+    while (a > 0) {
+      --a;
+      if (++index[a] < axes[a].size()) break;
+      index[a] = 0;
+      if (a == 0) return runs;
+    }
+    if (axes.empty()) return runs;
+  }
+}
+
+Study load_study(const std::string& path, const std::vector<std::string>& overrides) {
+  std::vector<Study> runs = expand_study(path, overrides);
+  if (runs.size() != 1) {
+    throw InputError(path + ": the study sweeps " + std::to_string(runs.size()) +
+                     " runs; expected a single run here");
+  }
+  return std::move(runs.front());
 }
 
 }  // namespace caldera

@@ -363,10 +363,43 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   ASSERT_EQ(curve["delta"].size(), 400u);  // record_every = delta_max/400
   EXPECT_GE(curve["delta"].back().get<double>(), 0.01 * (1 - 1e-12));
   EXPECT_EQ(curve["fy"].back().get<double>(), metric(doc, "Fy_final"));
-  // The results file, in the default place under the working directory.
-  EXPECT_EQ(doc.value("results_file", ""), "runs/quickstart/results.h5");
-  EXPECT_TRUE(fs::exists(dir_ / "runs/quickstart/results.h5"));
-  EXPECT_TRUE(fs::exists(dir_ / "runs/quickstart/results.xdmf"));
+  // The results file, in the run's directory under the working directory, named by its id.
+  const std::string id = doc.value("id", "");
+  EXPECT_EQ(id.size(), 16u);
+  EXPECT_EQ(doc.value("results_file", ""), "runs/" + id + "/results.h5");
+  EXPECT_TRUE(fs::exists(dir_ / "runs" / id / "results.h5"));
+  EXPECT_TRUE(fs::exists(dir_ / "runs" / id / "results.xdmf"));
+}
+
+TEST_F(CliRunTest, DryRunListsTheSweepsRunsAndRunsNothing) {
+  write(R"([scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[sweep]
+material.nu = [0.2, 0.3]
+[[sweep.zip]]
+material.phi0 = [20, 40]
+material.psi0 = [0, 20]
+)");
+  const Outcome o = run({"run", path_, "--dry-run"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::istringstream lines(o.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "4 runs of " + path_);
+  std::vector<std::string> ids;
+  while (std::getline(lines, line)) {
+    ASSERT_GT(line.size(), 18u) << line;
+    ids.push_back(line.substr(0, 16));
+  }
+  ASSERT_EQ(ids.size(), 4u);
+  EXPECT_EQ(o.out.substr(o.out.find('\n') + 19, 61),
+            "material.nu = 0.2, material.phi0 = 20.0, material.psi0 = 0.0\n");
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(std::unique(ids.begin(), ids.end()), ids.end()) << "two runs share an id";
+  EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
 }
 
 TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
@@ -445,7 +478,10 @@ TEST_F(CliTextTest, UnstableRunFailsWithoutResults) {
   EXPECT_EQ(o.err.rfind("caldera: run failed: step ", 0), 0u) << o.err;
   EXPECT_NE(o.err.find("' check: "), std::string::npos) << o.err;
   // The results file keeps what was written and says the run failed; it holds no metrics.
-  const std::string h5 = (dir_ / "runs/quickstart/results.h5").string();
+  ASSERT_TRUE(fs::exists(dir_ / "runs"));
+  const auto run_dirs = listing(dir_ / "runs");
+  ASSERT_FALSE(run_dirs.empty());
+  const std::string h5 = (run_dirs.front() / "results.h5").string();
   ASSERT_TRUE(fs::exists(h5));
   const io::Handle f = io::open_file_read(h5);
   EXPECT_EQ(io::read_string_attribute(f.get(), "status", h5), "failed");

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,7 +19,7 @@ const char* const kSee = "; see 'caldera params' for the declared keys";
 
 // Each test gets its own directory so that the paths in the messages are predictable.
 class StudyTest : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = fs::path(::testing::TempDir()) /
@@ -28,6 +30,7 @@ class StudyTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  std::string write_file(const std::string& name, const std::string& text) { return write(name, text); }
   std::string write(const std::string& name, const std::string& text) {
     const std::string path = (dir_ / name).string();
     std::ofstream(path) << text;
@@ -378,6 +381,75 @@ TEST_F(StudyTest, DirectoryInsteadOfAFile) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": cannot read the study file (it is a directory)");
   }
+}
+
+// --- sweeps -----------------------------------------------------------------------------------
+
+/// The message of the InputError that expanding `text` throws.
+std::string sweep_error(StudyTest& t, const std::string& text,
+                        const std::vector<std::string>& overrides = {}) {
+  const std::string path = t.write_file("s.toml", text);
+  try {
+    expand_study(path, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_F(StudyTest, SweepIsTheProductOfItsAxesWithZippedGroupsMovingTogether) {
+  const std::string path = write("s.toml", std::string(kValid) + R"(
+[sweep]
+material.nu = [0.2, 0.3]
+[[sweep.zip]]
+material.phi0 = [10, 30, 45]
+material.psi0 = [10.0, 30.0, 45.0]
+)");
+  const std::vector<Study> runs = expand_study(path);
+  ASSERT_EQ(runs.size(), 6u);
+  const double nu[] = {0.2, 0.2, 0.2, 0.3, 0.3, 0.3};
+  const double phi[] = {10, 30, 45, 10, 30, 45};
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    EXPECT_EQ(runs[k].params.real("material.nu"), nu[k]) << k;
+    EXPECT_EQ(runs[k].params.real("material.phi0"), phi[k]) << k;
+    EXPECT_EQ(runs[k].params.real("material.psi0"), phi[k]) << k;
+    EXPECT_EQ(runs[k].params.real("scene.dx"), 0.004) << k;  // the rest of the file
+    ASSERT_EQ(runs[k].swept.size(), 3u);
+    EXPECT_EQ(runs[k].swept[0].first, "material.nu");
+    EXPECT_EQ(runs[k].name, "quick");
+  }
+  // The origin of a swept value is its list in the sweep: kValid's lines, a blank, [sweep], nu,
+  // [[sweep.zip]], then phi0.
+  const auto lines = std::count(kValid, kValid + std::strlen(kValid), '\n');
+  EXPECT_EQ(runs[4].params.origin("material.phi0").where(), path + ":" + std::to_string(lines + 5));
+  // Without a sweep a study is one run, and load_study refuses a sweep of several.
+  EXPECT_EQ(expand_study(write("one.toml", kValid)).size(), 1u);
+  EXPECT_THROW(load_study(path), InputError);
+}
+
+TEST_F(StudyTest, SweepErrorsNameTheLineAndTheKey) {
+  EXPECT_EQ(sweep_error(*this, "[[sweep.zip]]\nmaterial.phi0 = [10, 40]\nmaterial.psi0 = [10]\n"),
+            path_ +
+                ":3: sweep.zip: material.psi0: expected 2 values, as many as material.phi0 in the same "
+                "group, got 1");
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.psio = [10, 40]\n"),
+            path_ + ":2: unknown key 'material.psio'" + kSee + " (did you mean 'material.psi0'?)");
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.psi0 = 10\n"),
+            path_ +
+                ":2: sweep.material.psi0: expected a non-empty array of values for material.psi0, got the "
+                "integer 10");
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.nu = [0.2, 0.7]\n"),
+            path_ + ":2: material.nu: expected a number in [0, 0.5), got 0.7");
+  // A run of the sweep that fails a cross-check is refused with the sweep's line.
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.psi0 = [10, 40]\n"),
+            path_ +
+                ":2: material.psi0: expected psi0 <= phi0 = 30.0 degrees (a dilatancy angle above the "
+                "friction angle makes the plastic work negative), got 40.0");
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.psi0 = [0, 10]\n", {"material.psi0=5"}),
+            "--set material.psi0=5: material.psi0: expected a key the study does not sweep (" + path_ +
+                ":2 sweeps it)");
+  EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.nu = [0.2]\n[[sweep.zip]]\nmaterial.nu = [0.3]\n"),
+            path_ + ":4: sweep: material.nu: swept twice (first at line 2)");
 }
 
 }  // namespace
