@@ -20,6 +20,19 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SQLite3 REQUIRED)
+
+# The catalogue's migrations, db/NNN_*.sql, embedded as string literals in file-name order.
+file(GLOB CALDERA_MIGRATIONS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/db/[0-9][0-9][0-9]_*.sql)
+list(SORT CALDERA_MIGRATIONS)
+set(CALDERA_MIGRATIONS_INC "")
+foreach(migration ${CALDERA_MIGRATIONS})
+  file(READ ${migration} sql)
+  get_filename_component(name ${migration} NAME)
+  string(APPEND CALDERA_MIGRATIONS_INC "{\"${name}\", R\"caldera_sql(${sql})caldera_sql\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${migration})
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/caldera_migrations.inc CONTENT "${CALDERA_MIGRATIONS_INC}" @ONLY)
 
 # Bitwise reproducibility: never fuse a*b+c into an FMA behind our back, whatever -march says.
 set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -33,13 +46,22 @@ endif()
 file(GLOB_RECURSE CALDERA_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER CALDERA_LIB_SOURCES EXCLUDE REGEX ".*/src/cli/main\\.cpp$")
 
+add_custom_target(caldera_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/build_info.inc
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/build_info.inc
+  COMMENT "Recording the git commit")
+
 add_library(caldera_lib STATIC ${CALDERA_LIB_SOURCES})
-target_include_directories(caldera_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
+add_dependencies(caldera_lib caldera_build_info)
+target_include_directories(caldera_lib PUBLIC ${PROJECT_SOURCE_DIR}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(caldera_lib PRIVATE ${CALDERA_WARNINGS} PUBLIC ${CALDERA_FP_FLAGS})
 target_compile_definitions(caldera_lib PUBLIC CALDERA_VERSION="${PROJECT_VERSION}"
-                                              CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                                              CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                       PRIVATE CALDERA_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+                                               CALDERA_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(caldera_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                                         CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5)
+                                         CLI11::CLI11 nlohmann_json::nlohmann_json HDF5::HDF5 SQLite::SQLite3)
 
 add_executable(caldera src/cli/main.cpp)
 target_compile_options(caldera PRIVATE ${CALDERA_WARNINGS})

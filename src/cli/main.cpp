@@ -7,12 +7,14 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "study/execute.hpp"
 #include "study/identity.hpp"
 #include "study/runner.hpp"
 #include "study/study.hpp"
@@ -80,43 +82,88 @@ std::string describe_swept(const caldera::Study& run) {
   return s;
 }
 
-int run_command(const std::string& path, const std::vector<std::string>& overrides, const std::string& format,
-                const std::string& output, bool dry_run) {
-  const std::vector<caldera::Study> runs = caldera::expand_study(path, overrides);
-  std::vector<std::string> ids;
-  for (const caldera::Study& run : runs) ids.push_back(caldera::run_id(run.params));
-  if (dry_run) {
-    std::printf("%zu run%s of %s\n", runs.size(), runs.size() == 1 ? "" : "s", path.c_str());
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      std::printf("%s  %s\n", ids[k].c_str(), describe_swept(runs[k]).c_str());
+struct RunArgs {
+  std::string path;
+  std::vector<std::string> overrides;
+  std::string format = "text";
+  std::string output;
+  std::string catalog = "caldera.db";
+  bool dry_run = false;
+};
+
+/// A catalogued run's metrics as text lines or a JSON object.
+void print_cached_text(const caldera::RunReport& r) {
+  std::printf("study   %s (%s)\n", r.run->name.c_str(), r.run->path.c_str());
+  std::printf("run     %s: cache hit, done before; its catalogued metrics:\n\n", r.id.c_str());
+  std::printf("%-28s %16s  %s\n", "metric", "value", "unit");
+  for (const auto& m : r.metrics) std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
+  if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
+}
+
+nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
+  nlohmann::ordered_json out;
+  out["id"] = r.id;
+  out["study"] = r.run->name;
+  out["file"] = r.run->path;
+  out["status"] = "done";
+  out["cache_hit"] = true;
+  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
+  for (const auto& m : r.metrics) metrics[m.name] = m.value;
+  out["metrics"] = metrics;
+  if (!r.results_file.empty()) out["results_file"] = r.results_file;
+  return out;
+}
+
+int run_command(const RunArgs& args) {
+  const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
+  if (args.dry_run) {
+    std::printf("%zu run%s of %s\n", runs.size(), runs.size() == 1 ? "" : "s", args.path.c_str());
+    for (const caldera::Study& run : runs) {
+      std::printf("%s  %s\n", caldera::run_id(run.params).c_str(), describe_swept(run).c_str());
     }
     return 0;
   }
   nlohmann::ordered_json all = nlohmann::ordered_json::array();
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    caldera::cli::TerminalProgress progress(isatty(STDERR_FILENO) != 0);
-    caldera::RunOptions options;
-    options.progress = &progress;
-    // Each run in its own directory, named by its id: runs/<id>, or <output>/<id> for a sweep.
-    if (output == "none") {
-      options.results_dir.clear();
-    } else if (output.empty()) {
-      options.results_dir = "runs/" + ids[k];
-    } else {
-      options.results_dir = runs.size() == 1 ? output : output + "/" + ids[k];
+  std::optional<caldera::cli::TerminalProgress> progress;
+  caldera::ExecuteOptions options;
+  options.catalog_path = args.catalog == "none" ? "" : args.catalog;
+  options.output = args.output;
+  options.progress = [&](const caldera::Study&, const std::string&) {
+    progress.emplace(isatty(STDERR_FILENO) != 0);
+    return &*progress;
+  };
+  bool first = true;
+  options.report = [&](const caldera::RunReport& r) {
+    if (progress) progress->finish();
+    progress.reset();
+    if (args.format == "json") {
+      if (r.outcome == caldera::Outcome::executed) all.push_back(report_json(r.id, r.result));
+      if (r.outcome == caldera::Outcome::cache_hit) all.push_back(cached_json(r));
+      return;
     }
-    const caldera::RunResult result = caldera::run_study(runs[k], options);
-    progress.finish();
-    if (format == "json") {
-      all.push_back(report_json(ids[k], result));
-    } else {
-      if (k > 0) std::printf("\n");
-      if (!runs[k].swept.empty()) std::printf("sweep   %s\n", describe_swept(runs[k]).c_str());
-      print_text(ids[k], result);
+    if (!first) std::printf("\n");
+    first = false;
+    if (!r.run->swept.empty()) std::printf("sweep   %s\n", describe_swept(*r.run).c_str());
+    switch (r.outcome) {
+      case caldera::Outcome::executed:
+        print_text(r.id, r.result);
+        break;
+      case caldera::Outcome::cache_hit:
+        print_cached_text(r);
+        break;
+      case caldera::Outcome::running_elsewhere:
+        std::printf("run     %s: running in another process; skipped\n", r.id.c_str());
+        break;
+      case caldera::Outcome::failed:
+        std::printf("run     %s: failed: %s\n", r.id.c_str(), r.error.c_str());
+        break;
     }
-  }
+  };
+  caldera::execute_study(runs, options);
   // One run prints one object; a sweep prints the array of its runs.
-  if (format == "json") std::cout << (runs.size() == 1 ? all.front() : all).dump(2) << '\n';
+  if (args.format == "json") {
+    std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';
+  }
   return 0;
 }
 
@@ -130,19 +177,17 @@ int main(int argc, char** argv) {
   CLI::App* params = app.add_subcommand("params", "List every parameter a study may set");
 
   CLI::App* run = app.add_subcommand("run", "Run a study's stages and print its metrics");
-  std::string study_path;
-  std::vector<std::string> overrides;
-  std::string format = "text";
-  run->add_option("study", study_path, "Study file (TOML)")->required();
-  run->add_option("--set", overrides, "Override a parameter: key=value (repeatable)");
-  run->add_option("--format", format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
-  std::string output;
+  RunArgs args;
+  run->add_option("study", args.path, "Study file (TOML)")->required();
+  run->add_option("--set", args.overrides, "Override a parameter: key=value (repeatable)");
+  run->add_option("--format", args.format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
   run->add_option(
-      "--output", output,
+      "--output", args.output,
       "Directory for results.h5 and results.xdmf (default runs/<run id>; for a sweep, DIR/<run id>; "
       "'none' writes no files)");
-  bool dry_run = false;
-  run->add_flag("--dry-run", dry_run,
+  run->add_option("--catalog", args.catalog,
+                  "The run catalogue (SQLite; default ./caldera.db; 'none' keeps none)");
+  run->add_flag("--dry-run", args.dry_run,
                 "List the runs the study expands into (id and swept values); run nothing");
 
   try {
@@ -163,7 +208,7 @@ int main(int argc, char** argv) {
       std::cout << caldera::format_parameter_listing();
       return 0;
     }
-    if (*run) return run_command(study_path, overrides, format, output, dry_run);
+    if (*run) return run_command(args);
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;

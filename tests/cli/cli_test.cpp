@@ -403,15 +403,16 @@ material.psi0 = [0, 20]
 }
 
 TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
-  const Outcome o =
-      run({"run", quickstart(), "--output", "none", "--set", "stages.lowering.delta_max=0.001"});
+  const Outcome o = run({"run", quickstart(), "--output", "none", "--catalog", "none", "--set",
+                         "stages.lowering.delta_max=0.001"});
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{}) << "the run wrote into its working directory";
 }
 
 TEST_F(CliRunTest, MetricsDoNotDependOnTheThreadCount) {
-  const json one = run_json({"--set", "numerics.threads=1"});
-  const json two = run_json({"--set", "numerics.threads=2"});
+  // Without a catalogue: with one, the second run would be a cache hit of the first.
+  const json one = run_json({"--set", "numerics.threads=1", "--catalog", "none"});
+  const json two = run_json({"--set", "numerics.threads=2", "--catalog", "none"});
   ASSERT_TRUE(one.contains("metrics") && two.contains("metrics"));
   EXPECT_EQ(metric(one, "threads"), 1.0);
   EXPECT_EQ(metric(two, "threads"), 2.0);

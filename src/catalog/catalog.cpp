@@ -1,0 +1,313 @@
+#include "catalog/catalog.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <set>
+
+#include "core/error.hpp"
+
+namespace caldera::catalog {
+
+const std::vector<Migration>& migrations() {
+  // Generated at configure time from db/NNN_*.sql (CMakeLists.txt), in file-name order.
+  static const std::vector<Migration> all = {
+#include "caldera_migrations.inc"
+  };
+  return all;
+}
+
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+namespace {
+
+/// Seconds since an ISO 8601 UTC time written by utc_now; a huge number when unparsable.
+double age_seconds(const std::string& iso) {
+  std::tm tm{};
+  int ms = 0;
+  if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec, &ms) < 6) {
+    return 1e30;
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  const std::time_t then = timegm(&tm);
+  const auto now = std::chrono::system_clock::now();
+  const double now_s = std::chrono::duration<double>(now.time_since_epoch()).count();
+  return now_s - (static_cast<double>(then) + ms / 1000.0);
+}
+
+bool process_alive(std::int64_t pid) {
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+std::string this_host() {
+  char buf[256] = {};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+/// SQL identifiers for the wide view's columns: the name in double quotes, quotes doubled.
+std::string quote_identifier(const std::string& name) {
+  std::string s = "\"";
+  for (const char c : name) s += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return s + "\"";
+}
+
+std::string quote_literal(const std::string& text) {
+  std::string s = "'";
+  for (const char c : text) s += c == '\'' ? std::string("''") : std::string(1, c);
+  return s + "'";
+}
+
+RunRow read_run(Statement& q) {
+  RunRow r;
+  r.id = q.text(0);
+  r.study = q.text(1);
+  r.study_file = q.text(2);
+  r.status = q.text(3);
+  r.run_dir = q.text(4);
+  r.results_file = q.text(5);
+  r.error = q.text(6);
+  r.attempts = q.integer(7);
+  r.created_at = q.text(8);
+  r.started_at = q.text(9);
+  r.ended_at = q.text(10);
+  r.heartbeat_at = q.text(11);
+  r.host = q.text(12);
+  r.pid = q.integer(13);
+  r.stage = q.text(14);
+  r.delta = q.real(15);
+  r.fraction = q.is_null(16) ? -1.0 : q.real(16);
+  return r;
+}
+
+constexpr const char* kRunColumns =
+    "id, study, study_file, status, run_dir, results_file, error, attempts, created_at, started_at, "
+    "ended_at, "
+    "heartbeat_at, host, pid, stage, delta, fraction";
+
+}  // namespace
+
+Catalog::Catalog(const std::string& path) : db_(path) { migrate(); }
+
+int Catalog::schema_version() {
+  Statement q = db_.prepare("PRAGMA user_version");
+  q.step();
+  return static_cast<int>(q.integer(0));
+}
+
+void Catalog::migrate() {
+  const auto& all = migrations();
+  const int latest = static_cast<int>(all.size());
+  if (schema_version() > latest) {
+    throw RunError(db_.path() + ": the catalogue's schema is version " + std::to_string(schema_version()) +
+                   ", newer than this build's " + std::to_string(latest) + "; use a newer caldera");
+  }
+  while (true) {
+    bool applied = false;
+    db_.write([&] {
+      const int v = schema_version();  // re-read under the write lock: another process may have migrated
+      if (v >= latest) return;
+      db_.exec(all[static_cast<std::size_t>(v)].sql);
+      db_.exec("PRAGMA user_version = " + std::to_string(v + 1));
+      applied = true;
+    });
+    if (!applied) break;
+  }
+}
+
+bool Catalog::add_run(const NewRun& run) {
+  bool added = false;
+  db_.write([&] {
+    Statement ins = db_.prepare(
+        "INSERT INTO runs (id, study, study_file, run_dir, created_at) VALUES (?1, ?2, ?3, ?4, ?5) "
+        "ON CONFLICT (id) DO NOTHING");
+    ins.bind(1, run.id).bind(2, run.study).bind(3, run.study_file).bind(4, run.run_dir).bind(5, utc_now());
+    ins.run();
+    added = db_.changes() > 0;
+    if (!added) return;
+    Statement p = db_.prepare("INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, ?4)");
+    for (const ParameterRow& row : run.parameters) {
+      p.bind(1, run.id).bind(2, row.key).bind(3, row.value).bind(4, row.kind);
+      p.run();
+      p.reset();
+    }
+  });
+  return added;
+}
+
+Claim Catalog::claim(const std::string& id, const Provenance& who, double stale_seconds) {
+  Claim result = Claim::running_elsewhere;
+  db_.write([&] {
+    Statement q = db_.prepare("SELECT status, heartbeat_at, host, pid FROM runs WHERE id = ?1");
+    q.bind(1, id);
+    if (!q.step()) throw RunError(db_.path() + ": catalogue: no run " + id);
+    const std::string status = q.text(0);
+    if (status == "done") {
+      result = Claim::done;
+      return;
+    }
+    if (status == "running") {
+      const bool same_host = q.text(2) == this_host();
+      const bool dead = same_host && !process_alive(q.integer(3));
+      if (!dead && age_seconds(q.text(1)) < stale_seconds) return;  // alive elsewhere
+    }
+    Statement u = db_.prepare(
+        "UPDATE runs SET status = 'running', attempts = attempts + 1, started_at = ?2, heartbeat_at = ?2, "
+        "ended_at = NULL, error = NULL, host = ?3, pid = ?4, threads = ?5, stage = NULL, delta = NULL, "
+        "fraction = NULL, git_commit = ?6, git_dirty = ?7, build_type = ?8, compiler = ?9, libraries = ?10, "
+        "code_version = ?11 WHERE id = ?1");
+    const std::string now = utc_now();
+    u.bind(1, id).bind(2, now).bind(3, who.host.empty() ? this_host() : who.host).bind(4, who.pid);
+    u.bind(5, who.threads)
+        .bind(6, who.git_commit)
+        .bind(7, std::int64_t{who.git_dirty})
+        .bind(8, who.build_type);
+    u.bind(9, who.compiler).bind(10, who.libraries).bind(11, who.code_version);
+    u.run();
+    // A run taken over starts afresh: whatever the dead attempt recorded is gone.
+    for (const char* table : {"metrics", "load_curve"}) {
+      Statement d = db_.prepare(std::string("DELETE FROM ") + table + " WHERE run_id = ?1");
+      d.bind(1, id).run();
+    }
+    result = Claim::claimed;
+  });
+  return result;
+}
+
+void Catalog::heartbeat(const std::string& id, const std::string& stage, double delta, double fraction) {
+  db_.write([&] {
+    Statement u = db_.prepare(
+        "UPDATE runs SET heartbeat_at = ?2, stage = ?3, delta = ?4, fraction = ?5 WHERE id = ?1 AND status = "
+        "'running'");
+    u.bind(1, id).bind(2, utc_now()).bind(3, stage).bind(4, delta);
+    u.bind(5, fraction >= 0.0 ? Value{fraction} : Value{});
+    u.run();
+  });
+}
+
+void Catalog::finish(const std::string& id, const std::string& results_file,
+                     const std::vector<MetricRow>& metrics, const std::vector<LoadRow>& curve) {
+  db_.write([&] {
+    Statement m = db_.prepare(
+        "INSERT INTO metrics (run_id, name, value, unit, position) VALUES (?1, ?2, ?3, ?4, ?5) "
+        "ON CONFLICT (run_id, name) DO UPDATE SET value = excluded.value, unit = excluded.unit, "
+        "position = excluded.position");
+    for (std::size_t k = 0; k < metrics.size(); ++k) {
+      const MetricRow& row = metrics[k];
+      m.bind(1, id)
+          .bind(2, row.name)
+          .bind(3, row.value)
+          .bind(4, row.unit)
+          .bind(5, static_cast<std::int64_t>(k));
+      m.run();
+      m.reset();
+    }
+    Statement c = db_.prepare(
+        "INSERT OR REPLACE INTO load_curve (run_id, sample, delta, fy, kinetic, work_trapdoor, work_gravity, "
+        "time, step) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+    for (std::size_t k = 0; k < curve.size(); ++k) {
+      const LoadRow& r = curve[k];
+      c.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, r.delta).bind(4, r.fy).bind(5, r.kinetic);
+      c.bind(6, r.work_trapdoor).bind(7, r.work_gravity).bind(8, r.time).bind(9, r.step);
+      c.run();
+      c.reset();
+    }
+    Statement u = db_.prepare(
+        "UPDATE runs SET status = 'done', results_file = ?2, ended_at = ?3, heartbeat_at = ?3, error = NULL "
+        "WHERE id = ?1");
+    u.bind(1, id).bind(2, results_file).bind(3, utc_now());
+    u.run();
+    refresh_wide_view();
+  });
+}
+
+void Catalog::stop(const std::string& id, const std::string& status, const std::string& error) {
+  db_.write([&] {
+    Statement u = db_.prepare("UPDATE runs SET status = ?2, error = ?3, ended_at = ?4 WHERE id = ?1");
+    u.bind(1, id).bind(2, status).bind(3, error).bind(4, utc_now());
+    u.run();
+  });
+}
+
+void Catalog::refresh_wide_view() {
+  // run_table: one row per run, one column per parameter and per metric name in the catalogue.
+  // SQLite has no pivot, so the view is rebuilt (inside the caller's transaction) when a name
+  // appears that it lacks.
+  std::vector<std::string> params, metrics;
+  {
+    Statement q = db_.prepare("SELECT DISTINCT key FROM parameters ORDER BY key");
+    while (q.step()) params.push_back(q.text(0));
+    Statement m = db_.prepare("SELECT DISTINCT name FROM metrics ORDER BY name");
+    while (m.step()) metrics.push_back(m.text(0));
+  }
+  std::string signature;
+  for (const auto& p : params) signature += "p:" + p + "\n";
+  for (const auto& m : metrics) signature += "m:" + m + "\n";
+  {
+    Statement q = db_.prepare("SELECT sql FROM sqlite_schema WHERE type = 'view' AND name = 'run_table'");
+    if (q.step() && q.text(0).find("/*" + std::to_string(std::hash<std::string>{}(signature)) + "*/") !=
+                        std::string::npos) {
+      return;
+    }
+  }
+  std::string sql = "CREATE VIEW run_table AS /*" + std::to_string(std::hash<std::string>{}(signature)) +
+                    "*/ SELECT r.id, r.study, r.status";
+  std::set<std::string> used = {"id", "study", "status"};
+  const auto column = [&](const std::string& name, const char* table, const char* key) {
+    std::string label = name;
+    if (!used.insert(label).second)
+      label = std::string(table) + "." + name;  // a metric named like a parameter
+    used.insert(label);
+    sql += ", (SELECT value FROM " + std::string(table) + " WHERE run_id = r.id AND " + key + " = " +
+           quote_literal(name) + ") AS " + quote_identifier(label);
+  };
+  for (const auto& p : params) column(p, "parameters", "key");
+  for (const auto& m : metrics) column(m, "metrics", "name");
+  sql += ", r.results_file, r.started_at, r.ended_at FROM runs r";
+  db_.exec("DROP VIEW IF EXISTS run_table");
+  db_.exec(sql);
+}
+
+std::optional<RunRow> Catalog::find(const std::string& id) {
+  Statement q = db_.prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?1");
+  q.bind(1, id);
+  if (!q.step()) return std::nullopt;
+  return read_run(q);
+}
+
+std::vector<RunRow> Catalog::runs_of(const std::string& study) {
+  Statement q = db_.prepare(std::string("SELECT ") + kRunColumns +
+                            " FROM runs WHERE study = ?1 ORDER BY created_at, id");
+  q.bind(1, study);
+  std::vector<RunRow> rows;
+  while (q.step()) rows.push_back(read_run(q));
+  return rows;
+}
+
+std::vector<MetricRow> Catalog::metrics_of(const std::string& id) {
+  Statement q = db_.prepare("SELECT name, value, unit FROM metrics WHERE run_id = ?1 ORDER BY position");
+  q.bind(1, id);
+  std::vector<MetricRow> rows;
+  while (q.step()) rows.push_back({q.text(0), q.real(1), q.text(2)});
+  return rows;
+}
+
+}  // namespace caldera::catalog

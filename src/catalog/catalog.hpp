@@ -1,0 +1,104 @@
+#pragma once
+// The run catalogue: one SQLite file holding every run of every study, its typed parameters,
+// metrics, load curve, files and provenance (schema: db/*.sql, documented in db/README.md).
+// Many processes may share it: every write is one short BEGIN IMMEDIATE transaction, and a run
+// is claimed atomically, so no run executes twice. It stores named, typed values and knows
+// nothing of SPH.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "catalog/sqlite.hpp"
+
+namespace caldera::catalog {
+
+/// The catalogue's migrations, in order: {file name, SQL}; version = position + 1.
+struct Migration {
+  const char* name;
+  const char* sql;
+};
+const std::vector<Migration>& migrations();
+
+struct ParameterRow {
+  std::string key;
+  Value value;
+  std::string kind;  ///< real, integer, boolean, text, list
+};
+
+struct NewRun {
+  std::string id, study, study_file, run_dir;
+  std::vector<ParameterRow> parameters;
+};
+
+struct Provenance {
+  std::string host;
+  std::int64_t pid = 0;
+  std::int64_t threads = 0;
+  std::string git_commit;
+  bool git_dirty = false;
+  std::string build_type, compiler, libraries, code_version;
+};
+
+struct MetricRow {
+  std::string name;
+  double value = 0.0;
+  std::string unit;
+};
+
+struct LoadRow {
+  double delta = 0.0, fy = 0.0, kinetic = 0.0, work_trapdoor = 0.0, work_gravity = 0.0, time = 0.0;
+  std::int64_t step = 0;
+};
+
+struct RunRow {
+  std::string id, study, study_file, status, run_dir, results_file, error;
+  std::int64_t attempts = 0;
+  std::string created_at, started_at, ended_at, heartbeat_at, host;
+  std::int64_t pid = 0;
+  std::string stage;
+  double delta = 0.0, fraction = -1.0;
+};
+
+enum class Claim {
+  claimed,           ///< this process runs it now
+  done,              ///< already done: a cache hit
+  running_elsewhere  ///< another live process runs it
+};
+
+class Catalog {
+ public:
+  /// Opens (creating) the catalogue and applies the migrations it lacks, each in its own
+  /// transaction with its PRAGMA user_version. A catalogue newer than this build is refused.
+  explicit Catalog(const std::string& path);
+
+  int schema_version();
+  Database& db() { return db_; }
+
+  /// Records a run as pending unless it is already catalogued; true when it was new.
+  bool add_run(const NewRun& run);
+  /// Takes the run for this process unless it is done or another live process runs it. A run
+  /// marked running whose heartbeat is older than `stale_seconds`, or whose pid is gone on this
+  /// host, is taken over.
+  Claim claim(const std::string& id, const Provenance& who, double stale_seconds);
+  void heartbeat(const std::string& id, const std::string& stage, double delta, double fraction);
+  /// Marks the run done with its results, all in one transaction.
+  void finish(const std::string& id, const std::string& results_file, const std::vector<MetricRow>& metrics,
+              const std::vector<LoadRow>& curve);
+  /// Marks the run failed or interrupted with the error.
+  void stop(const std::string& id, const std::string& status, const std::string& error);
+
+  std::optional<RunRow> find(const std::string& id);
+  std::vector<RunRow> runs_of(const std::string& study);
+  std::vector<MetricRow> metrics_of(const std::string& id);
+
+ private:
+  void migrate();
+  void refresh_wide_view();
+  Database db_;
+};
+
+/// The current time in UTC as ISO 8601 with milliseconds ("2026-12-13T14:05:09.123Z").
+std::string utc_now();
+
+}  // namespace caldera::catalog

@@ -1,0 +1,169 @@
+// The catalogue: migrations, registering and claiming runs (cache hits, live and dead owners),
+// recording results, and the wide view.
+
+#include "catalog/catalog.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+
+namespace caldera::catalog {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CatalogTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / (std::string("caldera_catalog_") +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "c.db").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static NewRun a_run(const std::string& id) {
+    return {id,
+            "study",
+            "s.toml",
+            "runs/" + id,
+            {{"material.psi0", 30.0, "real"},
+             {"numerics.threads", std::int64_t{2}, "integer"},
+             {"material.model", std::string("drucker-prager"), "text"}}};
+  }
+  static Provenance me() {
+    Provenance p;
+    p.pid = getpid();
+    p.threads = 2;
+    return p;
+  }
+  fs::path dir_;
+  std::string path_;
+};
+
+TEST_F(CatalogTest, MigratesAFreshFileToTheLatestSchema) {
+  Catalog c(path_);
+  EXPECT_EQ(c.schema_version(), static_cast<int>(migrations().size()));
+  EXPECT_GE(migrations().size(), 2u);
+  EXPECT_STREQ(migrations()[0].name, "001_initial.sql");
+  Statement q = c.db().prepare("PRAGMA journal_mode");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.text(0), "wal");
+}
+
+TEST_F(CatalogTest, AnOlderCatalogueIsUpgradedInPlaceWithItsRowsKept) {
+  {
+    Database db(path_);  // a catalogue written by a build that knew only the first migration
+    db.exec(migrations()[0].sql);
+    db.exec("PRAGMA user_version = 1");
+    db.exec(
+        "INSERT INTO runs (id, study, study_file, run_dir, created_at, status) VALUES "
+        "('old', 's', 's.toml', 'runs/old', '2026-01-01T00:00:00.000Z', 'done')");
+    db.exec("INSERT INTO metrics (run_id, name, value) VALUES ('old', 'theta', 29.5)");
+  }
+  Catalog c(path_);
+  EXPECT_EQ(c.schema_version(), static_cast<int>(migrations().size()));
+  const auto row = c.find("old");
+  ASSERT_TRUE(row.has_value());
+  EXPECT_EQ(row->status, "done");
+  ASSERT_EQ(c.metrics_of("old").size(), 1u);
+  EXPECT_EQ(c.metrics_of("old")[0].value, 29.5);
+  Statement q = c.db().prepare("SELECT slurm_job FROM runs WHERE id = 'old'");  // the new column
+  ASSERT_TRUE(q.step());
+  EXPECT_TRUE(q.is_null(0));
+}
+
+TEST_F(CatalogTest, ANewerCatalogueIsRefused) {
+  {
+    Database db(path_);
+    db.exec("PRAGMA user_version = 999");
+  }
+  EXPECT_THROW(Catalog c(path_), RunError);
+}
+
+TEST_F(CatalogTest, RunsAreRegisteredOnceAndClaimedOnce) {
+  Catalog c(path_);
+  EXPECT_TRUE(c.add_run(a_run("r1")));
+  EXPECT_FALSE(c.add_run(a_run("r1")));  // already catalogued: nothing changes
+  EXPECT_EQ(c.find("r1")->status, "pending");
+  EXPECT_EQ(c.claim("r1", me(), 60), Claim::claimed);
+  EXPECT_EQ(c.find("r1")->status, "running");
+  // This process is alive and its heartbeat fresh: nobody else may take the run.
+  EXPECT_EQ(c.claim("r1", me(), 60), Claim::running_elsewhere);
+  c.finish("r1", "runs/r1/results.h5", {{"F0", 176.5, "N/m"}, {"theta", 29.0, "degrees"}},
+           {{0.001, 100.0, 0.1, 0.2, 0.3, 0.05, 10}, {0.002, 90.0, 0.1, 0.2, 0.3, 0.1, 20}});
+  EXPECT_EQ(c.find("r1")->status, "done");
+  EXPECT_EQ(c.claim("r1", me(), 60), Claim::done);  // a cache hit
+  EXPECT_EQ(c.find("r1")->attempts, 1);
+  const auto m = c.metrics_of("r1");
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].name, "F0");  // in the order reported
+  EXPECT_EQ(m[1].unit, "degrees");
+  Statement q = c.db().prepare("SELECT count(*), max(fy) FROM load_curve WHERE run_id = 'r1'");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.integer(0), 2);
+  EXPECT_EQ(q.real(1), 100.0);
+}
+
+TEST_F(CatalogTest, ParametersKeepTheirTypes) {
+  Catalog c(path_);
+  c.add_run(a_run("r1"));
+  Statement q = c.db().prepare(
+      "SELECT typeof(value) FROM parameters WHERE run_id = 'r1' ORDER BY key");  // model, psi0, threads
+  std::vector<std::string> types;
+  while (q.step()) types.push_back(q.text(0));
+  EXPECT_EQ(types, (std::vector<std::string>{"text", "real", "integer"}));
+  Statement n = c.db().prepare(
+      "SELECT count(*) FROM parameters WHERE key = 'material.psi0' AND value > 4");  // 30 > 4 numerically
+  ASSERT_TRUE(n.step());
+  EXPECT_EQ(n.integer(0), 1);
+}
+
+TEST_F(CatalogTest, ADeadOwnerOrAStaleHeartbeatLetsTheRunBeTakenOver) {
+  Catalog c(path_);
+  c.add_run(a_run("dead"));
+  Provenance gone = me();
+  gone.pid = 999999999;  // no such process on this host
+  ASSERT_EQ(c.claim("dead", gone, 3600), Claim::claimed);
+  EXPECT_EQ(c.claim("dead", me(), 3600), Claim::claimed);
+  EXPECT_EQ(c.find("dead")->attempts, 2);
+
+  c.add_run(a_run("stale"));
+  Provenance elsewhere = me();
+  elsewhere.host = "another-host";  // its pid cannot be checked from here
+  ASSERT_EQ(c.claim("stale", elsewhere, 60), Claim::claimed);
+  EXPECT_EQ(c.claim("stale", me(), 60), Claim::running_elsewhere);
+  c.db().exec("UPDATE runs SET heartbeat_at = '2026-01-01T00:00:00.000Z' WHERE id = 'stale'");
+  EXPECT_EQ(c.claim("stale", me(), 60), Claim::claimed);
+}
+
+TEST_F(CatalogTest, AFailedRunRecordsItsErrorAndCanRunAgain) {
+  Catalog c(path_);
+  c.add_run(a_run("f"));
+  c.claim("f", me(), 60);
+  c.stop("f", "failed", "step 12: particle 3 failed the 'speed' check");
+  EXPECT_EQ(c.find("f")->status, "failed");
+  EXPECT_EQ(c.find("f")->error, "step 12: particle 3 failed the 'speed' check");
+  EXPECT_EQ(c.claim("f", me(), 60), Claim::claimed);
+  EXPECT_EQ(c.find("f")->error, "");
+}
+
+TEST_F(CatalogTest, TheWideViewHasAColumnPerParameterAndMetric) {
+  Catalog c(path_);
+  c.add_run(a_run("r1"));
+  c.claim("r1", me(), 60);
+  c.finish("r1", "", {{"theta", 29.0, "degrees"}}, {});
+  Statement q = c.db().prepare("SELECT id, \"material.psi0\", \"numerics.threads\", theta FROM run_table");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.text(0), "r1");
+  EXPECT_EQ(q.real(1), 30.0);
+  EXPECT_EQ(q.integer(2), 2);
+  EXPECT_EQ(q.real(3), 29.0);
+}
+
+}  // namespace
+}  // namespace caldera::catalog
