@@ -1,6 +1,8 @@
 // The `caldera` command: parses arguments, calls one function per subcommand, and turns errors
 // into messages and exit codes (0 done, 1 the run failed, 2 bad input).
 
+#include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -89,12 +91,50 @@ struct RunArgs {
   std::string output;
   std::string catalog = "caldera.db";
   bool dry_run = false;
+  int jobs = 1;
+  bool progress = true;
 };
+
+/// Starts `jobs` copies of this command (without --jobs) and waits for them all; they share the
+/// catalogue, so each claims different runs. Their reports go to /dev/null: the parent reports
+/// from the catalogue afterwards. Returns false when a copy could not start.
+bool run_copies(int jobs, char** argv) {
+  std::vector<std::string> words;
+  for (char** a = argv; *a != nullptr; ++a) {
+    const std::string w = *a;
+    if (w == "--jobs" || w == "-j") {
+      ++a;
+      if (*a == nullptr) break;
+      continue;
+    }
+    if (w.rfind("--jobs=", 0) == 0) continue;
+    words.push_back(w);
+  }
+  words.push_back("--no-progress");
+  std::vector<char*> args;
+  for (auto& w : words) args.push_back(w.data());
+  args.push_back(nullptr);
+  std::vector<pid_t> children;
+  for (int k = 0; k < jobs; ++k) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int null = open("/dev/null", O_WRONLY);
+      if (null >= 0) dup2(null, STDOUT_FILENO);
+      execv("/proc/self/exe", args.data());
+      _exit(127);
+    }
+    if (pid < 0) return false;
+    children.push_back(pid);
+  }
+  for (const pid_t pid : children) waitpid(pid, nullptr, 0);
+  return true;
+}
 
 /// A catalogued run's metrics as text lines or a JSON object.
 void print_cached_text(const caldera::RunReport& r) {
   std::printf("study   %s (%s)\n", r.run->name.c_str(), r.run->path.c_str());
-  std::printf("run     %s: cache hit, done before; its catalogued metrics:\n\n", r.id.c_str());
+  std::printf("run     %s: %s; its catalogued metrics:\n\n", r.id.c_str(),
+              r.outcome == caldera::Outcome::cache_hit ? "cache hit, done before" : "done");
   std::printf("%-28s %16s  %s\n", "metric", "value", "unit");
   for (const auto& m : r.metrics) std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
   if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
@@ -106,7 +146,7 @@ nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
   out["study"] = r.run->name;
   out["file"] = r.run->path;
   out["status"] = "done";
-  out["cache_hit"] = true;
+  out["cache_hit"] = r.outcome == caldera::Outcome::cache_hit;
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const auto& m : r.metrics) metrics[m.name] = m.value;
   out["metrics"] = metrics;
@@ -114,8 +154,12 @@ nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
   return out;
 }
 
-int run_command(const RunArgs& args) {
+int run_command(const RunArgs& args, char** argv) {
   const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
+  if (args.jobs > 1 && !args.dry_run) {
+    if (args.catalog == "none") throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
+    if (!run_copies(args.jobs, argv)) throw caldera::RunError("--jobs: cannot start the worker processes");
+  }
   if (args.dry_run) {
     std::printf("%zu run%s of %s\n", runs.size(), runs.size() == 1 ? "" : "s", args.path.c_str());
     for (const caldera::Study& run : runs) {
@@ -128,8 +172,9 @@ int run_command(const RunArgs& args) {
   caldera::ExecuteOptions options;
   options.catalog_path = args.catalog == "none" ? "" : args.catalog;
   options.output = args.output;
+  options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
   options.progress = [&](const caldera::Study&, const std::string&) {
-    progress.emplace(isatty(STDERR_FILENO) != 0);
+    progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
     return &*progress;
   };
   bool first = true;
@@ -138,7 +183,9 @@ int run_command(const RunArgs& args) {
     progress.reset();
     if (args.format == "json") {
       if (r.outcome == caldera::Outcome::executed) all.push_back(report_json(r.id, r.result));
-      if (r.outcome == caldera::Outcome::cache_hit) all.push_back(cached_json(r));
+      if (r.outcome == caldera::Outcome::cache_hit || r.outcome == caldera::Outcome::catalogued) {
+        all.push_back(cached_json(r));
+      }
       return;
     }
     if (!first) std::printf("\n");
@@ -149,6 +196,7 @@ int run_command(const RunArgs& args) {
         print_text(r.id, r.result);
         break;
       case caldera::Outcome::cache_hit:
+      case caldera::Outcome::catalogued:
         print_cached_text(r);
         break;
       case caldera::Outcome::running_elsewhere:
@@ -156,6 +204,9 @@ int run_command(const RunArgs& args) {
         break;
       case caldera::Outcome::failed:
         std::printf("run     %s: failed: %s\n", r.id.c_str(), r.error.c_str());
+        break;
+      case caldera::Outcome::not_run:
+        std::printf("run     %s: not run (%s)\n", r.id.c_str(), r.error.c_str());
         break;
     }
   };
@@ -189,6 +240,10 @@ int main(int argc, char** argv) {
                   "The run catalogue (SQLite; default ./caldera.db; 'none' keeps none)");
   run->add_flag("--dry-run", args.dry_run,
                 "List the runs the study expands into (id and swept values); run nothing");
+  run->add_option("--jobs,-j", args.jobs, "Run this many processes at once, sharing the catalogue")
+      ->check(CLI::Range(1, 4096));
+  bool no_progress = false;
+  run->add_flag("--no-progress", no_progress, "Never show the progress line");
 
   try {
     app.parse(argc, argv);
@@ -208,7 +263,10 @@ int main(int argc, char** argv) {
       std::cout << caldera::format_parameter_listing();
       return 0;
     }
-    if (*run) return run_command(args);
+    if (*run) {
+      args.progress = !no_progress;
+      return run_command(args, argv);
+    }
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;

@@ -119,6 +119,19 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     } else {
       dir = runs.size() == 1 ? options.output : options.output + "/" + report.id;
     }
+    if (catalog && !options.execute) {
+      const std::optional<catalog::RunRow> row = catalog->find(report.id);
+      const std::string status = row ? row->status : "absent";
+      report.outcome = status == "done" ? Outcome::catalogued : status == "failed" ? Outcome::failed : Outcome::not_run;
+      if (row) report.error = status == "failed" ? row->error : status;
+      if (status == "done") {
+        report.metrics = catalog->metrics_of(report.id);
+        report.results_file = row->results_file;
+      }
+      if (status == "failed") failures.push_back(report.id + " (" + report.error + ")");
+      if (options.report) options.report(report);
+      continue;
+    }
     if (catalog) {
       catalog->add_run({report.id, run.name, run.path, dir, parameter_rows(run.params)});
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds);

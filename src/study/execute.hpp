@@ -21,7 +21,10 @@ catalog::Provenance build_provenance();
 /// The typed catalogue rows of a run's resolved parameters.
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params);
 
-enum class Outcome { executed, cache_hit, running_elsewhere, failed };
+/// executed: here; cache_hit: done before, not executed; running_elsewhere: another live process
+/// has it; failed; catalogued: report-only mode found it done; not_run: report-only mode found
+/// it neither done nor failed.
+enum class Outcome { executed, cache_hit, running_elsewhere, failed, catalogued, not_run };
 
 struct RunReport {
   const Study* run = nullptr;
@@ -41,6 +44,9 @@ struct ExecuteOptions {
   std::function<stage::ProgressSink*(const Study&, const std::string& id)> progress;
   /// Called after each run, in order.
   std::function<void(const RunReport&)> report;
+  /// False: execute nothing, only report what the catalogue holds for each run (done runs as
+  /// cache hits, failed ones with their error, others as not run).
+  bool execute = true;
 };
 
 /// Executes every run of `runs` not yet done. A run that fails is recorded as failed; a study of

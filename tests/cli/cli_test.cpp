@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <variant>
 #include <vector>
 
+#include "catalog/sqlite.hpp"
 #include "core/params.hpp"
 #include "io/hdf5.hpp"
 
@@ -102,6 +104,32 @@ class CliTest : public ::testing::Test {
     o.out = slurp(out_path);
     o.err = slurp(err_path);
     return o;
+  }
+
+  /// Starts `caldera args...` in `dir_` without waiting; its stdout and stderr go to
+  /// capture_/<tag>.out and .err.
+  pid_t start(const std::vector<std::string>& args, const std::string& tag) {
+    const std::string out_path = (capture_ / (tag + ".out")).string();
+    const std::string err_path = (capture_ / (tag + ".err")).string();
+    const std::string cwd = dir_.string();
+    std::vector<std::string> words = {CALDERA_BINARY};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int in = open("/dev/null", O_RDONLY);
+      const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (in < 0 || out < 0 || err < 0 || chdir(cwd.c_str()) != 0) _exit(126);
+      dup2(in, STDIN_FILENO);
+      dup2(out, STDOUT_FILENO);
+      dup2(err, STDERR_FILENO);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    return pid;
   }
 
   /// Runs `caldera run <file> extra...` (file: path_ unless given) and checks that it is refused
@@ -488,6 +516,135 @@ TEST_F(CliTextTest, UnstableRunFailsWithoutResults) {
   EXPECT_EQ(io::read_string_attribute(f.get(), "status", h5), "failed");
   EXPECT_EQ(o.err, "caldera: run failed: " + io::read_string_attribute(f.get(), "error", h5) + "\n");
   EXPECT_FALSE(io::has_link(f.get(), "metrics"));
+}
+
+// --- the catalogue shared by many processes ---------------------------------------------------
+
+class CliCatalogTest : public CliTest {
+ protected:
+  /// A 12-run sweep of a tiny box that stops after the geostatic stage (a fraction of a second
+  /// per run).
+  void write_sweep() {
+    write(R"([scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[numerics]
+threads = 1
+[sweep]
+material.nu = [0.2, 0.25, 0.3]
+material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
+)");
+  }
+  /// (status, attempts) of every run in the catalogue.
+  std::vector<std::pair<std::string, std::int64_t>> runs_in_catalogue() {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement q = db.prepare("SELECT status, attempts FROM runs ORDER BY id");
+    std::vector<std::pair<std::string, std::int64_t>> rows;
+    while (q.step()) rows.emplace_back(q.text(0), q.integer(1));
+    return rows;
+  }
+};
+
+TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {
+  write_sweep();
+  const std::vector<std::string> tags = {"p0", "p1", "p2", "p3"};
+  std::vector<pid_t> pids;
+  for (const std::string& tag : tags) pids.push_back(start({"run", path_}, tag));
+  for (std::size_t k = 0; k < tags.size(); ++k) {
+    int status = 0;
+    ASSERT_EQ(waitpid(pids[k], &status, 0), pids[k]);
+    const std::string err = slurp(capture_ / (tags[k] + ".err"));
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+    EXPECT_EQ(err, "");  // no "database is locked"
+  }
+  const auto rows = runs_in_catalogue();
+  ASSERT_EQ(rows.size(), 12u);
+  for (const auto& [status, attempts] : rows) {
+    EXPECT_EQ(status, "done");
+    EXPECT_EQ(attempts, 1) << "a run executed twice";
+  }
+  // Every process reported all 12 runs, each executed here or by another (skipped or cached).
+  std::size_t executed = 0;
+  for (const std::string& tag : tags) {
+    const std::string out = slurp(capture_ / (tag + ".out"));
+    for (std::size_t at = out.find("\nstages  "); at != std::string::npos;
+         at = out.find("\nstages  ", at + 1)) {
+      ++executed;
+    }
+  }
+  EXPECT_EQ(executed, 12u);
+  // A second run of the study is all cache hits and executes nothing.
+  const Outcome again = run({"run", path_});
+  ASSERT_EQ(again.status, 0) << again.err;
+  std::size_t hits = 0;
+  for (std::size_t at = again.out.find("cache hit"); at != std::string::npos;
+       at = again.out.find("cache hit", at + 1)) {
+    ++hits;
+  }
+  EXPECT_EQ(hits, 12u);
+  EXPECT_EQ(again.out.find("\nstages  "), std::string::npos);
+}
+
+TEST_F(CliCatalogTest, JobsRunsTheStudyInSeveralProcesses) {
+  write_sweep();
+  const Outcome o = run({"run", path_, "--jobs", "3"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto rows = runs_in_catalogue();
+  ASSERT_EQ(rows.size(), 12u);
+  for (const auto& [status, attempts] : rows) {
+    EXPECT_EQ(status, "done");
+    EXPECT_EQ(attempts, 1);
+  }
+  catalog::Database db((dir_ / "caldera.db").string());
+  catalog::Statement q = db.prepare("SELECT count(DISTINCT pid) FROM runs");
+  ASSERT_TRUE(q.step());
+  EXPECT_GE(q.integer(0), 2) << "one process did everything";
+}
+
+TEST_F(CliCatalogTest, ARunKilledMidwayIsTakenOverByTheNextProcess) {
+  write(R"([scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "drucker-prager"
+E = 1.0e6
+[stages.lowering]
+speed = 0.01
+delta_max = 0.003
+[numerics]
+threads = 1
+)");
+  const pid_t pid = start({"run", path_}, "killed");
+  // Wait until the run is catalogued as running, then kill it without warning.
+  bool running = false;
+  for (int i = 0; i < 600 && !running; ++i) {
+    usleep(50000);
+    if (!fs::exists(dir_ / "caldera.db")) continue;
+    try {
+      const auto rows = runs_in_catalogue();
+      running = rows.size() == 1 && rows[0].first == "running";
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_TRUE(running) << slurp(capture_ / "killed.err");
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  ASSERT_EQ(runs_in_catalogue()[0].first, "running");  // what it left: a run whose pid is gone
+
+  const Outcome o = run({"run", path_});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto rows = runs_in_catalogue();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].first, "done");
+  EXPECT_EQ(rows[0].second, 2);  // the killed attempt, then this one
 }
 
 }  // namespace
