@@ -35,7 +35,9 @@ endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/caldera_migrations.inc CONTENT "${CALDERA_MIGRATIONS_INC}" @ONLY)
 
 # Bitwise reproducibility: never fuse a*b+c into an FMA behind our back, whatever -march says.
-set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# -Wno-restrict: GCC 12 reports std::string concatenation as an overlapping memcpy at -O2 and
+# above (GCC bug 105651, a false positive in char_traits::copy).
+set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
 set(CALDERA_FP_FLAGS -ffp-contract=off -fno-fast-math)
 
 if(CALDERA_SANITIZE)

@@ -7,12 +7,15 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "catalog/query.hpp"
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -157,7 +160,8 @@ nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
 int run_command(const RunArgs& args, char** argv) {
   const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
   if (args.jobs > 1 && !args.dry_run) {
-    if (args.catalog == "none") throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
+    if (args.catalog == "none")
+      throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
     if (!run_copies(args.jobs, argv)) throw caldera::RunError("--jobs: cannot start the worker processes");
   }
   if (args.dry_run) {
@@ -218,6 +222,114 @@ int run_command(const RunArgs& args, char** argv) {
   return 0;
 }
 
+std::vector<std::string> declared_keys() {
+  std::vector<std::string> keys;
+  for (const caldera::ParamSpec& spec : caldera::declared_parameters()) keys.push_back(spec.key);
+  return keys;
+}
+
+/// Opens an existing catalogue (commands that only read never create one).
+caldera::catalog::Catalog open_catalog(const std::string& path) {
+  if (!std::filesystem::exists(path)) {
+    throw caldera::InputError(path + ": no catalogue here (run a study first, or give --catalog PATH)");
+  }
+  return caldera::catalog::Catalog(path);
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (const char c : text + ",") {
+    if (c == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (c != ' ') {
+      item += c;
+    }
+  }
+  return out;
+}
+
+int query_command(const std::string& catalog, const std::string& expr, const std::string& columns,
+                  const std::string& format) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  const auto table = caldera::catalog::select_runs(c.db(), expr, split_list(columns), declared_keys());
+  std::cout << caldera::catalog::format_table(table, format);
+  return 0;
+}
+
+int status_command(const std::string& catalog, const std::string& study) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::catalog::Statement q = c.db().prepare(
+      "SELECT id, study, status, attempts, stage, delta, fraction, heartbeat_at, started_at, ended_at, host, "
+      "pid, "
+      "error FROM runs WHERE ?1 = '' OR study = ?1 ORDER BY study, created_at, id");
+  q.bind(1, study);
+  caldera::catalog::Table t;
+  t.header = {"id", "study", "status", "attempts", "progress", "heartbeat", "host", "note"};
+  std::map<std::string, int> counts;
+  while (q.step()) {
+    std::string status = q.text(2), progress, note = q.text(12);
+    if (status == "running") {
+      if (!q.is_null(6)) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%s, delta %.4g m, %.0f %%", q.text(4).c_str(), q.real(5),
+                      100.0 * q.real(6));
+        progress = buf;
+      } else {
+        progress = q.text(4);
+      }
+    }
+    if (note.size() > 60) note = note.substr(0, 57) + "...";
+    ++counts[status];
+    t.rows.push_back({q.text(0), q.text(1), status, q.integer(3), progress, q.text(7),
+                      q.text(10) + (q.is_null(11) ? "" : ":" + std::to_string(q.integer(11))), note});
+  }
+  std::cout << caldera::catalog::format_table(t, "table");
+  std::string summary;
+  for (const auto& [status, n] : counts)
+    summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + status;
+  std::cout << "\n" << t.rows.size() << " runs" << (summary.empty() ? "" : ": " + summary) << "\n";
+  return 0;
+}
+
+int show_command(const std::string& catalog, const std::string& id) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
+  r.bind(1, id).bind(2, id);
+  if (!r.step()) throw caldera::InputError(catalog + ": no run '" + id + "'");
+  const std::string full = r.text(0);
+  if (r.step()) throw caldera::InputError(catalog + ": '" + id + "' names several runs; give more of the id");
+  r.reset();
+  r.bind(1, full).bind(2, full);
+  r.step();
+  std::printf("run %s\n\n", full.c_str());
+  for (int k = 0; k < r.columns(); ++k) {
+    if (r.is_null(k)) continue;
+    std::printf("  %-14s %s\n", r.name(k).c_str(), caldera::catalog::display(r.value(k)).c_str());
+  }
+  std::printf("\nparameters\n");
+  caldera::catalog::Statement p =
+      c.db().prepare("SELECT key, value FROM parameters WHERE run_id = ?1 ORDER BY key");
+  p.bind(1, full);
+  while (p.step())
+    std::printf("  %-34s %s\n", p.text(0).c_str(), caldera::catalog::display(p.value(1)).c_str());
+  std::printf("\nmetrics\n");
+  for (const auto& m : c.metrics_of(full)) {
+    std::printf("  %-34s %.10g %s\n", m.name.c_str(), m.value, m.unit.c_str());
+  }
+  caldera::catalog::Statement l = c.db().prepare(
+      "SELECT count(*), min(delta), max(delta), min(fy), max(fy) FROM load_curve WHERE run_id = ?1");
+  l.bind(1, full);
+  l.step();
+  std::printf("\nload curve: %lld samples", static_cast<long long>(l.integer(0)));
+  if (l.integer(0) > 0) {
+    std::printf(", delta %.6g to %.6g m, F_y %.6g to %.6g N/m", l.real(1), l.real(2), l.real(3), l.real(4));
+  }
+  std::printf("\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -226,6 +338,26 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("caldera ") + CALDERA_VERSION);
 
   CLI::App* params = app.add_subcommand("params", "List every parameter a study may set");
+
+  std::string catalog_path = "caldera.db";
+  CLI::App* query = app.add_subcommand("query", "List the catalogued runs an expression selects");
+  std::string query_expr, query_columns, query_format = "table";
+  query->add_option("expr", query_expr, "e.g. 'psi0 = 30 and H = 0.2' (empty: every run)");
+  query->add_option("--columns", query_columns,
+                    "Columns to show besides id, study, status (comma-separated)");
+  query->add_option("--format", query_format, "table, csv, json or markdown")
+      ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
+  query->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
+  CLI::App* status = app.add_subcommand("status", "Each catalogued run's status and progress");
+  std::string status_study;
+  status->add_option("study", status_study, "Only this study (its study.name)");
+  status->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
+  CLI::App* show = app.add_subcommand("show", "Everything the catalogue holds about one run");
+  std::string show_id;
+  show->add_option("run", show_id, "The run's id (or an unambiguous prefix)")->required();
+  show->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
 
   CLI::App* run = app.add_subcommand("run", "Run a study's stages and print its metrics");
   RunArgs args;
@@ -259,6 +391,9 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*query) return query_command(catalog_path, query_expr, query_columns, query_format);
+    if (*status) return status_command(catalog_path, status_study);
+    if (*show) return show_command(catalog_path, show_id);
     if (*params) {
       std::cout << caldera::format_parameter_listing();
       return 0;

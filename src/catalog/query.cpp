@@ -1,0 +1,397 @@
+#include "catalog/query.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <set>
+
+#include "core/error.hpp"
+
+namespace caldera::catalog {
+namespace {
+
+constexpr const char* kRunColumns[] = {"id", "study", "status"};
+
+struct Token {
+  enum class Kind { name, number, string, op, lparen, rparen, comma, end } kind = Kind::end;
+  std::string text;
+  double number = 0.0;
+  std::size_t at = 0;  // 0-based column
+};
+
+[[noreturn]] void syntax_error(const std::string& expr, std::size_t at, const std::string& what) {
+  throw InputError("query: " + what + " at column " + std::to_string(at + 1) + "\n  " + expr + "\n  " +
+                   std::string(at, ' ') + "^");
+}
+
+std::vector<Token> tokenize(const std::string& e) {
+  std::vector<Token> out;
+  std::size_t i = 0;
+  while (i < e.size()) {
+    const char c = e[i];
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      ++i;
+      continue;
+    }
+    Token t;
+    t.at = i;
+    if (c == '(' || c == ')' || c == ',') {
+      t.kind = c == '(' ? Token::Kind::lparen : c == ')' ? Token::Kind::rparen : Token::Kind::comma;
+      t.text = std::string(1, c);
+      ++i;
+    } else if (c == '=' || c == '<' || c == '>' || c == '!') {
+      t.kind = Token::Kind::op;
+      t.text = std::string(1, c);
+      if (i + 1 < e.size() && e[i + 1] == '=') t.text += '=';
+      if (t.text == "!") syntax_error(e, i, "expected '!=' ");
+      i += t.text.size();
+    } else if (c == '"' || c == '\'') {
+      const std::size_t close = e.find(c, i + 1);
+      if (close == std::string::npos) syntax_error(e, i, "unterminated string");
+      t.kind = Token::Kind::string;
+      t.text = e.substr(i + 1, close - i - 1);
+      i = close + 1;
+    } else if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
+      const char* begin = e.c_str() + i;
+      char* end = nullptr;
+      t.number = std::strtod(begin, &end);
+      if (end == begin) syntax_error(e, i, "expected a number");
+      t.kind = Token::Kind::number;
+      t.text = std::string(begin, static_cast<std::size_t>(end - begin));
+      i += static_cast<std::size_t>(end - begin);
+    } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      std::size_t j = i;
+      while (j < e.size() &&
+             (std::isalnum(static_cast<unsigned char>(e[j])) || e[j] == '_' || e[j] == '.' || e[j] == '-')) {
+        ++j;
+      }
+      t.kind = Token::Kind::name;
+      t.text = e.substr(i, j - i);
+      i = j;
+    } else {
+      syntax_error(e, i, std::string("unexpected character '") + c + "'");
+    }
+    out.push_back(std::move(t));
+  }
+  Token end;
+  end.at = e.size();
+  out.push_back(end);
+  return out;
+}
+
+bool is_keyword(const Token& t, const char* word) {
+  if (t.kind != Token::Kind::name) return false;
+  std::string lower = t.text;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
+  return lower == word;
+}
+
+class Parser {
+ public:
+  Parser(const std::string& expr, const Vocabulary& v)
+      : expr_(expr), tokens_(tokenize(expr)), vocabulary_(v) {}
+
+  CompiledQuery parse() {
+    CompiledQuery q;
+    q.where = disjunction(q);
+    if (peek().kind != Token::Kind::end) {
+      syntax_error(expr_, peek().at, "expected 'and', 'or' or the end, got '" + peek().text + "'");
+    }
+    return q;
+  }
+
+ private:
+  const Token& peek() const { return tokens_[pos_]; }
+  const Token& next() { return tokens_[pos_++]; }
+
+  std::string disjunction(CompiledQuery& q) {
+    std::string s = conjunction(q);
+    while (is_keyword(peek(), "or")) {
+      next();
+      s = "(" + s + " OR " + conjunction(q) + ")";
+    }
+    return s;
+  }
+  std::string conjunction(CompiledQuery& q) {
+    std::string s = negation(q);
+    while (is_keyword(peek(), "and")) {
+      next();
+      s = "(" + s + " AND " + negation(q) + ")";
+    }
+    return s;
+  }
+  std::string negation(CompiledQuery& q) {
+    if (is_keyword(peek(), "not")) {
+      next();
+      return "(NOT " + negation(q) + ")";
+    }
+    return primary(q);
+  }
+  std::string primary(CompiledQuery& q) {
+    if (peek().kind == Token::Kind::lparen) {
+      next();
+      std::string s = disjunction(q);
+      if (peek().kind != Token::Kind::rparen) syntax_error(expr_, peek().at, "expected ')'");
+      next();
+      return s;
+    }
+    return comparison(q);
+  }
+
+  Value literal(const std::string& after) {
+    const Token& t = peek();
+    if (t.kind == Token::Kind::number) {
+      next();
+      return t.number;
+    }
+    if (t.kind == Token::Kind::string) {
+      next();
+      return t.text;
+    }
+    if (t.kind == Token::Kind::name && !is_keyword(t, "and") && !is_keyword(t, "or") &&
+        !is_keyword(t, "not")) {
+      next();
+      if (is_keyword(t, "true")) return std::int64_t{1};
+      if (is_keyword(t, "false")) return std::int64_t{0};
+      return t.text;
+    }
+    syntax_error(expr_, t.at, "expected a value after '" + after + "'");
+  }
+
+  std::string comparison(CompiledQuery& q) {
+    const Token& name = peek();
+    if (name.kind != Token::Kind::name) {
+      syntax_error(expr_, name.at, "expected a parameter, metric, status or study");
+    }
+    next();
+    const Column column =
+        resolve_name(name.text, vocabulary_, "query: at column " + std::to_string(name.at + 1));
+    if (std::none_of(q.names.begin(), q.names.end(),
+                     [&](const Column& c) { return c.name == column.name; })) {
+      q.names.push_back(column);
+    }
+    std::vector<Value> values;
+    std::string op;
+    if (is_keyword(peek(), "in")) {
+      next();
+      if (peek().kind != Token::Kind::lparen) syntax_error(expr_, peek().at, "expected '(' after 'in'");
+      next();
+      values.push_back(literal("("));
+      while (peek().kind == Token::Kind::comma) {
+        next();
+        values.push_back(literal(","));
+      }
+      if (peek().kind != Token::Kind::rparen) syntax_error(expr_, peek().at, "expected ',' or ')'");
+      next();
+      op = "IN";
+    } else {
+      if (peek().kind != Token::Kind::op) {
+        syntax_error(expr_, peek().at, "expected = != < <= > >= or 'in' after '" + name.text + "'");
+      }
+      op = next().text;
+      if (op == "!=") op = "<>";
+      values.push_back(literal(op == "<>" ? "!=" : op));
+    }
+    // The comparison, every value bound.
+    std::string rhs;
+    if (op == "IN") {
+      rhs = "IN (";
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        q.values.push_back(values[k]);
+        rhs += (k > 0 ? ", ?" : "?") + std::to_string(q.values.size());
+      }
+      rhs += ")";
+    } else {
+      q.values.push_back(values[0]);
+      rhs = op + " ?" + std::to_string(q.values.size());
+    }
+    if (column.kind == Column::Kind::run) return "(r." + column.name + " " + rhs + ")";
+    q.values.push_back(column.name);
+    const std::string key = "?" + std::to_string(q.values.size());
+    if (column.kind == Column::Kind::parameter) {
+      return "(r.id IN (SELECT run_id FROM parameters WHERE key = " + key + " AND value " + rhs + "))";
+    }
+    return "(r.id IN (SELECT run_id FROM metrics WHERE name = " + key + " AND value " + rhs + "))";
+  }
+
+  std::string expr_;
+  std::vector<Token> tokens_;
+  std::size_t pos_ = 0;
+  const Vocabulary& vocabulary_;
+};
+
+}  // namespace
+
+Column resolve_name(const std::string& name, const Vocabulary& v, const std::string& where) {
+  for (const char* c : kRunColumns) {
+    if (name == c) return {Column::Kind::run, name};
+  }
+  std::vector<Column> exact, suffix;
+  const auto scan = [&](const std::vector<std::string>& names, Column::Kind kind) {
+    for (const std::string& n : names) {
+      if (n == name) exact.push_back({kind, n});
+      if (n.size() > name.size() && n.compare(n.size() - name.size(), name.size(), name) == 0 &&
+          n[n.size() - name.size() - 1] == '.') {
+        suffix.push_back({kind, n});
+      }
+    }
+  };
+  scan(v.parameters, Column::Kind::parameter);
+  scan(v.metrics, Column::Kind::metric);
+  const std::vector<Column>& pick = exact.empty() ? suffix : exact;
+  if (pick.size() == 1) return pick.front();
+  if (pick.empty())
+    throw InputError(where + ": unknown name '" + name + "' (not a parameter, metric, status, study or id)");
+  std::string list;
+  for (const Column& c : pick) list += (list.empty() ? "" : ", ") + c.name;
+  throw InputError(where + ": ambiguous name '" + name + "': it could be " + list);
+}
+
+CompiledQuery compile_query(const std::string& expr, const Vocabulary& vocabulary) {
+  return Parser(expr, vocabulary).parse();
+}
+
+std::string column_sql(const Column& column, std::vector<Value>& values) {
+  if (column.kind == Column::Kind::run) return "r." + column.name;
+  values.push_back(column.name);
+  const std::string key = "?" + std::to_string(values.size());
+  if (column.kind == Column::Kind::parameter) {
+    return "(SELECT value FROM parameters WHERE run_id = r.id AND key = " + key + ")";
+  }
+  return "(SELECT value FROM metrics WHERE run_id = r.id AND name = " + key + ")";
+}
+
+Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared) {
+  std::set<std::string> params(declared.begin(), declared.end());
+  Statement p = db.prepare("SELECT DISTINCT key FROM parameters");
+  while (p.step()) params.insert(p.text(0));
+  Vocabulary v;
+  v.parameters.assign(params.begin(), params.end());
+  Statement m = db.prepare("SELECT DISTINCT name FROM metrics ORDER BY name");
+  while (m.step()) v.metrics.push_back(m.text(0));
+  return v;
+}
+
+}  // namespace caldera::catalog
+
+#include <charconv>
+#include <nlohmann/json.hpp>
+
+namespace caldera::catalog {
+
+Table select_runs(Database& db, const std::string& query, const std::vector<std::string>& columns,
+                  const std::vector<std::string>& declared) {
+  const Vocabulary v = vocabulary_of(db, declared);
+  CompiledQuery q;
+  if (!query.empty()) q = compile_query(query, v);
+  std::vector<Column> shown;
+  if (columns.empty()) {
+    for (const Column& c : q.names) {
+      if (c.kind != Column::Kind::run) shown.push_back(c);
+    }
+  } else {
+    for (const std::string& name : columns) shown.push_back(resolve_name(name, v, "--columns"));
+  }
+  // The column subqueries come first in the SQL, so their placeholders are numbered after the
+  // condition's: renumber by building the select list with the condition's values already in.
+  std::vector<Value> values = q.values;
+  std::string sql = "SELECT r.id, r.study, r.status";
+  Table t;
+  t.header = {"id", "study", "status"};
+  for (const Column& c : shown) {
+    sql += ", " + column_sql(c, values);
+    t.header.push_back(c.name);
+  }
+  sql += " FROM runs r";
+  if (!q.where.empty()) sql += " WHERE " + q.where;
+  sql += " ORDER BY r.study, r.created_at, r.id";
+  Statement s = db.prepare(sql);
+  for (std::size_t k = 0; k < values.size(); ++k) s.bind(static_cast<int>(k + 1), values[k]);
+  while (s.step()) {
+    std::vector<Value> row;
+    for (int c = 0; c < s.columns(); ++c) row.push_back(s.value(c));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+std::string display(const Value& v) {
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (const auto* d = std::get_if<double>(&v)) {
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, *d);
+    std::string text(buf, res.ptr);
+    // A real keeps a '.' (30.0), as in study files, so it does not read as an integer.
+    if (text.find_first_of(".einf") == std::string::npos) text += ".0";
+    return text;
+  }
+  if (const auto* s = std::get_if<std::string>(&v)) return *s;
+  return "";
+}
+
+std::string format_table(const Table& t, const std::string& format) {
+  std::string out;
+  if (format == "json") {
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (const auto& row : t.rows) {
+      nlohmann::ordered_json o;
+      for (std::size_t c = 0; c < t.header.size(); ++c) {
+        const Value& v = row[c];
+        if (const auto* i = std::get_if<std::int64_t>(&v))
+          o[t.header[c]] = *i;
+        else if (const auto* d = std::get_if<double>(&v))
+          o[t.header[c]] = *d;
+        else if (const auto* s = std::get_if<std::string>(&v))
+          o[t.header[c]] = *s;
+        else
+          o[t.header[c]] = nullptr;
+      }
+      rows.push_back(o);
+    }
+    return rows.dump(2) + "\n";
+  }
+  if (format == "csv") {
+    const auto field = [](const std::string& s) {
+      if (s.find_first_of(",\"\n") == std::string::npos) return s;
+      std::string q = "\"";
+      for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+      return q + "\"";
+    };
+    for (std::size_t c = 0; c < t.header.size(); ++c) out += (c ? "," : "") + field(t.header[c]);
+    out += "\n";
+    for (const auto& row : t.rows) {
+      for (std::size_t c = 0; c < row.size(); ++c) out += (c ? "," : "") + field(display(row[c]));
+      out += "\n";
+    }
+    return out;
+  }
+  std::vector<std::size_t> width(t.header.size());
+  for (std::size_t c = 0; c < t.header.size(); ++c) width[c] = t.header[c].size();
+  for (const auto& row : t.rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], display(row[c]).size());
+  }
+  const auto line = [&](const std::vector<std::string>& cells) {
+    std::string s = format == "markdown" ? "|" : "";
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const std::string pad(width[c] - cells[c].size(), ' ');
+      s += format == "markdown" ? " " + cells[c] + pad + " |" : (c ? "  " : "") + cells[c] + pad;
+    }
+    while (format != "markdown" && !s.empty() && s.back() == ' ') s.pop_back();
+    return s + "\n";
+  };
+  out += line(t.header);
+  if (format == "markdown") {
+    std::vector<std::string> rule;
+    for (const std::size_t w : width) rule.push_back(std::string(w, '-'));
+    out += line(rule);
+  }
+  for (const auto& row : t.rows) {
+    std::vector<std::string> cells;
+    for (const Value& v : row) cells.push_back(display(v));
+    out += line(cells);
+  }
+  return out;
+}
+
+}  // namespace caldera::catalog

@@ -1,0 +1,80 @@
+#pragma once
+// The query language of `caldera query`: comparisons of parameters, metrics, `status`, `study`
+// and `id` with = != < <= > >= and `in (...)`, joined by and / or / not and parentheses:
+//
+//   psi0 = 30 and H = 0.2
+//   material.phi0 in (30, 49) and not status = failed
+//   theta > 25 or (study = "paper_constant_box" and psi0 <= 10)
+//
+// A parameter or metric is named in full (material.psi0) or by an unambiguous last part
+// (psi0); an exact full name wins over a last part. Values are numbers, quoted strings, bare
+// words (taken as strings: status = done), true or false. The expression compiles to SQL whose
+// every value is a bound parameter: user text never becomes SQL.
+
+#include <string>
+#include <vector>
+
+#include "catalog/sqlite.hpp"
+
+namespace caldera::catalog {
+
+/// The names a query may use, by where they live.
+struct Vocabulary {
+  std::vector<std::string> parameters;  ///< full keys
+  std::vector<std::string> metrics;
+};
+
+/// A resolved column: a parameter, a metric, or a column of the runs table.
+struct Column {
+  enum class Kind { parameter, metric, run } kind = Kind::run;
+  std::string name;  ///< full key, metric name, or runs column
+};
+
+/// Resolves `name` (full or last part) against the vocabulary; throws InputError naming the
+/// candidates when it is unknown or ambiguous. `where` prefixes the message.
+Column resolve_name(const std::string& name, const Vocabulary& vocabulary, const std::string& where);
+
+struct CompiledQuery {
+  std::string where;          ///< SQL condition over `runs r`
+  std::vector<Value> values;  ///< bound in order as ?1, ?2, ...
+  std::vector<Column> names;  ///< the columns the expression mentions, in order, once each
+};
+
+/// Parses and compiles `expr`; throws InputError with the position of a syntax error:
+///   query: expected a value after '=' at column 8
+///     psi0 = and H = 0.2
+///            ^
+CompiledQuery compile_query(const std::string& expr, const Vocabulary& vocabulary);
+
+/// The SQL expression that yields `column`'s value for run r.id, with `?N` placeholders bound
+/// from `values` (appended to).
+std::string column_sql(const Column& column, std::vector<Value>& values);
+
+/// Every parameter key and metric name in the catalogue, plus `declared` keys.
+Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared);
+
+}  // namespace caldera::catalog
+
+namespace caldera::catalog {
+
+/// A result table: column names and rows of values.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<Value>> rows;
+};
+
+/// The runs matching `query` (all runs when it is empty) with id, study, status, then the
+/// columns named in `columns` (full or last-part names), or by default the names the query
+/// mentions. Ordered by study, creation and id.
+Table select_runs(Database& db, const std::string& query, const std::vector<std::string>& columns,
+                  const std::vector<std::string>& declared);
+
+/// Formats a value for display: integers as integers, reals in the shortest form that reads
+/// back exactly, NULL as "".
+std::string display(const Value& v);
+
+/// Writes `table` as "table" (aligned columns), "csv", "json" (an array of objects) or
+/// "markdown".
+std::string format_table(const Table& table, const std::string& format);
+
+}  // namespace caldera::catalog
