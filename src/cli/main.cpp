@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "catalog/query.hpp"
+#include "catalog/table.hpp"
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -354,6 +355,13 @@ int main(int argc, char** argv) {
   status->add_option("study", status_study, "Only this study (its study.name)");
   status->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
 
+  CLI::App* table = app.add_subcommand("table", "Regenerate a comparison table from the catalogue");
+  std::string table_spec, table_format = "markdown";
+  table->add_option("spec", table_spec, "Table spec (TOML), e.g. analysis/tables/theta_psi.toml")->required();
+  table->add_option("--format", table_format, "markdown, csv or latex")
+      ->check(CLI::IsMember({"markdown", "csv", "latex"}));
+  table->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
   CLI::App* show = app.add_subcommand("show", "Everything the catalogue holds about one run");
   std::string show_id;
   show->add_option("run", show_id, "The run's id (or an unambiguous prefix)")->required();
@@ -394,6 +402,12 @@ int main(int argc, char** argv) {
     if (*query) return query_command(catalog_path, query_expr, query_columns, query_format);
     if (*status) return status_command(catalog_path, status_study);
     if (*show) return show_command(catalog_path, show_id);
+    if (*table) {
+      const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
+      caldera::catalog::Catalog c = open_catalog(catalog_path);
+      std::cout << caldera::catalog::render_table(c.db(), spec, table_format, declared_keys());
+      return 0;
+    }
     if (*params) {
       std::cout << caldera::format_parameter_listing();
       return 0;

@@ -1,0 +1,304 @@
+#include "catalog/table.hpp"
+
+#include <toml++/toml.h>
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <numbers>
+
+#include "core/error.hpp"
+
+namespace caldera::catalog {
+namespace {
+
+std::vector<std::string> string_list(const toml::table& t, const char* key, const std::string& where) {
+  std::vector<std::string> out;
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return out;
+  const toml::array* a = n->as_array();
+  if (a == nullptr) throw InputError(where + ": table." + key + ": expected an array of names");
+  for (const toml::node& item : *a) {
+    if (!item.is_string()) throw InputError(where + ": table." + key + ": expected an array of names");
+    out.push_back(item.as_string()->get());
+  }
+  return out;
+}
+
+/// A recursive-descent evaluator: sum := product (('+'|'-') product)*, product := unary
+/// (('*'|'/') unary)*, unary := '-' unary | power, power := atom ('^' unary)?; so -2^2 = -4 and
+/// 2^3^2 = 2^9, as in mathematics.
+class Formula {
+ public:
+  Formula(const std::string& text, const std::function<double(const std::string&)>& value_of)
+      : s_(text), value_of_(value_of) {}
+  double evaluate() {
+    const double v = sum();
+    skip();
+    if (i_ != s_.size()) fail("unexpected '" + s_.substr(i_, 1) + "'");
+    return v;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) {
+    throw InputError("formula '" + s_ + "': " + what + " at column " + std::to_string(i_ + 1));
+  }
+  void skip() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  bool eat(char c) {
+    skip();
+    if (i_ < s_.size() && s_[i_] == c) {
+      ++i_;
+      return true;
+    }
+    return false;
+  }
+  double sum() {
+    double v = product();
+    while (true) {
+      if (eat('+')) {
+        v += product();
+      } else if (eat('-')) {
+        v -= product();
+      } else {
+        return v;
+      }
+    }
+  }
+  double product() {
+    double v = unary();
+    while (true) {
+      if (eat('*')) {
+        v *= unary();
+      } else if (eat('/')) {
+        v /= unary();
+      } else {
+        return v;
+      }
+    }
+  }
+  double unary() {
+    if (eat('-')) return -unary();
+    return power();
+  }
+  double power() {
+    const double base = atom();
+    if (eat('^')) return std::pow(base, unary());
+    return base;
+  }
+  double atom() {
+    skip();
+    if (eat('(')) {
+      const double v = sum();
+      if (!eat(')')) fail("expected ')'");
+      return v;
+    }
+    if (i_ < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[i_])) || s_[i_] == '.')) {
+      double v = 0.0;
+      const auto res = std::from_chars(s_.data() + i_, s_.data() + s_.size(), v);
+      if (res.ec != std::errc()) fail("expected a number");
+      i_ = static_cast<std::size_t>(res.ptr - s_.data());
+      return v;
+    }
+    std::size_t j = i_;
+    while (j < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[j])) || s_[j] == '_' || s_[j] == '.'))
+      ++j;
+    if (j == i_) fail("expected a number, a name or '('");
+    const std::string name = s_.substr(i_, j - i_);
+    i_ = j;
+    static const std::vector<std::pair<std::string, double (*)(double)>> functions = {
+        {"exp", [](double x) { return std::exp(x); }},
+        {"ln", [](double x) { return std::log(x); }},
+        {"sqrt", [](double x) { return std::sqrt(x); }},
+        {"sin", [](double x) { return std::sin(x * std::numbers::pi / 180.0); }},
+        {"cos", [](double x) { return std::cos(x * std::numbers::pi / 180.0); }},
+        {"tan", [](double x) { return std::tan(x * std::numbers::pi / 180.0); }},
+        {"atan", [](double x) { return std::atan(x) * 180.0 / std::numbers::pi; }},
+    };
+    for (const auto& [fname, f] : functions) {
+      if (name == fname) {
+        if (!eat('(')) fail("expected '(' after " + name);
+        const double arg = sum();
+        if (!eat(')')) fail("expected ')'");
+        return f(arg);
+      }
+    }
+    return value_of_(name);
+  }
+
+  std::string s_;
+  std::size_t i_ = 0;
+  const std::function<double(const std::string&)>& value_of_;
+};
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string latex_escape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '_' || c == '%' || c == '&' || c == '#' || c == '$') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+double evaluate_formula(const std::string& formula,
+                        const std::function<double(const std::string&)>& value_of) {
+  return Formula(formula, value_of).evaluate();
+}
+
+TableSpec load_table_spec(const std::string& path) {
+  TableSpec spec;
+  spec.path = path;
+  toml::table doc;
+  try {
+    doc = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(e.source().begin.line) +
+                     ": invalid TOML: " + std::string(e.description()));
+  }
+  const toml::table* t = doc["table"].as_table();
+  if (t == nullptr) throw InputError(path + ": expected a [table]");
+  spec.title = t->get_as<std::string>("title") ? t->get_as<std::string>("title")->get() : "";
+  spec.runs = t->get_as<std::string>("runs") ? t->get_as<std::string>("runs")->get() : "";
+  spec.rows = string_list(*t, "rows", path);
+  spec.columns = string_list(*t, "columns", path);
+  if (spec.rows.empty()) throw InputError(path + ": table.rows: expected at least one parameter");
+  if (const auto* b = t->get_as<bool>("include_failed")) spec.include_failed = b->get();
+  if (const toml::node* refs = t->get("reference")) {
+    const toml::array* a = refs->as_array();
+    if (a == nullptr || !a->is_array_of_tables()) {
+      throw InputError(path + ": table.reference: expected [[table.reference]] tables");
+    }
+    for (const toml::node& r : *a) {
+      const toml::table& rt = *r.as_table();
+      Reference ref;
+      if (!rt.get_as<std::string>("name") || !rt.get_as<std::string>("formula")) {
+        throw InputError(path + ": table.reference: expected a name and a formula");
+      }
+      ref.name = rt.get_as<std::string>("name")->get();
+      ref.formula = rt.get_as<std::string>("formula")->get();
+      if (const auto* c = rt.get_as<std::string>("compare")) ref.compare = c->get();
+      spec.references.push_back(ref);
+    }
+  }
+  return spec;
+}
+
+std::string render_table(Database& db, const TableSpec& spec, const std::string& format,
+                         const std::vector<std::string>& declared) {
+  const Vocabulary v = vocabulary_of(db, declared);
+  std::string query = spec.runs;
+  if (!spec.include_failed) query = query.empty() ? "status = done" : "(" + query + ") and status = done";
+  std::vector<std::string> wanted = spec.rows;
+  wanted.insert(wanted.end(), spec.columns.begin(), spec.columns.end());
+  Table runs = select_runs(db, query, wanted, declared);
+
+  // Every parameter of each run, for the reference formulas.
+  const auto parameter = [&](const std::string& id, const std::string& name) -> double {
+    const Column c = resolve_name(name, v, "formula");
+    if (c.kind != Column::Kind::parameter) throw InputError("formula: '" + name + "' is not a parameter");
+    Statement q = db.prepare("SELECT value FROM parameters WHERE run_id = ?1 AND key = ?2");
+    q.bind(1, id).bind(2, c.name);
+    if (!q.step() || q.is_null(0)) return std::nan("");
+    return q.real(0);
+  };
+
+  // Rows ordered by their row parameters (numerically), then by id: the same bytes every time.
+  const std::size_t first = 3, n_rows = spec.rows.size();
+  std::vector<std::size_t> order(runs.rows.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  const auto key = [&](const Value& x) {
+    return std::holds_alternative<double>(x)         ? std::get<double>(x)
+           : std::holds_alternative<std::int64_t>(x) ? static_cast<double>(std::get<std::int64_t>(x))
+                                                     : NAN;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    for (std::size_t c = 0; c < n_rows; ++c) {
+      const double x = key(runs.rows[a][first + c]), y = key(runs.rows[b][first + c]);
+      if (x != y) return x < y;
+    }
+    return display(runs.rows[a][0]) < display(runs.rows[b][0]);
+  });
+
+  std::vector<std::string> header;
+  for (std::size_t c = first; c < runs.header.size(); ++c) header.push_back(runs.header[c]);
+  for (const Reference& r : spec.references) {
+    header.push_back(r.name);
+    if (!r.compare.empty()) header.push_back(r.compare + " - (" + r.name + ")");
+  }
+  header.push_back("run");
+  std::vector<std::vector<std::string>> cells;
+  for (const std::size_t k : order) {
+    const auto& row = runs.rows[k];
+    const std::string id = display(row[0]);
+    std::vector<std::string> line;
+    for (std::size_t c = first; c < row.size(); ++c) {
+      line.push_back(c < first + n_rows ? display(row[c]) : number(key(row[c])));
+    }
+    for (const Reference& r : spec.references) {
+      const double ref =
+          evaluate_formula(r.formula, [&](const std::string& name) { return parameter(id, name); });
+      line.push_back(number(ref));
+      if (!r.compare.empty()) {
+        std::size_t at = 0;
+        for (std::size_t c = 0; c < spec.columns.size(); ++c) {
+          if (runs.header[first + n_rows + c] == resolve_name(r.compare, v, "compare").name)
+            at = first + n_rows + c;
+        }
+        if (at == 0)
+          throw InputError(spec.path + ": table.reference.compare: '" + r.compare +
+                           "' is not one of table.columns");
+        line.push_back(number(key(row[at]) - ref));
+      }
+    }
+    line.push_back(id);
+    cells.push_back(std::move(line));
+  }
+
+  std::string out;
+  if (format == "csv") {
+    for (std::size_t c = 0; c < header.size(); ++c) out += (c ? "," : "") + header[c];
+    out += "\n";
+    for (const auto& line : cells) {
+      for (std::size_t c = 0; c < line.size(); ++c) out += (c ? "," : "") + line[c];
+      out += "\n";
+    }
+    return out;
+  }
+  if (format == "latex") {
+    out += "% " + spec.title + " (caldera table " + spec.path + ")\n";
+    out += "\\begin{tabular}{" + std::string(header.size(), 'r') + "}\n\\hline\n";
+    for (std::size_t c = 0; c < header.size(); ++c) out += (c ? " & " : "") + latex_escape(header[c]);
+    out += " \\\\\n\\hline\n";
+    for (const auto& line : cells) {
+      for (std::size_t c = 0; c < line.size(); ++c) out += (c ? " & " : "") + latex_escape(line[c]);
+      out += " \\\\\n";
+    }
+    return out + "\\hline\n\\end{tabular}\n";
+  }
+  if (!spec.title.empty()) out += "**" + spec.title + "**\n\n";
+  out += "|";
+  for (const auto& h : header) out += " " + h + " |";
+  out += "\n|";
+  for (std::size_t c = 0; c < header.size(); ++c) out += " ---: |";
+  out += "\n";
+  for (const auto& line : cells) {
+    out += "|";
+    for (const auto& x : line) out += " " + x + " |";
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace caldera::catalog

@@ -1,0 +1,97 @@
+// Comparison tables: formulas, reference columns, failed runs left out, and the same bytes from
+// the same catalogue.
+
+#include "catalog/table.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "catalog/catalog.hpp"
+#include "core/error.hpp"
+
+namespace caldera::catalog {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Formula, ArithmeticFunctionsAndNames) {
+  const auto names = [](const std::string& n) -> double {
+    if (n == "psi0") return 30.0;
+    if (n == "H") return 0.2;
+    throw InputError("unknown " + n);
+  };
+  EXPECT_DOUBLE_EQ(evaluate_formula("psi0", names), 30.0);
+  EXPECT_DOUBLE_EQ(evaluate_formula("1 + 2 * 3 - 4 / 2", names), 5.0);
+  EXPECT_DOUBLE_EQ(evaluate_formula("-2 ^ 2", names), -4.0);
+  EXPECT_DOUBLE_EQ(evaluate_formula("2 ^ 3 ^ 2", names), 512.0);
+  EXPECT_NEAR(evaluate_formula("tan(psi0 + 15)", names), 1.0, 1e-15);
+  EXPECT_NEAR(evaluate_formula("(1 - exp(-2 * H)) / (2 * H)", names), (1 - std::exp(-0.4)) / 0.4, 1e-15);
+  EXPECT_THROW(evaluate_formula("psi0 +", names), InputError);
+  EXPECT_THROW(evaluate_formula("phi0", names), InputError);
+}
+
+TEST(TableSpec, RendersTheSameBytesAndLeavesFailedRunsOut) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    int k = 0;
+    for (const double psi : {30.0, 0.0, 10.0}) {
+      const std::string id = "r" + std::to_string(k++);
+      c.add_run({id,
+                 "s",
+                 "s.toml",
+                 "runs/" + id,
+                 {{"material.psi0", psi, "real"}, {"material.phi0", 30.0, "real"}}});
+      Provenance me;
+      me.pid = getpid();
+      c.claim(id, me, 60);
+      if (psi == 10.0) {
+        c.stop(id, "failed", "unstable");
+      } else {
+        c.finish(id, "", {{"theta", psi + 1.5, "degrees"}}, {});
+      }
+    }
+  }
+  std::ofstream(dir / "spec.toml") << R"([table]
+title = "theta"
+runs = "study = s"
+rows = ["psi0"]
+columns = ["theta"]
+[[table.reference]]
+name = "psi"
+formula = "psi0"
+compare = "theta"
+)";
+  const TableSpec spec = load_table_spec((dir / "spec.toml").string());
+  Catalog c((dir / "c.db").string());
+  const std::string md = render_table(c.db(), spec, "markdown", {});
+  EXPECT_EQ(md, render_table(c.db(), spec, "markdown", {}));
+  EXPECT_EQ(render_table(c.db(), spec, "csv", {}),
+            "material.psi0,theta,psi,theta - (psi),run\n0.0,1.5,0,1.5,r1\n30.0,31.5,30,1.5,r0\n");
+  EXPECT_NE(render_table(c.db(), spec, "latex", {}).find("\\begin{tabular}{rrrrr}"), std::string::npos);
+  TableSpec all = spec;
+  all.include_failed = true;
+  EXPECT_NE(render_table(c.db(), all, "csv", {}).find("r2"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(TableSpec, BadSpecsAreRefused) {
+  const fs::path path = fs::path(::testing::TempDir()) / "caldera_bad_spec.toml";
+  std::ofstream(path) << "[table]\ncolumns = [\"theta\"]\n";
+  try {
+    load_table_spec(path.string());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path.string() + ": table.rows: expected at least one parameter");
+  }
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace caldera::catalog
