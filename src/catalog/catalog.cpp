@@ -36,32 +36,6 @@ std::string utc_now() {
 
 namespace {
 
-/// Seconds since an ISO 8601 UTC time written by utc_now; a huge number when unparsable.
-double age_seconds(const std::string& iso) {
-  std::tm tm{};
-  int ms = 0;
-  if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-                  &tm.tm_min, &tm.tm_sec, &ms) < 6) {
-    return 1e30;
-  }
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  const std::time_t then = timegm(&tm);
-  const auto now = std::chrono::system_clock::now();
-  const double now_s = std::chrono::duration<double>(now.time_since_epoch()).count();
-  return now_s - (static_cast<double>(then) + ms / 1000.0);
-}
-
-bool process_alive(std::int64_t pid) {
-  if (pid <= 0) return false;
-  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
-
-std::string this_host() {
-  char buf[256] = {};
-  gethostname(buf, sizeof buf - 1);
-  return buf;
-}
 
 /// SQL identifiers for the wide view's columns: the name in double quotes, quotes doubled.
 std::string quote_identifier(const std::string& name) {
@@ -104,6 +78,34 @@ constexpr const char* kRunColumns =
     "heartbeat_at, host, pid, stage, delta, fraction";
 
 }  // namespace
+
+// Seconds since an ISO 8601 UTC time written by utc_now; a huge number when unparsable.
+double age_seconds(const std::string& iso) {
+  std::tm tm{};
+  int ms = 0;
+  if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec, &ms) < 6) {
+    return 1e30;
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  const std::time_t then = timegm(&tm);
+  const auto now = std::chrono::system_clock::now();
+  const double now_s = std::chrono::duration<double>(now.time_since_epoch()).count();
+  return now_s - (static_cast<double>(then) + ms / 1000.0);
+}
+
+bool process_alive(std::int64_t pid) {
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+
+std::string this_host() {
+  char buf[256] = {};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
 
 Catalog::Catalog(const std::string& path) : db_(path) { migrate(); }
 

@@ -100,5 +100,11 @@ class Catalog {
 
 /// The current time in UTC as ISO 8601 with milliseconds ("2026-12-13T14:05:09.123Z").
 std::string utc_now();
+/// Seconds since a time utc_now wrote; a huge number when it does not parse.
+double age_seconds(const std::string& iso);
+/// Whether a process with this pid exists on this host.
+bool process_alive(std::int64_t pid);
+/// This host's name.
+std::string this_host();
 
 }  // namespace caldera::catalog

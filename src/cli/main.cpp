@@ -272,6 +272,14 @@ int status_command(const std::string& catalog, const std::string& study) {
   while (q.step()) {
     std::string status = q.text(2), progress, note = q.text(12);
     if (status == "running") {
+      // A run whose process is gone (this host) or whose heartbeat is old: the next
+      // `caldera run` of its study takes it over.
+      const bool here = q.text(10) == caldera::catalog::this_host();
+      if ((here && !caldera::catalog::process_alive(q.integer(11))) || caldera::catalog::age_seconds(q.text(7)) > 60) {
+        status = "running (stale)";
+        note = here ? "its process is gone; a new run of the study takes it over"
+                    : "no heartbeat for a minute; a new run of the study takes it over";
+      }
       if (!q.is_null(6)) {
         char buf[96];
         std::snprintf(buf, sizeof buf, "%s, delta %.4g m, %.0f %%", q.text(4).c_str(), q.real(5),
