@@ -275,15 +275,21 @@ int status_command(const std::string& catalog, const std::string& study) {
       // A run whose process is gone (this host) or whose heartbeat is old: the next
       // `caldera run` of its study takes it over.
       const bool here = q.text(10) == caldera::catalog::this_host();
-      if ((here && !caldera::catalog::process_alive(q.integer(11))) || caldera::catalog::age_seconds(q.text(7)) > 60) {
+      if ((here && !caldera::catalog::process_alive(q.integer(11))) ||
+          caldera::catalog::age_seconds(q.text(7)) > 60) {
         status = "running (stale)";
         note = here ? "its process is gone; a new run of the study takes it over"
                     : "no heartbeat for a minute; a new run of the study takes it over";
       }
       if (!q.is_null(6)) {
-        char buf[96];
-        std::snprintf(buf, sizeof buf, "%s, delta %.4g m, %.0f %%", q.text(4).c_str(), q.real(5),
-                      100.0 * q.real(6));
+        char buf[160];
+        // ETA from the share done so far of the current stage and the time since the start.
+        const double f = q.real(6), elapsed = caldera::catalog::age_seconds(q.text(8));
+        char eta[32] = "";
+        if (f > 0.01 && f < 1.0 && elapsed < 1e9)
+          std::snprintf(eta, sizeof eta, ", ETA %.0f s", elapsed * (1.0 - f) / f);
+        std::snprintf(buf, sizeof buf, "%s, delta %.4g m, %.0f %%%s", q.text(4).c_str(), q.real(5), 100.0 * f,
+                      eta);
         progress = buf;
       } else {
         progress = q.text(4);
