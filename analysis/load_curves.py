@@ -4,6 +4,7 @@ Fig. 8), each labelled by its study and the parameters given with --label-keys.
 
     /usr/bin/python3 analysis/load_curves.py OUT.png RESULTS.h5... [--label-keys k1,k2]
         [--by-height]  (plot against delta/H instead of delta, as in Fig. 10)
+        [--include-failed]  (draw what a failed run recorded, dashed, labelled with where it stopped)
 
 Prints Fy_min/F0, delta at the minimum, Fy_final/F0 and the wall time of each run.
 """
@@ -24,24 +25,35 @@ def main():
     ap.add_argument("results", nargs="+")
     ap.add_argument("--label-keys", default="material.softening,material.phir")
     ap.add_argument("--by-height", action="store_true")
+    ap.add_argument("--include-failed", action="store_true")
     args = ap.parse_args()
     keys = [k for k in args.label_keys.split(",") if k]
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     print(f"{'Fy_min/F0':>9} {'at (mm)':>8} {'Fy_final/F0':>11} {'wall_s':>8} {'steps':>8}  run")
     for path in args.results:
         with h5py.File(path, "r") as f:
-            if f.attrs.get("status") != "done":
+            done = f.attrs.get("status") == "done"
+            if not done and not (args.include_failed and "load_curve" in f):
                 print(f"{path}: skipped, the run is {f.attrs.get('status')}", file=sys.stderr)
                 continue
             p = f["parameters"].attrs
-            m = {k: float(v[0]) for k, v in f["metrics"].items()}
             delta = np.asarray(f["load_curve"]["delta"])
             fy = np.asarray(f["load_curve"]["fy"])
             label = f.attrs["study"] + "".join(f", {k.split('.')[-1]}={p[k]}" for k in keys if k in p)
             x = delta / float(p["scene.H"]) if args.by_height else delta * 100.0
-            ax.plot(x, fy / m["F0"], lw=1.3, label=label)
-            print(f"{m['Fy_min_ratio']:9.3f} {m['delta_at_Fy_min'] * 1000:8.2f} {m['Fy_final_ratio']:11.3f} "
-                  f"{m['wall_seconds']:8.1f} {int(m['steps']):8d}  {path}")
+            if done:
+                m = {k: float(v[0]) for k, v in f["metrics"].items()}
+                f0 = m["F0"]
+                print(f"{m['Fy_min_ratio']:9.3f} {m['delta_at_Fy_min'] * 1000:8.2f} {m['Fy_final_ratio']:11.3f} "
+                      f"{m['wall_seconds']:8.1f} {int(m['steps']):8d}  {path}")
+                ax.plot(x, fy / f0, lw=1.3, label=label)
+            else:
+                # A failed run has no metrics; F0 is rho g H B within 0.1 % (the geostatic check).
+                f0 = float(p["material.rho"]) * float(p["scene.g"]) * float(p["scene.H"]) * float(p["scene.B"])
+                stop = delta[-1] * 100.0 if len(delta) else 0.0
+                print(f"{'':9} {'':8} {'':11} {'':8} {'':8}  {path}: failed at delta = {stop:.2f} cm: "
+                      f"{f.attrs.get('error', '')[:100]}")
+                ax.plot(x, fy / f0, lw=1.3, ls="--", label=f"{label} (stopped at δ = {stop:.1f} cm)")
     ax.set_xlabel("δ / H" if args.by_height else "trapdoor displacement δ (cm)")
     ax.set_ylabel("F / F0")
     ax.set_ylim(0, 1.05)

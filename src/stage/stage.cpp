@@ -66,8 +66,15 @@ void enforce_guards(const RunContext& ctx, double delta, double speed) {
   msg.precision(6);
   msg << "step " << ctx.sim.steps() << ", t = " << ctx.sim.time() << " s, delta = " << delta
       << " m: particle " << v->particle << " at (" << v->x << ", " << v->y << ") failed the '" << v->check
-      << "' check: " << v->detail << " (the run is unstable: lower numerics.cfl, "
-      << "raise numerics.alpha_visc, or refine the scene)";
+      << "' check: " << v->detail;
+  if (v->check == "density" && ctx.sim.particles().rho.size() > 0 && v->detail.find(" < ") != std::string::npos) {
+    // Not always a blow-up: with a constant dilatancy angle the model dilates without bound
+    // where it shears without bound (the trapdoor's edges).
+    msg << " (a particle dilated or separated to a tenth of its initial density: a blow-up, or "
+        << "unbounded dilatant flow with a constant dilatancy angle; see the README on the guards)";
+  } else {
+    msg << " (the run is unstable: lower numerics.cfl, raise numerics.alpha_visc, or refine the scene)";
+  }
   throw RunError(msg.str());
 }
 
