@@ -32,10 +32,13 @@ Catalog& synthetic() {
   const auto start = std::chrono::steady_clock::now();
   catalog->db().write([&] {
     Statement run = catalog->db().prepare(
-        "INSERT INTO runs (id, study, study_file, run_dir, created_at, status) VALUES (?1, 'bench', 'b.toml', "
+        "INSERT INTO runs (id, study, study_file, run_dir, created_at, status) VALUES (?1, 'bench', "
+        "'b.toml', "
         "'runs', '2026-01-01T00:00:00.000Z', 'done')");
-    Statement par = catalog->db().prepare("INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, 'real')");
-    Statement met = catalog->db().prepare("INSERT INTO metrics (run_id, name, value) VALUES (?1, 'theta', ?2)");
+    Statement par = catalog->db().prepare(
+        "INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, 'real')");
+    Statement met =
+        catalog->db().prepare("INSERT INTO metrics (run_id, name, value) VALUES (?1, 'theta', ?2)");
     for (int r = 0; r < kRuns; ++r) {
       char id[32];
       std::snprintf(id, sizeof id, "%016x", r);
@@ -44,7 +47,9 @@ Catalog& synthetic() {
       run.reset();
       const double psi = 5.0 * (r % 10), H = 0.1 * (1 + (r / 10) % 4);
       for (int k = 0; k < kParams; ++k) {
-        const std::string key = k == 0 ? "material.psi0" : k == 1 ? "scene.H" : "synthetic.p" + std::to_string(k);
+        const std::string key = k == 0   ? "material.psi0"
+                                : k == 1 ? "scene.H"
+                                         : "synthetic.p" + std::to_string(k);
         const double value = k == 0 ? psi : k == 1 ? H : static_cast<double>((r * 7 + k) % 1000);
         par.bind(1, std::string(id)).bind(2, key).bind(3, value);
         par.run();
@@ -54,6 +59,9 @@ Catalog& synthetic() {
       met.run();
       met.reset();
     }
+    catalog->db().exec(
+        "INSERT OR IGNORE INTO names (what, name) SELECT DISTINCT 'parameter', key FROM parameters");
+    catalog->db().exec("INSERT OR IGNORE INTO names (what, name) VALUES ('metric', 'theta')");
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "built %d runs x %d parameters in %.1f s (%.0f MB)\n", kRuns, kParams, s,

@@ -36,7 +36,6 @@ std::string utc_now() {
 
 namespace {
 
-
 /// SQL identifiers for the wide view's columns: the name in double quotes, quotes doubled.
 std::string quote_identifier(const std::string& name) {
   std::string s = "\"";
@@ -100,7 +99,6 @@ bool process_alive(std::int64_t pid) {
   return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
-
 std::string this_host() {
   char buf[256] = {};
   gethostname(buf, sizeof buf - 1);
@@ -146,10 +144,13 @@ bool Catalog::add_run(const NewRun& run) {
     added = db_.changes() > 0;
     if (!added) return;
     Statement p = db_.prepare("INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, ?4)");
+    Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('parameter', ?1)");
     for (const ParameterRow& row : run.parameters) {
       p.bind(1, run.id).bind(2, row.key).bind(3, row.value).bind(4, row.kind);
       p.run();
       p.reset();
+      n.bind(1, row.key).run();
+      n.reset();
     }
   });
   return added;
@@ -212,6 +213,11 @@ void Catalog::finish(const std::string& id, const std::string& results_file,
         "INSERT INTO metrics (run_id, name, value, unit, position) VALUES (?1, ?2, ?3, ?4, ?5) "
         "ON CONFLICT (run_id, name) DO UPDATE SET value = excluded.value, unit = excluded.unit, "
         "position = excluded.position");
+    Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('metric', ?1)");
+    for (const MetricRow& row : metrics) {
+      n.bind(1, row.name).run();
+      n.reset();
+    }
     for (std::size_t k = 0; k < metrics.size(); ++k) {
       const MetricRow& row = metrics[k];
       m.bind(1, id)
@@ -255,9 +261,9 @@ void Catalog::refresh_wide_view() {
   // appears that it lacks.
   std::vector<std::string> params, metrics;
   {
-    Statement q = db_.prepare("SELECT DISTINCT key FROM parameters ORDER BY key");
+    Statement q = db_.prepare("SELECT name FROM names WHERE what = 'parameter' ORDER BY name");
     while (q.step()) params.push_back(q.text(0));
-    Statement m = db_.prepare("SELECT DISTINCT name FROM metrics ORDER BY name");
+    Statement m = db_.prepare("SELECT name FROM names WHERE what = 'metric' ORDER BY name");
     while (m.step()) metrics.push_back(m.text(0));
   }
   std::string signature;

@@ -264,11 +264,11 @@ std::string column_sql(const Column& column, std::vector<Value>& values) {
 
 Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared) {
   std::set<std::string> params(declared.begin(), declared.end());
-  Statement p = db.prepare("SELECT DISTINCT key FROM parameters");
+  Statement p = db.prepare("SELECT name FROM names WHERE what = 'parameter'");
   while (p.step()) params.insert(p.text(0));
   Vocabulary v;
   v.parameters.assign(params.begin(), params.end());
-  Statement m = db.prepare("SELECT DISTINCT name FROM metrics ORDER BY name");
+  Statement m = db.prepare("SELECT name FROM names WHERE what = 'metric' ORDER BY name");
   while (m.step()) v.metrics.push_back(m.text(0));
   return v;
 }
