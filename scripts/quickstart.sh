@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$(bash scripts/setup.sh)
-"$build/caldera" run workflows/quickstart.toml "$@"
+"$build/caldera" run workflows/quickstart.toml --output runs/quickstart "$@"
 echo
 echo "figures:"
 /usr/bin/python3 analysis/plot_run.py runs/quickstart/results.h5
