@@ -73,36 +73,16 @@ class CliTest : public ::testing::Test {
     return path_;
   }
 
-  /// Runs `caldera args...` in `dir_` with stdin from /dev/null.
+  /// Runs `caldera args...` in `dir_` with stdin from /dev/null and waits for it.
   Outcome run(const std::vector<std::string>& args) {
-    const std::string out_path = (capture_ / "stdout").string();
-    const std::string err_path = (capture_ / "stderr").string();
-    const std::string cwd = dir_.string();
-    std::vector<std::string> words = {CALDERA_BINARY};
-    words.insert(words.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-
-    const pid_t pid = fork();
-    if (pid == 0) {  // only async-signal-safe calls from here to exec
-      const int in = open("/dev/null", O_RDONLY);
-      const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (in < 0 || out < 0 || err < 0 || chdir(cwd.c_str()) != 0) _exit(126);
-      dup2(in, STDIN_FILENO);
-      dup2(out, STDOUT_FILENO);
-      dup2(err, STDERR_FILENO);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
+    const pid_t pid = start(args, "run");
     Outcome o;
     int wstatus = 0;
     if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) return o;
     if (WIFEXITED(wstatus)) o.status = WEXITSTATUS(wstatus);
     if (WIFSIGNALED(wstatus)) o.status = 128 + WTERMSIG(wstatus);
-    o.out = slurp(out_path);
-    o.err = slurp(err_path);
+    o.out = slurp(capture_ / "run.out");
+    o.err = slurp(capture_ / "run.err");
     return o;
   }
 
