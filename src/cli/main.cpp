@@ -166,9 +166,28 @@ int run_command(const RunArgs& args, char** argv) {
     if (!run_copies(args.jobs, argv)) throw caldera::RunError("--jobs: cannot start the worker processes");
   }
   if (args.dry_run) {
-    std::printf("%zu run%s of %s\n", runs.size(), runs.size() == 1 ? "" : "s", args.path.c_str());
+    // What a run would do, from the catalogue if there is one (read only: no migration).
+    std::vector<std::string> ids, plans;
+    std::optional<caldera::catalog::Database> db;
+    if (args.catalog != "none" && std::filesystem::exists(args.catalog)) db.emplace(args.catalog);
+    std::size_t to_run = 0;
     for (const caldera::Study& run : runs) {
-      std::printf("%s  %s\n", caldera::run_id(run.params).c_str(), describe_swept(run).c_str());
+      ids.push_back(caldera::run_id(run.params));
+      std::string status = "new";
+      if (db) {
+        caldera::catalog::Statement q = db->prepare("SELECT status FROM runs WHERE id = ?1");
+        q.bind(1, ids.back());
+        if (q.step()) status = q.text(0);
+      }
+      plans.push_back(status == "done"  ? "done: a cache hit"
+                      : status == "new" ? "would run"
+                                        : status + ": would run");
+      if (status != "done") ++to_run;
+    }
+    std::printf("%zu run%s of %s, %zu to execute\n", runs.size(), runs.size() == 1 ? "" : "s",
+                args.path.c_str(), to_run);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      std::printf("%s  %s  (%s)\n", ids[k].c_str(), describe_swept(runs[k]).c_str(), plans[k].c_str());
     }
     return 0;
   }

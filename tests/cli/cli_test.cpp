@@ -396,15 +396,15 @@ material.psi0 = [0, 20]
   std::istringstream lines(o.out);
   std::string line;
   std::getline(lines, line);
-  EXPECT_EQ(line, "4 runs of " + path_);
+  EXPECT_EQ(line, "4 runs of " + path_ + ", 4 to execute");
   std::vector<std::string> ids;
   while (std::getline(lines, line)) {
     ASSERT_GT(line.size(), 18u) << line;
     ids.push_back(line.substr(0, 16));
   }
   ASSERT_EQ(ids.size(), 4u);
-  EXPECT_EQ(o.out.substr(o.out.find('\n') + 19, 61),
-            "material.nu = 0.2, material.phi0 = 20.0, material.psi0 = 0.0\n");
+  EXPECT_EQ(o.out.substr(o.out.find('\n') + 19, 74),
+            "material.nu = 0.2, material.phi0 = 20.0, material.psi0 = 0.0  (would run)\n");
   std::sort(ids.begin(), ids.end());
   EXPECT_EQ(std::unique(ids.begin(), ids.end()), ids.end()) << "two runs share an id";
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
