@@ -122,22 +122,27 @@ std::vector<double> read_doubles(hid_t parent, const std::string& name, const st
   return values;
 }
 
-void write_attribute(hid_t obj, const std::string& name, double value, const std::string& file) {
+namespace {
+
+/// A scalar attribute of `file_type`, written from a value of `mem_type`, replacing any of that name.
+void write_scalar(hid_t obj, const std::string& name, const void* value, hid_t file_type, hid_t mem_type,
+                  const std::string& file) {
   const std::string what = "cannot write attribute '" + name + "'";
   drop_attribute(obj, name);
   const Handle space = attribute_space(file);
-  const Handle a = check(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                         H5Aclose, file, what);
-  check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value), file, what);
+  const Handle a =
+      check(H5Acreate2(obj, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, file, what);
+  check(H5Awrite(a.get(), mem_type, value), file, what);
+}
+
+}  // namespace
+
+void write_attribute(hid_t obj, const std::string& name, double value, const std::string& file) {
+  write_scalar(obj, name, &value, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, file);
 }
 
 void write_attribute(hid_t obj, const std::string& name, std::int64_t value, const std::string& file) {
-  const std::string what = "cannot write attribute '" + name + "'";
-  drop_attribute(obj, name);
-  const Handle space = attribute_space(file);
-  const Handle a = check(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                         H5Aclose, file, what);
-  check(H5Awrite(a.get(), H5T_NATIVE_INT64, &value), file, what);
+  write_scalar(obj, name, &value, H5T_STD_I64LE, H5T_NATIVE_INT64, file);
 }
 
 void write_attribute(hid_t obj, const std::string& name, const std::string& value, const std::string& file) {
