@@ -86,7 +86,11 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(real("scene.dx", "m", open(0), closed(1e3), 0.004,
                    "initial particle spacing (square lattice); L, H and B must be multiples of it"));
   d.push_back(choice("scene.wall", {"no-slip", "free-slip"}, "no-slip",
-                     "condition of every wall (sides, base and trapdoor) on the soil's tangential motion"));
+                     "condition of the side walls, the base and the trapdoor on the soil's tangential "
+                     "motion"));
+  d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
+                     "condition of the two slot walls that continue the base down beside a lowered "
+                     "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));
   d.push_back(
       real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
 

@@ -18,6 +18,7 @@ Scene trapdoor_from_params(const ParamSet& params) {
   g.h = params.real("numerics.h_over_dx") * g.dx;
   g.rho = params.real("material.rho");
   g.free_slip = params.text("scene.wall") == "free-slip";
+  g.slot_free_slip = params.text("scene.slot_wall") == "free-slip";
   if (params.boolean("stages.lowering.enabled")) g.slot_depth = params.real("stages.lowering.delta_max");
   return build_trapdoor(g);
 }

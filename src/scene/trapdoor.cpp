@@ -34,8 +34,8 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
       {.name = "right wall", .nx = -1.0, .free_slip = slip},
       {.name = "base", .ny = 1.0, .free_slip = slip},
       {.name = "trapdoor", .ny = 1.0, .free_slip = slip},
-      {.name = "left slot wall", .nx = 1.0, .free_slip = slip},
-      {.name = "right slot wall", .nx = -1.0, .free_slip = slip},
+      {.name = "left slot wall", .nx = 1.0, .free_slip = g.slot_free_slip},
+      {.name = "right slot wall", .nx = -1.0, .free_slip = g.slot_free_slip},
   };
 
   const double m = g.rho * g.dx * g.dx;

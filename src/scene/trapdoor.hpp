@@ -10,6 +10,7 @@ struct TrapdoorGeometry {
   double h = 0.006;     ///< smoothing length; the walls are at least 2h thick
   double rho = 1800.0;  ///< initial density of soil and dummy particles
   bool free_slip = false;
+  bool slot_free_slip = true;  ///< the slot walls' own condition
   double slot_depth = 0.0;  ///< how far the trapdoor will go down: the slot walls' extra depth
 };
 

@@ -75,6 +75,30 @@ TEST(TrapdoorScene, SlotWallsLineTheTrapdoorsPath) {
   EXPECT_EQ(right, 9u);
 }
 
+TEST(TrapdoorScene, SlotWallsTakeTheirOwnCondition) {
+  TrapdoorGeometry g{
+      .L = 0.3, .H = 0.1, .B = 0.1, .dx = 0.005, .h = 0.0075, .rho = 1800.0, .slot_depth = 0.01};
+  const auto body = [](const Scene& s, const std::string& name) {
+    for (const sph::Body& b : s.bodies) {
+      if (b.name == name) return b;
+    }
+    ADD_FAILURE() << "no body " << name;
+    return sph::Body{};
+  };
+  // Default: no-slip box, free-slip slot.
+  Scene s = build_trapdoor(g);
+  EXPECT_FALSE(body(s, "base").free_slip);
+  EXPECT_FALSE(body(s, "trapdoor").free_slip);
+  EXPECT_TRUE(body(s, "left slot wall").free_slip);
+  EXPECT_TRUE(body(s, "right slot wall").free_slip);
+  g.free_slip = true;
+  g.slot_free_slip = false;
+  s = build_trapdoor(g);
+  EXPECT_TRUE(body(s, "left wall").free_slip);
+  EXPECT_FALSE(body(s, "left slot wall").free_slip);
+  EXPECT_FALSE(body(s, "right slot wall").free_slip);
+}
+
 TEST(TrapdoorScene, RefusesInconsistentGeometry) {
   EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.1, .dx = 0.005}), std::invalid_argument);
   EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.025, .dx = 0.005}), std::invalid_argument);
