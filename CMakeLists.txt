@@ -77,6 +77,7 @@ if(CALDERA_BUILD_TESTS)
   add_executable(caldera_tests ${CALDERA_TEST_SOURCES})
   target_compile_options(caldera_tests PRIVATE ${CALDERA_WARNINGS})
   target_link_libraries(caldera_tests PRIVATE caldera_lib GTest::gtest GTest::gtest_main)
+  target_include_directories(caldera_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(caldera_tests PRIVATE
       CALDERA_BINARY="$<TARGET_FILE:caldera>" CALDERA_WORKFLOWS="${PROJECT_SOURCE_DIR}/workflows")
   add_dependencies(caldera_tests caldera)

@@ -247,6 +247,38 @@ void Catalog::finish(const std::string& id, const std::string& results_file,
   });
 }
 
+void Catalog::record_checkpoint(const std::string& id, const std::string& path, std::int64_t step,
+                                const std::string& sha256, const std::vector<std::string>& removed) {
+  db_.write([&] {
+    Statement u = db_.prepare(
+        "INSERT INTO checkpoints (run_id, path, step, sha256, created_at) VALUES (?1, ?2, ?3, ?4, ?5) "
+        "ON CONFLICT (run_id, path) DO UPDATE SET step = excluded.step, sha256 = excluded.sha256, "
+        "created_at = excluded.created_at");
+    u.bind(1, id).bind(2, path).bind(3, step).bind(4, sha256).bind(5, utc_now());
+    u.run();
+    for (const std::string& r : removed) {
+      Statement d = db_.prepare("DELETE FROM checkpoints WHERE run_id = ?1 AND path = ?2");
+      d.bind(1, id).bind(2, r).run();
+    }
+  });
+}
+
+std::vector<Catalog::CheckpointRow> Catalog::checkpoints_of(const std::string& id) {
+  std::vector<CheckpointRow> rows;
+  Statement q = db_.prepare(
+      "SELECT path, step, sha256, created_at FROM checkpoints WHERE run_id = ?1 ORDER BY step, path");
+  q.bind(1, id);
+  while (q.step()) rows.push_back({q.text(0), q.integer(1), q.text(2), q.text(3)});
+  return rows;
+}
+
+void Catalog::forget_checkpoints(const std::string& id) {
+  db_.write([&] {
+    Statement d = db_.prepare("DELETE FROM checkpoints WHERE run_id = ?1");
+    d.bind(1, id).run();
+  });
+}
+
 void Catalog::stop(const std::string& id, const std::string& status, const std::string& error) {
   db_.write([&] {
     Statement u = db_.prepare("UPDATE runs SET status = ?2, error = ?3, ended_at = ?4 WHERE id = ?1");

@@ -88,6 +88,19 @@ class Catalog {
   /// Marks the run failed or interrupted with the error.
   void stop(const std::string& id, const std::string& status, const std::string& error);
 
+  /// Records a committed checkpoint file and forgets the removed ones, in one transaction.
+  void record_checkpoint(const std::string& id, const std::string& path, std::int64_t step,
+                         const std::string& sha256, const std::vector<std::string>& removed);
+  struct CheckpointRow {
+    std::string path;
+    std::int64_t step = 0;
+    std::string sha256, created_at;
+  };
+  /// The run's recorded checkpoints, oldest first.
+  std::vector<CheckpointRow> checkpoints_of(const std::string& id);
+  /// Forgets every checkpoint of the run (when it starts over).
+  void forget_checkpoints(const std::string& id);
+
   std::optional<RunRow> find(const std::string& id);
   std::vector<RunRow> runs_of(const std::string& study);
   std::vector<MetricRow> metrics_of(const std::string& id);

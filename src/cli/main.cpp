@@ -21,6 +21,7 @@
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "study/execute.hpp"
+#include "study/signals.hpp"
 #include "study/identity.hpp"
 #include "study/runner.hpp"
 #include "study/study.hpp"
@@ -97,6 +98,8 @@ struct RunArgs {
   bool dry_run = false;
   int jobs = 1;
   bool progress = true;
+  bool fresh = false;       ///< discard checkpoints, start over
+  bool resume_any = false;  ///< `caldera resume`: continue whatever the status
 };
 
 /// Starts `jobs` copies of this command (without --jobs) and waits for them all; they share the
@@ -159,6 +162,7 @@ nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
 }
 
 int run_command(const RunArgs& args, char** argv) {
+  caldera::install_stop_handlers();
   const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
   if (args.jobs > 1 && !args.dry_run) {
     if (args.catalog == "none")
@@ -197,6 +201,12 @@ int run_command(const RunArgs& args, char** argv) {
   options.catalog_path = args.catalog == "none" ? "" : args.catalog;
   options.output = args.output;
   options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
+  options.fresh = args.fresh;
+  options.resume_any = args.resume_any;
+  options.notice = [&](const std::string& text) {
+    if (progress) progress->finish();
+    std::cerr << "caldera: " << text << '\n';
+  };
   options.progress = [&](const caldera::Study&, const std::string&) {
     progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
     return &*progress;
@@ -327,14 +337,40 @@ int status_command(const std::string& catalog, const std::string& study) {
   return 0;
 }
 
-int show_command(const std::string& catalog, const std::string& id) {
-  caldera::catalog::Catalog c = open_catalog(catalog);
-  caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
+/// The full id of the run `id` names (the id or an unambiguous prefix of it).
+std::string resolve_run(caldera::catalog::Catalog& c, const std::string& catalog, const std::string& id) {
+  caldera::catalog::Statement r = c.db().prepare("SELECT id FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
   r.bind(1, id).bind(2, id);
   if (!r.step()) throw caldera::InputError(catalog + ": no run '" + id + "'");
   const std::string full = r.text(0);
   if (r.step()) throw caldera::InputError(catalog + ": '" + id + "' names several runs; give more of the id");
-  r.reset();
+  return full;
+}
+
+/// `caldera resume RUN`: the run's own study file (run.toml in its directory), resumed from its
+/// newest usable checkpoint.
+int resume_command(RunArgs args, const std::string& id, char** argv) {
+  std::string dir;
+  {
+    caldera::catalog::Catalog c = open_catalog(args.catalog);
+    const std::string full = resolve_run(c, args.catalog, id);
+    const std::optional<caldera::catalog::RunRow> row = c.find(full);
+    if (row->status == "done") throw caldera::InputError(args.catalog + ": run " + full + " is done; nothing to resume");
+    dir = row->run_dir;
+    if (dir.empty()) throw caldera::InputError(args.catalog + ": run " + full + " writes no files, so it has no checkpoints");
+  }
+  args.path = (std::filesystem::path(dir) / "run.toml").string();
+  if (!std::filesystem::exists(args.path))
+    throw caldera::InputError(args.path + ": missing: the run directory holds no study file to resume from");
+  args.output = dir;
+  args.resume_any = true;
+  return run_command(args, argv);
+}
+
+int show_command(const std::string& catalog, const std::string& id) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  const std::string full = resolve_run(c, catalog, id);
+  caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
   r.bind(1, full).bind(2, full);
   r.step();
   std::printf("run %s\n\n", full.c_str());
@@ -417,6 +453,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "Never show the progress line");
+  run->add_flag("--fresh", args.fresh,
+                "Discard the runs' checkpoints and start them from their first stage (instead of resuming "
+                "interrupted ones)");
+
+  CLI::App* resume = app.add_subcommand("resume", "Resume one interrupted run from its newest usable checkpoint");
+  std::string resume_id;
+  resume->add_option("run", resume_id, "The run's id (or an unambiguous prefix)")->required();
+  resume->add_option("--format", args.format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
+  resume->add_option("--catalog", args.catalog, "The run catalogue (default ./caldera.db)");
+  resume->add_flag("--no-progress", no_progress, "Never show the progress line");
 
   try {
     app.parse(argc, argv);
@@ -449,6 +495,13 @@ int main(int argc, char** argv) {
       args.progress = !no_progress;
       return run_command(args, argv);
     }
+    if (*resume) {
+      args.progress = !no_progress;
+      return resume_command(args, resume_id, argv);
+    }
+  } catch (const caldera::Interrupted& e) {
+    std::cerr << "caldera: " << e.what() << "; resume with `caldera run` or `caldera resume`\n";
+    return 128 + e.signal();
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;

@@ -1,6 +1,7 @@
 #pragma once
 // Errors thrown by library code. Only `main` catches them and turns them into messages and exit
-// codes: InputError → exit 2 (nothing was run or written), RunError → exit 1.
+// codes: InputError → exit 2 (nothing was run or written), RunError → exit 1, Interrupted →
+// 128 + the signal.
 
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,17 @@ class InputError : public std::runtime_error {
 class RunError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A run stopped by a signal (SIGINT, SIGTERM) after writing a checkpoint to resume from.
+/// `main` exits with 128 + the signal number.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
 };
 
 }  // namespace caldera

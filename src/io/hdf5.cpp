@@ -80,6 +80,11 @@ Handle open_file_read(const std::string& path) {
                "cannot open the file (missing, truncated or not HDF5)");
 }
 
+Handle open_file_rw(const std::string& path) {
+  return check(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose, path,
+               "cannot open the file for writing (missing, truncated or not HDF5)");
+}
+
 Handle create_group(hid_t parent, const std::string& name, const std::string& file) {
   return check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, file,
                "cannot create group '" + name + "'");
@@ -110,16 +115,50 @@ void write_array(hid_t parent, const std::string& name, const std::vector<std::u
   write_typed(parent, name, values, H5T_NATIVE_UINT8, H5T_STD_U8LE, units, file);
 }
 
-std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& file) {
+void delete_link(hid_t parent, const std::string& name, const std::string& file) {
+  check(H5Ldelete(parent, name.c_str(), H5P_DEFAULT), file, "cannot delete '" + name + "'");
+}
+
+std::vector<std::string> link_names(hid_t group, const std::string& file) {
+  std::vector<std::string> names;
+  const auto visit = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+    return 0;
+  };
+  hsize_t at = 0;
+  check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &at, visit, &names), file, "cannot list a group");
+  return names;
+}
+
+namespace {
+
+template <class T>
+std::vector<T> read_typed(hid_t parent, const std::string& name, hid_t mem_type, const std::string& file) {
   const std::string what = "cannot read dataset '" + name + "'";
   const Handle set = check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, file, what);
   const Handle space = check(H5Dget_space(set.get()), H5Sclose, file, what);
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   if (n < 0) fail(file, what);
-  std::vector<double> values(static_cast<std::size_t>(n));
+  std::vector<T> values(static_cast<std::size_t>(n));
   if (n > 0)
-    check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file, what);
+    check(H5Dread(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file,
+          what + " (damaged: checksum or format error)");
   return values;
+}
+
+}  // namespace
+
+std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& file) {
+  return read_typed<double>(parent, name, H5T_NATIVE_DOUBLE, file);
+}
+std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name, const std::string& file) {
+  return read_typed<std::int64_t>(parent, name, H5T_NATIVE_INT64, file);
+}
+std::vector<std::uint32_t> read_uint32s(hid_t parent, const std::string& name, const std::string& file) {
+  return read_typed<std::uint32_t>(parent, name, H5T_NATIVE_UINT32, file);
+}
+std::vector<std::uint8_t> read_uint8s(hid_t parent, const std::string& name, const std::string& file) {
+  return read_typed<std::uint8_t>(parent, name, H5T_NATIVE_UINT8, file);
 }
 
 namespace {
@@ -164,6 +203,14 @@ double read_double_attribute(hid_t obj, const std::string& name, const std::stri
   const Handle a = check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, file, what);
   double v = 0.0;
   check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v), file, what);
+  return v;
+}
+
+std::int64_t read_int64_attribute(hid_t obj, const std::string& name, const std::string& file) {
+  const std::string what = "cannot read attribute '" + name + "'";
+  const Handle a = check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, file, what);
+  std::int64_t v = 0;
+  check(H5Aread(a.get(), H5T_NATIVE_INT64, &v), file, what);
   return v;
 }
 

@@ -35,9 +35,14 @@ void quiet_hdf5_errors();
 
 Handle create_file(const std::string& path);  ///< truncates an existing file
 Handle open_file_read(const std::string& path);
+Handle open_file_rw(const std::string& path);
 Handle create_group(hid_t parent, const std::string& name, const std::string& file);
 Handle open_group(hid_t parent, const std::string& name, const std::string& file);
 bool has_link(hid_t parent, const std::string& name);
+/// Removes the link `name` (and so the object, once nothing else links to it).
+void delete_link(hid_t parent, const std::string& name, const std::string& file);
+/// The names of the links in a group, in name order.
+std::vector<std::string> link_names(hid_t group, const std::string& file);
 
 /// Writes a compressed 1-D dataset; `units` (may be empty) becomes its "units" attribute.
 void write_array(hid_t parent, const std::string& name, const std::vector<double>& values,
@@ -49,13 +54,18 @@ void write_array(hid_t parent, const std::string& name, const std::vector<std::u
 void write_array(hid_t parent, const std::string& name, const std::vector<std::uint8_t>& values,
                  const std::string& units, const std::string& file);
 
+/// Reads a 1-D dataset; HDF5 verifies its Fletcher32 checksum and a damaged chunk throws.
 std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& file);
+std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name, const std::string& file);
+std::vector<std::uint32_t> read_uint32s(hid_t parent, const std::string& name, const std::string& file);
+std::vector<std::uint8_t> read_uint8s(hid_t parent, const std::string& name, const std::string& file);
 
 void write_attribute(hid_t obj, const std::string& name, double value, const std::string& file);
 void write_attribute(hid_t obj, const std::string& name, std::int64_t value, const std::string& file);
 void write_attribute(hid_t obj, const std::string& name, const std::string& value, const std::string& file);
 
 double read_double_attribute(hid_t obj, const std::string& name, const std::string& file);
+std::int64_t read_int64_attribute(hid_t obj, const std::string& name, const std::string& file);
 std::string read_string_attribute(hid_t obj, const std::string& name, const std::string& file);
 
 }  // namespace caldera::io

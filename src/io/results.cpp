@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/files.hpp"
 
 namespace caldera::io {
 namespace {
@@ -20,7 +21,49 @@ void write_parameter(hid_t group, const std::string& key, const ParamValue& valu
   write_attribute(group, key, format_value(value), file);  // a list, as TOML
 }
 
+constexpr const char* kReal = "NumberType=\"Float\" Precision=\"8\"";
+
+/// The snapshot fields in the order they are written, with their XDMF number types.
+std::vector<std::pair<std::string, std::string>> snapshot_fields(const sph::Particles& p) {
+  std::vector<std::pair<std::string, std::string>> f;
+  for (const char* name : {"x", "y", "z", "vx", "vy", "sxx", "syy", "szz", "sxy", "rho", "exx", "eyy", "exy",
+                           "shear_strain", "omega_xy"})
+    f.emplace_back(name, kReal);
+  for (const std::string& name : p.state_names) f.emplace_back(name, kReal);
+  f.emplace_back("kind", "NumberType=\"UChar\" Precision=\"1\"");
+  f.emplace_back("id", "NumberType=\"UInt\" Precision=\"4\"");
+  return f;
+}
+
+std::string snapshot_group(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snapshots/%04zu", index);
+  return name;
+}
+
 }  // namespace
+
+template <class F>
+void ResultsWriter::update(F&& change) {
+  const std::string tmp = temporary_name(path_);
+  try {
+    std::filesystem::copy_file(path_, tmp, std::filesystem::copy_options::overwrite_existing);
+    {
+      const Handle file = open_file_rw(tmp);
+      change(file.get(), tmp);
+      if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw RunError(tmp + ": HDF5: cannot flush the file");
+    }
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw RunError(path_ + ": cannot copy the results file to update it: " + e.code().message());
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  commit_file(tmp, path_);
+}
 
 ResultsWriter::ResultsWriter(const std::string& directory, const std::string& study,
                              const std::vector<std::pair<std::string, ParamValue>>& parameters,
@@ -34,95 +77,141 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
   if (ec) throw RunError(directory + ": cannot create the results directory: " + ec.message());
   path_ = (std::filesystem::path(directory) / "results.h5").string();
   xdmf_ = (std::filesystem::path(directory) / "results.xdmf").string();
-  file_ = create_file(path_);
-  write_attribute(file_.get(), "format", std::string("caldera-results"), path_);
-  write_attribute(file_.get(), "format_version", kFormatVersion, path_);
-  write_attribute(file_.get(), "code_version", std::string(CALDERA_VERSION), path_);
-  write_attribute(file_.get(), "study", study, path_);
-  write_attribute(file_.get(), "status", std::string("running"), path_);
-  write_attribute(file_.get(), "kinds", kinds_, path_);
-  const Handle prm = create_group(file_.get(), "parameters", path_);
-  for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, path_);
-  create_group(file_.get(), "snapshots", path_);
-  H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
+  const std::string tmp = temporary_name(path_);
+  try {
+    const Handle file = create_file(tmp);
+    const hid_t f = file.get();
+    write_attribute(f, "format", std::string("caldera-results"), tmp);
+    write_attribute(f, "format_version", kFormatVersion, tmp);
+    write_attribute(f, "code_version", std::string(CALDERA_VERSION), tmp);
+    write_attribute(f, "study", study, tmp);
+    write_attribute(f, "status", std::string("running"), tmp);
+    write_attribute(f, "kinds", kinds_, tmp);
+    const Handle prm = create_group(f, "parameters", tmp);
+    for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, tmp);
+    create_group(f, "snapshots", tmp);
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw RunError(tmp + ": HDF5: cannot flush the file");
+  } catch (...) {
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  commit_file(tmp, path_);
   std::filesystem::remove(xdmf_, ec);  // a sidecar of an earlier run would point at nothing
+}
+
+ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p) {
+  quiet_hdf5_errors();
+  ResultsWriter w;
+  w.path_ = (std::filesystem::path(directory) / "results.h5").string();
+  w.xdmf_ = (std::filesystem::path(directory) / "results.xdmf").string();
+  std::vector<std::string> names;
+  {
+    const Handle file = open_file_read(w.path_);
+    w.kinds_ = read_string_attribute(file.get(), "kinds", w.path_);
+    names = link_names(open_group(file.get(), "snapshots", w.path_).get(), w.path_);
+  }
+  if (names.size() < keep) {
+    throw RunError(w.path_ + ": holds " + std::to_string(names.size()) + " snapshots but the checkpoint had seen " +
+                   std::to_string(keep) +
+                   ": the results file was replaced or damaged; rerun with --fresh to start the run over");
+  }
+  w.update([&](hid_t f, const std::string& file) {
+    for (std::size_t k = keep; k < names.size(); ++k) delete_link(f, "snapshots/" + names[k], file);
+    for (const char* group : {"load_curve", "metrics"}) {
+      if (has_link(f, group)) delete_link(f, group, file);
+    }
+    if (H5Aexists(f, "error") > 0) H5Adelete(f, "error");
+    write_attribute(f, "status", std::string("running"), file);
+  });
+  const Handle file = open_file_read(w.path_);
+  for (std::size_t k = 0; k < keep; ++k) {
+    const std::string group = snapshot_group(k);
+    const Handle g = open_group(file.get(), group, w.path_);
+    w.snapshots_.push_back({group, read_double_attribute(g.get(), "delta", w.path_), p.size(), snapshot_fields(p)});
+  }
+  w.write_xdmf();
+  return w;
 }
 
 void ResultsWriter::write_snapshot(const SnapshotHeader& header, const sph::Particles& p,
                                    const std::vector<double>& shear_strain, const std::vector<double>& spin) {
-  char name[16];
-  std::snprintf(name, sizeof name, "%04d", header.index);
-  const std::string group_path = std::string("snapshots/") + name;
-  const Handle g = create_group(file_.get(), group_path, path_);
-  write_attribute(g.get(), "delta", header.delta, path_);
-  write_attribute(g.get(), "time", header.time, path_);
-  write_attribute(g.get(), "step", static_cast<std::int64_t>(header.step), path_);
-  write_attribute(g.get(), "fy", header.fy, path_);
-  for (const NamedValue& a : header.attributes) write_attribute(g.get(), a.name, a.value, path_);
-
-  Written w{group_path, header.delta, p.size(), {}};
-  const auto real = [&](const std::string& field, const std::vector<double>& values,
-                        const std::string& units) {
-    write_array(g.get(), field, values, units, path_);
-    w.fields.emplace_back(field, "NumberType=\"Float\" Precision=\"8\"");
-  };
-  real("x", p.x, "m");
-  real("y", p.y, "m");
-  real("z", std::vector<double>(p.size(), 0.0), "m");
-  real("vx", p.vx, "m/s");
-  real("vy", p.vy, "m/s");
-  real("sxx", p.sxx, "Pa");
-  real("syy", p.syy, "Pa");
-  real("szz", p.szz, "Pa");
-  real("sxy", p.sxy, "Pa");
-  real("rho", p.rho, "kg/m^3");
-  real("exx", p.exx, "");
-  real("eyy", p.eyy, "");
-  real("exy", p.exy, "");
-  std::vector<double> eps(p.size(), 0.0);  // dummy particles carry no strain
-  std::copy(shear_strain.begin(), shear_strain.end(), eps.begin());
-  real("shear_strain", eps, "");
-  real("omega_xy", spin, "1/s");
-  for (std::size_t k = 0; k < p.n_state; ++k) {
-    std::vector<double> column(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) column[i] = p.state[i * p.n_state + k];
-    real(p.state_names[k], column, k < p.state_units.size() ? p.state_units[k] : "");
-  }
-  write_array(g.get(), "kind", p.body, "", path_);
-  {
-    const Handle kind(H5Dopen2(g.get(), "kind", H5P_DEFAULT), H5Dclose);
-    write_attribute(kind.get(), "meaning", kinds_, path_);
-  }
-  w.fields.emplace_back("kind", "NumberType=\"UChar\" Precision=\"1\"");
-  write_array(g.get(), "id", p.id, "", path_);
-  w.fields.emplace_back("id", "NumberType=\"UInt\" Precision=\"4\"");
-  if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) throw RunError(path_ + ": HDF5: cannot flush the file");
-  snapshots_.push_back(std::move(w));
+  const std::string group_path = snapshot_group(static_cast<std::size_t>(header.index));
+  update([&](hid_t f, const std::string& file) {
+    const Handle g = create_group(f, group_path, file);
+    write_attribute(g.get(), "delta", header.delta, file);
+    write_attribute(g.get(), "time", header.time, file);
+    write_attribute(g.get(), "step", static_cast<std::int64_t>(header.step), file);
+    write_attribute(g.get(), "fy", header.fy, file);
+    for (const NamedValue& a : header.attributes) write_attribute(g.get(), a.name, a.value, file);
+    const auto real = [&](const std::string& field, const std::vector<double>& values, const std::string& units) {
+      write_array(g.get(), field, values, units, file);
+    };
+    real("x", p.x, "m");
+    real("y", p.y, "m");
+    real("z", std::vector<double>(p.size(), 0.0), "m");
+    real("vx", p.vx, "m/s");
+    real("vy", p.vy, "m/s");
+    real("sxx", p.sxx, "Pa");
+    real("syy", p.syy, "Pa");
+    real("szz", p.szz, "Pa");
+    real("sxy", p.sxy, "Pa");
+    real("rho", p.rho, "kg/m^3");
+    real("exx", p.exx, "");
+    real("eyy", p.eyy, "");
+    real("exy", p.exy, "");
+    std::vector<double> eps(p.size(), 0.0);  // dummy particles carry no strain
+    std::copy(shear_strain.begin(), shear_strain.end(), eps.begin());
+    real("shear_strain", eps, "");
+    real("omega_xy", spin, "1/s");
+    for (std::size_t k = 0; k < p.n_state; ++k) {
+      std::vector<double> column(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) column[i] = p.state[i * p.n_state + k];
+      real(p.state_names[k], column, k < p.state_units.size() ? p.state_units[k] : "");
+    }
+    write_array(g.get(), "kind", p.body, "", file);
+    {
+      const Handle kind(H5Dopen2(g.get(), "kind", H5P_DEFAULT), H5Dclose);
+      write_attribute(kind.get(), "meaning", kinds_, file);
+    }
+    write_array(g.get(), "id", p.id, "", file);
+  });
+  snapshots_.push_back({group_path, header.delta, p.size(), snapshot_fields(p)});
   write_xdmf();
 }
 
-void ResultsWriter::write_load_curve(const std::vector<Column>& load_curve) {
-  if (has_link(file_.get(), "load_curve")) return;
-  const Handle g = create_group(file_.get(), "load_curve", path_);
-  for (const Column& c : load_curve) write_array(g.get(), c.name, c.values, c.unit, path_);
+namespace {
+
+void write_load_curve(hid_t f, const std::vector<Column>& load_curve, const std::string& file) {
+  if (has_link(f, "load_curve")) delete_link(f, "load_curve", file);
+  const Handle g = create_group(f, "load_curve", file);
+  for (const Column& c : load_curve) write_array(g.get(), c.name, c.values, c.unit, file);
 }
 
+}  // namespace
+
 void ResultsWriter::finish(const std::vector<Column>& load_curve, const std::vector<NamedValue>& metrics) {
-  write_load_curve(load_curve);
-  const Handle g = create_group(file_.get(), "metrics", path_);
-  for (const NamedValue& m : metrics)
-    write_array(g.get(), m.name, std::vector<double>{m.value}, m.unit, path_);
-  write_attribute(file_.get(), "status", std::string("done"), path_);
-  if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) throw RunError(path_ + ": HDF5: cannot flush the file");
-  file_.reset();
+  update([&](hid_t f, const std::string& file) {
+    write_load_curve(f, load_curve, file);
+    const Handle g = create_group(f, "metrics", file);
+    for (const NamedValue& m : metrics) write_array(g.get(), m.name, std::vector<double>{m.value}, m.unit, file);
+    write_attribute(f, "status", std::string("done"), file);
+  });
+}
+
+void ResultsWriter::stop(const std::vector<Column>& load_curve, const std::string& status, const std::string& why) {
+  update([&](hid_t f, const std::string& file) {
+    write_load_curve(f, load_curve, file);
+    write_attribute(f, "status", status, file);
+    write_attribute(f, "error", why, file);
+  });
 }
 
 void ResultsWriter::fail(const std::vector<Column>& load_curve, const std::string& error) {
-  write_load_curve(load_curve);
-  write_attribute(file_.get(), "status", std::string("failed"), path_);
-  write_attribute(file_.get(), "error", error, path_);
-  H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
-  file_.reset();
+  stop(load_curve, "failed", error);
+}
+
+void ResultsWriter::interrupt(const std::vector<Column>& load_curve, const std::string& why) {
+  stop(load_curve, "interrupted", why);
 }
 
 void ResultsWriter::write_xdmf() const {
@@ -154,15 +243,7 @@ void ResultsWriter::write_xdmf() const {
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  const std::string tmp = xdmf_ + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << x.str();
-    if (!out.flush()) throw RunError(tmp + ": cannot write the XDMF sidecar");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, xdmf_, ec);
-  if (ec) throw RunError(xdmf_ + ": cannot replace the XDMF sidecar: " + ec.message());
+  write_file_durably(xdmf_, x.str());
 }
 
 }  // namespace caldera::io

@@ -2,7 +2,8 @@
 // The results file of one run, `results.h5`, and its XDMF sidecar `results.xdmf`:
 //
 //   /                 attributes: format = "caldera-results", format_version, code_version,
-//                     study, status ("running", "done" or "failed"), error (when failed),
+//                     study, status ("running", "done", "failed" or "interrupted"), error (why
+//                     it failed or stopped),
 //                     kinds ("0 soil; 1 left wall; ..." : what the kind field's values mean)
 //   /parameters       one attribute per resolved parameter (its TOML value)
 //   /load_curve/<c>   one dataset per column of the F_y(delta) series, with units
@@ -13,8 +14,10 @@
 //                     sxx, syy, szz, sxy, rho, exx, eyy, exy, shear_strain, omega_xy, kind (0 soil,
 //                     else the boundary body), id, and every material state variable by name
 //
-// Every dataset is chunked, shuffled, deflated and Fletcher32-checksummed. The file is flushed
-// after each snapshot, so a run that fails keeps what it wrote, marked "failed". The XDMF
+// Every dataset is chunked, shuffled, deflated and Fletcher32-checksummed. Every change is made
+// to a copy that is then committed in place of the file (fsync, rename, fsync of the
+// directory), so a crash or kill -9 at any moment leaves the file as it was after the last
+// completed write, never half-written; a run that fails keeps what it wrote, marked "failed". The XDMF
 // sidecar is rewritten (atomically) after each snapshot and lists the snapshots as a temporal
 // collection whose "time" is the trapdoor displacement delta in metres.
 
@@ -55,18 +58,32 @@ class ResultsWriter {
                 const std::vector<std::pair<std::string, ParamValue>>& parameters,
                 const std::vector<std::string>& kinds = {});
 
+  /// Reopens the results file of a run resumed from a checkpoint that had seen `keep`
+  /// snapshots: later snapshots (written after that checkpoint), the load curve, the metrics and
+  /// the error go, and the status is "running" again. `p` gives the snapshots' layout. Throws
+  /// RunError when the file is missing, damaged or holds fewer snapshots than `keep`.
+  static ResultsWriter reopen(const std::string& directory, std::size_t keep, const sph::Particles& p);
+
   void write_snapshot(const SnapshotHeader& header, const sph::Particles& p,
                       const std::vector<double>& shear_strain, const std::vector<double>& spin);
   /// Writes the load curve and the metrics, and marks the file done.
   void finish(const std::vector<Column>& load_curve, const std::vector<NamedValue>& metrics);
   /// Writes what is known of the load curve and marks the file failed with `error`.
   void fail(const std::vector<Column>& load_curve, const std::string& error);
+  /// Writes what is known of the load curve and marks the file interrupted with `why`.
+  void interrupt(const std::vector<Column>& load_curve, const std::string& why);
+
+  std::size_t snapshot_count() const { return snapshots_.size(); }
 
   const std::string& path() const { return path_; }
   const std::string& xdmf_path() const { return xdmf_; }
 
  private:
-  void write_load_curve(const std::vector<Column>& load_curve);
+  ResultsWriter() = default;
+  /// Applies `change` to a copy of the file and commits the copy in its place.
+  template <class F>
+  void update(F&& change);
+  void stop(const std::vector<Column>& load_curve, const std::string& status, const std::string& why);
   void write_xdmf() const;
 
   struct Written {
@@ -76,7 +93,6 @@ class ResultsWriter {
     std::vector<std::pair<std::string, std::string>> fields;  // name, XDMF number type + precision
   };
   std::string path_, xdmf_, kinds_;
-  Handle file_;
   std::vector<Written> snapshots_;
 };
 

@@ -56,24 +56,34 @@ struct Particles {
   /// Calls f(name, vector) for every per-particle double array with one value per particle.
   template <class F>
   void for_each_array(F&& f) {
-    f("x", x);
-    f("y", y);
-    f("vx", vx);
-    f("vy", vy);
-    f("mass", mass);
-    f("rho", rho);
-    f("sxx", sxx);
-    f("syy", syy);
-    f("szz", szz);
-    f("sxy", sxy);
-    f("exx", exx);
-    f("eyy", eyy);
-    f("exy", exy);
+    visit_arrays(*this, f);
+  }
+  template <class F>
+  void for_each_array(F&& f) const {
+    visit_arrays(*this, f);
   }
 
   /// Reorders every array so that new index k holds old particle order[k]. `order` must keep
   /// soil particles in [0, n_soil).
   void permute(const std::vector<std::uint32_t>& order);
+
+ private:
+  template <class Self, class F>
+  static void visit_arrays(Self& p, F& f) {
+    f("x", p.x);
+    f("y", p.y);
+    f("vx", p.vx);
+    f("vy", p.vy);
+    f("mass", p.mass);
+    f("rho", p.rho);
+    f("sxx", p.sxx);
+    f("syy", p.syy);
+    f("szz", p.szz);
+    f("sxy", p.sxy);
+    f("exx", p.exx);
+    f("eyy", p.eyy);
+    f("exy", p.exy);
+  }
 };
 
 }  // namespace caldera::sph

@@ -40,6 +40,20 @@ Simulation::Simulation(Particles particles, std::vector<Body> bodies, const mate
   fields_.resize(particles_.size());
 }
 
+void Simulation::restore(Particles particles, long steps, double time) {
+  const Particles& now = particles_;
+  if (particles.size() != now.size() || particles.n_soil != now.n_soil ||
+      particles.state_names != now.state_names) {
+    throw std::invalid_argument("Simulation::restore: the saved particles (" + std::to_string(particles.size()) +
+                                ", " + std::to_string(particles.n_soil) +
+                                " soil) do not match this simulation's (" + std::to_string(now.size()) + ", " +
+                                std::to_string(now.n_soil) + " soil) or its state variables");
+  }
+  particles_ = std::move(particles);
+  steps_ = steps;
+  time_ = time;
+}
+
 void Simulation::sort_particles() { particles_.permute(search_.cell_order(particles_, kernel_.support())); }
 
 void Simulation::step() {

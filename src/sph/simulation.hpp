@@ -66,6 +66,10 @@ class Simulation {
   const StepFields& fields() const { return fields_; }
   const NeighbourList& neighbours() const { return neighbours_; }
 
+  /// Replaces the particles, step count and time with a saved state (a checkpoint's). The
+  /// particles must match the current ones in count, soil count and state variables.
+  void restore(Particles particles, long steps, double time);
+
   long steps() const { return steps_; }
   double time() const { return time_; }
 

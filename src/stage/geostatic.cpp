@@ -47,7 +47,8 @@ void Geostatic::run(RunContext& ctx) {
   const double nu = prm.real("material.nu");
   const double K0_target = prm.has("stages.geostatic.K0") ? prm.real("stages.geostatic.K0") : nu / (1.0 - nu);
   const bool k0_start = prm.text("stages.geostatic.init") == "k0";
-  if (k0_start) set_lithostatic_stress(sim.particles(), rho, g, H, K0_target);
+  const bool resuming = ctx.resume != nullptr && !ctx.resume->empty();
+  if (k0_start && !resuming) set_lithostatic_stress(sim.particles(), rho, g, H, K0_target);
 
   const double omega1 = 0.5 * std::numbers::pi * std::sqrt(mod.p_wave() / rho) / H;
   const double dt = sim.numerics().dt;
@@ -55,12 +56,19 @@ void Geostatic::run(RunContext& ctx) {
   const long check_every = std::max(1L, window / 64);
   const double tol = prm.real("stages.geostatic.kinetic_tol");
   const long max_steps = prm.integer("stages.geostatic.max_steps");
-  const double saved_damping = sim.numerics().damping;
+  // The damping in effect before this stage; a resumed stage finds its own damping restored.
+  double saved_damping = sim.numerics().damping;
   sim.numerics().damping = 2.0 * prm.real("stages.geostatic.damping") * omega1;
 
   long quiet = 0;  // consecutive steps with KE/Ee below tol (counted at each check)
   double ratio = INFINITY;
   long steps = 0;
+  if (resuming) {
+    quiet = std::lround(ctx.resume->get("quiet"));
+    ratio = ctx.resume->get("ratio");
+    steps = std::lround(ctx.resume->get("steps"));
+    saved_damping = ctx.resume->get("saved_damping");
+  }
   auto last_report = std::chrono::steady_clock::now();
   while (quiet < window) {
     if (steps >= max_steps) {
@@ -72,11 +80,21 @@ void Geostatic::run(RunContext& ctx) {
     }
     sim.step();
     ++steps;
+    if (steps % check_every == 0) {
+      enforce_guards(ctx, 0.0, 0.0);
+      const double ee = sim.elastic_energy();
+      ratio = ee > 0.0 ? sim.kinetic_energy() / ee : INFINITY;
+      quiet = ratio < tol ? quiet + check_every : 0;
+    }
+    if (ctx.checkpoints && ctx.checkpoints->due()) {
+      StageProgress here;
+      here.set("quiet", static_cast<double>(quiet));
+      here.set("ratio", ratio);
+      here.set("steps", static_cast<double>(steps));
+      here.set("saved_damping", saved_damping);
+      ctx.checkpoints->save(here);
+    }
     if (steps % check_every != 0) continue;
-    enforce_guards(ctx, 0.0, 0.0);
-    const double ee = sim.elastic_energy();
-    ratio = ee > 0.0 ? sim.kinetic_energy() / ee : INFINITY;
-    quiet = ratio < tol ? quiet + check_every : 0;
     const auto now = std::chrono::steady_clock::now();
     if (ctx.progress && now - last_report > std::chrono::milliseconds(250)) {
       last_report = now;

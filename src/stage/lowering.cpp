@@ -44,11 +44,25 @@ void Lowering::run(RunContext& ctx) {
   int snapshot_index = 0;
 
   sph::Body& door = sim.bodies()[ctx.scene.trapdoor];
-  const double pe0 = potential_energy(sim.particles(), g);
+  double pe0 = potential_energy(sim.particles(), g);  // a resumed stage restores its own
   double delta = 0.0, t = 0.0, work = 0.0, fy_sum = 0.0, kinetic_ratio_max = 0.0;
   long interval_steps = 0, steps = 0;
   long next_record = 1;  // sample k is due once delta >= k record_every
   auto last_report = std::chrono::steady_clock::now();
+  if (ctx.resume != nullptr && !ctx.resume->empty()) {
+    const StageProgress& r = *ctx.resume;
+    pe0 = r.get("pe0");
+    delta = r.get("delta");
+    t = r.get("t");
+    work = r.get("work");
+    fy_sum = r.get("fy_sum");
+    kinetic_ratio_max = r.get("kinetic_ratio_max");
+    interval_steps = std::lround(r.get("interval_steps"));
+    steps = std::lround(r.get("steps"));
+    next_record = std::lround(r.get("next_record"));
+    next_snapshot = static_cast<std::size_t>(std::lround(r.get("next_snapshot")));
+    snapshot_index = static_cast<int>(std::lround(r.get("snapshot_index")));
+  }
 
   const auto take_snapshot = [&]() {
     SnapshotInfo info;
@@ -118,6 +132,21 @@ void Lowering::run(RunContext& ctx) {
                             .fy = ctx.curve.samples.empty() ? fy : ctx.curve.samples.back().fy,
                             .fraction = delta / delta_max,
                             .detail = ""});
+    }
+    if (ctx.checkpoints && delta < end && ctx.checkpoints->due()) {
+      StageProgress here;
+      here.set("pe0", pe0);
+      here.set("delta", delta);
+      here.set("t", t);
+      here.set("work", work);
+      here.set("fy_sum", fy_sum);
+      here.set("kinetic_ratio_max", kinetic_ratio_max);
+      here.set("interval_steps", static_cast<double>(interval_steps));
+      here.set("steps", static_cast<double>(steps));
+      here.set("next_record", static_cast<double>(next_record));
+      here.set("next_snapshot", static_cast<double>(next_snapshot));
+      here.set("snapshot_index", snapshot_index);
+      ctx.checkpoints->save(here);
     }
   }
   enforce_guards(ctx, delta, speed);

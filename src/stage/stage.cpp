@@ -22,6 +22,23 @@ double Metrics::at(std::string_view name) const {
   throw std::out_of_range("no metric '" + std::string(name) + "'");
 }
 
+void StageProgress::set(std::string name, double value) {
+  for (auto& [n, v] : values_) {
+    if (n == name) {
+      v = value;
+      return;
+    }
+  }
+  values_.emplace_back(std::move(name), value);
+}
+
+double StageProgress::get(std::string_view name) const {
+  for (const auto& [n, v] : values_) {
+    if (n == name) return v;
+  }
+  throw RunError("checkpoint: the stage's progress lacks '" + std::string(name) + "'");
+}
+
 double lowering_ramp(const ParamSet& params) {
   if (params.has("stages.lowering.ramp")) return params.real("stages.lowering.ramp");
   // The (1 - cos)/2 ramp over a displacement r peaks at an acceleration pi V^2 / (4 r); at g/10

@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/params.hpp"
@@ -81,6 +82,31 @@ class SnapshotSink {
                         const std::vector<double>& shear_strain, const std::vector<double>& spin) = 0;
 };
 
+/// A stage's own progress at a point it can continue from: named values (loop counters, sums)
+/// in a fixed order. Empty means "at the start of the stage".
+class StageProgress {
+ public:
+  void set(std::string name, double value);
+  /// The value of `name`; throws RunError naming it when absent (a checkpoint of another stage).
+  double get(std::string_view name) const;
+  bool empty() const { return values_.empty(); }
+  const std::vector<std::pair<std::string, double>>& values() const { return values_; }
+
+ private:
+  std::vector<std::pair<std::string, double>> values_;
+};
+
+/// Lets a stage checkpoint itself. After each step, at a point it can continue from, a stage
+/// asks due() and, when true, hands its progress to save(). save() may throw Interrupted after
+/// saving (a signal asked the run to stop). The simulation, metrics and load curve are saved by
+/// the hook from the RunContext; the stage supplies only what lives in its own loop.
+class CheckpointHook {
+ public:
+  virtual ~CheckpointHook() = default;
+  virtual bool due() = 0;
+  virtual void save(const StageProgress& progress) = 0;
+};
+
 struct RunContext {
   const ParamSet& params;
   const scene::Scene& scene;  ///< geometry; its particles now live in `sim`
@@ -89,6 +115,9 @@ struct RunContext {
   ProgressSink* progress = nullptr;   ///< may be null
   SnapshotSink* snapshots = nullptr;  ///< may be null
   LoadCurve curve;                    ///< filled by the lowering stage
+  CheckpointHook* checkpoints = nullptr;  ///< may be null
+  /// Where the stage about to run continues from; null or empty: from its start.
+  const StageProgress* resume = nullptr;
 };
 
 /// The lowering ramp's displacement: stages.lowering.ramp, or by default the larger of

@@ -6,11 +6,15 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "build_info.inc"
 #include "core/error.hpp"
+#include "io/files.hpp"
+#include "io/hdf5.hpp"
 #include "study/identity.hpp"
 
 namespace caldera {
@@ -62,7 +66,33 @@ std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params) {
   return rows;
 }
 
+std::string run_study_file(const Study& run) {
+  std::string text =
+      "# The resolved parameters of one run, written by caldera when the run started; `caldera resume`\n"
+      "# reads it back. Its run id is the run's.\n";
+  text += "study.name = " + format_value(ParamValue{run.name}) + "\n";
+  for (const auto& [key, value] : run.params.resolved()) {
+    if (key == "study.name") continue;
+    text += key + " = " + format_value(value) + "\n";
+  }
+  return text;
+}
+
 namespace {
+
+/// The status a results file records ("running", "done", ...), or "" when there is none.
+std::string results_status(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "results.h5").string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return "";
+  try {
+    io::quiet_hdf5_errors();
+    const io::Handle f = io::open_file_read(path);
+    return io::read_string_attribute(f.get(), "status", path);
+  } catch (const RunError&) {
+    return "";
+  }
+}
 
 /// Forwards progress and refreshes the run's heartbeat every few seconds.
 class Heartbeat final : public stage::ProgressSink {
@@ -102,6 +132,9 @@ std::vector<catalog::LoadRow> load_rows(const stage::LoadCurve& c) {
 }  // namespace
 
 void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options) {
+  const auto notify = [&](const std::string& text) {
+    if (options.notice) options.notice(text);
+  };
   std::optional<catalog::Catalog> catalog;
   if (!options.catalog_path.empty()) catalog.emplace(options.catalog_path);
   catalog::Provenance who = build_provenance();
@@ -132,8 +165,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (options.report) options.report(report);
       continue;
     }
+    std::string prior;  // the status of the run's last attempt
     if (catalog) {
       catalog->add_run({report.id, run.name, run.path, dir, parameter_rows(run.params)});
+      if (const std::optional<catalog::RunRow> row = catalog->find(report.id)) prior = row->status;
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds);
       if (claim != catalog::Claim::claimed) {
         report.outcome = claim == catalog::Claim::done ? Outcome::cache_hit : Outcome::running_elsewhere;
@@ -145,15 +180,59 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         continue;
       }
     }
+    if (!catalog && !dir.empty()) prior = results_status(dir);
     stage::ProgressSink* progress = options.progress ? options.progress(run, report.id) : nullptr;
     Heartbeat beat(catalog ? &*catalog : nullptr, report.id, progress);
     RunOptions ro;
     ro.progress = &beat;
     ro.results_dir = dir;
+    ro.checkpoints = checkpoint_policy(run.params, dir, report.id);
+    if (catalog) {
+      catalog::Catalog* c = &*catalog;
+      const std::string id = report.id;
+      ro.checkpoints.saved = [c, id](const CheckpointRecord& added, const std::vector<std::string>& removed) {
+        c->record_checkpoint(id, added.path, added.step, added.sha256, removed);
+      };
+    }
+    std::optional<io::Checkpoint> from;
+    bool keep_interrupted = false;  // a refused checkpoint leaves the run resumable
     try {
+      if (!dir.empty()) {
+        const std::string ckdir = ro.checkpoints.directory;
+        const bool resumable =
+            !options.fresh && (options.resume_any || prior == "running" || prior == "interrupted");
+        if (resumable) {
+          keep_interrupted = true;
+          ResumePoint point = find_resume_point(ckdir, report.id);
+          keep_interrupted = false;
+          for (const std::string& n : point.notices) notify(report.id + ": " + n);
+          if (point.checkpoint) {
+            from = std::move(point.checkpoint);
+            std::ostringstream msg;
+            msg << report.id << ": resuming from " << point.path << " (stage " << from->stage << ", step "
+                << from->step << ")";
+            notify(msg.str());
+          } else {
+            notify(report.id + ": no usable checkpoint; starting from the first stage");
+          }
+        } else {
+          remove_checkpoints(ckdir);
+          if (catalog) catalog->forget_checkpoints(report.id);
+        }
+        if (!from) {
+          std::error_code ec;
+          std::filesystem::create_directories(dir, ec);
+          if (ec) throw RunError(dir + ": cannot create the run directory: " + ec.message());
+          io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));
+        }
+      }
+      ro.resume = from ? &*from : nullptr;
       report.result = run_study(run, ro);
+    } catch (const Interrupted& e) {
+      if (catalog) catalog->stop(report.id, "interrupted", e.what());
+      throw;
     } catch (const std::exception& e) {
-      if (catalog) catalog->stop(report.id, "failed", e.what());
+      if (catalog) catalog->stop(report.id, keep_interrupted ? "interrupted" : "failed", e.what());
       if (runs.size() == 1) throw;
       report.outcome = Outcome::failed;
       report.error = e.what();

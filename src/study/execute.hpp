@@ -47,11 +47,24 @@ struct ExecuteOptions {
   /// False: execute nothing, only report what the catalogue holds for each run (done runs as
   /// cache hits, failed ones with their error, others as not run).
   bool execute = true;
+  /// Discard a run's checkpoints and start it from its first stage.
+  bool fresh = false;
+  /// Resume from the newest usable checkpoint whatever the run's status (unless done);
+  /// otherwise only interrupted runs and stale running ones resume.
+  bool resume_any = false;
+  /// Receives what a user should be told on the side (resumed from, checkpoint skipped, ...).
+  std::function<void(const std::string&)> notice;
 };
 
-/// Executes every run of `runs` not yet done. A run that fails is recorded as failed; a study of
-/// one run then throws its RunError, a sweep goes on with its other runs and throws a RunError
-/// listing the failed ones at the end.
+/// The resolved parameters of a run as a study file of its own (dotted keys), which
+/// `caldera resume` reads back; its run id is the run's.
+std::string run_study_file(const Study& run);
+
+/// Executes every run of `runs` not yet done. A run whose previous attempt was interrupted, or
+/// died while running, resumes from its newest usable checkpoint (see find_resume_point). A run
+/// that fails is recorded as failed; a study of one run then throws its RunError, a sweep goes
+/// on with its other runs and throws a RunError listing the failed ones at the end. A stop
+/// signal marks the run interrupted and rethrows Interrupted at once.
 void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options);
 
 }  // namespace caldera

@@ -2,12 +2,19 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <optional>
 
+#include "build_info.inc"
 #include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/files.hpp"
 #include "io/results.hpp"
+#include "study/signals.hpp"
 #include "material/factory.hpp"
 #include "stage/analysis.hpp"
 #include "stage/geostatic.hpp"
@@ -89,7 +96,199 @@ std::vector<io::Column> load_curve_columns(const stage::LoadCurve& curve) {
   return c;
 }
 
+stage::LoadCurve curve_from_columns(const std::vector<io::Column>& columns, const std::string& file) {
+  stage::LoadCurve curve;
+  if (columns.empty()) return curve;
+  const std::vector<io::Column> expected = load_curve_columns(curve);
+  if (columns.size() != expected.size()) throw RunError(file + ": checkpoint: the load curve has other columns");
+  const std::size_t n = columns[0].values.size();
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c].name != expected[c].name || columns[c].values.size() != n)
+      throw RunError(file + ": checkpoint: the load curve's column '" + columns[c].name + "' is not as expected");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    stage::LoadSample s;
+    s.delta = columns[0].values[k];
+    s.fy = columns[1].values[k];
+    s.kinetic = columns[2].values[k];
+    s.work_trapdoor = columns[3].values[k];
+    s.work_gravity = columns[4].values[k];
+    s.time = columns[5].values[k];
+    s.step = std::lround(columns[6].values[k]);
+    curve.samples.push_back(s);
+  }
+  return curve;
+}
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// The checkpoint file of a step and stage: "ckpt_<step>_<stage>.h5", zero-padded so that the
+/// names sort as the checkpoints were written.
+std::string checkpoint_name(long step, std::size_t stage_index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "ckpt_%012ld_%02zu.h5", step, stage_index);
+  return name;
+}
+
+/// Writes checkpoints at the policy's cadence, on a stop signal and at the end of each stage.
+class Checkpointer final : public stage::CheckpointHook {
+ public:
+  Checkpointer(const CheckpointPolicy& policy, stage::RunContext& ctx, io::ResultsWriter* writer,
+               double wall_before, Clock::time_point start)
+      : policy_(policy), ctx_(ctx), writer_(writer), wall_before_(wall_before), start_(start),
+        last_time_(start), last_step_(ctx.sim.steps()) {}
+
+  void at_stage(std::size_t index, std::string name) {
+    stage_index_ = index;
+    stage_ = std::move(name);
+  }
+
+  bool due() override {
+    if (pending_stop_signal() != 0) return true;
+    if (policy_.directory.empty()) return false;
+    if (policy_.every_steps > 0 && ctx_.sim.steps() - last_step_ >= policy_.every_steps) return true;
+    return policy_.every_seconds > 0 && seconds_since(last_time_) >= policy_.every_seconds;
+  }
+
+  void save(const stage::StageProgress& progress) override {
+    std::string where = "no checkpoint (the run writes no files)";
+    if (!policy_.directory.empty()) where = "checkpoint " + write(progress);
+    if (const int sig = pending_stop_signal(); sig != 0) {
+      throw Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + " at step " +
+                                 std::to_string(ctx_.sim.steps()) + " in stage " + stage_ + "; " + where);
+    }
+  }
+
+  int count() const { return count_; }
+  double seconds() const { return seconds_; }
+
+ private:
+  std::string write(const stage::StageProgress& progress) {
+    const Clock::time_point t0 = Clock::now();
+    const sph::Simulation& sim = ctx_.sim;
+    io::Checkpoint c;
+    c.code_version = CALDERA_VERSION;
+    c.git_commit = CALDERA_GIT_COMMIT;
+    c.run_id = policy_.run_id;
+    c.stage_index = static_cast<std::int64_t>(stage_index_);
+    c.stage = stage_;
+    c.step = sim.steps();
+    c.time = sim.time();
+    c.damping = sim.numerics().damping;
+    c.wall_seconds = wall_before_ + seconds_since(start_);
+    c.snapshots = writer_ ? static_cast<std::int64_t>(writer_->snapshot_count()) : 0;
+    for (const auto& [name, value] : progress.values()) c.progress.push_back({name, value, ""});
+    for (const stage::Metric& m : ctx_.metrics.all()) c.metrics.push_back({m.name, m.value, m.unit});
+    c.series = load_curve_columns(ctx_.curve);
+    c.particles = sim.particles();
+    for (const sph::Body& b : sim.bodies()) c.bodies.push_back({b.name, b.vx, b.vy, b.fx, b.fy});
+
+    std::error_code ec;
+    std::filesystem::create_directories(policy_.directory, ec);
+    if (ec) throw RunError(policy_.directory + ": cannot create the checkpoint directory: " + ec.message());
+    const std::string path =
+        (std::filesystem::path(policy_.directory) / checkpoint_name(sim.steps(), stage_index_)).string();
+    const std::string digest = io::write_checkpoint(path, c);
+    std::vector<std::string> all = list_checkpoints(policy_.directory), removed;
+    const std::size_t keep = static_cast<std::size_t>(std::max(1, policy_.kept));
+    for (std::size_t k = 0; k + keep < all.size(); ++k) {
+      if (all[k] == path) continue;
+      std::filesystem::remove(all[k], ec);
+      std::filesystem::remove(io::checksum_name(all[k]), ec);
+      removed.push_back(all[k]);
+    }
+    if (policy_.saved) policy_.saved({path, sim.steps(), digest}, removed);
+    ++count_;
+    seconds_ += seconds_since(t0);
+    last_time_ = Clock::now();
+    last_step_ = sim.steps();
+    return path;
+  }
+
+  const CheckpointPolicy& policy_;
+  stage::RunContext& ctx_;
+  io::ResultsWriter* writer_;
+  double wall_before_;
+  Clock::time_point start_, last_time_;
+  long last_step_;
+  std::size_t stage_index_ = 0;
+  std::string stage_;
+  int count_ = 0;
+  double seconds_ = 0.0;
+};
+
 }  // namespace
+
+CheckpointPolicy checkpoint_policy(const ParamSet& params, const std::string& run_dir, const std::string& run_id) {
+  CheckpointPolicy p;
+  if (!run_dir.empty()) p.directory = (std::filesystem::path(run_dir) / "checkpoints").string();
+  p.every_seconds = params.real("output.checkpoint_every");
+  p.every_steps = static_cast<long>(params.integer("output.checkpoint_steps"));
+  p.kept = static_cast<int>(params.integer("output.checkpoints_kept"));
+  p.run_id = run_id;
+  return p;
+}
+
+std::vector<std::string> list_checkpoints(const std::string& directory) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt_", 0) == 0 && name.size() > 3 && name.substr(name.size() - 3) == ".h5")
+      out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void remove_checkpoints(const std::string& directory) {
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt_", 0) == 0) std::filesystem::remove(e.path(), ec);
+  }
+}
+
+ResumePoint find_resume_point(const std::string& directory, const std::string& run_id) {
+  ResumePoint r;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {  // a write cut short
+    if (e.path().extension() == ".tmp") std::filesystem::remove(e.path(), ec);
+  }
+  std::vector<std::string> all = list_checkpoints(directory);
+  for (auto it = all.rbegin(); it != all.rend(); ++it) {
+    io::Checkpoint c;
+    try {
+      c = io::read_checkpoint(*it);
+    } catch (const RunError& e) {
+      r.notices.push_back(std::string("skipping a damaged checkpoint: ") + e.what());
+      std::filesystem::rename(*it, *it + ".damaged", ec);
+      continue;
+    }
+    if (c.format_version != io::kCheckpointFormatVersion || c.code_version != CALDERA_VERSION) {
+      throw RunError(*it + ": checkpoint written by caldera " + c.code_version + " (checkpoint format " +
+                     std::to_string(c.format_version) + "); this is caldera " + CALDERA_VERSION + " (format " +
+                     std::to_string(io::kCheckpointFormatVersion) +
+                     "), which cannot continue it. Resume with the build that wrote it, or rerun with --fresh "
+                     "to discard the run's checkpoints and start it over");
+    }
+    if (c.run_id != run_id) {
+      throw RunError(*it + ": checkpoint belongs to run " + c.run_id + ", not " + run_id +
+                     " (other parameters); refusing to resume from it. Rerun with --fresh to discard it");
+    }
+    if (c.git_commit != CALDERA_GIT_COMMIT) {
+      r.notices.push_back(*it + ": written by commit " + (c.git_commit.empty() ? "(unknown)" : c.git_commit) +
+                          ", this build is " + CALDERA_GIT_COMMIT +
+                          ": the resumed run need not match an uninterrupted one bit for bit");
+    }
+    r.path = *it;
+    r.checkpoint = std::move(c);
+    return r;
+  }
+  return r;
+}
 
 RunResult run_study(const Study& study, const RunOptions& options) {
   RunResult result;
@@ -97,29 +296,78 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   result.path = study.path;
   result.parameters = study.params.resolved();
 
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   Assembled a = assemble(study.params);
+  const io::Checkpoint* resume = options.resume;
+  std::size_t first_stage = 0;
+  stage::StageProgress progress;
+  double wall_before = 0.0;
+  stage::LoadCurve curve;
+  if (resume != nullptr) {
+    const std::string what = "checkpoint of run " + resume->run_id;
+    std::vector<sph::Body>& bodies = a.sim->bodies();
+    if (resume->bodies.size() != bodies.size()) throw RunError(what + ": the scene has other bodies");
+    try {
+      a.sim->restore(resume->particles, static_cast<long>(resume->step), resume->time);
+    } catch (const std::invalid_argument& e) {
+      throw RunError(what + ": " + e.what());
+    }
+    for (std::size_t k = 0; k < bodies.size(); ++k) {
+      if (resume->bodies[k].name != bodies[k].name) throw RunError(what + ": the scene has other bodies");
+      bodies[k].vx = resume->bodies[k].vx;
+      bodies[k].vy = resume->bodies[k].vy;
+      bodies[k].fx = resume->bodies[k].fx;
+      bodies[k].fy = resume->bodies[k].fy;
+    }
+    a.sim->numerics().damping = resume->damping;
+    for (const io::NamedValue& m : resume->metrics) result.metrics.add(m.name, m.value, m.unit);
+    for (const io::NamedValue& v : resume->progress) progress.set(v.name, v.value);
+    curve = curve_from_columns(resume->series, what);
+    first_stage = static_cast<std::size_t>(resume->stage_index);
+    wall_before = resume->wall_seconds;
+  }
   std::optional<io::ResultsWriter> writer;
   std::optional<ResultsSnapshots> sink;
   if (!options.results_dir.empty()) {
-    std::vector<std::string> kinds;
-    for (const sph::Body& b : a.sim->bodies()) kinds.push_back(b.name);
-    writer.emplace(options.results_dir, study.name, result.parameters, kinds);
+    if (resume != nullptr) {
+      writer.emplace(io::ResultsWriter::reopen(options.results_dir, static_cast<std::size_t>(resume->snapshots),
+                                               a.sim->particles()));
+    } else {
+      std::vector<std::string> kinds;
+      for (const sph::Body& b : a.sim->bodies()) kinds.push_back(b.name);
+      writer.emplace(options.results_dir, study.name, result.parameters, kinds);
+    }
     sink.emplace(*writer);
   }
   stage::RunContext ctx{
-      study.params, a.scene, *a.sim, result.metrics, options.progress, sink ? &*sink : nullptr, {}};
+      study.params, a.scene, *a.sim, result.metrics, options.progress, sink ? &*sink : nullptr, std::move(curve)};
+  Checkpointer checkpointer(options.checkpoints, ctx, writer ? &*writer : nullptr, wall_before, start);
+  ctx.checkpoints = &checkpointer;
+  const std::vector<std::unique_ptr<stage::Stage>> stages = make_stages(study.params);
+  if (first_stage > stages.size()) throw RunError("checkpoint: stage " + std::to_string(first_stage) + " does not exist");
+  for (std::size_t k = 0; k < first_stage; ++k) result.stages.emplace_back(stages[k]->name());
   try {
-    for (const auto& s : make_stages(study.params)) {
-      s->run(ctx);
-      result.stages.emplace_back(s->name());
+    for (std::size_t k = first_stage; k < stages.size(); ++k) {
+      checkpointer.at_stage(k, std::string(stages[k]->name()));
+      ctx.resume = k == first_stage && !progress.empty() ? &progress : nullptr;
+      stages[k]->run(ctx);
+      ctx.resume = nullptr;
+      result.stages.emplace_back(stages[k]->name());
+      if (k + 1 < stages.size()) {  // the last stage's end is the results file itself
+        checkpointer.at_stage(k + 1, std::string(stages[k + 1]->name()));
+        if (!options.checkpoints.directory.empty() || pending_stop_signal() != 0) checkpointer.save({});
+      }
     }
   } catch (const RunError& e) {
     if (writer) writer->fail(load_curve_columns(ctx.curve), e.what());
     throw;
+  } catch (const Interrupted& e) {
+    if (writer) writer->interrupt(load_curve_columns(ctx.curve), e.what());
+    throw;
   }
   result.curve = std::move(ctx.curve);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double attempt = seconds_since(start);
+  const double wall = wall_before + attempt;
 
   const sph::Particles& p = a.sim->particles();
   const double total = static_cast<double>(p.size());
@@ -130,6 +378,9 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   result.metrics.add("threads", static_cast<double>(a.sim->numerics().threads));
   result.metrics.add("wall_seconds", wall, "s");
   result.metrics.add("ns_per_particle_step", steps > 0 ? wall * 1e9 / (steps * total) : 0.0, "ns");
+  result.metrics.add("checkpoint.count", checkpointer.count());
+  result.metrics.add("checkpoint.seconds", checkpointer.seconds(), "s");
+  result.metrics.add("checkpoint.share", attempt > 0.0 ? checkpointer.seconds() / attempt : 0.0);
   if (writer) {
     std::vector<io::NamedValue> metrics;
     for (const stage::Metric& m : result.metrics.all()) metrics.push_back({m.name, m.value, m.unit});

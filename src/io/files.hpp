@@ -1,0 +1,23 @@
+#pragma once
+// Durable file replacement: a file is written under a temporary name in its final directory,
+// flushed to disk, renamed over the final name and the directory entry flushed, so that a
+// crash at any moment leaves either the old file or the new one, never a mixture.
+
+#include <string>
+
+namespace caldera::io {
+
+/// The temporary name `path` is written under before it is committed: "<path>.tmp".
+std::string temporary_name(const std::string& path);
+
+/// fsyncs `tmp`, renames it to `path` and fsyncs the directory. Throws RunError naming the
+/// file and the system's reason (disk full, read-only, ...); `tmp` is removed on failure.
+void commit_file(const std::string& tmp, const std::string& path);
+
+/// Writes `text` to `path` durably (temporary name, fsync, rename, fsync the directory).
+void write_file_durably(const std::string& path, const std::string& text);
+
+/// SHA-256 of a file's bytes as 64 hex digits; throws RunError when it cannot be read.
+std::string file_sha256(const std::string& path);
+
+}  // namespace caldera::io

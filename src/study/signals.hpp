@@ -1,0 +1,21 @@
+#pragma once
+// SIGINT and SIGTERM as requests to stop: the handler only records the signal; the running
+// stage finishes its step, the runner writes a checkpoint and throws Interrupted. A second
+// signal of the same kind, after the first was seen, takes the default action (so a second
+// Ctrl-C still stops a process that is stuck).
+
+namespace caldera {
+
+/// Installs the handlers (idempotent).
+void install_stop_handlers();
+
+/// The signal number received and not yet cleared, or 0.
+int pending_stop_signal();
+
+/// Forgets a received signal (for tests).
+void clear_stop_signal();
+
+/// "SIGTERM", "SIGINT", or "signal N".
+const char* signal_name(int signal);
+
+}  // namespace caldera

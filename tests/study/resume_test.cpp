@@ -1,0 +1,316 @@
+// Checkpoints and exact resume, in one process: a checkpoint round trip, resuming from a
+// checkpoint in every stage, damaged and incompatible checkpoints.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/files.hpp"
+#include "study/runner.hpp"
+#include "support/h5_datasets.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A tiny critical-state trapdoor box: geostatic, lowering with one snapshot, analysis.
+Study tiny_study(int threads = 1) {
+  Study s;
+  s.name = "tiny";
+  s.path = "(test)";
+  const ParamOrigin o{"test", 0};
+  s.params.set("scene.L", 0.1, o);
+  s.params.set("scene.H", 0.05, o);
+  s.params.set("scene.B", 0.04, o);
+  s.params.set("scene.dx", 0.005, o);
+  s.params.set("material.model", std::string("drucker-prager"), o);
+  s.params.set("material.E", 1e6, o);
+  s.params.set("material.phi0", 40.0, o);
+  s.params.set("material.psi0", 10.0, o);
+  s.params.set("material.softening", true, o);
+  s.params.set("material.phir", 30.0, o);
+  s.params.set("stages.lowering.speed", 0.02, o);
+  s.params.set("stages.lowering.delta_max", 0.0015, o);
+  s.params.set("output.snapshots", RealList{0.0005, 0.001}, o);
+  s.params.set("output.checkpoint_steps", std::int64_t{150}, o);
+  s.params.set("output.checkpoints_kept", std::int64_t{1000}, o);
+  s.params.set("numerics.threads", std::int64_t{threads}, o);
+  return s;
+}
+
+class ResumeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / (std::string("caldera_resume_") +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  RunResult run(const Study& s, const fs::path& dir, const io::Checkpoint* resume = nullptr) {
+    RunOptions o;
+    o.results_dir = dir.string();
+    o.checkpoints = checkpoint_policy(s.params, dir.string(), "tiny-run");
+    o.resume = resume;
+    return run_study(s, o);
+  }
+
+  fs::path dir_;
+};
+
+/// Every metric but the timings (and `threads`, when the thread counts differ on purpose).
+void expect_same_metrics(const RunResult& a, const RunResult& b, bool skip_threads = false) {
+  std::vector<std::pair<std::string, double>> ma, mb;
+  const auto wanted = [&](const std::string& name) {
+    return !testing::timing_metric(name) && !(skip_threads && name == "threads");
+  };
+  for (const auto& m : a.metrics.all())
+    if (wanted(m.name)) ma.emplace_back(m.name, m.value);
+  for (const auto& m : b.metrics.all())
+    if (wanted(m.name)) mb.emplace_back(m.name, m.value);
+  ASSERT_EQ(ma.size(), mb.size());
+  for (std::size_t k = 0; k < ma.size(); ++k) {
+    EXPECT_EQ(ma[k].first, mb[k].first);
+    EXPECT_EQ(std::memcmp(&ma[k].second, &mb[k].second, sizeof(double)), 0)
+        << ma[k].first << ": " << ma[k].second << " vs " << mb[k].second;
+  }
+}
+
+TEST_F(ResumeTest, ACheckpointReadsBackBitForBit) {
+  const Study s = tiny_study();
+  Assembled a = assemble(s.params);
+  for (int k = 0; k < 30; ++k) a.sim->step();  // a state with motion, stress and sorting in it
+  io::Checkpoint c;
+  c.code_version = "9.9.9";
+  c.run_id = "abc";
+  c.stage_index = 1;
+  c.stage = "lowering";
+  c.step = a.sim->steps();
+  c.time = a.sim->time();
+  c.damping = 0.125;
+  c.wall_seconds = 1.5;
+  c.snapshots = 2;
+  c.progress = {{"delta", 1e-4, ""}, {"steps", 30, ""}};
+  c.metrics = {{"F0", 123.25, "N/m"}, {"geostatic.K0", 0.4, ""}};
+  c.series = {{"delta", "m", {1e-5, 2e-5}}, {"fy", "N/m", {3.0, 4.0}}};
+  c.particles = a.sim->particles();
+  for (const sph::Body& b : a.sim->bodies()) c.bodies.push_back({b.name, b.vx, -0.01, b.fx, b.fy});
+  const std::string path = (dir_ / "ckpt.h5").string();
+  const std::string digest = io::write_checkpoint(path, c);
+  EXPECT_EQ(digest, io::file_sha256(path));
+  EXPECT_FALSE(fs::exists(io::temporary_name(path)));
+
+  const io::Checkpoint r = io::read_checkpoint(path);
+  EXPECT_EQ(r.code_version, "9.9.9");
+  EXPECT_EQ(r.run_id, "abc");
+  EXPECT_EQ(r.stage_index, 1);
+  EXPECT_EQ(r.stage, "lowering");
+  EXPECT_EQ(r.step, c.step);
+  EXPECT_EQ(r.time, c.time);
+  EXPECT_EQ(r.damping, 0.125);
+  EXPECT_EQ(r.snapshots, 2);
+  ASSERT_EQ(r.progress.size(), 2u);
+  EXPECT_EQ(r.progress[1].name, "steps");
+  ASSERT_EQ(r.metrics.size(), 2u);
+  EXPECT_EQ(r.metrics[0].unit, "N/m");
+  ASSERT_EQ(r.series.size(), 2u);
+  EXPECT_EQ(r.series[1].values, c.series[1].values);
+  ASSERT_EQ(r.bodies.size(), c.bodies.size());
+  for (std::size_t k = 0; k < c.bodies.size(); ++k) {
+    EXPECT_EQ(r.bodies[k].name, c.bodies[k].name);
+    EXPECT_EQ(r.bodies[k].vy, -0.01);
+    EXPECT_EQ(std::memcmp(&r.bodies[k].fy, &c.bodies[k].fy, sizeof(double)), 0);
+  }
+  // Every particle array, bit for bit, read into a fresh simulation.
+  Assembled fresh = assemble(s.params);
+  fresh.sim->restore(r.particles, static_cast<long>(r.step), r.time);
+  const sph::Particles& p = fresh.sim->particles();
+  const sph::Particles& q = a.sim->particles();
+  EXPECT_EQ(p.n_soil, q.n_soil);
+  std::size_t arrays = 0;
+  p.for_each_array([&](const char* name, const std::vector<double>& v) {
+    std::vector<double> w;
+    q.for_each_array([&](const char* other, const std::vector<double>& u) {
+      if (std::strcmp(name, other) == 0) w = u;
+    });
+    ASSERT_EQ(v.size(), w.size()) << name;
+    EXPECT_EQ(std::memcmp(v.data(), w.data(), v.size() * sizeof(double)), 0) << name;
+    ++arrays;
+  });
+  EXPECT_EQ(arrays, 13u);
+  EXPECT_EQ(p.body, q.body);
+  EXPECT_EQ(p.id, q.id);
+  EXPECT_EQ(p.state_names, q.state_names);
+  EXPECT_EQ(p.state_units, q.state_units);
+  ASSERT_EQ(p.state.size(), q.state.size());
+  EXPECT_EQ(std::memcmp(p.state.data(), q.state.data(), p.state.size() * sizeof(double)), 0);
+  EXPECT_EQ(fresh.sim->steps(), a.sim->steps());
+}
+
+TEST_F(ResumeTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEveryStage) {
+  const Study s = tiny_study();
+  const fs::path straight = dir_ / "straight";
+  const RunResult whole = run(s, straight);
+  const auto expected = testing::h5_results((straight / "results.h5").string());
+  ASSERT_GT(expected.size(), 50u);
+  const std::vector<std::string> all = list_checkpoints((straight / "checkpoints").string());
+  // One checkpoint inside the geostatic stage, one inside the lowering (between the two
+  // snapshots), and the one between lowering and analysis.
+  std::vector<std::string> picks;
+  const auto stage_of = [](const std::string& p) { return p.substr(p.size() - 5, 2); };
+  for (const std::string& p : all) {
+    if (stage_of(p) == "00" && picks.empty()) picks.push_back(p);
+  }
+  std::vector<std::string> lowering;
+  for (const std::string& p : all)
+    if (stage_of(p) == "01") lowering.push_back(p);
+  ASSERT_GE(lowering.size(), 4u);
+  picks.push_back(lowering[lowering.size() * 2 / 3]);
+  picks.push_back(all.back());
+  ASSERT_EQ(picks.size(), 3u) << "no checkpoint inside the geostatic stage";
+  EXPECT_EQ(stage_of(picks[2]), "02");
+  EXPECT_EQ(io::read_checkpoint(picks[0]).stage, "geostatic");
+  EXPECT_EQ(io::read_checkpoint(picks[2]).stage, "analysis");
+
+  for (std::size_t k = 0; k < picks.size(); ++k) {
+    SCOPED_TRACE(picks[k]);
+    // The run directory as the interrupted run left it: results so far (here, the finished
+    // file, which is more than that), and the checkpoint to continue from.
+    const fs::path again = dir_ / ("resumed_" + std::to_string(k));
+    fs::create_directories(again);
+    fs::copy_file(straight / "results.h5", again / "results.h5");
+    const io::Checkpoint c = io::read_checkpoint(picks[k]);
+    const RunResult resumed = run(s, again, &c);
+    expect_same_metrics(whole, resumed);
+    EXPECT_EQ(testing::h5_results((again / "results.h5").string()), expected);
+  }
+}
+
+TEST_F(ResumeTest, TwoThreadsGiveTheSameBytesAsOne) {
+  const RunResult one = run(tiny_study(1), dir_ / "one");
+  const RunResult two = run(tiny_study(2), dir_ / "two");
+  expect_same_metrics(one, two, /*skip_threads=*/true);
+  auto a = testing::h5_results((dir_ / "one" / "results.h5").string());
+  auto b = testing::h5_results((dir_ / "two" / "results.h5").string());
+  a.erase("metrics/threads");
+  b.erase("metrics/threads");
+  EXPECT_EQ(a, b);
+}
+
+class ResumePointTest : public ResumeTest {
+ protected:
+  /// A run stopped inside the lowering, as a signal leaves it: two checkpoints.
+  void SetUp() override {
+    ResumeTest::SetUp();
+    Study s = tiny_study();
+    s.params.set("output.checkpoints_kept", std::int64_t{2}, {"test", 0});
+    s.params.set("stages.lowering.delta_max", 0.0004, {"test", 0});
+    run(s, dir_ / "run");
+    ckdir_ = (dir_ / "run" / "checkpoints").string();
+    files_ = list_checkpoints(ckdir_);
+    ASSERT_EQ(files_.size(), 2u);
+  }
+  std::string ckdir_;
+  std::vector<std::string> files_;
+};
+
+TEST_F(ResumePointTest, TheNewestUsableCheckpointIsChosen) {
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  ASSERT_TRUE(p.checkpoint);
+  EXPECT_EQ(p.path, files_.back());
+  EXPECT_TRUE(p.notices.empty());
+}
+
+TEST_F(ResumePointTest, ATruncatedNewestCheckpointIsSkippedAndNamed) {
+  fs::resize_file(files_.back(), fs::file_size(files_.back()) / 2);
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  ASSERT_TRUE(p.checkpoint);
+  EXPECT_EQ(p.path, files_.front());
+  ASSERT_EQ(p.notices.size(), 1u);
+  EXPECT_NE(p.notices[0].find("skipping a damaged checkpoint: " + files_.back()), std::string::npos)
+      << p.notices[0];
+  EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));  // kept for inspection, not retried
+  EXPECT_EQ(list_checkpoints(ckdir_), std::vector<std::string>{files_.front()});
+}
+
+TEST_F(ResumePointTest, AFlippedByteIsDetected) {
+  {
+    std::fstream f(files_.back(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(files_.back()) / 2));
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(c ^ 0x10);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(files_.back()) / 2));
+    f.write(&c, 1);
+  }
+  EXPECT_THROW(io::read_checkpoint(files_.back()), RunError);
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  ASSERT_TRUE(p.checkpoint);
+  EXPECT_EQ(p.path, files_.front());
+  ASSERT_EQ(p.notices.size(), 1u);
+  EXPECT_NE(p.notices[0].find("its SHA-256 does not match"), std::string::npos) << p.notices[0];
+}
+
+TEST_F(ResumePointTest, ACheckpointWithoutItsChecksumWasNeverCompleted) {
+  fs::remove(io::checksum_name(files_.back()));
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  EXPECT_EQ(p.path, files_.front());
+  ASSERT_EQ(p.notices.size(), 1u);
+  EXPECT_NE(p.notices[0].find("no checksum sidecar"), std::string::npos) << p.notices[0];
+}
+
+TEST_F(ResumePointTest, NoUsableCheckpointMeansAFreshStart) {
+  for (const std::string& f : files_) fs::resize_file(f, 100);
+  std::ofstream(ckdir_ + "/ckpt_000000000099_01.h5.tmp") << "half written";
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  EXPECT_FALSE(p.checkpoint);
+  EXPECT_EQ(p.notices.size(), 2u);
+  EXPECT_FALSE(fs::exists(ckdir_ + "/ckpt_000000000099_01.h5.tmp"));
+}
+
+/// Rewrites one attribute of a checkpoint and its sidecar, as another build would have
+/// written it: a sound file, only not this build's.
+void rewrite(const std::string& path, const std::function<void(io::Checkpoint&)>& change) {
+  io::Checkpoint c = io::read_checkpoint(path);
+  change(c);
+  io::write_checkpoint(path, c);
+}
+
+TEST_F(ResumePointTest, AnotherCodeVersionIsRefusedNotSkipped) {
+  rewrite(files_.back(), [](io::Checkpoint& c) { c.code_version = "0.0.1"; });
+  try {
+    find_resume_point(ckdir_, "tiny-run");
+    FAIL() << "resumed from another version's checkpoint";
+  } catch (const RunError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              files_.back() + ": checkpoint written by caldera 0.0.1 (checkpoint format 1); this is caldera " +
+                  CALDERA_VERSION +
+                  " (format 1), which cannot continue it. Resume with the build that wrote it, or rerun "
+                  "with --fresh to discard the run's checkpoints and start it over");
+  }
+}
+
+TEST_F(ResumePointTest, AnotherFormatIsRefused) {
+  rewrite(files_.back(), [](io::Checkpoint& c) { c.format_version = 7; });
+  EXPECT_THROW(find_resume_point(ckdir_, "tiny-run"), RunError);
+}
+
+TEST_F(ResumePointTest, ACheckpointOfOtherParametersIsRefused) {
+  try {
+    find_resume_point(ckdir_, "other-run");
+    FAIL() << "resumed from another run's checkpoint";
+  } catch (const RunError& e) {
+    EXPECT_EQ(std::string(e.what()), files_.back() +
+                                         ": checkpoint belongs to run tiny-run, not other-run (other parameters); "
+                                         "refusing to resume from it. Rerun with --fresh to discard it");
+  }
+}
+
+}  // namespace
+}  // namespace caldera
