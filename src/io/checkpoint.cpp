@@ -105,27 +105,28 @@ std::string checksum_name(const std::string& path) { return path + ".sha256"; }
 
 std::string write_checkpoint(const std::string& path, const Checkpoint& c) {
   quiet_hdf5_errors();
-  const std::string tmp = temporary_name(path);
-  try {
+  // Built in memory, written by write_bytes_durably: a full disk fails there, with its reason.
+  std::vector<std::uint8_t> image;
+  {
     {
-      const Handle f = create_file(tmp);
+      const Handle f = create_memory_file(path);
       const hid_t root = f.get();
-      write_attribute(root, "format", std::string("caldera-checkpoint"), tmp);
-      write_attribute(root, "format_version", c.format_version, tmp);
-      write_attribute(root, "code_version", c.code_version, tmp);
-      write_attribute(root, "git_commit", c.git_commit, tmp);
-      write_attribute(root, "run_id", c.run_id, tmp);
-      write_attribute(root, "stage_index", c.stage_index, tmp);
-      write_attribute(root, "stage", c.stage, tmp);
-      write_attribute(root, "step", c.step, tmp);
-      write_attribute(root, "time", c.time, tmp);
-      write_attribute(root, "damping", c.damping, tmp);
-      write_attribute(root, "wall_seconds", c.wall_seconds, tmp);
-      write_attribute(root, "snapshots", c.snapshots, tmp);
-      write_attribute(root, "n_soil", static_cast<std::int64_t>(c.particles.n_soil), tmp);
-      write_particles(root, c.particles, tmp);
+      write_attribute(root, "format", std::string("caldera-checkpoint"), path);
+      write_attribute(root, "format_version", c.format_version, path);
+      write_attribute(root, "code_version", c.code_version, path);
+      write_attribute(root, "git_commit", c.git_commit, path);
+      write_attribute(root, "run_id", c.run_id, path);
+      write_attribute(root, "stage_index", c.stage_index, path);
+      write_attribute(root, "stage", c.stage, path);
+      write_attribute(root, "step", c.step, path);
+      write_attribute(root, "time", c.time, path);
+      write_attribute(root, "damping", c.damping, path);
+      write_attribute(root, "wall_seconds", c.wall_seconds, path);
+      write_attribute(root, "snapshots", c.snapshots, path);
+      write_attribute(root, "n_soil", static_cast<std::int64_t>(c.particles.n_soil), path);
+      write_particles(root, c.particles, path);
       {
-        const Handle b = create_group(root, "bodies", tmp);
+        const Handle b = create_group(root, "bodies", path);
         std::vector<double> vx, vy, fx, fy;
         std::vector<std::string> names;
         for (const BodyState& s : c.bodies) {
@@ -135,33 +136,31 @@ std::string write_checkpoint(const std::string& path, const Checkpoint& c) {
           fy.push_back(s.fy);
           names.push_back(s.name);
         }
-        write_array(b.get(), "vx", vx, "m/s", tmp);
-        write_array(b.get(), "vy", vy, "m/s", tmp);
-        write_array(b.get(), "fx", fx, "N/m", tmp);
-        write_array(b.get(), "fy", fy, "N/m", tmp);
-        write_attribute(b.get(), "names", join_lines(names), tmp);
+        write_array(b.get(), "vx", vx, "m/s", path);
+        write_array(b.get(), "vy", vy, "m/s", path);
+        write_array(b.get(), "fx", fx, "N/m", path);
+        write_array(b.get(), "fy", fy, "N/m", path);
+        write_attribute(b.get(), "names", join_lines(names), path);
       }
-      write_named(root, "progress", c.progress, tmp);
-      write_named(root, "metrics", c.metrics, tmp);
+      write_named(root, "progress", c.progress, path);
+      write_named(root, "metrics", c.metrics, path);
       {
-        const Handle s = create_group(root, "series", tmp);
+        const Handle s = create_group(root, "series", path);
         std::vector<std::string> names;
         for (const Column& col : c.series) {
-          write_array(s.get(), col.name, col.values, col.unit, tmp);
+          write_array(s.get(), col.name, col.values, col.unit, path);
           names.push_back(col.name);
         }
-        write_attribute(s.get(), kOrder, join_lines(names), tmp);
+        write_attribute(s.get(), kOrder, join_lines(names), path);
       }
-      if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0) throw RunError(tmp + ": HDF5: cannot flush the file");
-    }  // closed here: H5Fclose writes what is still cached
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
+      image = file_image(root, path);
+    }
   }
-  commit_file(tmp, path);
-  const std::string digest = file_sha256(path);
+  // The sidecar goes first: a checkpoint file that exists always has its digest beside it (a
+  // kill between the two leaves a sidecar without a checkpoint, which nothing reads).
+  const std::string digest = bytes_sha256(image.data(), image.size());
   write_file_durably(checksum_name(path), digest + "\n");
+  write_bytes_durably(path, image.data(), image.size());
   return digest;
 }
 

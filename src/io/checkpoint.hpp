@@ -13,8 +13,8 @@
 //   /series/<column>   the load curve recorded so far
 //
 // Every dataset is chunked, shuffled, deflated and Fletcher32-checksummed. A checkpoint is
-// written under a temporary name and committed (fsync, rename, fsync of the directory); a
-// sidecar "<file>.sha256" holding the file's SHA-256 is committed after it, and a checkpoint
+// built in memory and committed under its name (temporary name, fsync, rename, fsync of the
+// directory) after its sidecar "<file>.sha256", which holds the file's SHA-256; a checkpoint
 // without a matching sidecar is treated as damaged. Nothing here knows what a stage is.
 
 #include <cstdint>

@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +30,17 @@ void fsync_path(const std::string& path, bool directory) {
   if (rc != 0) fail(path, "flush it to disk", err);
 }
 
+/// For the tests that kill a process while it writes: CALDERA_TEST_COMMIT_DELAY_MS holds every
+/// written file under its temporary name that long before it is committed. Unset, it costs one
+/// getenv per process.
+void test_commit_delay() {
+  static const long delay_ms = [] {
+    const char* v = std::getenv("CALDERA_TEST_COMMIT_DELAY_MS");
+    return v != nullptr ? std::strtol(v, nullptr, 10) : 0L;
+  }();
+  if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+}
+
 }  // namespace
 
 std::string temporary_name(const std::string& path) { return path + ".tmp"; }
@@ -34,6 +48,7 @@ std::string temporary_name(const std::string& path) { return path + ".tmp"; }
 void commit_file(const std::string& tmp, const std::string& path) {
   try {
     fsync_path(tmp, false);
+    test_commit_delay();
     if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(path, "rename " + tmp + " to it", errno);
     std::string dir = std::filesystem::path(path).parent_path().string();
     fsync_path(dir.empty() ? "." : dir, true);
@@ -44,21 +59,40 @@ void commit_file(const std::string& tmp, const std::string& path) {
   }
 }
 
-void write_file_durably(const std::string& path, const std::string& text) {
+void write_bytes_durably(const std::string& path, const void* bytes, std::size_t size) {
   const std::string tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      const int err = errno;
-      out.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      fail(tmp, "write it", err != 0 ? err : EIO);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(tmp, "create it", errno);
+  const char* p = static_cast<const char*>(bytes);
+  std::size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      fail(tmp, "write it", err);
     }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail(tmp, "write it", err);
   }
   commit_file(tmp, path);
+}
+
+void write_file_durably(const std::string& path, const std::string& text) {
+  write_bytes_durably(path, text.data(), text.size());
+}
+
+std::string bytes_sha256(const void* bytes, std::size_t size) {
+  Sha256 h;
+  h.update(bytes, size);
+  return h.hex();
 }
 
 std::string file_sha256(const std::string& path) {

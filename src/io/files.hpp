@@ -3,6 +3,7 @@
 // flushed to disk, renamed over the final name and the directory entry flushed, so that a
 // crash at any moment leaves either the old file or the new one, never a mixture.
 
+#include <cstddef>
 #include <string>
 
 namespace caldera::io {
@@ -14,8 +15,14 @@ std::string temporary_name(const std::string& path);
 /// file and the system's reason (disk full, read-only, ...); `tmp` is removed on failure.
 void commit_file(const std::string& tmp, const std::string& path);
 
+/// Writes `bytes` to `path` durably (temporary name, fsync, rename, fsync the directory).
+void write_bytes_durably(const std::string& path, const void* bytes, std::size_t size);
+
 /// Writes `text` to `path` durably (temporary name, fsync, rename, fsync the directory).
 void write_file_durably(const std::string& path, const std::string& text);
+
+/// SHA-256 of bytes in memory as 64 hex digits.
+std::string bytes_sha256(const void* bytes, std::size_t size);
 
 /// SHA-256 of a file's bytes as 64 hex digits; throws RunError when it cannot be read.
 std::string file_sha256(const std::string& path);

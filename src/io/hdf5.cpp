@@ -1,6 +1,8 @@
 #include "io/hdf5.hpp"
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 #include "core/error.hpp"
 
@@ -75,8 +77,56 @@ Handle create_file(const std::string& path) {
                "cannot create the file");
 }
 
+namespace {
+
+Handle memory_access(const std::string& name) {
+  Handle fapl = check(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, name, "cannot create a file access list");
+  check(H5Pset_fapl_core(fapl.get(), 1 << 20, 0), name, "cannot select the in-memory driver");
+  return fapl;
+}
+
+}  // namespace
+
+Handle create_memory_file(const std::string& name) {
+  const Handle fapl = memory_access(name);
+  return check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, name,
+               "cannot create the file in memory");
+}
+
+Handle open_memory_copy(const std::string& path) {
+  // The bytes are read here and handed to HDF5 as the file's image, so that HDF5 never opens
+  // (or locks) the file on disk: a reader holding it open, h5py say, cannot make a run fail.
+  std::vector<char> bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(path, "cannot open the file (missing)");
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) fail(path, "cannot read the file");
+  }
+  const Handle fapl = memory_access(path);
+  check(H5Pset_file_image(fapl.get(), bytes.data(), bytes.size()), path, "cannot load the file's image");
+  // The core driver refuses an image under the name of a file that exists; any other name will
+  // do, nothing is created under it.
+  const std::string label = path + "#image";
+  return check(H5Fopen(label.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose, path,
+               "cannot open the file (truncated or not HDF5)");
+}
+
+std::vector<std::uint8_t> file_image(hid_t file, const std::string& name) {
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), name, "cannot flush the file");
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size < 0) fail(name, "cannot take the file's image");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file, bytes.data(), bytes.size()) != size) fail(name, "cannot take the file's image");
+  return bytes;
+}
+
 Handle open_file_read(const std::string& path) {
-  return check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path,
+  // No lock: files are replaced by rename, never changed in place, so a reader needs none, and
+  // it must not stop another process from taking the file's image.
+  const Handle fapl = check(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, path, "cannot create a file access list");
+  check(H5Pset_file_locking(fapl.get(), false, true), path, "cannot turn file locking off");
+  return check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, path,
                "cannot open the file (missing, truncated or not HDF5)");
 }
 

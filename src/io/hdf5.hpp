@@ -34,6 +34,14 @@ class Handle {
 void quiet_hdf5_errors();
 
 Handle create_file(const std::string& path);  ///< truncates an existing file
+/// A new file that lives in memory only (HDF5's core driver, no backing store); `name` labels it
+/// in messages. Its bytes come out with file_image, so that a full disk fails our own write,
+/// with the system's reason, and never HDF5's.
+Handle create_memory_file(const std::string& name);
+/// The file at `path` read into memory, writable there; the file on disk is not touched.
+Handle open_memory_copy(const std::string& path);
+/// The bytes of an open file (after flushing it).
+std::vector<std::uint8_t> file_image(hid_t file, const std::string& name);
 Handle open_file_read(const std::string& path);
 Handle open_file_rw(const std::string& path);
 Handle create_group(hid_t parent, const std::string& name, const std::string& file);

@@ -45,24 +45,13 @@ std::string snapshot_group(std::size_t index) {
 
 template <class F>
 void ResultsWriter::update(F&& change) {
-  const std::string tmp = temporary_name(path_);
-  try {
-    std::filesystem::copy_file(path_, tmp, std::filesystem::copy_options::overwrite_existing);
-    {
-      const Handle file = open_file_rw(tmp);
-      change(file.get(), tmp);
-      if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw RunError(tmp + ": HDF5: cannot flush the file");
-    }
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw RunError(path_ + ": cannot copy the results file to update it: " + e.code().message());
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
+  std::vector<std::uint8_t> image;
+  {
+    const Handle file = open_memory_copy(path_);
+    change(file.get(), path_);
+    image = file_image(file.get(), path_);
   }
-  commit_file(tmp, path_);
+  write_bytes_durably(path_, image.data(), image.size());
 }
 
 ResultsWriter::ResultsWriter(const std::string& directory, const std::string& study,
@@ -77,25 +66,22 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
   if (ec) throw RunError(directory + ": cannot create the results directory: " + ec.message());
   path_ = (std::filesystem::path(directory) / "results.h5").string();
   xdmf_ = (std::filesystem::path(directory) / "results.xdmf").string();
-  const std::string tmp = temporary_name(path_);
-  try {
-    const Handle file = create_file(tmp);
+  std::vector<std::uint8_t> image;
+  {
+    const Handle file = create_memory_file(path_);
     const hid_t f = file.get();
-    write_attribute(f, "format", std::string("caldera-results"), tmp);
-    write_attribute(f, "format_version", kFormatVersion, tmp);
-    write_attribute(f, "code_version", std::string(CALDERA_VERSION), tmp);
-    write_attribute(f, "study", study, tmp);
-    write_attribute(f, "status", std::string("running"), tmp);
-    write_attribute(f, "kinds", kinds_, tmp);
-    const Handle prm = create_group(f, "parameters", tmp);
-    for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, tmp);
-    create_group(f, "snapshots", tmp);
-    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw RunError(tmp + ": HDF5: cannot flush the file");
-  } catch (...) {
-    std::filesystem::remove(tmp, ec);
-    throw;
+    write_attribute(f, "format", std::string("caldera-results"), path_);
+    write_attribute(f, "format_version", kFormatVersion, path_);
+    write_attribute(f, "code_version", std::string(CALDERA_VERSION), path_);
+    write_attribute(f, "study", study, path_);
+    write_attribute(f, "status", std::string("running"), path_);
+    write_attribute(f, "kinds", kinds_, path_);
+    const Handle prm = create_group(f, "parameters", path_);
+    for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, path_);
+    create_group(f, "snapshots", path_);
+    image = file_image(f, path_);
   }
-  commit_file(tmp, path_);
+  write_bytes_durably(path_, image.data(), image.size());
   std::filesystem::remove(xdmf_, ec);  // a sidecar of an earlier run would point at nothing
 }
 

@@ -195,7 +195,7 @@ class Checkpointer final : public stage::CheckpointHook {
     const std::size_t keep = static_cast<std::size_t>(std::max(1, policy_.kept));
     for (std::size_t k = 0; k + keep < all.size(); ++k) {
       if (all[k] == path) continue;
-      std::filesystem::remove(all[k], ec);
+      std::filesystem::remove(all[k], ec);  // the file first: it is never left without its sidecar
       std::filesystem::remove(io::checksum_name(all[k]), ec);
       removed.push_back(all[k]);
     }
@@ -359,10 +359,19 @@ RunResult run_study(const Study& study, const RunOptions& options) {
       }
     }
   } catch (const RunError& e) {
-    if (writer) writer->fail(load_curve_columns(ctx.curve), e.what());
+    // A results file that cannot be marked (a full disk) must not hide why the run stopped.
+    try {
+      if (writer) writer->fail(load_curve_columns(ctx.curve), e.what());
+    } catch (const RunError& also) {
+      throw RunError(std::string(e.what()) + "; the results file was not marked failed: " + also.what());
+    }
     throw;
   } catch (const Interrupted& e) {
-    if (writer) writer->interrupt(load_curve_columns(ctx.curve), e.what());
+    try {
+      if (writer) writer->interrupt(load_curve_columns(ctx.curve), e.what());
+    } catch (const RunError& also) {
+      throw RunError(std::string(e.what()) + "; the results file was not marked interrupted: " + also.what());
+    }
     throw;
   }
   result.curve = std::move(ctx.curve);

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -18,9 +20,12 @@
 #include <variant>
 #include <vector>
 
+#include "catalog/query.hpp"
 #include "catalog/sqlite.hpp"
 #include "core/params.hpp"
+#include "io/checkpoint.hpp"
 #include "io/hdf5.hpp"
+#include "support/h5_datasets.hpp"
 
 namespace caldera {
 namespace {
@@ -88,7 +93,8 @@ class CliTest : public ::testing::Test {
 
   /// Starts `caldera args...` in `dir_` without waiting; its stdout and stderr go to
   /// capture_/<tag>.out and .err.
-  pid_t start(const std::vector<std::string>& args, const std::string& tag) {
+  pid_t start(const std::vector<std::string>& args, const std::string& tag, long file_limit = 0,
+              const std::vector<std::pair<std::string, std::string>>& env = {}) {
     const std::string out_path = (capture_ / (tag + ".out")).string();
     const std::string err_path = (capture_ / (tag + ".err")).string();
     const std::string cwd = dir_.string();
@@ -106,6 +112,11 @@ class CliTest : public ::testing::Test {
       dup2(in, STDIN_FILENO);
       dup2(out, STDOUT_FILENO);
       dup2(err, STDERR_FILENO);
+      for (const auto& [key, value] : env) setenv(key.c_str(), value.c_str(), 1);
+      if (file_limit > 0) {  // no file may grow past this: a full disk, as the process sees it
+        const rlimit r{static_cast<rlim_t>(file_limit), static_cast<rlim_t>(file_limit)};
+        setrlimit(RLIMIT_FSIZE, &r);
+      }
       execv(argv[0], argv.data());
       _exit(127);
     }
@@ -625,6 +636,259 @@ threads = 1
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].first, "done");
   EXPECT_EQ(rows[0].second, 2);  // the killed attempt, then this one
+}
+
+
+// --- checkpoints and resume -------------------------------------------------------------------
+
+class CliResumeTest : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    write(R"([scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "drucker-prager"
+E = 1.0e6
+softening = true
+phi0 = 40.0
+phir = 30.0
+psi0 = 10.0
+[stages.lowering]
+speed = 0.01
+delta_max = 0.003
+[numerics]
+threads = 1
+[output]
+snapshots = [0.001, 0.002]
+checkpoint_steps = 100
+)");
+    const Outcome o = run({"run", path_, "--catalog", "none", "--output", "straight", "--format", "json"});
+    ASSERT_EQ(o.status, 0) << o.err;
+    straight_ = json::parse(o.out);
+    id_ = straight_["id"];
+    run_dir_ = dir_ / "runs" / id_;
+  }
+
+  /// The run's checkpoints, oldest first.
+  std::vector<std::string> checkpoints() {
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run_dir_ / "checkpoints", ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("ckpt_", 0) == 0 && e.path().extension() == ".h5") out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  /// Waits (up to 60 s) until `ready` holds, polling every `micros`; false when `pid` ended first.
+  bool wait_for(pid_t pid, const std::function<bool()>& ready, int micros = 2000) {
+    for (long waited = 0; waited < 60'000'000L; waited += micros) {
+      if (ready()) return true;
+      if (waitpid(pid, nullptr, WNOHANG) == pid) return false;
+      usleep(static_cast<useconds_t>(micros));
+    }
+    return false;
+  }
+
+  bool has_checkpoint_of_stage(const std::string& stage) {
+    for (const std::string& c : checkpoints())
+      if (c.substr(c.size() - 5, 2) == stage) return true;
+    return false;
+  }
+
+  int wait_exit(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
+  }
+
+  std::string catalogued(const std::string& column) {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement q = db.prepare("SELECT " + column + " FROM runs WHERE id = ?1");
+    q.bind(1, id_);
+    return q.step() ? catalog::display(q.value(0)) : "(absent)";
+  }
+
+  std::string results_status() {
+    const std::string path = (run_dir_ / "results.h5").string();
+    const io::Handle f = io::open_file_read(path);
+    return io::read_string_attribute(f.get(), "status", path);
+  }
+
+  /// The finished run matches the uninterrupted one: every results dataset and every metric
+  /// but the timings, bit for bit.
+  void expect_same_as_straight(const std::string& report) {
+    EXPECT_EQ(testing::h5_results((run_dir_ / "results.h5").string()),
+              testing::h5_results((dir_ / "straight" / "results.h5").string()));
+    const json got = json::parse(report);
+    for (const auto& [name, value] : straight_["metrics"].items()) {
+      if (testing::timing_metric(name)) continue;
+      EXPECT_EQ(got["metrics"][name].get<double>(), value.get<double>()) << name;
+    }
+    EXPECT_EQ(got["load_curve"], straight_["load_curve"]);
+  }
+
+  json straight_;
+  std::string id_;
+  fs::path run_dir_;
+};
+
+TEST_F(CliResumeTest, SigtermCheckpointsAndTheNextRunResumesToTheSameBytes) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); })) << slurp(capture_ / "first.err");
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
+  const std::string err = slurp(capture_ / "first.err");
+  EXPECT_NE(err.find("caldera: interrupted by SIGTERM at step "), std::string::npos) << err;
+  EXPECT_NE(err.find(" in stage lowering; checkpoint runs/" + id_ + "/checkpoints/ckpt_"), std::string::npos) << err;
+  EXPECT_EQ(slurp(capture_ / "first.out"), "");  // no metrics from an unfinished run
+  EXPECT_EQ(catalogued("status"), "interrupted");
+  EXPECT_NE(catalogued("error").find("interrupted by SIGTERM"), std::string::npos);
+  EXPECT_EQ(results_status(), "interrupted");
+  EXPECT_LE(checkpoints().size(), 2u);  // output.checkpoints_kept
+
+  const Outcome o = run({"run", path_, "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("caldera: " + id_ + ": resuming from runs/" + id_ + "/checkpoints/ckpt_"), std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find("(stage lowering, step "), std::string::npos) << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_EQ(catalogued("status"), "done");
+  EXPECT_EQ(catalogued("attempts"), "2");
+  EXPECT_EQ(results_status(), "done");
+  // The catalogue records exactly the checkpoints on disk, with their digests.
+  catalog::Database db((dir_ / "caldera.db").string());
+  catalog::Statement q = db.prepare("SELECT path, sha256 FROM checkpoints WHERE run_id = ?1 ORDER BY path");
+  q.bind(1, id_);
+  std::vector<std::string> recorded;
+  while (q.step()) {
+    recorded.push_back((dir_ / q.text(0)).string());
+    EXPECT_EQ(q.text(1) + "\n", slurp(dir_ / (q.text(0) + ".sha256")));
+  }
+  EXPECT_EQ(recorded, checkpoints());
+}
+
+TEST_F(CliResumeTest, SigkillAtSeveralMomentsLosesNothing) {
+  // 1: inside the geostatic stage.
+  pid_t pid = start({"run", path_, "--format", "json"}, "k1");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("00"); }, 200));
+  kill(pid, SIGKILL);
+  wait_exit(pid);
+  EXPECT_EQ(catalogued("status"), "running");  // what a kill leaves: a run whose process is gone
+
+  // 2: in the middle of writing a checkpoint, which the test hook holds under its temporary
+  // name for 300 ms before committing it.
+  pid = start({"run", path_, "--format", "json"}, "k2", 0, {{"CALDERA_TEST_COMMIT_DELAY_MS", "300"}});
+  bool mid_write = false;
+  const auto writing = [&] {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run_dir_ / "checkpoints", ec)) {
+      if (e.path().extension() == ".tmp" && e.path().filename().string().rfind("ckpt_", 0) == 0) return true;
+    }
+    return false;
+  };
+  // A kill may have left a temporary file behind: look only once this attempt has resumed (and
+  // removed it).
+  ASSERT_TRUE(wait_for(pid, [&] { return slurp(capture_ / "k2.err").find("resuming from") != std::string::npos; }, 200))
+      << slurp(capture_ / "k2.err");
+  mid_write = wait_for(pid, writing, 1000);
+  kill(pid, SIGKILL);
+  wait_exit(pid);
+  EXPECT_TRUE(mid_write) << "never caught a checkpoint being written";
+
+  // 3: inside the lowering, once the first snapshot is in the results file.
+  pid = start({"run", path_, "--format", "json"}, "k3");
+  ASSERT_TRUE(wait_for(pid, [&] {
+    try {
+      const std::string path = (run_dir_ / "results.h5").string();
+      const io::Handle f = io::open_file_read(path);
+      return io::has_link(f.get(), "snapshots/0000");
+    } catch (const std::exception&) {
+      return false;
+    }
+  }));
+  kill(pid, SIGKILL);
+  wait_exit(pid);
+
+  const Outcome o = run({"run", path_, "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("resuming from"), std::string::npos) << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_EQ(catalogued("attempts"), "4");
+}
+
+TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGINT);
+  EXPECT_EQ(catalogued("status"), "interrupted");
+  const Outcome o = run({"resume", id_.substr(0, 6), "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("resuming from"), std::string::npos) << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_EQ(catalogued("status"), "done");
+  const Outcome again = run({"resume", id_});
+  EXPECT_EQ(again.status, 2);
+  EXPECT_EQ(again.err, "caldera: error: caldera.db: run " + id_ + " is done; nothing to resume\n");
+}
+
+TEST_F(CliResumeTest, WithoutAUsableCheckpointTheRunStartsOverAndSaysSo) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGTERM);
+  wait_exit(pid);
+  for (const std::string& c : checkpoints()) fs::resize_file(c, 1000);
+  const Outcome o = run({"run", path_, "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("skipping a damaged checkpoint: runs/" + id_), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find(id_ + ": no usable checkpoint; starting from the first stage"), std::string::npos) << o.err;
+  expect_same_as_straight(o.out);
+}
+
+TEST_F(CliResumeTest, AnIncompatibleCheckpointIsRefusedAndTheRunStaysResumable) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGTERM);
+  wait_exit(pid);
+  const std::string newest = checkpoints().back();
+  io::Checkpoint c = io::read_checkpoint(newest);
+  c.code_version = "0.0.1";
+  io::write_checkpoint(newest, c);
+  const Outcome o = run({"run", path_});
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("checkpoint written by caldera 0.0.1"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("rerun with --fresh"), std::string::npos) << o.err;
+  EXPECT_EQ(catalogued("status"), "interrupted");
+  EXPECT_TRUE(fs::exists(newest));
+  // --fresh discards the checkpoints and runs it over, to the same result.
+  const Outcome fresh = run({"run", path_, "--fresh", "--format", "json"});
+  ASSERT_EQ(fresh.status, 0) << fresh.err;
+  expect_same_as_straight(fresh.out);
+}
+
+TEST_F(CliResumeTest, AFullDiskFailsClearlyAndKeepsTheLastCheckpointAndTheCatalogue) {
+  // Files may not grow past 350 kB: the checkpoints (about 220 kB) fit, the results file
+  // (160 kB per snapshot) does not hold all three snapshots.
+  const pid_t pid = start({"run", path_, "--set", "output.checkpoint_steps=0"}, "full", 350'000);
+  EXPECT_EQ(wait_exit(pid), 1);
+  const std::string err = slurp(capture_ / "full.err");
+  EXPECT_NE(err.find("caldera: run failed: runs/" + id_ + "/results.h5"), std::string::npos) << err;
+  EXPECT_EQ(catalogued("status"), "failed");
+  EXPECT_NE(catalogued("error").find("results.h5"), std::string::npos);
+  // The checkpoints written before the disk filled are whole.
+  const std::vector<std::string> kept = checkpoints();
+  ASSERT_FALSE(kept.empty());
+  EXPECT_NO_THROW(io::read_checkpoint(kept.back()));
+  // The results file is as its last complete write left it, and readable.
+  EXPECT_NO_THROW(results_status());
+  EXPECT_FALSE(fs::exists(run_dir_ / "results.h5.tmp"));
 }
 
 }  // namespace
