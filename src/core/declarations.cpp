@@ -200,7 +200,7 @@ std::vector<ParamSpec> make_declarations() {
   }
   d.push_back(integer("output.guard_every", 1, 1000000, 10,
                       "steps between checks for NaN, runaway speed, escaped particles and density", false));
-  d.push_back(real("output.checkpoint_every", "s", closed(0), std::nullopt, 300.0,
+  d.push_back(real("output.checkpoint_every", "s", closed(0), closed(1e7), 300.0,
                    "wall-clock seconds between checkpoints (0: none on the clock; stages still end with one)",
                    false));
   d.push_back(integer("output.checkpoint_steps", 0, std::numeric_limits<std::int32_t>::max(), 0,

@@ -442,9 +442,7 @@ TEST_F(CliRunTest, MetricsDoNotDependOnTheThreadCount) {
   params_one.erase("numerics.threads");
   params_two.erase("numerics.threads");
   EXPECT_EQ(params_one, params_two);
-  const auto timing = [](const std::string& name) {
-    return name == "wall_seconds" || name == "ns_per_particle_step" || name == "threads";
-  };
+  const auto timing = [](const std::string& name) { return testing::timing_metric(name) || name == "threads"; };
   std::vector<std::string> names_one;
   std::vector<std::string> names_two;
   for (const auto& [name, value] : one["metrics"].items()) names_one.push_back(name);
