@@ -307,8 +307,8 @@ int status_command(const std::string& catalog, const std::string& study) {
       if ((here && !caldera::catalog::process_alive(q.integer(11))) ||
           caldera::catalog::age_seconds(q.text(7)) > 60) {
         status = "running (stale)";
-        note = here ? "its process is gone; a new run of the study takes it over"
-                    : "no heartbeat for a minute; a new run of the study takes it over";
+        note = here ? "its process is gone; a new run of the study resumes it"
+                    : "no heartbeat for a minute; a new run of the study resumes it";
       }
       if (!q.is_null(6)) {
         char buf[160];
@@ -322,6 +322,14 @@ int status_command(const std::string& catalog, const std::string& study) {
         progress = buf;
       } else {
         progress = q.text(4);
+      }
+    }
+    if (status == "interrupted" || status == "running (stale)") {
+      // What a resume would continue from.
+      const auto kept = c.checkpoints_of(q.text(0));
+      if (!kept.empty()) {
+        if (!progress.empty()) progress += "; ";
+        progress += "checkpoint at step " + std::to_string(kept.back().step);
       }
     }
     if (note.size() > 60) note = note.substr(0, 57) + "...";
