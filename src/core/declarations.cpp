@@ -138,6 +138,9 @@ std::vector<ParamSpec> make_declarations() {
               "correct the kernel gradient in the velocity gradient and continuity (Eqs. A.11-A.12)"));
   d.push_back(integer("numerics.sort_every", 1, 1000000, 20,
                       "re-sort the particles by cell every this many steps (changes round-off only)"));
+  d.push_back(real("numerics.skin", "h", closed(0), closed(2), 0.1,
+                   "Verlet skin in units of h: neighbours are listed to 2h + skin and the list is rebuilt once a "
+                   "particle has moved skin/2 (0 rebuilds every step; changes round-off only)"));
   d.push_back(integer("numerics.threads", 0, 4096, 0,
                       "OpenMP threads; 0 uses every available core (results do not depend on it)",
                       /*physics=*/false));

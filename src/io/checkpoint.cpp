@@ -142,6 +142,14 @@ std::string write_checkpoint(const std::string& path, const Checkpoint& c) {
         write_array(b.get(), "fy", fy, "N/m", path);
         write_attribute(b.get(), "names", join_lines(names), path);
       }
+      {
+        const Handle g = create_group(root, "neighbours", path);
+        write_attribute(g.get(), "built", std::int64_t{c.neighbours_built}, path);
+        write_attribute(g.get(), "last_sort", c.last_sort, path);
+        write_attribute(g.get(), "builds", c.list_builds, path);
+        write_array(g.get(), "ref_x", c.ref_x, "m", path);
+        write_array(g.get(), "ref_y", c.ref_y, "m", path);
+      }
       write_named(root, "progress", c.progress, path);
       write_named(root, "metrics", c.metrics, path);
       {
@@ -201,6 +209,14 @@ Checkpoint read_checkpoint(const std::string& path) {
         fy.size() != names.size())
       throw RunError(path + ": checkpoint: body arrays of unequal length");
     for (std::size_t k = 0; k < names.size(); ++k) c.bodies.push_back({names[k], vx[k], vy[k], fx[k], fy[k]});
+  }
+  {
+    const Handle g = open_group(root, "neighbours", path);
+    c.neighbours_built = read_int64_attribute(g.get(), "built", path) != 0;
+    c.last_sort = read_int64_attribute(g.get(), "last_sort", path);
+    c.list_builds = read_int64_attribute(g.get(), "builds", path);
+    c.ref_x = read_doubles(g.get(), "ref_x", path);
+    c.ref_y = read_doubles(g.get(), "ref_y", path);
   }
   c.progress = read_named(root, "progress", path);
   c.metrics = read_named(root, "metrics", path);

@@ -7,6 +7,8 @@
 //   /particles/<name>  every per-particle array (x, y, vx, ..., body, id) and every material
 //                      state variable by name, soil and dummy particles alike
 //   /bodies/<name>     vx, vy, fx, fy of each rigid body, in body order; attribute names
+//   /neighbours/       ref_x, ref_y: the positions the neighbour list was built from;
+//                      attributes built, last_sort, builds
 //   /progress          one attribute per value of the stage's own progress (empty at its start)
 //   /metrics/<name>    the metrics reported so far (length-1 datasets, with units); attribute
 //                      order lists their names in the order they were reported
@@ -26,7 +28,7 @@
 
 namespace caldera::io {
 
-inline constexpr std::int64_t kCheckpointFormatVersion = 1;
+inline constexpr std::int64_t kCheckpointFormatVersion = 2;
 
 struct BodyState {
   std::string name;
@@ -50,6 +52,11 @@ struct Checkpoint {
   std::vector<Column> series;
   sph::Particles particles;
   std::vector<BodyState> bodies;
+  // The neighbour list's state: the positions it was built from, so that a resumed run rebuilds
+  // the same list (same pairs, same order) and rebuilds it at the same steps.
+  bool neighbours_built = false;
+  std::int64_t last_sort = 0, list_builds = 0;
+  std::vector<double> ref_x, ref_y;
 };
 
 /// Writes `c` to `path` durably, then its SHA-256 sidecar; returns the digest. Throws RunError

@@ -17,15 +17,15 @@ std::size_t NeighbourSearch::cell_of(double px, double py) const {
   return std::min(cy, ny_ - 1) * nx_ + std::min(cx, nx_ - 1);
 }
 
-void NeighbourSearch::bin(const Particles& p, double cell_size) {
-  const std::size_t n = p.size();
+void NeighbourSearch::bin(const std::vector<double>& x, const std::vector<double>& y, double cell_size) {
+  const std::size_t n = x.size();
   if (n == 0) throw std::logic_error("NeighbourSearch: no particles");
-  double xmin = p.x[0], xmax = p.x[0], ymin = p.y[0], ymax = p.y[0];
+  double xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
   for (std::size_t i = 1; i < n; ++i) {
-    xmin = std::min(xmin, p.x[i]);
-    xmax = std::max(xmax, p.x[i]);
-    ymin = std::min(ymin, p.y[i]);
-    ymax = std::max(ymax, p.y[i]);
+    xmin = std::min(xmin, x[i]);
+    xmax = std::max(xmax, x[i]);
+    ymin = std::min(ymin, y[i]);
+    ymax = std::max(ymax, y[i]);
   }
   if (!std::isfinite(xmin + xmax + ymin + ymax)) {
     throw RunError("neighbour search: a particle position is not finite (the run blew up)");
@@ -45,7 +45,7 @@ void NeighbourSearch::bin(const Particles& p, double cell_size) {
   cell_start_.assign(ncell + 1, 0);
   std::vector<std::uint32_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
-    key[i] = static_cast<std::uint32_t>(cell_of(p.x[i], p.y[i]));
+    key[i] = static_cast<std::uint32_t>(cell_of(x[i], y[i]));
     ++cell_start_[key[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
@@ -55,7 +55,7 @@ void NeighbourSearch::bin(const Particles& p, double cell_size) {
 }
 
 std::vector<std::uint32_t> NeighbourSearch::cell_order(const Particles& p, double cell_size) {
-  bin(p, cell_size);
+  bin(p.x, p.y, cell_size);
   std::vector<std::uint32_t> order;
   order.reserve(p.size());
   // cell_items_ lists particles by cell and by index within a cell: take soil first, then the rest.
@@ -69,14 +69,18 @@ std::vector<std::uint32_t> NeighbourSearch::cell_order(const Particles& p, doubl
 }
 
 void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out) {
-  const double support = kernel.support();
-  bin(p, support);
-  const std::size_t n = p.size();
-  const double r2max = support * support;
+  build_pairs(p.x, p.y, p.n_soil, kernel.support(), threads, out);
+  update_factors(p, kernel, threads, out);
+}
+
+void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vector<double>& y, std::size_t n_soil,
+                                  double radius, int threads, NeighbourList& out) {
+  bin(x, y, radius);
+  const std::size_t n = x.size();
+  const double r2max = radius * radius;
   out.offset.assign(n + 1, 0);
   const int nthreads = std::max(threads, 1);
   thread_index_.resize(static_cast<std::size_t>(nthreads));
-  thread_factor_.resize(static_cast<std::size_t>(nthreads));
 
 #pragma omp parallel num_threads(nthreads)
   {
@@ -84,15 +88,13 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t begin = n * t / nt;
     const std::size_t end = n * (t + 1) / nt;
-    // Work on vectors local to the thread (their begin/end pointers would share a cache line in
-    // the member array and every push_back would bounce it between cores); keep the capacity.
+    // Work on a vector local to the thread (the begin/end pointers of vectors in the member
+    // array would share a cache line and every push_back would bounce it); keep the capacity.
     std::vector<std::uint32_t> idx = std::move(thread_index_[t]);
-    std::vector<double> fac = std::move(thread_factor_[t]);
     idx.clear();
-    fac.clear();
     for (std::size_t i = begin; i < end; ++i) {
-      const double xi = p.x[i], yi = p.y[i];
-      const bool soil = p.is_soil(i);
+      const double xi = x[i], yi = y[i];
+      const bool soil = i < n_soil;
       const auto cx =
           static_cast<std::ptrdiff_t>(std::min(static_cast<std::size_t>((xi - x0_) * inv_cell_), nx_ - 1));
       const auto cy =
@@ -105,12 +107,10 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
           const std::size_t c = static_cast<std::size_t>(gy) * nx_ + static_cast<std::size_t>(gx);
           for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
             const std::uint32_t j = cell_items_[k];
-            if (j == i || (!soil && j >= p.n_soil)) continue;
-            const double rx = xi - p.x[j], ry = yi - p.y[j];
-            const double r2 = rx * rx + ry * ry;
-            if (r2 >= r2max) continue;
+            if (j == i || (!soil && j >= n_soil)) continue;
+            const double rx = xi - x[j], ry = yi - y[j];
+            if (rx * rx + ry * ry >= r2max) continue;
             idx.push_back(j);
-            fac.push_back(kernel.gradient_factor(std::sqrt(r2)));
             ++count;
           }
         }
@@ -126,10 +126,21 @@ void NeighbourSearch::build(const Particles& p, const WendlandC2& kernel, int th
     }
     if (!idx.empty()) {
       std::memcpy(out.index.data() + out.offset[begin], idx.data(), idx.size() * sizeof(std::uint32_t));
-      std::memcpy(out.factor.data() + out.offset[begin], fac.data(), fac.size() * sizeof(double));
     }
     thread_index_[t] = std::move(idx);
-    thread_factor_[t] = std::move(fac);
+  }
+}
+
+void NeighbourSearch::update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out) {
+  const std::size_t n = p.size();
+#pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = p.x[i], yi = p.y[i];
+    for (std::size_t k = out.offset[i]; k < out.offset[i + 1]; ++k) {
+      const std::uint32_t j = out.index[k];
+      const double rx = xi - p.x[j], ry = yi - p.y[j];
+      out.factor[k] = kernel.gradient_factor(std::sqrt(rx * rx + ry * ry));
+    }
   }
 }
 

@@ -26,15 +26,27 @@ struct NeighbourList {
 
 class NeighbourSearch {
  public:
-  /// Rebuilds `out` for the particles' current positions.
+  /// Rebuilds `out` for the particles' current positions: the pairs within the kernel's
+  /// support, with their factors.
   void build(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out);
+
+  /// Lists the pairs closer than `radius` for the positions x, y (a soil row: soil and
+  /// boundary particles; a boundary row: soil only), in the fixed order; leaves the factors to
+  /// update_factors. With radius = support + skin the list stays complete until some particle
+  /// has moved skin/2 (a Verlet list).
+  void build_pairs(const std::vector<double>& x, const std::vector<double>& y, std::size_t n_soil, double radius,
+                   int threads, NeighbourList& out);
+
+  /// Sets every listed pair's factor F(r) for the particles' current positions; pairs beyond
+  /// the support get exactly 0, so they add nothing to any sum.
+  static void update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out);
 
   /// The permutation that sorts particles by cell (row-major), stably, soil and boundary
   /// particles each in their own range. Feed it to Particles::permute.
   std::vector<std::uint32_t> cell_order(const Particles& p, double cell_size);
 
  private:
-  void bin(const Particles& p, double cell_size);
+  void bin(const std::vector<double>& x, const std::vector<double>& y, double cell_size);
   std::size_t cell_of(double px, double py) const;
 
   double x0_ = 0.0, y0_ = 0.0, inv_cell_ = 1.0;
@@ -42,7 +54,6 @@ class NeighbourSearch {
   std::vector<std::uint32_t> cell_start_;  // size nx*ny + 1
   std::vector<std::uint32_t> cell_items_;  // particle indices, grouped by cell, by index within
   std::vector<std::vector<std::uint32_t>> thread_index_;
-  std::vector<std::vector<double>> thread_factor_;
 };
 
 }  // namespace caldera::sph

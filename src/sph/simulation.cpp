@@ -1,5 +1,6 @@
 #include "sph/simulation.hpp"
 
+#include <algorithm>
 #include <span>
 #include <stdexcept>
 
@@ -40,7 +41,7 @@ Simulation::Simulation(Particles particles, std::vector<Body> bodies, const mate
   fields_.resize(particles_.size());
 }
 
-void Simulation::restore(Particles particles, long steps, double time) {
+void Simulation::restore(Particles particles, long steps, double time, NeighbourState neighbour_state) {
   const Particles& now = particles_;
   if (particles.size() != now.size() || particles.n_soil != now.n_soil ||
       particles.state_names != now.state_names) {
@@ -49,17 +50,52 @@ void Simulation::restore(Particles particles, long steps, double time) {
                                 " soil) do not match this simulation's (" + std::to_string(now.size()) + ", " +
                                 std::to_string(now.n_soil) + " soil) or its state variables");
   }
+  if (neighbour_state.built && (neighbour_state.ref_x.size() != now.size() || neighbour_state.ref_y.size() != now.size()))
+    throw std::invalid_argument("Simulation::restore: the saved neighbour state has the wrong size");
   particles_ = std::move(particles);
   steps_ = steps;
   time_ = time;
+  list_ = std::move(neighbour_state);
+  if (list_.built) {  // the list exactly as it was: built from the same positions, same order
+    search_.build_pairs(list_.ref_x, list_.ref_y, particles_.n_soil, kernel_.support() + numerics_.skin,
+                        numerics_.threads, neighbours_);
+  }
 }
 
 void Simulation::sort_particles() { particles_.permute(search_.cell_order(particles_, kernel_.support())); }
 
+void Simulation::update_neighbours() {
+  const Particles& p = particles_;
+  const std::size_t n = p.size();
+  bool stale = !list_.built || numerics_.skin <= 0.0;
+  if (!stale) {
+    // max is exact in any order: the decision does not depend on the thread count.
+    double d2 = 0.0;
+#pragma omp parallel for num_threads(numerics_.threads) schedule(static) reduction(max : d2)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = p.x[i] - list_.ref_x[i], dy = p.y[i] - list_.ref_y[i];
+      d2 = std::max(d2, dx * dx + dy * dy);
+    }
+    stale = 4.0 * d2 >= numerics_.skin * numerics_.skin;
+  }
+  if (stale) {
+    if (!list_.built || steps_ - list_.last_sort >= numerics_.sort_every) {
+      sort_particles();
+      list_.last_sort = steps_;
+    }
+    search_.build_pairs(particles_.x, particles_.y, particles_.n_soil, kernel_.support() + numerics_.skin,
+                        numerics_.threads, neighbours_);
+    list_.ref_x = particles_.x;
+    list_.ref_y = particles_.y;
+    list_.built = true;
+    ++list_.builds;
+  }
+  NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_);
+}
+
 void Simulation::step() {
-  if (steps_ % numerics_.sort_every == 0) sort_particles();
   apply_body_velocities(particles_, bodies_);
-  search_.build(particles_, kernel_, numerics_.threads, neighbours_);
+  update_neighbours();
   ops::particle_quantities(particles_, numerics_, fields_);
   extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
   ops::velocity_gradient(particles_, neighbours_, numerics_, fields_);

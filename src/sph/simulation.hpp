@@ -33,9 +33,20 @@ struct Numerics {
   double beta_visc = 0.0;   ///< Eq. A.9
   bool kernel_correction = true;
   int threads = 1;
-  int sort_every = 20;
+  int sort_every = 20;      ///< steps between spatial sorts, at the first list rebuild once due
+  double skin = 0.0;        ///< Verlet skin (m): pairs are listed to 2h + skin; 0 rebuilds every step
   double gx = 0.0, gy = 0.0;  ///< gravity (m/s^2)
   double damping = 0.0;       ///< velocity damping coefficient c in a -= c v (1/s); 0 = none
+};
+
+/// What the neighbour list was built from: it is rebuilt (and the particles re-sorted, when a
+/// sort is due) only once some particle has moved more than skin/2 since. Saved with a
+/// checkpoint, so that a resumed run rebuilds the very same list.
+struct NeighbourState {
+  bool built = false;
+  long last_sort = 0;             ///< the step of the last spatial sort
+  long builds = 0;                ///< list builds so far (a statistic)
+  std::vector<double> ref_x, ref_y;  ///< positions at the last build
 };
 
 /// Per-particle quantities of one step that are not state (recomputed every step).
@@ -68,7 +79,8 @@ class Simulation {
 
   /// Replaces the particles, step count and time with a saved state (a checkpoint's). The
   /// particles must match the current ones in count, soil count and state variables.
-  void restore(Particles particles, long steps, double time);
+  void restore(Particles particles, long steps, double time, NeighbourState neighbour_state = {});
+  const NeighbourState& neighbour_state() const { return list_; }
 
   long steps() const { return steps_; }
   double time() const { return time_; }
@@ -80,6 +92,7 @@ class Simulation {
 
  private:
   void sort_particles();
+  void update_neighbours();
   void integrate();
 
   Particles particles_;
@@ -89,6 +102,7 @@ class Simulation {
   WendlandC2 kernel_;
   NeighbourSearch search_;
   NeighbourList neighbours_;
+  NeighbourState list_;
   StepFields fields_;
   long steps_ = 0;
   double time_ = 0.0;

@@ -33,6 +33,7 @@ sph::Numerics make_numerics(const ParamSet& params) {
   const auto threads = params.integer("numerics.threads");
   n.threads = threads > 0 ? static_cast<int>(threads) : omp_get_max_threads();
   n.sort_every = static_cast<int>(params.integer("numerics.sort_every"));
+  n.skin = params.real("numerics.skin") * n.h;
   n.gx = 0.0;
   n.gy = -params.real("scene.g");
   return n;
@@ -183,6 +184,12 @@ class Checkpointer final : public stage::CheckpointHook {
     for (const stage::Metric& m : ctx_.metrics.all()) c.metrics.push_back({m.name, m.value, m.unit});
     c.series = load_curve_columns(ctx_.curve);
     c.particles = sim.particles();
+    const sph::NeighbourState& list = sim.neighbour_state();
+    c.neighbours_built = list.built;
+    c.last_sort = list.last_sort;
+    c.list_builds = list.builds;
+    c.ref_x = list.ref_x;
+    c.ref_y = list.ref_y;
     for (const sph::Body& b : sim.bodies()) c.bodies.push_back({b.name, b.vx, b.vy, b.fx, b.fy});
 
     std::error_code ec;
@@ -308,7 +315,13 @@ RunResult run_study(const Study& study, const RunOptions& options) {
     std::vector<sph::Body>& bodies = a.sim->bodies();
     if (resume->bodies.size() != bodies.size()) throw RunError(what + ": the scene has other bodies");
     try {
-      a.sim->restore(resume->particles, static_cast<long>(resume->step), resume->time);
+      sph::NeighbourState list;
+      list.built = resume->neighbours_built;
+      list.last_sort = static_cast<long>(resume->last_sort);
+      list.builds = static_cast<long>(resume->list_builds);
+      list.ref_x = resume->ref_x;
+      list.ref_y = resume->ref_y;
+      a.sim->restore(resume->particles, static_cast<long>(resume->step), resume->time, std::move(list));
     } catch (const std::invalid_argument& e) {
       throw RunError(what + ": " + e.what());
     }
