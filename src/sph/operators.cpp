@@ -50,64 +50,83 @@ Mat2 correction_inverse(const Mat2& m, bool enabled) {
   return {m.d * inv, -m.b * inv, -m.c * inv, m.a * inv};
 }
 
-void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+namespace {
+
+/// One sweep over the soil particles' neighbours computing the velocity gradient and
+/// continuity (kGradient) and/or the momentum sum (kMomentum). Fused, each pair's neighbour
+/// data is loaded once; every sum keeps its own order and arithmetic, so the fused sweep gives
+/// the same bits as the two separate ones.
+template <bool kGradient, bool kMomentum>
+void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
   const std::size_t n = p.n_soil;
 #pragma omp parallel for num_threads(num.threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Mat2 m, g, dm;  // correction matrix, velocity gradient sum, mass-weighted sum for continuity
-    for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-      const std::size_t j = nl.index[k];
-      const double ex = p.x[j] - p.x[i];
-      const double ey = p.y[j] - p.y[i];
-      const double gx = -nl.factor[k] * ex;  // grad_i W_ij = F (x_i - x_j)
-      const double gy = -nl.factor[k] * ey;
-      const double vj = f.volume[j];
-      m.a += vj * ex * gx;
-      m.b += vj * ex * gy;
-      m.c += vj * ey * gx;
-      m.d += vj * ey * gy;
-      const double dvx = p.vx[j] - p.vx[i];
-      const double dvy = p.vy[j] - p.vy[i];
-      g.a += vj * dvx * gx;
-      g.b += vj * dvx * gy;
-      g.c += vj * dvy * gx;
-      g.d += vj * dvy * gy;
-      const double mj = p.mass[j];
-      dm.a -= mj * dvx * gx;
-      dm.b -= mj * dvx * gy;
-      dm.c -= mj * dvy * gx;
-      dm.d -= mj * dvy * gy;
-    }
-    const Mat2 l = correction_inverse(m, num.kernel_correction);
-    // grad v = G L, row-major: (grad v)_ab = dv_a/dx_b.
-    const double vxx = g.a * l.a + g.b * l.c;
-    const double vxy = g.a * l.b + g.b * l.d;
-    const double vyx = g.c * l.a + g.d * l.c;
-    const double vyy = g.c * l.b + g.d * l.d;
-    f.dxx[i] = vxx;
-    f.dyy[i] = vyy;
-    f.dxy[i] = 0.5 * (vxy + vyx);
-    f.wxy[i] = 0.5 * (vxy - vyx);
-    // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
-    f.drho[i] = dm.a * l.a + dm.b * l.c + dm.c * l.b + dm.d * l.d;
-  }
-}
-
-void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  const std::size_t n = p.n_soil;
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
     double ax = 0.0, ay = 0.0;
     for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = nl.index[k];
-      double tx, ty;
-      pair_term(p, num, f, i, j, nl.factor[k], tx, ty);
-      ax += p.mass[j] * tx;
-      ay += p.mass[j] * ty;
+      if constexpr (kGradient) {
+        const double ex = p.x[j] - p.x[i];
+        const double ey = p.y[j] - p.y[i];
+        const double gx = -nl.factor[k] * ex;  // grad_i W_ij = F (x_i - x_j)
+        const double gy = -nl.factor[k] * ey;
+        const double vj = f.volume[j];
+        m.a += vj * ex * gx;
+        m.b += vj * ex * gy;
+        m.c += vj * ey * gx;
+        m.d += vj * ey * gy;
+        const double dvx = p.vx[j] - p.vx[i];
+        const double dvy = p.vy[j] - p.vy[i];
+        g.a += vj * dvx * gx;
+        g.b += vj * dvx * gy;
+        g.c += vj * dvy * gx;
+        g.d += vj * dvy * gy;
+        const double mj = p.mass[j];
+        dm.a -= mj * dvx * gx;
+        dm.b -= mj * dvx * gy;
+        dm.c -= mj * dvy * gx;
+        dm.d -= mj * dvy * gy;
+      }
+      if constexpr (kMomentum) {
+        double tx, ty;
+        pair_term(p, num, f, i, j, nl.factor[k], tx, ty);
+        ax += p.mass[j] * tx;
+        ay += p.mass[j] * ty;
+      }
     }
-    f.ax[i] = ax + num.gx - num.damping * p.vx[i];
-    f.ay[i] = ay + num.gy - num.damping * p.vy[i];
+    if constexpr (kGradient) {
+      const Mat2 l = correction_inverse(m, num.kernel_correction);
+      // grad v = G L, row-major: (grad v)_ab = dv_a/dx_b.
+      const double vxx = g.a * l.a + g.b * l.c;
+      const double vxy = g.a * l.b + g.b * l.d;
+      const double vyx = g.c * l.a + g.d * l.c;
+      const double vyy = g.c * l.b + g.d * l.d;
+      f.dxx[i] = vxx;
+      f.dyy[i] = vyy;
+      f.dxy[i] = 0.5 * (vxy + vyx);
+      f.wxy[i] = 0.5 * (vxy - vyx);
+      // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
+      f.drho[i] = dm.a * l.a + dm.b * l.c + dm.c * l.b + dm.d * l.d;
+    }
+    if constexpr (kMomentum) {
+      f.ax[i] = ax + num.gx - num.damping * p.vx[i];
+      f.ay[i] = ay + num.gy - num.damping * p.vy[i];
+    }
   }
+}
+
+}  // namespace
+
+void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+  soil_sweep<true, false>(p, nl, num, f);
+}
+
+void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+  soil_sweep<false, true>(p, nl, num, f);
+}
+
+void soil_rates(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+  soil_sweep<true, true>(p, nl, num, f);
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

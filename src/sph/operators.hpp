@@ -26,6 +26,9 @@ void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numeri
 /// Fills f.ax, f.ay for soil particles.
 void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
 
+/// velocity_gradient and momentum in one sweep over the neighbours, with the same results.
+void soil_rates(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
+
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy).
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

@@ -98,8 +98,7 @@ void Simulation::step() {
   update_neighbours();
   ops::particle_quantities(particles_, numerics_, fields_);
   extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-  ops::velocity_gradient(particles_, neighbours_, numerics_, fields_);
-  ops::momentum(particles_, neighbours_, numerics_, fields_);
+  ops::soil_rates(particles_, neighbours_, numerics_, fields_);
   ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
   integrate();
   ++steps_;

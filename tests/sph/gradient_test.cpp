@@ -94,5 +94,28 @@ TEST(CorrectedGradient, SingularMatrixFallsBackToIdentity) {
   EXPECT_DOUBLE_EQ(inv.d, 2.0);
 }
 
+TEST(SoilRates, TheFusedSweepGivesTheSeparateSweepsBits) {
+  Evaluated e = evaluate(kField, true, 0.2, true);
+  Particles& p = e.p;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t i = 0; i < p.size(); ++i) p.set_stress(i, {1e4 * u(rng), 1e4 * u(rng), 1e4 * u(rng), 1e3 * u(rng)});
+  const WendlandC2 kernel(0.006);
+  NeighbourSearch search;
+  NeighbourList nl;
+  search.build(p, kernel, 1, nl);
+  Numerics num{.h = 0.006, .dt = 1e-6, .young = 1e7, .threads = 2, .gy = -9.81, .damping = 3.0};
+  StepFields separate, fused;
+  ops::particle_quantities(p, num, separate);
+  ops::particle_quantities(p, num, fused);
+  ops::velocity_gradient(p, nl, num, separate);
+  ops::momentum(p, nl, num, separate);
+  ops::soil_rates(p, nl, num, fused);
+  for (auto field : {&StepFields::ax, &StepFields::ay, &StepFields::drho, &StepFields::dxx, &StepFields::dyy,
+                     &StepFields::dxy, &StepFields::wxy}) {
+    EXPECT_EQ(separate.*field, fused.*field);
+  }
+}
+
 }  // namespace
 }  // namespace caldera::sph
