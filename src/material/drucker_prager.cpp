@@ -9,6 +9,17 @@ namespace {
 
 double radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
 
+/// alpha_phi and k_c of one friction angle from one tangent and one square root: the same
+/// operations, so the same bits, as dp_alpha and dp_kc.
+struct Cone {
+  double alpha, kc;
+};
+Cone cone(double cohesion, double phi_degrees) {
+  const double t = std::tan(radians(phi_degrees));
+  const double root = std::sqrt(9.0 + 12.0 * t * t);
+  return {std::sqrt(2.0) * t / root, 3.0 * std::sqrt(2.0) * cohesion / root};
+}
+
 }  // namespace
 
 double dp_alpha(double angle_degrees) {
@@ -55,7 +66,8 @@ double DruckerPrager::dilatancy(double eps_acc) const {
 }
 
 double DruckerPrager::yield(const Sym3& s, double phi_degrees) const {
-  return s.deviator().norm() + dp_alpha(phi_degrees) * s.trace() - dp_kc(p_.c, phi_degrees);
+  const Cone k = cone(p_.c, phi_degrees);
+  return s.deviator().norm() + k.alpha * s.trace() - k.kc;
 }
 
 Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double> state) const {
@@ -78,9 +90,8 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   // Yield function at the end of the step for a plastic multiplier dl, with phi softened by the
   // plastic strain that dl implies.
   const auto g = [&](double dl) {
-    const double phi = friction((ep_n + dl * m).norm());
-    return (q_trial - 2.0 * G * dl) + dp_alpha(phi) * (i1_trial - 9.0 * K * alpha_psi * dl) -
-           dp_kc(p_.c, phi);
+    const Cone k = cone(p_.c, friction((ep_n + dl * m).norm()));
+    return (q_trial - 2.0 * G * dl) + k.alpha * (i1_trial - 9.0 * K * alpha_psi * dl) - k.kc;
   };
   const double dl_apex = q_trial / (2.0 * G);  // the deviator vanishes here
   Sym3 result;
