@@ -1,14 +1,27 @@
-// Benchmarks (not tests): the cost of one SPH step of the elastic trapdoor box, reported as
-// ns per particle-step (all particles, soil and dummy). Run with --benchmark_repetitions=5 and
-// read the medians.
+// Benchmarks (not tests): the cost of one SPH step, reported as ns per particle-step (all
+// particles, soil and dummy), steps per second, neighbours per particle and the process's peak
+// resident memory per particle. Scenes:
+//   ElasticBoxStep           the elastic box at the paper's spacing (200 x 50 soil particles,
+//                            dx = 4 mm, h = 1.5 dx), lithostatic stress;
+//   CriticalStateLowering    the paper's critical-state trapdoor box
+//                            (workflows/paper_critical_state_box.toml: dx = 4 mm, h = 1.5 dx),
+//                            after its geostatic stage and 3 mm of lowering, so that the shear
+//                            bands are plastic, timed while the trapdoor goes on down;
+//   MillionParticles         memory: a 2000 x 500 elastic box (1,000,000 soil particles).
+// Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true and read the
+// medians; each benchmark takes 1 and 2 threads as its argument.
 
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <memory>
 
 #include "core/params.hpp"
 #include "stage/geostatic.hpp"
 #include "study/runner.hpp"
+#include "study/study.hpp"
 
 namespace {
 
@@ -23,25 +36,95 @@ caldera::ParamSet elastic_box(double L, double H, double dx, int threads) {
   return p;
 }
 
+/// The process's peak resident set (VmHWM), bytes.
+double peak_rss_bytes() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, "VmHWM:", 6) == 0) kb = std::atof(line + 6);
+  }
+  std::fclose(f);
+  return kb * 1024.0;
+}
+
+/// Times `state`'s iterations of one step each and sets the counters.
+void time_steps(benchmark::State& state, caldera::sph::Simulation& sim) {
+  double seconds = 0.0;
+  const long builds_before = sim.neighbour_state().builds;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    sim.step();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const double n = static_cast<double>(sim.particles().size());
+  const double steps = static_cast<double>(state.iterations());
+  state.counters["particles"] = n;
+  state.counters["neighbours_per_particle"] = static_cast<double>(sim.neighbours().pairs()) / n;
+  state.counters["ns_per_particle_step"] = seconds * 1e9 / (n * steps);
+  state.counters["steps_per_second"] = steps / seconds;
+  state.counters["steps_per_list_build"] =
+      steps / std::max(1.0, static_cast<double>(sim.neighbour_state().builds - builds_before));
+  state.counters["peak_bytes_per_particle"] = peak_rss_bytes() / n;
+}
+
 void BM_ElasticBoxStep(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  // 200 x 50 soil particles at the paper's spacing (dx = 4 mm, h = 1.5 dx), plus the walls.
   const caldera::ParamSet params = elastic_box(0.8, 0.2, 0.004, threads);
   caldera::Assembled a = caldera::assemble(params);
   caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 0.2, 0.3 / 0.7);
   for (int k = 0; k < 20; ++k) a.sim->step();
-  double seconds = 0.0;
-  for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
-    a.sim->step();
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  }
-  const double n = static_cast<double>(a.sim->particles().size());
-  state.counters["particles"] = n;
-  state.counters["neighbours_per_particle"] = static_cast<double>(a.sim->neighbours().pairs()) / n;
-  state.counters["ns_per_particle_step"] = seconds * 1e9 / (n * static_cast<double>(state.iterations()));
+  time_steps(state, *a.sim);
 }
 BENCHMARK(BM_ElasticBoxStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+/// The critical-state box after its geostatic stage and 3 mm of lowering, made once per thread
+/// count (it takes a minute) and reused by the repetitions.
+struct Lowered {
+  caldera::Study study;
+  caldera::Assembled a;
+  std::size_t trapdoor = 0;
+};
+Lowered& lowered(int threads) {
+  static std::unique_ptr<Lowered> made[3];
+  std::unique_ptr<Lowered>& slot = made[threads];
+  if (slot) return *slot;
+  slot = std::make_unique<Lowered>();
+  slot->study = caldera::load_study(std::string(CALDERA_WORKFLOWS) + "/paper_critical_state_box.toml",
+                                    {"numerics.threads=" + std::to_string(threads), "stages.lowering.delta_max=0.003",
+                                     "stages.lowering.ramp=0.0005"});
+  // Run the geostatic and lowering stages through the runner's own assembly, then keep going.
+  slot->a = caldera::assemble(slot->study.params);
+  caldera::stage::Metrics metrics;
+  caldera::stage::RunContext ctx{slot->study.params, slot->a.scene, *slot->a.sim, metrics, nullptr, nullptr, {}};
+  for (const auto& s : caldera::make_stages(slot->study.params)) {
+    if (s->name() == "analysis") break;
+    s->run(ctx);
+  }
+  slot->trapdoor = slot->a.scene.trapdoor;
+  return *slot;
+}
+
+void BM_CriticalStateLowering(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  Lowered& l = lowered(threads);
+  caldera::sph::Simulation& sim = *l.a.sim;
+  sim.bodies()[l.trapdoor].vy = -l.study.params.real("stages.lowering.speed");
+  time_steps(state, sim);
+  sim.bodies()[l.trapdoor].vy = 0.0;
+}
+BENCHMARK(BM_CriticalStateLowering)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(400);
+
+void BM_MillionParticles(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const caldera::ParamSet params = elastic_box(4.0, 1.0, 0.002, threads);
+  caldera::Assembled a = caldera::assemble(params);
+  caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 1.0, 0.3 / 0.7);
+  a.sim->step();
+  time_steps(state, *a.sim);
+}
+BENCHMARK(BM_MillionParticles)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 

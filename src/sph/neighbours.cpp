@@ -80,7 +80,6 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
   const double r2max = radius * radius;
   out.offset.assign(n + 1, 0);
   const int nthreads = std::max(threads, 1);
-  thread_index_.resize(static_cast<std::size_t>(nthreads));
 
 #pragma omp parallel num_threads(nthreads)
   {
@@ -88,10 +87,11 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t begin = n * t / nt;
     const std::size_t end = n * (t + 1) / nt;
-    // Work on a vector local to the thread (the begin/end pointers of vectors in the member
-    // array would share a cache line and every push_back would bounce it); keep the capacity.
-    std::vector<std::uint32_t> idx = std::move(thread_index_[t]);
-    idx.clear();
+    // Each thread lists its rows into a vector of its own, then copies it into place. The
+    // vector is freed afterwards: with a Verlet list builds are rare, and a million particles'
+    // spare copy of the list would be 100 MB.
+    std::vector<std::uint32_t> idx;
+    idx.reserve((end - begin) * 32);
     for (std::size_t i = begin; i < end; ++i) {
       const double xi = x[i], yi = y[i];
       const bool soil = i < n_soil;
@@ -127,7 +127,6 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
     if (!idx.empty()) {
       std::memcpy(out.index.data() + out.offset[begin], idx.data(), idx.size() * sizeof(std::uint32_t));
     }
-    thread_index_[t] = std::move(idx);
   }
 }
 

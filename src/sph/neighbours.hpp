@@ -53,7 +53,6 @@ class NeighbourSearch {
   std::size_t nx_ = 0, ny_ = 0;
   std::vector<std::uint32_t> cell_start_;  // size nx*ny + 1
   std::vector<std::uint32_t> cell_items_;  // particle indices, grouped by cell, by index within
-  std::vector<std::vector<std::uint32_t>> thread_index_;
 };
 
 }  // namespace caldera::sph
