@@ -130,10 +130,11 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
   }
 }
 
-void NeighbourSearch::update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out) {
+void NeighbourSearch::update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out,
+                                     std::size_t first_row) {
   const std::size_t n = p.size();
 #pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first_row; i < n; ++i) {
     const double xi = p.x[i], yi = p.y[i];
     for (std::size_t k = out.offset[i]; k < out.offset[i + 1]; ++k) {
       const std::uint32_t j = out.index[k];

@@ -37,9 +37,10 @@ class NeighbourSearch {
   void build_pairs(const std::vector<double>& x, const std::vector<double>& y, std::size_t n_soil, double radius,
                    int threads, NeighbourList& out);
 
-  /// Sets every listed pair's factor F(r) for the particles' current positions; pairs beyond
-  /// the support get exactly 0, so they add nothing to any sum.
-  static void update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out);
+  /// Sets the factor F(r) of every listed pair in rows [first_row, n) for the particles' current
+  /// positions; pairs beyond the support get exactly 0, so they add nothing to any sum.
+  static void update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out,
+                             std::size_t first_row = 0);
 
   /// The permutation that sorts particles by cell (row-major), stably, soil and boundary
   /// particles each in their own range. Feed it to Particles::permute.

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sph/kernel.hpp"
+
 namespace caldera::sph::ops {
 namespace {
 
@@ -56,20 +58,29 @@ namespace {
 /// continuity (kGradient) and/or the momentum sum (kMomentum). Fused, each pair's neighbour
 /// data is loaded once; every sum keeps its own order and arithmetic, so the fused sweep gives
 /// the same bits as the two separate ones.
-template <bool kGradient, bool kMomentum>
-void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
+template <bool kGradient, bool kMomentum, bool kFactors>
+void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, const Numerics& num, StepFields& f) {
   const std::size_t n = p.n_soil;
+  const WendlandC2 kernel(num.h);
 #pragma omp parallel for num_threads(num.threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Mat2 m, g, dm;  // correction matrix, velocity gradient sum, mass-weighted sum for continuity
     double ax = 0.0, ay = 0.0;
     for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = nl.index[k];
+      double fk;
+      if constexpr (kFactors) {  // as NeighbourSearch::update_factors computes it
+        const double rx = p.x[i] - p.x[j], ry = p.y[i] - p.y[j];
+        fk = kernel.gradient_factor(std::sqrt(rx * rx + ry * ry));
+        factors[k] = fk;
+      } else {
+        fk = nl.factor[k];
+      }
       if constexpr (kGradient) {
         const double ex = p.x[j] - p.x[i];
         const double ey = p.y[j] - p.y[i];
-        const double gx = -nl.factor[k] * ex;  // grad_i W_ij = F (x_i - x_j)
-        const double gy = -nl.factor[k] * ey;
+        const double gx = -fk * ex;  // grad_i W_ij = F (x_i - x_j)
+        const double gy = -fk * ey;
         const double vj = f.volume[j];
         m.a += vj * ex * gx;
         m.b += vj * ex * gy;
@@ -89,7 +100,7 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num
       }
       if constexpr (kMomentum) {
         double tx, ty;
-        pair_term(p, num, f, i, j, nl.factor[k], tx, ty);
+        pair_term(p, num, f, i, j, fk, tx, ty);
         ax += p.mass[j] * tx;
         ay += p.mass[j] * ty;
       }
@@ -118,15 +129,15 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num
 }  // namespace
 
 void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<true, false>(p, nl, num, f);
+  soil_sweep<true, false, false>(p, nl, nullptr, num, f);
 }
 
 void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<false, true>(p, nl, num, f);
+  soil_sweep<false, true, false>(p, nl, nullptr, num, f);
 }
 
-void soil_rates(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<true, true>(p, nl, num, f);
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
+  soil_sweep<true, true, true>(p, nl, nl.factor.data(), num, f);
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

@@ -26,8 +26,10 @@ void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numeri
 /// Fills f.ax, f.ay for soil particles.
 void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
 
-/// velocity_gradient and momentum in one sweep over the neighbours, with the same results.
-void soil_rates(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f);
+/// velocity_gradient and momentum in one sweep over the neighbours, with the same results; it
+/// also computes the soil rows' factors F(r) from the current positions, as
+/// NeighbourSearch::update_factors would, and stores them in the list.
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
 
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy).

@@ -90,7 +90,9 @@ void Simulation::update_neighbours() {
     list_.built = true;
     ++list_.builds;
   }
-  NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_);
+  // The soil rows' factors come with the soil sweep (ops::soil_rates); the boundary rows' are
+  // computed here, for the boundary forces.
+  NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, particles_.n_soil);
 }
 
 void Simulation::step() {
