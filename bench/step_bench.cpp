@@ -86,14 +86,15 @@ struct Lowered {
   caldera::Assembled a;
   std::size_t trapdoor = 0;
 };
-Lowered& lowered(int threads) {
-  static std::unique_ptr<Lowered> made[3];
-  std::unique_ptr<Lowered>& slot = made[threads];
+Lowered& lowered(int threads, bool verlet) {
+  static std::unique_ptr<Lowered> made[3][2];
+  std::unique_ptr<Lowered>& slot = made[threads][verlet ? 1 : 0];
   if (slot) return *slot;
   slot = std::make_unique<Lowered>();
-  slot->study = caldera::load_study(std::string(CALDERA_WORKFLOWS) + "/paper_critical_state_box.toml",
-                                    {"numerics.threads=" + std::to_string(threads), "stages.lowering.delta_max=0.003",
-                                     "stages.lowering.ramp=0.0005"});
+  slot->study = caldera::load_study(
+      std::string(CALDERA_WORKFLOWS) + "/paper_critical_state_box.toml",
+      {"numerics.threads=" + std::to_string(threads), "stages.lowering.delta_max=0.003", "stages.lowering.ramp=0.0005",
+       verlet ? "numerics.skin=0.1" : "numerics.skin=0"});
   // Run the geostatic and lowering stages through the runner's own assembly, then keep going.
   slot->a = caldera::assemble(slot->study.params);
   caldera::stage::Metrics metrics;
@@ -106,15 +107,24 @@ Lowered& lowered(int threads) {
   return *slot;
 }
 
+/// Arguments: threads, and 1 for the Verlet list (skin 0.1 h, the default) or 0 for a list
+/// rebuilt every step (skin 0), side by side.
 void BM_CriticalStateLowering(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  Lowered& l = lowered(threads);
+  Lowered& l = lowered(threads, state.range(1) != 0);
   caldera::sph::Simulation& sim = *l.a.sim;
   sim.bodies()[l.trapdoor].vy = -l.study.params.real("stages.lowering.speed");
   time_steps(state, sim);
   sim.bodies()[l.trapdoor].vy = 0.0;
 }
-BENCHMARK(BM_CriticalStateLowering)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(400);
+BENCHMARK(BM_CriticalStateLowering)
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({2, 1})
+    ->Args({2, 0})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(400);
 
 void BM_MillionParticles(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));

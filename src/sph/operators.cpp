@@ -7,25 +7,33 @@
 namespace caldera::sph::ops {
 namespace {
 
+/// What the momentum term reads of one particle; a sweep loads its own particle's once.
+struct Side {
+  double x, y, vx, vy, sxx, syy, sxy, inv_rho, sound, rho;
+};
+
+inline Side side(const Particles& p, const StepFields& f, std::size_t i) {
+  return {p.x[i], p.y[i], p.vx[i], p.vy[i], p.sxx[i], p.syy[i], p.sxy[i], f.inv_rho[i], f.sound[i], p.rho[i]};
+}
+
 /// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j.
-inline void pair_term(const Particles& p, const Numerics& num, const StepFields& f, std::size_t i,
-                      std::size_t j, double factor, double& tx, double& ty) {
-  const double rx = p.x[i] - p.x[j];
-  const double ry = p.y[i] - p.y[j];
+inline void pair_term(const Side& i, const Side& j, const Numerics& num, double factor, double& tx, double& ty) {
+  const double rx = i.x - j.x;
+  const double ry = i.y - j.y;
   const double gx = factor * rx;
   const double gy = factor * ry;
-  const double sxx = p.sxx[i] + p.sxx[j];
-  const double syy = p.syy[i] + p.syy[j];
-  const double sxy = p.sxy[i] + p.sxy[j];
-  const double k = f.inv_rho[i] * f.inv_rho[j];
+  const double sxx = i.sxx + j.sxx;
+  const double syy = i.syy + j.syy;
+  const double sxy = i.sxy + j.sxy;
+  const double k = i.inv_rho * j.inv_rho;
   tx = k * (sxx * gx + sxy * gy);
   ty = k * (sxy * gx + syy * gy);
-  const double vr = (p.vx[i] - p.vx[j]) * rx + (p.vy[i] - p.vy[j]) * ry;  // v_ij . x_ij
+  const double vr = (i.vx - j.vx) * rx + (i.vy - j.vy) * ry;  // v_ij . x_ij
   if (vr < 0.0) {
     const double h = num.h;
     const double mu = h * vr / (rx * rx + ry * ry + 0.01 * h * h);
-    const double c = 0.5 * (f.sound[i] + f.sound[j]);
-    const double rho = 0.5 * (p.rho[i] + p.rho[j]);
+    const double c = 0.5 * (i.sound + j.sound);
+    const double rho = 0.5 * (i.rho + j.rho);
     const double pi = (-num.alpha_visc * c * mu + num.beta_visc * mu * mu) / rho;
     tx -= pi * gx;
     ty -= pi * gy;
@@ -66,19 +74,26 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, co
   for (std::size_t i = 0; i < n; ++i) {
     Mat2 m, g, dm;  // correction matrix, velocity gradient sum, mass-weighted sum for continuity
     double ax = 0.0, ay = 0.0;
+    // Particle i's values in registers: `factors` may point into any double array as far as the
+    // compiler knows, and would make it reload them after every store.
+    const Side si = side(p, f, i);
     for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = nl.index[k];
+      const Side sj = side(p, f, j);
       double fk;
       if constexpr (kFactors) {  // as NeighbourSearch::update_factors computes it
-        const double rx = p.x[i] - p.x[j], ry = p.y[i] - p.y[j];
+        const double rx = si.x - sj.x, ry = si.y - sj.y;
         fk = kernel.gradient_factor(std::sqrt(rx * rx + ry * ry));
         factors[k] = fk;
       } else {
         fk = nl.factor[k];
       }
+      // A pair in the Verlet skin, beyond the support: every term it would add is an exact
+      // zero, which changes no sum (each starts at +0), so skipping it changes no bit.
+      if (fk == 0.0) continue;
       if constexpr (kGradient) {
-        const double ex = p.x[j] - p.x[i];
-        const double ey = p.y[j] - p.y[i];
+        const double ex = sj.x - si.x;
+        const double ey = sj.y - si.y;
         const double gx = -fk * ex;  // grad_i W_ij = F (x_i - x_j)
         const double gy = -fk * ey;
         const double vj = f.volume[j];
@@ -86,8 +101,8 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, co
         m.b += vj * ex * gy;
         m.c += vj * ey * gx;
         m.d += vj * ey * gy;
-        const double dvx = p.vx[j] - p.vx[i];
-        const double dvy = p.vy[j] - p.vy[i];
+        const double dvx = sj.vx - si.vx;
+        const double dvy = sj.vy - si.vy;
         g.a += vj * dvx * gx;
         g.b += vj * dvx * gy;
         g.c += vj * dvy * gx;
@@ -100,7 +115,7 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, co
       }
       if constexpr (kMomentum) {
         double tx, ty;
-        pair_term(p, num, f, i, j, fk, tx, ty);
+        pair_term(si, sj, num, fk, tx, ty);
         ax += p.mass[j] * tx;
         ay += p.mass[j] * ty;
       }
@@ -120,8 +135,8 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, co
       f.drho[i] = dm.a * l.a + dm.b * l.c + dm.c * l.b + dm.d * l.d;
     }
     if constexpr (kMomentum) {
-      f.ax[i] = ax + num.gx - num.damping * p.vx[i];
-      f.ay[i] = ay + num.gy - num.damping * p.vy[i];
+      f.ax[i] = ax + num.gx - num.damping * si.vx;
+      f.ay[i] = ay + num.gy - num.damping * si.vy;
     }
   }
 }
@@ -149,7 +164,7 @@ void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Bo
     for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
       const std::size_t i = nl.index[k];  // a soil particle
       double tx, ty;
-      pair_term(p, num, f, i, b, nl.factor[k], tx, ty);
+      pair_term(side(p, f, i), side(p, f, b), num, nl.factor[k], tx, ty);
       const double mm = p.mass[i] * p.mass[b];
       fx -= mm * tx;
       fy -= mm * ty;
