@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -887,6 +888,30 @@ TEST_F(CliResumeTest, AFullDiskFailsClearlyAndKeepsTheLastCheckpointAndTheCatalo
   // The results file is as its last complete write left it, and readable.
   EXPECT_NO_THROW(results_status());
   EXPECT_FALSE(fs::exists(run_dir_ / "results.h5.tmp"));
+}
+
+TEST_F(CliResumeTest, AnUnwritableCheckpointDirectoryFailsClearlyAndKeepsWhatWasWritten) {
+  // Root writes through permissions; an immutable directory (chattr +i) it cannot write.
+  const pid_t pid = start({"run", path_}, "ro");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  const std::string ckdir = (run_dir_ / "checkpoints").string();
+  const bool immutable = std::system(("chattr +i '" + ckdir + "' 2>/dev/null").c_str()) == 0;
+  if (!immutable) {
+    kill(pid, SIGKILL);
+    wait_exit(pid);
+    GTEST_SKIP() << "chattr +i does not work here, so no directory is read-only to root";
+  }
+  const int status = wait_exit(pid);
+  const std::vector<std::string> kept = checkpoints();
+  std::system(("chattr -i '" + ckdir + "'").c_str());
+  EXPECT_EQ(status, 1);
+  const std::string err = slurp(capture_ / "ro.err");
+  EXPECT_NE(err.find("caldera: run failed: runs/" + id_ + "/checkpoints/ckpt_"), std::string::npos) << err;
+  EXPECT_NE(err.find("Operation not permitted"), std::string::npos) << err;
+  EXPECT_EQ(catalogued("status"), "failed");
+  ASSERT_FALSE(kept.empty());
+  for (const std::string& c : kept) EXPECT_NO_THROW(io::read_checkpoint(c)) << c;
+  EXPECT_EQ(results_status(), "failed");
 }
 
 }  // namespace
