@@ -45,6 +45,9 @@ DruckerPrager::DruckerPrager(const DruckerPragerParams& params)
   }
   if (p_.phir > p_.phi0) throw std::invalid_argument("DruckerPrager: phir > phi0 is hardening");
   if (p_.softening && !(p_.eta_c > 0.0)) throw std::invalid_argument("DruckerPrager: eta_c must be > 0");
+  const Cone k = cone(p_.c, p_.phi0);
+  alpha0_ = k.alpha;
+  kc0_ = k.kc;
 }
 
 std::vector<std::string> DruckerPrager::state_variables() const {
@@ -57,7 +60,9 @@ std::vector<double> DruckerPrager::initial_state() const {
 
 double DruckerPrager::friction(double eps_acc) const {
   if (!p_.softening) return p_.phi0;
-  return p_.phir + (p_.phi0 - p_.phir) * std::exp(-eps_acc / p_.eta_c);
+  // exp(-0) is exactly 1: the shortcut for particles that never yielded changes no bit.
+  const double decay = eps_acc == 0.0 ? 1.0 : std::exp(-eps_acc / p_.eta_c);
+  return p_.phir + (p_.phi0 - p_.phir) * decay;
 }
 
 double DruckerPrager::dilatancy(double eps_acc) const {
@@ -66,7 +71,8 @@ double DruckerPrager::dilatancy(double eps_acc) const {
 }
 
 double DruckerPrager::yield(const Sym3& s, double phi_degrees) const {
-  const Cone k = cone(p_.c, phi_degrees);
+  // The cone at phi0 is computed once (the same operations, so the same bits).
+  const Cone k = phi_degrees == p_.phi0 ? Cone{alpha0_, kc0_} : cone(p_.c, phi_degrees);
   return s.deviator().norm() + k.alpha * s.trace() - k.kc;
 }
 

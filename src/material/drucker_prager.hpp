@@ -58,6 +58,7 @@ class DruckerPrager final : public Material {
  private:
   DruckerPragerParams p_;
   ElasticModuli moduli_;
+  double alpha0_ = 0.0, kc0_ = 0.0;  ///< alpha_phi and k_c at phi0, the angle most particles have
 };
 
 }  // namespace caldera::material
