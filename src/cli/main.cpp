@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -21,9 +22,9 @@
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "study/execute.hpp"
-#include "study/signals.hpp"
 #include "study/identity.hpp"
 #include "study/runner.hpp"
+#include "study/signals.hpp"
 #include "study/study.hpp"
 
 namespace {
@@ -133,7 +134,11 @@ bool run_copies(int jobs, char** argv) {
     if (pid < 0) return false;
     children.push_back(pid);
   }
-  for (const pid_t pid : children) waitpid(pid, nullptr, 0);
+  for (const pid_t pid : children) {
+    while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+      // A stop signal: the children got it too and are checkpointing; wait for them.
+    }
+  }
   return true;
 }
 
@@ -168,6 +173,10 @@ int run_command(const RunArgs& args, char** argv) {
     if (args.catalog == "none")
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
     if (!run_copies(args.jobs, argv)) throw caldera::RunError("--jobs: cannot start the worker processes");
+    if (const int sig = caldera::pending_stop_signal(); sig != 0) {
+      throw caldera::Interrupted(sig, std::string("interrupted by ") + caldera::signal_name(sig) +
+                                          "; the worker processes checkpointed their runs");
+    }
   }
   if (args.dry_run) {
     // What a run would do, from the catalogue if there is one (read only: no migration).
