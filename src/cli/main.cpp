@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -134,9 +135,15 @@ bool run_copies(int jobs, char** argv) {
     if (pid < 0) return false;
     children.push_back(pid);
   }
+  bool forwarded = false;
   for (const pid_t pid : children) {
     while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
-      // A stop signal: the children got it too and are checkpointing; wait for them.
+      // A stop signal: hand it to every worker (a scheduler may have signalled only this
+      // process), then wait for them to checkpoint and exit.
+      if (const int sig = caldera::pending_stop_signal(); sig != 0 && !forwarded) {
+        for (const pid_t child : children) kill(child, sig);
+        forwarded = true;
+      }
     }
   }
   return true;

@@ -11,6 +11,12 @@ namespace {
 
 constexpr const char* kOrder = "order";
 
+std::string join_lines(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t k = 0; k < names.size(); ++k) s += (k > 0 ? "\n" : "") + names[k];
+  return s;
+}
+
 /// The per-particle double arrays plus each state variable as a column of its own.
 void write_particles(hid_t file, const sph::Particles& p, const std::string& path) {
   const Handle g = create_group(file, "particles", path);
@@ -18,14 +24,12 @@ void write_particles(hid_t file, const sph::Particles& p, const std::string& pat
   write_array(g.get(), "body", p.body, "", path);
   write_array(g.get(), "id", p.id, "", path);
   const Handle s = create_group(g.get(), "state", path);
-  std::string names;
   for (std::size_t k = 0; k < p.n_state; ++k) {
     std::vector<double> column(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) column[i] = p.state[i * p.n_state + k];
     write_array(s.get(), p.state_names[k], column, k < p.state_units.size() ? p.state_units[k] : "", path);
-    names += (k > 0 ? "\n" : "") + p.state_names[k];
   }
-  write_attribute(s.get(), kOrder, names, path);
+  write_attribute(s.get(), kOrder, join_lines(p.state_names), path);
 }
 
 std::vector<std::string> split_lines(const std::string& text) {
@@ -41,12 +45,6 @@ std::vector<std::string> split_lines(const std::string& text) {
   }
   if (!line.empty()) out.push_back(line);
   return out;
-}
-
-std::string join_lines(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t k = 0; k < names.size(); ++k) s += (k > 0 ? "\n" : "") + names[k];
-  return s;
 }
 
 std::string units_of(hid_t parent, const std::string& name, const std::string& path) {
@@ -172,16 +170,20 @@ std::string write_checkpoint(const std::string& path, const Checkpoint& c) {
   return digest;
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
-  quiet_hdf5_errors();
+std::string checkpoint_damage(const std::string& path) {
   std::string expected;
   {
     std::ifstream in(checksum_name(path));
-    if (!in || !(in >> expected))
-      throw RunError(path + ": checkpoint has no checksum sidecar (it was never completed)");
+    if (!in || !(in >> expected)) return path + ": checkpoint has no checksum sidecar (it was never completed)";
   }
   if (file_sha256(path) != expected)
-    throw RunError(path + ": checkpoint is damaged: its SHA-256 does not match " + checksum_name(path));
+    return path + ": checkpoint is damaged: its SHA-256 does not match " + checksum_name(path);
+  return "";
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  quiet_hdf5_errors();
+  if (const std::string damage = checkpoint_damage(path); !damage.empty()) throw RunError(damage);
   Checkpoint c;
   const Handle f = open_file_read(path);
   const hid_t root = f.get();

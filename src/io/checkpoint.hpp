@@ -67,6 +67,10 @@ std::string write_checkpoint(const std::string& path, const Checkpoint& c);
 /// The sidecar's name: "<path>.sha256".
 std::string checksum_name(const std::string& path);
 
+/// Why the checkpoint at `path` is damaged (no sidecar, or a SHA-256 that does not match it), or
+/// "" when it is intact. Throws RunError when the file cannot be read at all.
+std::string checkpoint_damage(const std::string& path);
+
 /// Reads a checkpoint after verifying it against its sidecar. Throws RunError describing the
 /// damage (missing or mismatched sidecar, HDF5 or checksum error, missing object).
 Checkpoint read_checkpoint(const std::string& path);

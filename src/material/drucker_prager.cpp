@@ -9,8 +9,8 @@ namespace {
 
 double radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
 
-/// alpha_phi and k_c of one friction angle from one tangent and one square root: the same
-/// operations, so the same bits, as dp_alpha and dp_kc.
+/// alpha_phi and k_c of one angle from one tangent and one square root (the plane-strain fits
+/// of Eqs. 30-32).
 struct Cone {
   double alpha, kc;
 };
@@ -22,15 +22,9 @@ Cone cone(double cohesion, double phi_degrees) {
 
 }  // namespace
 
-double dp_alpha(double angle_degrees) {
-  const double t = std::tan(radians(angle_degrees));
-  return std::sqrt(2.0) * t / std::sqrt(9.0 + 12.0 * t * t);
-}
+double dp_alpha(double angle_degrees) { return cone(0.0, angle_degrees).alpha; }
 
-double dp_kc(double cohesion, double phi_degrees) {
-  const double t = std::tan(radians(phi_degrees));
-  return 3.0 * std::sqrt(2.0) * cohesion / std::sqrt(9.0 + 12.0 * t * t);
-}
+double dp_kc(double cohesion, double phi_degrees) { return cone(cohesion, phi_degrees).kc; }
 
 DruckerPrager::DruckerPrager(const DruckerPragerParams& params)
     : p_(params), moduli_(ElasticModuli::from_young_poisson(params.E, params.nu)) {

@@ -80,6 +80,18 @@ std::string run_study_file(const Study& run) {
 
 namespace {
 
+/// Marks the run stopped in the catalogue. When that fails too (the same full disk), the run's
+/// own error must still reach the user: the row stays "running" with a dead pid, which the next
+/// `caldera run` takes over and resumes.
+void record_stop(catalog::Catalog* catalog, const std::string& id, const std::string& status,
+                 const std::string& error) {
+  if (catalog == nullptr) return;
+  try {
+    catalog->stop(id, status, error);
+  } catch (const std::exception&) {
+  }
+}
+
 /// The status a results file records ("running", "done", ...), or "" when there is none.
 std::string results_status(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "results.h5").string();
@@ -199,8 +211,11 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     try {
       if (!dir.empty()) {
         const std::string ckdir = ro.checkpoints.directory;
-        const bool resumable =
-            !options.fresh && (options.resume_any || prior == "running" || prior == "interrupted");
+        // A failed run resumes too: a full disk then costs nothing, and a numerical failure
+        // recurs from its last checkpoint as it would from the start. Only --fresh, or a run
+        // never attempted, starts over.
+        const bool resumable = !options.fresh && (options.resume_any || prior == "running" ||
+                                                  prior == "interrupted" || prior == "failed");
         if (resumable) {
           keep_interrupted = true;
           ResumePoint point = find_resume_point(ckdir, report.id);
@@ -229,10 +244,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       ro.resume = from ? &*from : nullptr;
       report.result = run_study(run, ro);
     } catch (const Interrupted& e) {
-      if (catalog) catalog->stop(report.id, "interrupted", e.what());
+      record_stop(catalog ? &*catalog : nullptr, report.id, "interrupted", e.what());
       throw;
     } catch (const std::exception& e) {
-      if (catalog) catalog->stop(report.id, keep_interrupted ? "interrupted" : "failed", e.what());
+      record_stop(catalog ? &*catalog : nullptr, report.id, keep_interrupted ? "interrupted" : "failed", e.what());
       if (runs.size() == 1) throw;
       report.outcome = Outcome::failed;
       report.error = e.what();

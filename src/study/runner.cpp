@@ -266,14 +266,15 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
   }
   std::vector<std::string> all = list_checkpoints(directory);
   for (auto it = all.rbegin(); it != all.rend(); ++it) {
-    io::Checkpoint c;
-    try {
-      c = io::read_checkpoint(*it);
-    } catch (const RunError& e) {
-      r.notices.push_back(std::string("skipping a damaged checkpoint: ") + e.what());
+    // Damage is what the SHA-256 shows (a missing or mismatched sidecar): such a file is set
+    // aside. A file that cannot be read at all (permissions, too many open files) is an error,
+    // not damage, and stops the resume instead of discarding a checkpoint that may be good.
+    if (const std::string damage = io::checkpoint_damage(*it); !damage.empty()) {
+      r.notices.push_back("skipping a damaged checkpoint: " + damage);
       std::filesystem::rename(*it, *it + ".damaged", ec);
       continue;
     }
+    io::Checkpoint c = io::read_checkpoint(*it);
     if (c.format_version != io::kCheckpointFormatVersion || c.code_version != CALDERA_VERSION) {
       throw RunError(*it + ": checkpoint written by caldera " + c.code_version + " (checkpoint format " +
                      std::to_string(c.format_version) + "); this is caldera " + CALDERA_VERSION + " (format " +
@@ -357,7 +358,10 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   Checkpointer checkpointer(options.checkpoints, ctx, writer ? &*writer : nullptr, wall_before, start);
   ctx.checkpoints = &checkpointer;
   const std::vector<std::unique_ptr<stage::Stage>> stages = make_stages(study.params);
-  if (first_stage > stages.size()) throw RunError("checkpoint: stage " + std::to_string(first_stage) + " does not exist");
+  if (resume != nullptr && (first_stage >= stages.size() || stages[first_stage]->name() != resume->stage)) {
+    throw RunError("checkpoint of run " + resume->run_id + ": its stage " + std::to_string(first_stage) + " (" +
+                   resume->stage + ") is not this run's");
+  }
   for (std::size_t k = 0; k < first_stage; ++k) result.stages.emplace_back(stages[k]->name());
   try {
     for (std::size_t k = first_stage; k < stages.size(); ++k) {
@@ -382,8 +386,9 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   } catch (const Interrupted& e) {
     try {
       if (writer) writer->interrupt(load_curve_columns(ctx.curve), e.what());
-    } catch (const RunError& also) {
-      throw RunError(std::string(e.what()) + "; the results file was not marked interrupted: " + also.what());
+    } catch (const RunError& also) {  // still an interruption, with its checkpoint
+      throw Interrupted(e.signal(), std::string(e.what()) + "; the results file was not marked interrupted: " +
+                                        also.what());
     }
     throw;
   }

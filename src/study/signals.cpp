@@ -7,10 +7,7 @@ namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
 
-extern "C" void on_stop(int signal) {
-  g_signal = signal;
-  std::signal(signal, SIG_DFL);  // a second one stops the process at once
-}
+extern "C" void on_stop(int signal) { g_signal = signal; }
 
 }  // namespace
 

@@ -1,8 +1,8 @@
 #pragma once
 // SIGINT and SIGTERM as requests to stop: the handler only records the signal; the running
-// stage finishes its step, the runner writes a checkpoint and throws Interrupted. A second
-// signal of the same kind, after the first was seen, takes the default action (so a second
-// Ctrl-C still stops a process that is stuck).
+// stage finishes its step, the runner writes a checkpoint and throws Interrupted. A repeated
+// signal changes nothing (`caldera run --jobs` forwards its own to its workers, which may have
+// had it already); SIGKILL stops a process at once, and its last checkpoint stays.
 
 namespace caldera {
 
