@@ -9,6 +9,12 @@ endif()
 option(CALDERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CALDERA_BUILD_TESTS "Build the test suite" ON)
 option(CALDERA_BUILD_BENCH "Build the benchmarks" ON)
+# The soil sweep works on four neighbours at once; with -march=native they fill one AVX2 or
+# AVX-512 register instead of two SSE2 ones. The results are the same bits either way (the lane
+# count is fixed in the code and FMA contraction is off), but a native binary runs only on CPUs
+# with the build machine's instruction set: turn this off to build on a cluster's login node
+# for compute nodes of another generation.
+option(CALDERA_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -36,9 +42,14 @@ file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/caldera_migrations.inc CONTE
 
 # Bitwise reproducibility: never fuse a*b+c into an FMA behind our back, whatever -march says.
 # -Wno-restrict: GCC 12 reports std::string concatenation as an overlapping memcpy at -O2 and
-# above (GCC bug 105651, a false positive in char_traits::copy).
-set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
+# above (GCC bug 105651, a false positive in char_traits::copy). -Wno-psabi: the notes on how a
+# 32-byte vector argument is passed without AVX concern only inline functions inside one file.
+set(CALDERA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict -Wno-psabi)
 set(CALDERA_FP_FLAGS -ffp-contract=off -fno-fast-math)
+
+if(CALDERA_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 if(CALDERA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

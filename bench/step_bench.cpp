@@ -10,15 +10,23 @@
 //   MillionParticles         memory: a 2000 x 500 elastic box (1,000,000 soil particles).
 // Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true and read the
 // medians; each benchmark takes 1 and 2 threads as its argument.
+//
+// Making the lowered critical-state box takes about a minute. With CALDERA_BENCH_CACHE set to
+// a directory, the state is saved there as a checkpoint after it is first made and read back on
+// later invocations (the same positions, stresses and neighbour list): handy while tuning, but
+// the cache belongs to one build and one scene file; delete it when either changes.
 
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 
 #include "core/params.hpp"
+#include "io/checkpoint.hpp"
 #include "stage/geostatic.hpp"
 #include "study/runner.hpp"
 #include "study/study.hpp"
@@ -95,13 +103,51 @@ Lowered& lowered(int threads, bool verlet) {
       std::string(CALDERA_WORKFLOWS) + "/paper_critical_state_box.toml",
       {"numerics.threads=" + std::to_string(threads), "stages.lowering.delta_max=0.003", "stages.lowering.ramp=0.0005",
        verlet ? "numerics.skin=0.1" : "numerics.skin=0"});
-  // Run the geostatic and lowering stages through the runner's own assembly, then keep going.
   slot->a = caldera::assemble(slot->study.params);
-  caldera::stage::Metrics metrics;
-  caldera::stage::RunContext ctx{slot->study.params, slot->a.scene, *slot->a.sim, metrics, nullptr, nullptr, {}};
-  for (const auto& s : caldera::make_stages(slot->study.params)) {
-    if (s->name() == "analysis") break;
-    s->run(ctx);
+  caldera::sph::Simulation& sim = *slot->a.sim;
+  const char* cache_dir = std::getenv("CALDERA_BENCH_CACHE");
+  const std::string cache = cache_dir == nullptr ? std::string()
+                                                 : std::string(cache_dir) + "/lowered_" + std::to_string(threads) +
+                                                       (verlet ? "_verlet" : "_every_step") + ".h5";
+  if (!cache.empty() && std::filesystem::exists(cache)) {
+    caldera::io::Checkpoint c = caldera::io::read_checkpoint(cache);
+    for (std::size_t b = 0; b < sim.bodies().size(); ++b) {
+      sim.bodies()[b].vx = c.bodies[b].vx;
+      sim.bodies()[b].vy = c.bodies[b].vy;
+    }
+    sim.numerics().damping = c.damping;
+    caldera::sph::NeighbourState ns;
+    ns.built = c.neighbours_built;
+    ns.last_sort = c.last_sort;
+    ns.builds = c.list_builds;
+    ns.ref_x = std::move(c.ref_x);
+    ns.ref_y = std::move(c.ref_y);
+    sim.restore(std::move(c.particles), c.step, c.time, std::move(ns));
+  } else {
+    // Run the geostatic and lowering stages through the runner's own assembly, then keep going.
+    caldera::stage::Metrics metrics;
+    caldera::stage::RunContext ctx{slot->study.params, slot->a.scene, sim, metrics, nullptr, nullptr, {}};
+    for (const auto& s : caldera::make_stages(slot->study.params)) {
+      if (s->name() == "analysis") break;
+      s->run(ctx);
+    }
+    if (!cache.empty()) {
+      caldera::io::Checkpoint c;
+      c.run_id = "bench";
+      c.step = sim.steps();
+      c.time = sim.time();
+      c.damping = sim.numerics().damping;
+      c.particles = sim.particles();
+      for (const caldera::sph::Body& b : sim.bodies()) c.bodies.push_back({b.name, b.vx, b.vy, b.fx, b.fy});
+      const caldera::sph::NeighbourState& ns = sim.neighbour_state();
+      c.neighbours_built = ns.built;
+      c.last_sort = ns.last_sort;
+      c.list_builds = ns.builds;
+      c.ref_x = ns.ref_x;
+      c.ref_y = ns.ref_y;
+      std::filesystem::create_directories(cache_dir);
+      caldera::io::write_checkpoint(cache, c);
+    }
   }
   slot->trapdoor = slot->a.scene.trapdoor;
   return *slot;

@@ -45,11 +45,19 @@ DruckerPrager::DruckerPrager(const DruckerPragerParams& params)
 }
 
 std::vector<std::string> DruckerPrager::state_variables() const {
-  return {"ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi", "psi"};
+  return {"ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi", "psi", "alpha_phi", "k_c", "alpha_psi"};
+}
+
+std::vector<std::string> DruckerPrager::state_units() const {
+  return {"", "", "", "", "", "degrees", "degrees", "", "Pa", ""};
 }
 
 std::vector<double> DruckerPrager::initial_state() const {
-  return {0.0, 0.0, 0.0, 0.0, 0.0, p_.phi0, p_.psi0};
+  // friction(0) rather than phi0: phir + (phi0 - phir) need not round to phi0, and the state
+  // must hold exactly what friction() gives for the state's own eps_acc.
+  const double phi = friction(0.0), psi = dilatancy(0.0);
+  const Cone k = cone(p_.c, phi);
+  return {0.0, 0.0, 0.0, 0.0, 0.0, phi, psi, k.alpha, k.kc, dp_alpha(psi)};
 }
 
 double DruckerPrager::friction(double eps_acc) const {
@@ -72,67 +80,100 @@ double DruckerPrager::yield(const Sym3& s, double phi_degrees) const {
 
 Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double> state) const {
   const Sym3 trial = stress + moduli_.stress_increment(de);
-  const double eps_acc = state[kEpAcc];
-  const double phi_n = friction(eps_acc);
-  const double f_trial = yield(trial, phi_n);
+  // The cone of the particle's current friction angle, kept in its state: most particles stay
+  // elastic in a step and need no tangent and no exponential at all.
+  const double alpha_n = state[kAlphaPhi], kc_n = state[kKc];
+  const double f_trial = trial.deviator().norm() + alpha_n * trial.trace() - kc_n;  // yield(trial, phi_n)
   if (f_trial <= 0.0) return trial;
 
   const double G = moduli_.G, K = moduli_.K;
   const Sym3 s_trial = trial.deviator();
   const double q_trial = s_trial.norm();  // sqrt(2 J2)
   const double i1_trial = trial.trace();
-  const double alpha_psi = dp_alpha(dilatancy(eps_acc));
+  const double alpha_psi = state[kAlphaPsi];  // dp_alpha(dilatancy(eps_acc))
   // Unit deviatoric flow direction (zero when the trial deviator vanishes: pure volumetric).
   const Sym3 n = q_trial > 0.0 ? (1.0 / q_trial) * s_trial : Sym3{};
   const Sym3 ep_n{state[kEpXX], state[kEpYY], state[kEpZZ], state[kEpXY]};
   const Sym3 m = n + alpha_psi * Sym3::identity();  // dQ/dsigma
 
   // Yield function at the end of the step for a plastic multiplier dl, with phi softened by the
-  // plastic strain that dl implies.
-  const auto g = [&](double dl) {
-    const Cone k = cone(p_.c, friction((ep_n + dl * m).norm()));
-    return (q_trial - 2.0 * G * dl) + k.alpha * (i1_trial - 9.0 * K * alpha_psi * dl) - k.kc;
+  // plastic strain that dl implies; `at` receives that phi and its cone.
+  struct Softened {
+    double phi;
+    Cone k;
+  };
+  const auto g = [&](double dl, Softened& at) {
+    at.phi = friction((ep_n + dl * m).norm());
+    at.k = cone(p_.c, at.phi);
+    return (q_trial - 2.0 * G * dl) + at.k.alpha * (i1_trial - 9.0 * K * alpha_psi * dl) - at.k.kc;
   };
   const double dl_apex = q_trial / (2.0 * G);  // the deviator vanishes here
   Sym3 result;
   Sym3 dep;
   // Without softening g is linear in dl: the closed-form return.
-  const double dl_linear = f_trial / (2.0 * G + 9.0 * K * dp_alpha(phi_n) * alpha_psi);
-  const bool cone = q_trial > 0.0 && (p_.softening ? g(dl_apex) <= 0.0 : dl_linear <= dl_apex);
-  if (cone) {
-    double dl = dl_linear;
-    if (p_.softening) {
-      // g(0) > 0 >= g(dl_apex): regula falsi with the Illinois modification on the bracket,
-      // keeping the end where g <= 0 (never outside the surface). It stops once that end is
-      // within 1e-12 of the stress scale of the surface, typically after 3 to 6 evaluations.
-      const double tol = 1e-12 * (q_trial + std::abs(dp_alpha(phi_n) * i1_trial) + dp_kc(p_.c, phi_n));
-      double lo = 0.0, hi = dl_apex, g_lo = f_trial, g_hi = g(dl_apex);
-      int side = 0;
-      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi && g_hi < -tol; ++it) {
-        double x = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-        const double gx = g(x);
-        if (gx > 0.0) {
-          lo = x;
-          g_lo = gx;
-          if (side == 1) g_hi *= 0.5;
-          side = 1;
-        } else {
-          hi = x;
-          g_hi = gx;
-          if (side == -1) g_lo *= 0.5;
-          side = -1;
-        }
+  const double dl_linear = f_trial / (2.0 * G + 9.0 * K * alpha_n * alpha_psi);
+  Softened at_hi{};
+  double dl = dl_linear;
+  bool cone_return = q_trial > 0.0 && dl_linear <= dl_apex;
+  if (q_trial > 0.0 && p_.softening) {
+    // The return stops at a dl with g(dl) in [-tol, 0]: on or just inside the softened
+    // surface, never outside it, within 1e-12 of the stress scale.
+    const double tol = 1e-12 * (q_trial + std::abs(alpha_n * i1_trial) + kc_n);
+    // g(0) = f_trial > 0. One step softens phi very little, so g is nearly linear: secant
+    // steps from the linear return (through the last two points where g > 0, aimed at
+    // -tol/2, the middle of the window) usually end in two evaluations.
+    double lo = 0.0, g_lo = f_trial, hi = dl_apex, g_hi = 0.0;
+    bool bracketed = false;
+    double x = dl_linear;
+    for (int it = 0; it < 8 && x > lo && x < dl_apex; ++it) {
+      Softened at_x;
+      const double gx = g(x, at_x);
+      if (gx <= 0.0) {
+        hi = x;
+        g_hi = gx;
+        at_hi = at_x;
+        bracketed = true;
+        break;
       }
-      dl = hi;
+      const double slope = (g_lo - gx) / (x - lo);  // -dg/ddl; not positive where g is not falling
+      lo = x;
+      g_lo = gx;
+      x = lo + (g_lo + 0.5 * tol) / slope;
     }
+    // Otherwise the bracket's upper end is the apex's dl; the return goes to the apex when even
+    // there g > 0.
+    if (!bracketed) g_hi = g(dl_apex, at_hi);
+    cone_return = g_hi <= 0.0;
+    // Regula falsi with the Illinois modification on [lo, hi], keeping the end where g <= 0,
+    // until that end is within tol of the surface.
+    int side = 0;
+    for (int it = 0; cone_return && it < 200 && hi - lo > 1e-15 * hi && g_hi < -tol; ++it) {
+      double xr = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+      if (!(xr > lo && xr < hi)) xr = 0.5 * (lo + hi);
+      Softened at_x;
+      const double gx = g(xr, at_x);
+      if (gx > 0.0) {
+        lo = xr;
+        g_lo = gx;
+        if (side == 1) g_hi *= 0.5;
+        side = 1;
+      } else {
+        hi = xr;
+        g_hi = gx;
+        at_hi = at_x;
+        if (side == -1) g_lo *= 0.5;
+        side = -1;
+      }
+    }
+    dl = hi;
+  }
+  if (cone_return) {
     result = trial - dl * (2.0 * G * n + 3.0 * K * alpha_psi * Sym3::identity());
     dep = dl * m;
   } else {
     // Return to the apex: zero deviator, I1 = k_c/alpha_phi (c cot(phi)); with no friction and
     // no cohesion the material carries no deviator and keeps its mean stress.
-    const double a = dp_alpha(phi_n);
-    const double p_apex = a > 0.0 ? dp_kc(p_.c, phi_n) / (3.0 * a) : i1_trial / 3.0;
+    const double p_apex = alpha_n > 0.0 ? kc_n / (3.0 * alpha_n) : i1_trial / 3.0;
     result = p_apex * Sym3::identity();
     const double p_trial = i1_trial / 3.0;
     dep = (1.0 / (2.0 * G)) * s_trial + ((p_trial - p_apex) / (3.0 * K)) * Sym3::identity();
@@ -143,9 +184,16 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   state[kEpZZ] = ep.zz;
   state[kEpXY] = ep.xy;
   state[kEpAcc] = ep.norm();
-  state[kPhi] = friction(state[kEpAcc]);
-  state[kPsi] = dilatancy(state[kEpAcc]);
+  const double phi = friction(state[kEpAcc]);
+  state[kPhi] = phi;
+  const double psi = dilatancy(state[kEpAcc]);
+  state[kPsi] = psi;
+  // After a softened return to the cone, ep = ep_n + hi m is the strain g(hi) was evaluated
+  // at, so its phi and cone are already known; they are recomputed only when they are not.
+  const Cone k = cone_return && p_.softening && at_hi.phi == phi ? at_hi.k : cone(p_.c, phi);
+  state[kAlphaPhi] = k.alpha;
+  state[kKc] = k.kc;
+  state[kAlphaPsi] = dp_alpha(psi);
   return result;
 }
-
 }  // namespace caldera::material

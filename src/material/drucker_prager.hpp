@@ -8,8 +8,9 @@
 //
 // The update is a return to the yield surface in closed form along the plastic potential's
 // gradient, d eps_p = dlambda (s/|s| + alpha_psi 1): the flow direction uses psi at the start
-// of the step, and dlambda is found (bracketed bisection) so that the stress ends on the
-// surface of the softened phi at the end of the step, never outside it. When the return to
+// of the step, and dlambda is found so that the stress ends on the surface of the softened phi
+// at the end of the step, never outside it (secant steps from the closed-form return of the
+// unsoftened cone, then a bracketed regula falsi if those do not settle it). When the return to
 // the cone would flip the deviator, the stress returns to the apex I1 = k_c/alpha_phi
 // (tension cut-off; the zero stress for c = 0).
 
@@ -40,9 +41,12 @@ class DruckerPrager final : public Material {
 
   std::string_view name() const override { return "drucker-prager"; }
   /// ep_xx, ep_yy, ep_zz, ep_xy: accumulated plastic strain tensor; ep_acc: its Frobenius
-  /// norm; phi, psi: the current angles (degrees), kept for outputs.
+  /// norm; phi, psi: the current angles (degrees); alpha_phi, k_c: the yield cone of phi
+  /// (Eq. 30), alpha_psi: the potential's slope of psi (Eq. 32). The last three are
+  /// functions of phi and psi, kept so that a step needs no tangent for a particle that stays
+  /// elastic; they are exactly what dp_alpha and dp_kc give.
   std::vector<std::string> state_variables() const override;
-  std::vector<std::string> state_units() const override { return {"", "", "", "", "", "degrees", "degrees"}; }
+  std::vector<std::string> state_units() const override;
   std::vector<double> initial_state() const override;
   ElasticModuli moduli() const override { return moduli_; }
   Sym3 update(const Sym3& stress, const Sym3& de, std::span<double> state) const override;
@@ -53,7 +57,7 @@ class DruckerPrager final : public Material {
   /// The yield function F of Eq. 29 for a stress and a friction angle (degrees).
   double yield(const Sym3& stress, double phi_degrees) const;
 
-  enum State : std::size_t { kEpXX, kEpYY, kEpZZ, kEpXY, kEpAcc, kPhi, kPsi, kCount };
+  enum State : std::size_t { kEpXX, kEpYY, kEpZZ, kEpXY, kEpAcc, kPhi, kPsi, kAlphaPhi, kKc, kAlphaPsi, kCount };
 
  private:
   DruckerPragerParams p_;

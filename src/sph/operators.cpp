@@ -1,6 +1,11 @@
 #include "sph/operators.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
 
 #include "sph/kernel.hpp"
 
@@ -62,34 +67,23 @@ Mat2 correction_inverse(const Mat2& m, bool enabled) {
 
 namespace {
 
-/// One sweep over the soil particles' neighbours computing the velocity gradient and
-/// continuity (kGradient) and/or the momentum sum (kMomentum). Fused, each pair's neighbour
-/// data is loaded once; every sum keeps its own order and arithmetic, so the fused sweep gives
-/// the same bits as the two separate ones.
-template <bool kGradient, bool kMomentum, bool kFactors>
-void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, const Numerics& num, StepFields& f) {
+/// The plain gather over the soil particles' neighbours, one pair at a time in list order,
+/// computing the velocity gradient and continuity (kGradient) or the momentum sum (kMomentum)
+/// with the list's factors: the reference that the lane sweep of soil_rates is tested against.
+template <bool kGradient, bool kMomentum>
+void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
   const std::size_t n = p.n_soil;
-  const WendlandC2 kernel(num.h);
 #pragma omp parallel for num_threads(num.threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Mat2 m, g, dm;  // correction matrix, velocity gradient sum, mass-weighted sum for continuity
     double ax = 0.0, ay = 0.0;
-    // Particle i's values in registers: `factors` may point into any double array as far as the
-    // compiler knows, and would make it reload them after every store.
     const Side si = side(p, f, i);
     for (std::size_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = nl.index[k];
       const Side sj = side(p, f, j);
-      double fk;
-      if constexpr (kFactors) {  // as NeighbourSearch::update_factors computes it
-        const double rx = si.x - sj.x, ry = si.y - sj.y;
-        fk = kernel.gradient_factor(std::sqrt(rx * rx + ry * ry));
-        factors[k] = fk;
-      } else {
-        fk = nl.factor[k];
-      }
+      const double fk = nl.factor[k];
       // A pair in the Verlet skin, beyond the support: every term it would add is an exact
-      // zero, which changes no sum (each starts at +0), so skipping it changes no bit.
+      // zero, which changes no sum (each starts at +0).
       if (fk == 0.0) continue;
       if constexpr (kGradient) {
         const double ex = sj.x - si.x;
@@ -144,15 +138,162 @@ void soil_sweep(const Particles& p, const NeighbourList& nl, double* factors, co
 }  // namespace
 
 void velocity_gradient(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<true, false, false>(p, nl, nullptr, num, f);
+  soil_sweep<true, false>(p, nl, num, f);
 }
 
 void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<false, true, false>(p, nl, nullptr, num, f);
+  soil_sweep<false, true>(p, nl, num, f);
 }
 
+namespace {
+
+// Four neighbours at a time, in GCC's generic vectors. The compiler maps them onto whatever the
+// target offers (one AVX2 or AVX-512 register, or two SSE2 ones); every operation is IEEE
+// arithmetic lane by lane, so the results depend on the fixed lane count, never on the
+// instruction set or the thread count.
+using V = double __attribute__((vector_size(32)));
+using Mask = std::int64_t __attribute__((vector_size(32)));
+
+inline V load(const double* a) {
+  V v;
+  std::memcpy(&v, a, sizeof v);
+  return v;
+}
+
+inline V root(V v) {
+#ifdef __AVX__
+  return _mm256_sqrt_pd(v);
+#else
+  return V{std::sqrt(v[0]), std::sqrt(v[1]), std::sqrt(v[2]), std::sqrt(v[3])};
+#endif
+}
+
+/// The sum of the lanes, always in the order (0 + 1) + (2 + 3).
+inline double total(V v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+/// Rows a0..a3 of a 4 x 4 block become its columns.
+inline void transpose(V& a0, V& a1, V& a2, V& a3) {
+  const V t0 = __builtin_shuffle(a0, a1, Mask{0, 4, 2, 6});
+  const V t1 = __builtin_shuffle(a0, a1, Mask{1, 5, 3, 7});
+  const V t2 = __builtin_shuffle(a2, a3, Mask{0, 4, 2, 6});
+  const V t3 = __builtin_shuffle(a2, a3, Mask{1, 5, 3, 7});
+  a0 = __builtin_shuffle(t0, t2, Mask{0, 1, 4, 5});
+  a1 = __builtin_shuffle(t1, t3, Mask{0, 1, 4, 5});
+  a2 = __builtin_shuffle(t0, t2, Mask{2, 3, 6, 7});
+  a3 = __builtin_shuffle(t1, t3, Mask{2, 3, 6, 7});
+}
+
+/// Field `offset` (a multiple of 4) of the four records, as four lanes each of the next four fields.
+inline void gather(const SweepRecord* rec, const std::uint32_t (&j)[4], std::size_t offset, V& a, V& b, V& c, V& d) {
+  a = load(reinterpret_cast<const double*>(rec + j[0]) + offset);
+  b = load(reinterpret_cast<const double*>(rec + j[1]) + offset);
+  c = load(reinterpret_cast<const double*>(rec + j[2]) + offset);
+  d = load(reinterpret_cast<const double*>(rec + j[3]) + offset);
+  transpose(a, b, c, d);
+}
+
+void pack_records(const Particles& p, const Numerics& num, StepFields& f) {
+  const std::size_t n = p.size();
+  f.records.resize(n);
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    f.records[i] = {p.x[i],      p.y[i],       p.vx[i],     p.vy[i],         p.sxx[i],   p.syy[i],
+                    p.sxy[i],    f.inv_rho[i], f.sound[i],  p.rho[i],        f.volume[i], p.mass[i]};
+  }
+}
+
+}  // namespace
+
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
-  soil_sweep<true, true, true>(p, nl, nl.factor.data(), num, f);
+  pack_records(p, num, f);
+  const SweepRecord* rec = f.records.data();
+  const std::size_t n = p.n_soil;
+  const WendlandC2 kernel(num.h);
+  // F(r) = -5 alpha t^3 / h^2 with t = 1 - q/2, in WendlandC2::gradient_factor's order.
+  const double h = num.h, inv_h = 1.0 / h, c5 = -5.0 * kernel.alpha(), eps2 = 0.01 * h * h;
+  const double alpha_visc = num.alpha_visc, beta_visc = num.beta_visc;
+  const Mask lane{0, 1, 2, 3};
+  const V zero{};
+#pragma omp parallel for num_threads(num.threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const SweepRecord ri = rec[i];
+    // Lane sums: correction matrix M (symmetric: a, b = c, d), velocity-gradient sum G,
+    // mass-weighted sum Dm for continuity, momentum.
+    V ma{}, mb{}, md{}, ga{}, gb{}, gc{}, gd{}, da{}, db{}, dc{}, dd{}, ax{}, ay{};
+    const std::size_t end = nl.offset[i + 1];
+    for (std::size_t k = nl.offset[i]; k < end; k += 4) {
+      const std::size_t left = end - k;
+      // Past the row's end a lane reads particle i itself and is switched off below.
+      std::uint32_t j[4];
+      for (std::size_t l = 0; l < 4; ++l) j[l] = l < left ? nl.index[k + l] : static_cast<std::uint32_t>(i);
+      V x, y, vx, vy, sxx, syy, sxy, inv_rho, sound, rho, vol, mass;
+      gather(rec, j, 0, x, y, vx, vy);
+      gather(rec, j, 4, sxx, syy, sxy, inv_rho);
+      gather(rec, j, 8, sound, rho, vol, mass);
+
+      const V rx = ri.x - x, ry = ri.y - y;  // x_i - x_j
+      const V r2 = rx * rx + ry * ry;
+      const V q = root(r2) * inv_h;
+      const V t = 1.0 - 0.5 * q;
+      const Mask live = (q < 2.0) & (lane < static_cast<std::int64_t>(left));
+      const V fk = live ? c5 * t * t * t * inv_h * inv_h : zero;  // skin pairs and spare lanes: 0
+      if (left >= 4) {
+        std::memcpy(&nl.factor[k], &fk, sizeof fk);
+      } else {
+        for (std::size_t l = 0; l < left; ++l) nl.factor[k + l] = fk[l];
+      }
+      const V gx = fk * rx, gy = fk * ry;  // grad_i W_ij
+
+      // M = sum V_j (x_j - x_i) (x) grad_i W_ij, with x_j - x_i = -(x_i - x_j).
+      const V wx = vol * rx, wy = vol * ry;
+      ma -= wx * gx;
+      mb -= wx * gy;
+      md -= wy * gy;
+      const V dvx = vx - ri.vx, dvy = vy - ri.vy;  // v_j - v_i
+      const V ux = vol * dvx, uy = vol * dvy;
+      ga += ux * gx;
+      gb += ux * gy;
+      gc += uy * gx;
+      gd += uy * gy;
+      const V sx = mass * dvx, sy = mass * dvy;
+      da -= sx * gx;
+      db -= sx * gy;
+      dc -= sy * gx;
+      dd -= sy * gy;
+
+      // Momentum: [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij, Pi_ij (Eq. A.9)
+      // only where the pair approaches (v_ij . x_ij < 0), as a select rather than a branch.
+      const V kk = ri.inv_rho * inv_rho;
+      const V txx = ri.sxx + sxx, tyy = ri.syy + syy, txy = ri.sxy + sxy;
+      V tx = kk * (txx * gx + txy * gy);
+      V ty = kk * (txy * gx + tyy * gy);
+      const V vr = (ri.vx - vx) * rx + (ri.vy - vy) * ry;
+      const V mu = h * vr / (r2 + eps2);
+      const V c = 0.5 * (ri.sound + sound);
+      const V rho_mean = 0.5 * (ri.rho + rho);
+      const V pi = vr < 0.0 ? (-alpha_visc * c * mu + beta_visc * mu * mu) / rho_mean : zero;
+      tx -= pi * gx;
+      ty -= pi * gy;
+      ax += mass * tx;
+      ay += mass * ty;
+    }
+    const double mb_total = total(mb);
+    const Mat2 l = correction_inverse({total(ma), mb_total, mb_total, total(md)}, num.kernel_correction);
+    const double g_a = total(ga), g_b = total(gb), g_c = total(gc), g_d = total(gd);
+    // grad v = G L, row-major: (grad v)_ab = dv_a/dx_b.
+    const double vxx = g_a * l.a + g_b * l.c;
+    const double vxy = g_a * l.b + g_b * l.d;
+    const double vyx = g_c * l.a + g_d * l.c;
+    const double vyy = g_c * l.b + g_d * l.d;
+    f.dxx[i] = vxx;
+    f.dyy[i] = vyy;
+    f.dxy[i] = 0.5 * (vxy + vyx);
+    f.wxy[i] = 0.5 * (vxy - vyx);
+    // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
+    f.drho[i] = total(da) * l.a + total(db) * l.c + total(dc) * l.b + total(dd) * l.d;
+    f.ax[i] = total(ax) + num.gx - num.damping * ri.vx;
+    f.ay[i] = total(ay) + num.gy - num.damping * ri.vy;
+  }
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

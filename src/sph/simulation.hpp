@@ -49,8 +49,18 @@ struct NeighbourState {
   std::vector<double> ref_x, ref_y;  ///< positions at the last build
 };
 
+/// What the soil sweep reads of one neighbour, packed so that a neighbour costs three aligned
+/// 32-byte loads rather than twelve scattered ones; filled once per step after the boundary
+/// particles' stress and velocity are extrapolated.
+struct alignas(32) SweepRecord {
+  double x, y, vx, vy;
+  double sxx, syy, sxy, inv_rho;
+  double sound, rho, volume, mass;
+};
+
 /// Per-particle quantities of one step that are not state (recomputed every step).
 struct StepFields {
+  std::vector<SweepRecord> records;
   std::vector<double> volume, inv_rho, sound;  // m/rho, 1/rho, sqrt(E/rho)
   std::vector<double> ax, ay, drho;            // accelerations, density rate
   std::vector<double> dxx, dyy, dxy, wxy;      // strain rate d and spin omega_xy

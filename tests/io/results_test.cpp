@@ -100,11 +100,13 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
     EXPECT_GT(x.size(), 0u);
     for (const char* field : {"y",     "z",     "vx",    "vy",    "sxx",    "syy",          "szz",
                               "sxy",   "rho",   "exx",   "eyy",   "exy",    "shear_strain", "omega_xy",
-                              "ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi",          "psi"}) {
+                              "ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi",          "psi",
+                              "alpha_phi", "k_c", "alpha_psi"}) {
       EXPECT_EQ(io::read_doubles(g.get(), field, h5).size(), x.size()) << field;
     }
     EXPECT_EQ(units_of(g.get(), "sxx", h5), "Pa");
     EXPECT_EQ(units_of(g.get(), "phi", h5), "degrees");
+    EXPECT_EQ(units_of(g.get(), "k_c", h5), "Pa");
     EXPECT_EQ(units_of(g.get(), "omega_xy", h5), "1/s");
     EXPECT_TRUE(io::has_link(g.get(), "kind"));
     EXPECT_TRUE(io::has_link(g.get(), "id"));
@@ -129,7 +131,7 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
     ++items;
   }
   EXPECT_EQ(items,
-            2u * (3u + 10u + 1u + 1u + 7u + 2u));  // geometry, fields, eps_s, omega, state, kind and id
+            2u * (3u + 10u + 1u + 1u + 10u + 2u));  // geometry, fields, eps_s, omega, state, kind and id
 }
 
 TEST_F(ResultsTest, AFailedRunKeepsWhatItWroteAndSaysSo) {

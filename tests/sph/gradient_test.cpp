@@ -94,26 +94,53 @@ TEST(CorrectedGradient, SingularMatrixFallsBackToIdentity) {
   EXPECT_DOUBLE_EQ(inv.d, 2.0);
 }
 
-TEST(SoilRates, TheFusedSweepGivesTheSeparateSweepsBits) {
+TEST(SoilRates, TheLaneSweepMatchesThePairByPairGathersToRoundOff) {
   Evaluated e = evaluate(kField, true, 0.2, true);
   Particles& p = e.p;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (std::size_t i = 0; i < p.size(); ++i) p.set_stress(i, {1e4 * u(rng), 1e4 * u(rng), 1e4 * u(rng), 1e3 * u(rng)});
+  // Velocities with a part that is not linear, so that the viscosity acts on some pairs only.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] += 0.1 * u(rng);
+    p.vy[i] += 0.1 * u(rng);
+  }
   const WendlandC2 kernel(0.006);
   NeighbourSearch search;
   NeighbourList nl;
-  search.build(p, kernel, 1, nl);
-  Numerics num{.h = 0.006, .dt = 1e-6, .young = 1e7, .threads = 2, .gy = -9.81, .damping = 3.0};
-  StepFields separate, fused;
+  // A list with a skin, so that some listed pairs lie beyond the support.
+  search.build_pairs(p.x, p.y, p.n_soil, kernel.support() + 0.3 * 0.006, 1, nl);
+  NeighbourSearch::update_factors(p, kernel, 1, nl);
+  const std::vector<double> factors = nl.factor;
+  std::size_t skin_pairs = 0;
+  for (double fk : factors) skin_pairs += fk == 0.0 ? 1 : 0;
+  ASSERT_GT(skin_pairs, 0u);
+  Numerics num{.h = 0.006, .dt = 1e-6, .young = 1e7, .threads = 1, .gy = -9.81, .damping = 3.0};
+  StepFields separate, one, two;
   ops::particle_quantities(p, num, separate);
-  ops::particle_quantities(p, num, fused);
   ops::velocity_gradient(p, nl, num, separate);
   ops::momentum(p, nl, num, separate);
-  ops::soil_rates(p, nl, num, fused);
+  ops::particle_quantities(p, num, one);
+  std::fill(nl.factor.begin(), nl.factor.end(), -1.0);
+  ops::soil_rates(p, nl, num, one);
+  // The soil rows' factors, recomputed in the sweep, are update_factors' bits.
+  for (std::size_t k = 0; k < nl.offset[p.n_soil]; ++k) ASSERT_EQ(nl.factor[k], factors[k]) << k;
+  num.threads = 2;
+  ops::particle_quantities(p, num, two);
+  ops::soil_rates(p, nl, num, two);
   for (auto field : {&StepFields::ax, &StepFields::ay, &StepFields::drho, &StepFields::dxx, &StepFields::dyy,
                      &StepFields::dxy, &StepFields::wxy}) {
-    EXPECT_EQ(separate.*field, fused.*field);
+    const std::vector<double>& a = separate.*field;
+    const std::vector<double>& b = one.*field;
+    double scale = 0.0, worst = 0.0;
+    for (std::size_t i = 0; i < p.n_soil; ++i) {
+      scale = std::max(scale, std::abs(a[i]));
+      worst = std::max(worst, std::abs(a[i] - b[i]));
+    }
+    // The lane sums reorder each sum of about 30 terms: round-off of a few 1e-16 of the scale.
+    EXPECT_GT(scale, 0.0);
+    EXPECT_LE(worst, 1e-13 * scale);
+    EXPECT_EQ(b, two.*field) << "one and two threads differ";
   }
 }
 
