@@ -13,11 +13,12 @@ double radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
 /// of Eqs. 30-32).
 struct Cone {
   double alpha, kc;
+  double t, root;  ///< tan(phi) and sqrt(9 + 12 tan^2 phi), for the derivatives
 };
 Cone cone(double cohesion, double phi_degrees) {
   const double t = std::tan(radians(phi_degrees));
   const double root = std::sqrt(9.0 + 12.0 * t * t);
-  return {std::sqrt(2.0) * t / root, 3.0 * std::sqrt(2.0) * cohesion / root};
+  return {std::sqrt(2.0) * t / root, 3.0 * std::sqrt(2.0) * cohesion / root, t, root};
 }
 
 }  // namespace
@@ -74,7 +75,7 @@ double DruckerPrager::dilatancy(double eps_acc) const {
 
 double DruckerPrager::yield(const Sym3& s, double phi_degrees) const {
   // The cone at phi0 is computed once (the same operations, so the same bits).
-  const Cone k = phi_degrees == p_.phi0 ? Cone{alpha0_, kc0_} : cone(p_.c, phi_degrees);
+  const Cone k = phi_degrees == p_.phi0 ? Cone{alpha0_, kc0_, 0.0, 0.0} : cone(p_.c, phi_degrees);
   return s.deviator().norm() + k.alpha * s.trace() - k.kc;
 }
 
@@ -97,15 +98,30 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   const Sym3 m = n + alpha_psi * Sym3::identity();  // dQ/dsigma
 
   // Yield function at the end of the step for a plastic multiplier dl, with phi softened by the
-  // plastic strain that dl implies; `at` receives that phi and its cone.
+  // plastic strain that dl implies; `at` receives that strain, phi and its cone.
   struct Softened {
-    double phi;
+    Sym3 ep;
+    double eps, phi;
     Cone k;
   };
   const auto g = [&](double dl, Softened& at) {
-    at.phi = friction((ep_n + dl * m).norm());
+    at.ep = ep_n + dl * m;
+    at.eps = at.ep.norm();
+    at.phi = friction(at.eps);
     at.k = cone(p_.c, at.phi);
     return (q_trial - 2.0 * G * dl) + at.k.alpha * (i1_trial - 9.0 * K * alpha_psi * dl) - at.k.kc;
+  };
+  // -dg/ddl at the point `at` of dl: the elastic fall 2G + 9 K alpha_phi alpha_psi, less the
+  // cone's shrinking through dphi/ddl = dphi/deps deps/ddl, with dphi/deps = -(phi - phi_r)/eta_c.
+  const auto fall = [&](double dl, const Softened& at) {
+    const double r3 = at.k.root * at.k.root * at.k.root;
+    const double dt_dphi = (1.0 + at.k.t * at.k.t) * std::numbers::pi / 180.0;
+    const double dalpha = 9.0 * std::sqrt(2.0) / r3 * dt_dphi;
+    const double dkc = -36.0 * std::sqrt(2.0) * p_.c * at.k.t / r3 * dt_dphi;
+    const double dphi = -(at.phi - p_.phir) / p_.eta_c;
+    const double deps = at.eps > 0.0 ? at.ep.dot(m) / at.eps : m.norm();
+    return 2.0 * G + 9.0 * K * alpha_psi * at.k.alpha -
+           (dalpha * (i1_trial - 9.0 * K * alpha_psi * dl) - dkc) * dphi * deps;
   };
   const double dl_apex = q_trial / (2.0 * G);  // the deviator vanishes here
   Sym3 result;
@@ -119,9 +135,9 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
     // The return stops at a dl with g(dl) in [-tol, 0]: on or just inside the softened
     // surface, never outside it, within 1e-12 of the stress scale.
     const double tol = 1e-12 * (q_trial + std::abs(alpha_n * i1_trial) + kc_n);
-    // g(0) = f_trial > 0. One step softens phi very little, so g is nearly linear: secant
-    // steps from the linear return (through the last two points where g > 0, aimed at
-    // -tol/2, the middle of the window) usually end in two evaluations.
+    // g(0) = f_trial > 0. One step softens phi very little, so g is nearly linear: Newton
+    // steps from the linear return, aimed at -tol/2 (the middle of the window), usually end in
+    // two evaluations.
     double lo = 0.0, g_lo = f_trial, hi = dl_apex, g_hi = 0.0;
     bool bracketed = false;
     double x = dl_linear;
@@ -135,10 +151,9 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
         bracketed = true;
         break;
       }
-      const double slope = (g_lo - gx) / (x - lo);  // -dg/ddl; not positive where g is not falling
       lo = x;
       g_lo = gx;
-      x = lo + (g_lo + 0.5 * tol) / slope;
+      x = lo + (g_lo + 0.5 * tol) / fall(x, at_x);  // leaves the loop where g does not fall
     }
     // Otherwise the bracket's upper end is the apex's dl; the return goes to the apex when even
     // there g > 0.

@@ -2,13 +2,15 @@
 
 #include <cmath>
 
+#include "sph/parallel.hpp"
+
 namespace caldera::sph {
 
 void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
-                          const WendlandC2& kernel, const Numerics& num, const StepFields& f) {
+                          const WendlandC2& kernel, const Numerics& num, StepFields& f) {
   const std::size_t n = p.size();
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t b = p.n_soil; b < n; ++b) {
+  const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
+  parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
     double wsum = 0.0, sxx = 0.0, syy = 0.0, szz = 0.0, sxy = 0.0, vx = 0.0, vy = 0.0;
     for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
       const std::size_t d = nl.index[k];
@@ -40,7 +42,13 @@ void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vect
     } else {
       p.sxx[b] = p.syy[b] = p.szz[b] = p.sxy[b] = 0.0;
     }
-  }
+    SweepRecord& r = f.records[b];  // what the soil sweep reads of b
+    r.vx = p.vx[b];
+    r.vy = p.vy[b];
+    r.sxx = p.sxx[b];
+    r.syy = p.syy[b];
+    r.sxy = p.sxy[b];
+  });
 }
 
 void apply_body_velocities(Particles& p, const std::vector<Body>& bodies) {

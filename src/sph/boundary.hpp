@@ -18,9 +18,10 @@ namespace caldera::sph {
 /// body's normal velocity plus the tangential part of the Shepard average of the soil velocity,
 /// so that the soil's tangential motion continues smoothly across the wall. A no-slip particle
 /// keeps its body's velocity (Appendix A). Without soil neighbours the stress is zero and the
-/// velocity the body's.
+/// velocity the body's. The boundary particles' sweep records (f.records, filled by
+/// ops::particle_quantities) get the new stress and velocity.
 void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
-                          const WendlandC2& kernel, const Numerics& num, const StepFields& f);
+                          const WendlandC2& kernel, const Numerics& num, StepFields& f);
 
 /// Sets every boundary particle's velocity to its body's (before the extrapolation above).
 void apply_body_velocities(Particles& p, const std::vector<Body>& bodies);

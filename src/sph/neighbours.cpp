@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "sph/parallel.hpp"
 
 namespace caldera::sph {
 
@@ -133,15 +134,15 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
 void NeighbourSearch::update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out,
                                      std::size_t first_row) {
   const std::size_t n = p.size();
-#pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
-  for (std::size_t i = first_row; i < n; ++i) {
+  const auto cost = [&](std::size_t i) { return static_cast<double>(out.offset[i]) + static_cast<double>(i); };
+  parallel_rows(first_row, n, threads, cost, [&](std::size_t i) {
     const double xi = p.x[i], yi = p.y[i];
     for (std::size_t k = out.offset[i]; k < out.offset[i + 1]; ++k) {
       const std::uint32_t j = out.index[k];
       const double rx = xi - p.x[j], ry = yi - p.y[j];
       out.factor[k] = kernel.gradient_factor(std::sqrt(rx * rx + ry * ry));
     }
-  }
+  });
 }
 
 }  // namespace caldera::sph

@@ -8,6 +8,7 @@
 #endif
 
 #include "sph/kernel.hpp"
+#include "sph/parallel.hpp"
 
 namespace caldera::sph::ops {
 namespace {
@@ -49,13 +50,17 @@ inline void pair_term(const Side& i, const Side& j, const Numerics& num, double 
 
 void particle_quantities(const Particles& p, const Numerics& num, StepFields& f) {
   const std::size_t n = p.size();
-  f.resize(n);
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    f.volume[i] = p.mass[i] / p.rho[i];
-    f.inv_rho[i] = 1.0 / p.rho[i];
-    f.sound[i] = std::sqrt(num.young / p.rho[i]);
-  }
+  serially([&] {
+    f.resize(n);
+    f.records.resize(n);
+  });
+  parallel_for(0, n, num.threads, [&](std::size_t i) {
+    const double volume = p.mass[i] / p.rho[i], inv_rho = 1.0 / p.rho[i], sound = std::sqrt(num.young / p.rho[i]);
+    f.volume[i] = volume;
+    f.inv_rho[i] = inv_rho;
+    f.sound[i] = sound;
+    f.records[i] = {p.x[i], p.y[i], p.vx[i], p.vy[i], p.sxx[i], p.syy[i], p.sxy[i], inv_rho, sound, p.rho[i], volume, p.mass[i]};
+  });
 }
 
 Mat2 correction_inverse(const Mat2& m, bool enabled) {
@@ -192,20 +197,9 @@ inline void gather(const SweepRecord* rec, const std::uint32_t (&j)[4], std::siz
   transpose(a, b, c, d);
 }
 
-void pack_records(const Particles& p, const Numerics& num, StepFields& f) {
-  const std::size_t n = p.size();
-  f.records.resize(n);
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    f.records[i] = {p.x[i],      p.y[i],       p.vx[i],     p.vy[i],         p.sxx[i],   p.syy[i],
-                    p.sxy[i],    f.inv_rho[i], f.sound[i],  p.rho[i],        f.volume[i], p.mass[i]};
-  }
-}
-
 }  // namespace
 
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
-  pack_records(p, num, f);
   const SweepRecord* rec = f.records.data();
   const std::size_t n = p.n_soil;
   const WendlandC2 kernel(num.h);
@@ -214,8 +208,9 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   const double alpha_visc = num.alpha_visc, beta_visc = num.beta_visc;
   const Mask lane{0, 1, 2, 3};
   const V zero{};
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
+  const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
+  parallel_rows(0, n, num.threads, cost, [&](std::size_t i) {
     const SweepRecord ri = rec[i];
     // Lane sums: correction matrix M (symmetric: a, b = c, d), velocity-gradient sum G,
     // mass-weighted sum Dm for continuity, momentum.
@@ -293,14 +288,14 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
     f.drho[i] = total(da) * l.a + total(db) * l.c + total(dc) * l.b + total(dd) * l.d;
     f.ax[i] = total(ax) + num.gx - num.damping * ri.vx;
     f.ay[i] = total(ay) + num.gy - num.damping * ri.vy;
-  }
+  });
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f) {
   const std::size_t n = p.size();
-#pragma omp parallel for num_threads(num.threads) schedule(static)
-  for (std::size_t b = p.n_soil; b < n; ++b) {
+  const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
+  parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
     double fx = 0.0, fy = 0.0;
     for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
       const std::size_t i = nl.index[k];  // a soil particle
@@ -312,12 +307,14 @@ void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Bo
     }
     f.bfx[b] = fx;
     f.bfy[b] = fy;
-  }
-  for (Body& body : bodies) body.fx = body.fy = 0.0;
-  for (std::size_t b = p.n_soil; b < n; ++b) {
-    bodies[p.body[b]].fx += f.bfx[b];
-    bodies[p.body[b]].fy += f.bfy[b];
-  }
+  });
+  serially([&] {
+    for (Body& body : bodies) body.fx = body.fy = 0.0;
+    for (std::size_t b = p.n_soil; b < n; ++b) {
+      bodies[p.body[b]].fx += f.bfx[b];
+      bodies[p.body[b]].fy += f.bfy[b];
+    }
+  });
 }
 
 }  // namespace caldera::sph::ops

@@ -6,6 +6,7 @@
 
 #include "sph/boundary.hpp"
 #include "sph/operators.hpp"
+#include "sph/parallel.hpp"
 
 namespace caldera::sph {
 
@@ -90,19 +91,24 @@ void Simulation::update_neighbours() {
     list_.built = true;
     ++list_.builds;
   }
-  // The soil rows' factors come with the soil sweep (ops::soil_rates); the boundary rows' are
-  // computed here, for the boundary forces.
-  NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, particles_.n_soil);
 }
 
 void Simulation::step() {
   apply_body_velocities(particles_, bodies_);
   update_neighbours();
-  ops::particle_quantities(particles_, numerics_, fields_);
-  extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-  ops::soil_rates(particles_, neighbours_, numerics_, fields_);
-  ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
-  integrate();
+  // One parallel region for the rest of the step: each phase below is a worksharing loop of it
+  // (sph/parallel.hpp) ending in a barrier. Nothing in it throws.
+#pragma omp parallel num_threads(numerics_.threads)
+  {
+    // The soil rows' factors come with the soil sweep (ops::soil_rates); the boundary rows'
+    // are computed here, for the boundary forces.
+    NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, particles_.n_soil);
+    ops::particle_quantities(particles_, numerics_, fields_);
+    extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
+    ops::soil_rates(particles_, neighbours_, numerics_, fields_);
+    ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
+    integrate();
+  }
   ++steps_;
   time_ += numerics_.dt;
 }
@@ -114,8 +120,9 @@ void Simulation::integrate() {
   const std::size_t ns = p.n_soil;
   const std::size_t nstate = p.n_state;
   const material::Material& mat = material_;
-#pragma omp parallel for num_threads(numerics_.threads) schedule(static)
-  for (std::size_t i = 0; i < ns; ++i) {
+  // The plastic particles, whose update costs several times an elastic one's, gather in the
+  // shear bands: the blocks follow the time each thread took.
+  integrate_blocks_.run(ns, [&](std::size_t i) {
     // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
     p.vx[i] += f.ax[i] * dt;
     p.vy[i] += f.ay[i] * dt;
@@ -132,11 +139,11 @@ void Simulation::integrate() {
     p.exx[i] += de.xx;  // Eq. A.6
     p.eyy[i] += de.yy;
     p.exy[i] += de.xy;
-  }
-  for (std::size_t b = ns; b < p.size(); ++b) {  // rigid bodies move with their own velocity
-    p.x[b] += bodies_[p.body[b]].vx * dt;
+  });
+  parallel_for(ns, p.size(), numerics_.threads, [&](std::size_t b) {
+    p.x[b] += bodies_[p.body[b]].vx * dt;  // rigid bodies move with their own velocity
     p.y[b] += bodies_[p.body[b]].vy * dt;
-  }
+  });
 }
 
 double Simulation::kinetic_energy() const {

@@ -11,6 +11,7 @@
 #include "material/material.hpp"
 #include "sph/kernel.hpp"
 #include "sph/neighbours.hpp"
+#include "sph/parallel.hpp"
 #include "sph/particles.hpp"
 
 namespace caldera::sph {
@@ -113,6 +114,7 @@ class Simulation {
   NeighbourSearch search_;
   NeighbourList neighbours_;
   NeighbourState list_;
+  AdaptiveBlocks integrate_blocks_;  ///< how the soil's time integration is split between threads
   StepFields fields_;
   long steps_ = 0;
   double time_ = 0.0;
