@@ -101,13 +101,14 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   // plastic strain that dl implies; `at` receives that strain, phi and its cone.
   struct Softened {
     Sym3 ep;
-    double eps, phi;
+    double eps, decay, phi;
     Cone k;
   };
   const auto g = [&](double dl, Softened& at) {
     at.ep = ep_n + dl * m;
     at.eps = at.ep.norm();
-    at.phi = friction(at.eps);
+    at.decay = at.eps == 0.0 ? 1.0 : std::exp(-at.eps / p_.eta_c);  // as friction() takes it
+    at.phi = p_.phir + (p_.phi0 - p_.phir) * at.decay;
     at.k = cone(p_.c, at.phi);
     return (q_trial - 2.0 * G * dl) + at.k.alpha * (i1_trial - 9.0 * K * alpha_psi * dl) - at.k.kc;
   };
@@ -198,14 +199,17 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   state[kEpYY] = ep.yy;
   state[kEpZZ] = ep.zz;
   state[kEpXY] = ep.xy;
-  state[kEpAcc] = ep.norm();
-  const double phi = friction(state[kEpAcc]);
+  // After a softened return to the cone, ep = ep_n + hi m is the very strain g(hi) was
+  // evaluated at (the same operations), so its norm, phi and cone are known already.
+  const bool known = cone_return && p_.softening;
+  const double eps = known ? at_hi.eps : ep.norm();
+  state[kEpAcc] = eps;
+  const double phi = known ? at_hi.phi : friction(eps);
   state[kPhi] = phi;
-  const double psi = dilatancy(state[kEpAcc]);
+  // psi0 exp(-eps/eta_c) with the exponential friction() took, where it took one.
+  const double psi = !p_.softening ? p_.psi0 : p_.psi0 * (known ? at_hi.decay : std::exp(-eps / p_.eta_c));
   state[kPsi] = psi;
-  // After a softened return to the cone, ep = ep_n + hi m is the strain g(hi) was evaluated
-  // at, so its phi and cone are already known; they are recomputed only when they are not.
-  const Cone k = cone_return && p_.softening && at_hi.phi == phi ? at_hi.k : cone(p_.c, phi);
+  const Cone k = known ? at_hi.k : cone(p_.c, phi);
   state[kAlphaPhi] = k.alpha;
   state[kKc] = k.kc;
   state[kAlphaPsi] = dp_alpha(psi);
