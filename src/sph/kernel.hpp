@@ -9,7 +9,11 @@ namespace caldera::sph {
 class WendlandC2 {
  public:
   explicit constexpr WendlandC2(double h)
-      : h_(h), inv_h_(1.0 / h), alpha_(7.0 / (4.0 * std::numbers::pi * h * h)) {}
+      : h_(h),
+        inv_h_(1.0 / h),
+        half_inv_h_(0.5 / h),
+        alpha_(7.0 / (4.0 * std::numbers::pi * h * h)),
+        gradient_scale_(-5.0 * alpha_ * inv_h_ * inv_h_) {}
 
   constexpr double h() const { return h_; }
   constexpr double support() const { return 2.0 * h_; }
@@ -32,18 +36,24 @@ class WendlandC2 {
     return -5.0 * alpha_ * q * t * t * t * inv_h_;
   }
 
-  /// (dW/dr) / r, finite at r = 0: the gradient is grad_i W_ij = F(r) (x_i - x_j).
+  /// (dW/dr) / r = -5 alpha (1 - q/2)^3 / h^2, finite at r = 0: the gradient is
+  /// grad_i W_ij = F(r) (x_i - x_j). The soil sweep evaluates it in these same operations.
   constexpr double gradient_factor(double r) const {
-    const double q = r * inv_h_;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q;
-    return -5.0 * alpha_ * t * t * t * inv_h_ * inv_h_;
+    const double half_q = r * half_inv_h_;
+    if (half_q >= 1.0) return 0.0;
+    const double t = 1.0 - half_q;
+    return gradient_scale_ * (t * t * t);
   }
+  constexpr double half_inv_h() const { return half_inv_h_; }
+  /// -5 alpha / h^2, the factor F at r = 0.
+  constexpr double gradient_scale() const { return gradient_scale_; }
 
  private:
   double h_;
   double inv_h_;
+  double half_inv_h_;
   double alpha_;
+  double gradient_scale_;
 };
 
 }  // namespace caldera::sph

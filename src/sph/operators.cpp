@@ -203,9 +203,12 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   const SweepRecord* rec = f.records.data();
   const std::size_t n = p.n_soil;
   const WendlandC2 kernel(num.h);
-  // F(r) = -5 alpha t^3 / h^2 with t = 1 - q/2, in WendlandC2::gradient_factor's order.
-  const double h = num.h, inv_h = 1.0 / h, c5 = -5.0 * kernel.alpha(), eps2 = 0.01 * h * h;
-  const double alpha_visc = num.alpha_visc, beta_visc = num.beta_visc;
+  // F(r) in WendlandC2::gradient_factor's operations.
+  const double h = num.h, half_inv_h = kernel.half_inv_h(), scale = kernel.gradient_scale(), eps2 = 0.01 * h * h;
+  // Pi_ij = (-alpha c_ij mu + beta mu^2) / rho_ij with the means c_ij, rho_ij taken as sums:
+  // halving and doubling are exact, so (-alpha (c_i + c_j) mu + 2 beta mu^2) / (rho_i + rho_j)
+  // gives the same bits with two multiplications fewer.
+  const double alpha_visc = num.alpha_visc, two_beta_visc = 2.0 * num.beta_visc;
   const Mask lane{0, 1, 2, 3};
   const V zero{};
   // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
@@ -228,49 +231,42 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
 
       const V rx = ri.x - x, ry = ri.y - y;  // x_i - x_j
       const V r2 = rx * rx + ry * ry;
-      const V q = root(r2) * inv_h;
-      const V t = 1.0 - 0.5 * q;
-      const Mask live = (q < 2.0) & (lane < static_cast<std::int64_t>(left));
-      const V fk = live ? c5 * t * t * t * inv_h * inv_h : zero;  // skin pairs and spare lanes: 0
+      const V half_q = root(r2) * half_inv_h;
+      const V t = 1.0 - half_q;
+      const Mask live = (half_q < 1.0) & (lane < static_cast<std::int64_t>(left));
+      const V fk = live ? scale * (t * t * t) : zero;  // skin pairs and spare lanes: 0
       if (left >= 4) {
         std::memcpy(&nl.factor[k], &fk, sizeof fk);
       } else {
         for (std::size_t l = 0; l < left; ++l) nl.factor[k + l] = fk[l];
       }
-      const V gx = fk * rx, gy = fk * ry;  // grad_i W_ij
+      // V_j grad_i W_ij and m_j grad_i W_ij, with grad_i W_ij = F (x_i - x_j).
+      const V vf = vol * fk, mf = mass * fk;
+      const V vgx = vf * rx, vgy = vf * ry, mgx = mf * rx, mgy = mf * ry;
 
       // M = sum V_j (x_j - x_i) (x) grad_i W_ij, with x_j - x_i = -(x_i - x_j).
-      const V wx = vol * rx, wy = vol * ry;
-      ma -= wx * gx;
-      mb -= wx * gy;
-      md -= wy * gy;
+      ma -= rx * vgx;
+      mb -= rx * vgy;
+      md -= ry * vgy;
       const V dvx = vx - ri.vx, dvy = vy - ri.vy;  // v_j - v_i
-      const V ux = vol * dvx, uy = vol * dvy;
-      ga += ux * gx;
-      gb += ux * gy;
-      gc += uy * gx;
-      gd += uy * gy;
-      const V sx = mass * dvx, sy = mass * dvy;
-      da -= sx * gx;
-      db -= sx * gy;
-      dc -= sy * gx;
-      dd -= sy * gy;
+      ga += dvx * vgx;
+      gb += dvx * vgy;
+      gc += dvy * vgx;
+      gd += dvy * vgy;
+      da -= dvx * mgx;
+      db -= dvx * mgy;
+      dc -= dvy * mgx;
+      dd -= dvy * mgy;
 
       // Momentum: [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij, Pi_ij (Eq. A.9)
       // only where the pair approaches (v_ij . x_ij < 0), as a select rather than a branch.
-      const V kk = ri.inv_rho * inv_rho;
-      const V txx = ri.sxx + sxx, tyy = ri.syy + syy, txy = ri.sxy + sxy;
-      V tx = kk * (txx * gx + txy * gy);
-      V ty = kk * (txy * gx + tyy * gy);
-      const V vr = (ri.vx - vx) * rx + (ri.vy - vy) * ry;
+      const V vr = -(dvx * rx + dvy * ry);  // (v_i - v_j) . (x_i - x_j)
       const V mu = h * vr / (r2 + eps2);
-      const V c = 0.5 * (ri.sound + sound);
-      const V rho_mean = 0.5 * (ri.rho + rho);
-      const V pi = vr < 0.0 ? (-alpha_visc * c * mu + beta_visc * mu * mu) / rho_mean : zero;
-      tx -= pi * gx;
-      ty -= pi * gy;
-      ax += mass * tx;
-      ay += mass * ty;
+      const V pi = vr < 0.0 ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho) : zero;
+      const V kk = ri.inv_rho * inv_rho;
+      const V pxx = kk * (ri.sxx + sxx) - pi, pyy = kk * (ri.syy + syy) - pi, pxy = kk * (ri.sxy + sxy);
+      ax += pxx * mgx + pxy * mgy;
+      ay += pxy * mgx + pyy * mgy;
     }
     const double mb_total = total(mb);
     const Mat2 l = correction_inverse({total(ma), mb_total, mb_total, total(md)}, num.kernel_correction);

@@ -81,6 +81,43 @@ TEST(DruckerPrager, OnTheSoftenedConeWithSoftening) {
   shear_to_the_cone(p, 200);
 }
 
+// The cone kept in the state is exactly the one of the state's angles, after gentle steps
+// (the Newton steps settle the return) and after steps so large that the softening makes g
+// strongly non-linear (the bracketed fallback settles it); every plastic step ends on the
+// softened surface.
+TEST(DruckerPrager, TheStateKeepsTheConeOfItsAngles) {
+  for (const double increment : {2e-5, 5e-3}) {
+    for (const double cohesion : {0.0, 500.0}) {
+      SCOPED_TRACE(testing::Message() << "increment " << increment << ", c " << cohesion);
+      DruckerPragerParams p = sand(49.0, 30.0);
+      p.phir = 15.0;
+      p.softening = true;
+      p.eta_c = 0.002;
+      p.c = cohesion;
+      const DruckerPrager dp(p);
+      std::vector<double> state = dp.initial_state();
+      Sym3 s = geostatic_point();
+      int plastic = 0;
+      for (int k = 0; k < 60; ++k) {
+        const double eps_before = state[DruckerPrager::kEpAcc];
+        s = dp.update(s, {0.0, 0.0, 0.0, increment}, state);
+        const double phi = state[DruckerPrager::kPhi], psi = state[DruckerPrager::kPsi];
+        ASSERT_EQ(state[DruckerPrager::kAlphaPhi], dp_alpha(phi)) << k;
+        ASSERT_EQ(state[DruckerPrager::kKc], dp_kc(cohesion, phi)) << k;
+        ASSERT_EQ(state[DruckerPrager::kAlphaPsi], dp_alpha(psi)) << k;
+        ASSERT_EQ(phi, dp.friction(state[DruckerPrager::kEpAcc])) << k;
+        ASSERT_EQ(psi, dp.dilatancy(state[DruckerPrager::kEpAcc])) << k;
+        if (state[DruckerPrager::kEpAcc] != eps_before) {
+          ++plastic;
+          EXPECT_NEAR(dp.yield(s, phi), 0.0, 1e-9 * 1e4) << "plastic step " << k;
+        }
+      }
+      EXPECT_GT(plastic, 10);
+      EXPECT_LT(state[DruckerPrager::kPhi], 45.0) << "the test never softened the material";
+    }
+  }
+}
+
 TEST(DruckerPrager, PureTensionReturnsToTheApex) {
   const DruckerPrager dp(sand(30.0, 10.0));
   std::vector<double> state = dp.initial_state();
