@@ -14,7 +14,7 @@ struct Sym3 {
   /// Full double contraction A:B counting xy twice (it stands for xy and yx).
   constexpr double dot(const Sym3& b) const { return xx * b.xx + yy * b.yy + zz * b.zz + 2.0 * xy * b.xy; }
   constexpr Sym3 deviator() const {
-    const double m = trace() / 3.0;
+    const double m = trace() * (1.0 / 3.0);  // a multiplication: a division's latency is 3-4 times longer
     return {xx - m, yy - m, zz - m, xy};
   }
   /// Frobenius norm sqrt(A:A).

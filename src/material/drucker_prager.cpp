@@ -18,7 +18,8 @@ struct Cone {
 Cone cone(double cohesion, double phi_degrees) {
   const double t = std::tan(radians(phi_degrees));
   const double root = std::sqrt(9.0 + 12.0 * t * t);
-  return {std::sqrt(2.0) * t / root, 3.0 * std::sqrt(2.0) * cohesion / root, t, root};
+  const double inv_root = 1.0 / root;
+  return {std::sqrt(2.0) * t * inv_root, 3.0 * std::sqrt(2.0) * cohesion * inv_root, t, root};
 }
 
 }  // namespace
@@ -84,13 +85,17 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   // The cone of the particle's current friction angle, kept in its state: most particles stay
   // elastic in a step and need no tangent and no exponential at all.
   const double alpha_n = state[kAlphaPhi], kc_n = state[kKc];
-  const double f_trial = trial.deviator().norm() + alpha_n * trial.trace() - kc_n;  // yield(trial, phi_n)
+  const Sym3 s_trial = trial.deviator();
+  const double i1_trial = trial.trace();
+  // F = q - R with R = k_c - alpha_phi I1: inside the cone when q^2 <= R^2 and R >= 0, which
+  // needs no square root for the particles that stay elastic.
+  const double q2 = s_trial.dot(s_trial), reach = kc_n - alpha_n * i1_trial;
+  if (reach >= 0.0 && q2 <= reach * reach) return trial;
+  const double q_trial = std::sqrt(q2);  // sqrt(2 J2)
+  const double f_trial = q_trial - reach;  // yield(trial, phi_n)
   if (f_trial <= 0.0) return trial;
 
   const double G = moduli_.G, K = moduli_.K;
-  const Sym3 s_trial = trial.deviator();
-  const double q_trial = s_trial.norm();  // sqrt(2 J2)
-  const double i1_trial = trial.trace();
   const double alpha_psi = state[kAlphaPsi];  // dp_alpha(dilatancy(eps_acc))
   // Unit deviatoric flow direction (zero when the trial deviator vanishes: pure volumetric).
   const Sym3 n = q_trial > 0.0 ? (1.0 / q_trial) * s_trial : Sym3{};
@@ -116,9 +121,9 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   // cone's shrinking through dphi/ddl = dphi/deps deps/ddl, with dphi/deps = -(phi - phi_r)/eta_c.
   const auto fall = [&](double dl, const Softened& at) {
     const double r3 = at.k.root * at.k.root * at.k.root;
-    const double dt_dphi = (1.0 + at.k.t * at.k.t) * std::numbers::pi / 180.0;
-    const double dalpha = 9.0 * std::sqrt(2.0) / r3 * dt_dphi;
-    const double dkc = -36.0 * std::sqrt(2.0) * p_.c * at.k.t / r3 * dt_dphi;
+    const double dt_dphi_r3 = (1.0 + at.k.t * at.k.t) * (std::numbers::pi / 180.0) / r3;
+    const double dalpha = 9.0 * std::sqrt(2.0) * dt_dphi_r3;
+    const double dkc = -36.0 * std::sqrt(2.0) * p_.c * at.k.t * dt_dphi_r3;
     const double dphi = -(at.phi - p_.phir) / p_.eta_c;
     const double deps = at.eps > 0.0 ? at.ep.dot(m) / at.eps : m.norm();
     return 2.0 * G + 9.0 * K * alpha_psi * at.k.alpha -
