@@ -1,41 +1,59 @@
 #!/usr/bin/python3
-"""theta against psi from a set of results files (Mullet, Segall & Favero Neto 2023, Fig. 5):
-the top-20 fit (dots) and the 25 % extent fit (open squares), associative runs (phi = psi)
-and runs at fixed phi apart, beside the line theta = psi.
+"""theta against psi from the run catalogue (Mullet, Segall & Favero Neto 2023, Fig. 5): the
+top-20 fit (dots) and the 25 % extent fit (open squares), associative runs (phi = psi) and runs
+at fixed phi apart, beside the line theta = psi.
 
-    /usr/bin/python3 analysis/theta_psi.py OUT.png RESULTS.h5...
+    /usr/bin/python3 analysis/theta_psi.py CATALOG OUT.png [STUDY [DELTA]]
 
-Prints one row per run (phi0, psi0, theta, theta_extent, wall time) and writes OUT.png.
+STUDY defaults to paper_theta_psi (workflows/paper_theta_psi.toml); DELTA (m) picks the
+snapshot nearest that displacement instead of the end of the run. Only runs that are done
+count. Prints one row per run (phi0, psi0, delta, theta, theta_extent and their differences
+from psi, wall time) and writes OUT.png.
 """
+import sqlite3
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def read(path):
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("status") != "done":
-            print(f"{path}: skipped, the run is {f.attrs.get('status')}", file=sys.stderr)
-            return None
-        p = f["parameters"].attrs
-        m = {k: float(v[0]) for k, v in f["metrics"].items()}
-        return {"path": path, "phi0": float(p["material.phi0"]), "psi0": float(p["material.psi0"]),
-                "delta": float(p["stages.lowering.delta_max"]), **m}
+def read(db, study, at):
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    runs = []
+    for (rid,) in con.execute("SELECT id FROM runs WHERE study = ? AND status = 'done'", (study,)):
+        p = dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)).fetchall())
+        m = dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,)).fetchall())
+        r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"],
+             "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
+             "wall_seconds": m.get("wall_seconds", float("nan"))}
+        if at is not None:
+            snaps = sorted({int(k.split(".")[0][9:]) for k in m if k.startswith("snapshot_") and k.endswith(".delta")})
+            if snaps:
+                k = min(snaps, key=lambda k: abs(m[f"snapshot_{k}.delta"] - at))
+                r.update(delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
+                         theta_extent=m[f"snapshot_{k}.theta_extent"])
+        runs.append(r)
+    con.close()
+    return runs
 
 
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
-    runs = [r for r in map(read, sys.argv[2:]) if r is not None]
+    study = sys.argv[3] if len(sys.argv) > 3 else "paper_theta_psi"
+    at = float(sys.argv[4]) if len(sys.argv) > 4 else None
+    runs = read(sys.argv[1], study, at)
+    if not sys.argv[2].endswith(".png"):
+        sys.exit(f"{sys.argv[2]}: expected the figure's file name, ending in .png")
+    if not runs:
+        sys.exit(f"{sys.argv[1]}: no run of study {study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
-    print(f"{'phi0':>6} {'psi0':>6} {'theta':>7} {'extent':>7} {'wall_s':>8}  file")
+    print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} {'wall_s':>7}  run")
     for r in runs:
-        print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['theta']:7.1f} {r['theta_extent']:7.1f} "
-              f"{r['wall_seconds']:8.1f}  {r['path']}")
+        print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['delta']:8.4f} {r['theta']:7.1f} {r['theta'] - r['psi0']:+7.1f} "
+              f"{r['theta_extent']:7.1f} {r['theta_extent'] - r['psi0']:+6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
     groups = [("associative, φ = ψ", [r for r in runs if r["phi0"] == r["psi0"]]),
               ("non-associative, fixed φ", [r for r in runs if r["phi0"] != r["psi0"]])]
@@ -57,8 +75,8 @@ def main():
         ax.legend(loc="upper left")
     axes[0].set_ylabel("shear-band angle θ (degrees)")
     fig.tight_layout()
-    fig.savefig(sys.argv[1], dpi=150)
-    print(sys.argv[1])
+    fig.savefig(sys.argv[2], dpi=150)
+    print(sys.argv[2])
 
 
 if __name__ == "__main__":

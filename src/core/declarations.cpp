@@ -88,6 +88,11 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(choice("scene.wall", {"no-slip", "free-slip"}, "no-slip",
                      "condition of the side walls, the base and the trapdoor on the soil's tangential "
                      "motion"));
+  d.push_back(choice("scene.symmetry", {"full", "half"}, "full",
+                     "half: only the left half of the box, with a free-slip mirror wall on the "
+                     "trapdoor's centre line (half the particles; valid while the solution is "
+                     "symmetric, which a full run's asymmetry metrics show)"));
+  d.back().identity_when_set = true;
   d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
                      "condition of the two slot walls that continue the base down beside a lowered "
                      "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));

@@ -38,6 +38,10 @@ struct ParamSpec {
   std::string derived_default;         ///< for derived defaults, how, e.g. "nu/(1-nu)"
   std::string description;             ///< one line
   bool physics = true;                 ///< changes the results (part of a run's identity)
+  /// A physics parameter added after runs were catalogued without it: it enters a run's
+  /// identity only where it differs from its default, so the runs made before it keep their
+  /// ids. Its default must never change.
+  bool identity_when_set = false;
 };
 
 /// All declared parameters, in the order `caldera params` lists them.

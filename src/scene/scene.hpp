@@ -21,9 +21,20 @@ struct Scene {
   std::vector<sph::Body> bodies;  ///< bodies[0] stands for the soil itself
   sph::BodyId trapdoor = 0;       ///< the body that the lowering stage moves
   int boundary_layers = 0;
+  /// Only the half x <= L/2 is modelled, with a free-slip mirror wall on the centre line. L, B
+  /// and the trapdoor still describe the whole box; loads and energies are reported for it.
+  bool half = false;
+  /// Bodies that move with the trapdoor (a half box's mirror wall).
+  std::vector<sph::BodyId> moves_with_trapdoor;
 
   double trapdoor_left() const { return 0.5 * (L - B); }
   double trapdoor_right() const { return 0.5 * (L + B); }
+  double centre() const { return 0.5 * L; }
+  /// The right edge of the modelled soil: the right wall, or the mirror wall.
+  double x_max() const { return half ? centre() : L; }
+  /// What an extensive quantity of the modelled soil (a force, an energy) is multiplied by to
+  /// give the whole box's.
+  double mirror_factor() const { return half ? 2.0 : 1.0; }
   /// Distance from (x, y) to the nearest wall (left, right or base).
   double wall_distance(double x, double y) const { return std::min({x, L - x, y}); }
 };

@@ -17,6 +17,9 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   if (nx < 1 || ny < 1 || nb < 1 || nb >= nx || (nx - nb) % 2 != 0) {
     throw std::invalid_argument("build_trapdoor: L, H, B must be multiples of dx with B < L");
   }
+  if (g.half && (nx % 2 != 0 || nb % 2 != 0)) {
+    throw std::invalid_argument("build_trapdoor: a half box needs L/dx and B/dx even");
+  }
   Scene s;
   s.type = "trapdoor";
   s.L = g.L;
@@ -25,13 +28,16 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   s.dx = g.dx;
   s.h = g.h;
   s.trapdoor = kTrapdoor;
+  s.half = g.half;
+  if (g.half) s.moves_with_trapdoor = {kRight};
   s.boundary_layers = std::max(3, static_cast<int>(std::ceil(2.0 * g.h / g.dx - 1e-9)));
 
   const bool slip = g.free_slip;
   s.bodies = {
       {.name = "soil"},
       {.name = "left wall", .nx = 1.0, .free_slip = slip},
-      {.name = "right wall", .nx = -1.0, .free_slip = slip},
+      g.half ? sph::Body{.name = "mirror (centre line)", .nx = -1.0, .free_slip = true}
+             : sph::Body{.name = "right wall", .nx = -1.0, .free_slip = slip},
       {.name = "base", .ny = 1.0, .free_slip = slip},
       {.name = "trapdoor", .ny = 1.0, .free_slip = slip},
       {.name = "left slot wall", .nx = 1.0, .free_slip = g.slot_free_slip},
@@ -41,17 +47,23 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   const double m = g.rho * g.dx * g.dx;
   const auto at = [&](long k) { return (static_cast<double>(k) + 0.5) * g.dx; };
   sph::Particles& p = s.particles;
+  const long ns = g.half ? nx / 2 : nx;  // soil columns
   for (long j = 0; j < ny; ++j) {
-    for (long i = 0; i < nx; ++i) p.add(at(i), at(j), m, g.rho, sph::kSoil);
+    for (long i = 0; i < ns; ++i) p.add(at(i), at(j), m, g.rho, sph::kSoil);
   }
   const long layers = s.boundary_layers;
-  const long i0 = (nx - nb) / 2, i1 = i0 + nb;  // trapdoor columns [i0, i1)
-  for (long j = -layers; j < ny; ++j) {
-    for (long i = -layers; i < nx + layers; ++i) {
-      const bool inside_x = i >= 0 && i < nx;
+  const long i0 = (nx - nb) / 2, i1 = g.half ? ns : i0 + nb;  // trapdoor columns [i0, i1)
+  const long slot = static_cast<long>(std::ceil(g.slot_depth / g.dx - 1e-9));
+  const long mirror_top = ny + slot + layers;  // rows of the mirror above the base
+  for (long j = -layers; j < (g.half ? mirror_top : ny); ++j) {
+    for (long i = -layers; i < ns + layers; ++i) {
+      const bool inside_x = i >= 0 && i < ns;
       if (j >= 0 && inside_x) continue;  // soil
+      if (j >= ny && i < ns) continue;   // above the left wall: only the mirror rises higher
       sph::BodyId b;
-      if (j < 0) {
+      if (g.half && i >= ns) {
+        b = j < 0 ? kTrapdoor : kRight;  // the trapdoor's corner below the base, the mirror above
+      } else if (j < 0) {
         // The base runs under the side walls: with free slip, corner particles given no normal
         // (or no slip) next to free-slip walls feed a slowly growing shear mode at the corners.
         b = (i >= i0 && i < i1) ? kTrapdoor : kBase;
@@ -61,11 +73,10 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
       p.add(at(i), at(j), m, g.rho, b);
     }
   }
-  const long slot = static_cast<long>(std::ceil(g.slot_depth / g.dx - 1e-9));
   for (long j = -layers - slot; j < -layers; ++j) {
     for (long k = 0; k < layers; ++k) {
       p.add(at(i0 - 1 - k), at(j), m, g.rho, kSlotLeft);
-      p.add(at(i1 + k), at(j), m, g.rho, kSlotRight);
+      if (!g.half) p.add(at(i1 + k), at(j), m, g.rho, kSlotRight);
     }
   }
   return s;

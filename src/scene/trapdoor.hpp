@@ -12,6 +12,7 @@ struct TrapdoorGeometry {
   bool free_slip = false;
   bool slot_free_slip = true;  ///< the slot walls' own condition
   double slot_depth = 0.0;  ///< how far the trapdoor will go down: the slot walls' extra depth
+  bool half = false;        ///< only x <= L/2, with a mirror wall on the centre line
 };
 
 /// Soil particles on a square lattice of spacing dx at ((i + 1/2) dx, (j + 1/2) dx), mass
@@ -22,6 +23,14 @@ struct TrapdoorGeometry {
 /// the walls of the slot the trapdoor slides down in: `layers` columns beside each trapdoor
 /// edge continuing the base downward by slot_depth, so that soil following the trapdoor meets
 /// a wall instead of flowing under the fixed base.
+///
+/// With `half`, only the soil left of the centre line x = L/2 is built (L/dx and B/dx must be
+/// even). The trapdoor is its left half and the `layers` columns right of the centre line below
+/// the base, where the full box's trapdoor continues; body 2 is the mirror, a free-slip wall of
+/// `layers` columns right of the centre line from the base up to slot_depth + 2h above the soil.
+/// The mirror moves down with the trapdoor (Scene::moves_with_trapdoor): as a free-slip wall
+/// it moves along itself, invisible to the soil, and never opens a gap above the trapdoor's
+/// corner or overlaps it. Body 6 (the right slot wall) has no particles.
 Scene build_trapdoor(const TrapdoorGeometry& g);
 
 }  // namespace caldera::scene

@@ -123,11 +123,18 @@ void Analysis::run(RunContext& ctx) {
   ctx.metrics.add("Fy_min_ratio", s.fy_min / f0);
   ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
   const sph::Particles& p = ctx.sim.particles();
-  const ShearBands bands =
-      measure_shear_bands(p, shear_strain(p), 0.5 * (ctx.scene.trapdoor_left() + ctx.scene.trapdoor_right()),
-                          static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
-                          ctx.params.real("analysis.extent_fraction"), 0.0);
-  add_band_metrics(ctx.metrics, bands, "");
+  add_band_metrics(ctx.metrics, run_shear_bands(ctx, shear_strain(p)), "");
+}
+
+ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s) {
+  ShearBands bands = measure_shear_bands(ctx.sim.particles(), eps_s, ctx.scene.centre(),
+                                         static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
+                                         ctx.params.real("analysis.extent_fraction"), 0.0);
+  if (ctx.scene.half) {
+    bands.right = bands.left;
+    bands.extent_right = bands.extent_left;
+  }
+  return bands;
 }
 
 }  // namespace caldera::stage

@@ -39,6 +39,11 @@ struct ShearBands {
 ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
                                std::size_t count, double extent_fraction, double base = 0.0);
 
+/// The run's shear bands (analysis.theta_count, analysis.extent_fraction) about the scene's
+/// centre line, from the soil above the base. A half box (scene.symmetry = "half") has only the
+/// left band; the right one is its mirror image, so theta is the left band's angle.
+ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s);
+
 /// Adds theta_left, theta_right, theta, theta_extent_left, theta_extent_right and theta_extent
 /// (degrees) to `metrics`, each name prefixed by `prefix`.
 void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::string& prefix);

@@ -28,9 +28,6 @@ void Lowering::run(RunContext& ctx) {
   const double record_every = lowering_record_every(prm);
   const double g = prm.real("scene.g");
   const long guard_every = prm.integer("output.guard_every");
-  const std::size_t theta_count = static_cast<std::size_t>(prm.integer("analysis.theta_count"));
-  const double extent_fraction = prm.real("analysis.extent_fraction");
-  const double centre = 0.5 * (ctx.scene.trapdoor_left() + ctx.scene.trapdoor_right());
   const double f0 = ctx.metrics.at("F0");
   const double dt = sim.numerics().dt;
   const double t_ramp = ramp > 0.0 ? 2.0 * ramp / speed : 0.0;
@@ -44,7 +41,9 @@ void Lowering::run(RunContext& ctx) {
   int snapshot_index = 0;
 
   sph::Body& door = sim.bodies()[ctx.scene.trapdoor];
-  double pe0 = potential_energy(sim.particles(), g);  // a resumed stage restores its own
+  // Energies of the whole box: a half box's are doubled, as its load is (trapdoor_load).
+  const double mirror = ctx.scene.mirror_factor();
+  double pe0 = mirror * potential_energy(sim.particles(), g);  // a resumed stage restores its own
   double delta = 0.0, t = 0.0, work = 0.0, fy_sum = 0.0, kinetic_ratio_max = 0.0;
   long interval_steps = 0, steps = 0;
   long next_record = 1;  // sample k is due once delta >= k record_every
@@ -73,7 +72,7 @@ void Lowering::run(RunContext& ctx) {
     info.fy = trapdoor_load(ctx);
     const sph::Particles& p = sim.particles();
     const std::vector<double> eps = shear_strain(p);
-    const ShearBands bands = measure_shear_bands(p, eps, centre, theta_count, extent_fraction, 0.0);
+    const ShearBands bands = run_shear_bands(ctx, eps);
     Metrics m;
     add_band_metrics(m, bands, "");
     info.bands = m.all();
@@ -90,6 +89,10 @@ void Lowering::run(RunContext& ctx) {
     const double v = t < t_ramp ? 0.5 * speed * (1.0 - std::cos(std::numbers::pi * t / t_ramp)) : speed;
     door.vx = 0.0;
     door.vy = -v;
+    for (const sph::BodyId b : ctx.scene.moves_with_trapdoor) {
+      sim.bodies()[b].vx = 0.0;
+      sim.bodies()[b].vy = -v;
+    }
     sim.step();
     ++steps;
     ++interval_steps;
@@ -105,9 +108,9 @@ void Lowering::run(RunContext& ctx) {
       LoadSample s;
       s.delta = delta;
       s.fy = fy_sum / static_cast<double>(interval_steps);
-      s.kinetic = sim.kinetic_energy();
+      s.kinetic = mirror * sim.kinetic_energy();
       s.work_trapdoor = work;
-      s.work_gravity = pe0 - potential_energy(sim.particles(), g);
+      s.work_gravity = pe0 - mirror * potential_energy(sim.particles(), g);
       s.time = t;
       s.step = sim.steps();
       ctx.curve.samples.push_back(s);
@@ -151,6 +154,7 @@ void Lowering::run(RunContext& ctx) {
   }
   enforce_guards(ctx, delta, speed);
   door.vy = 0.0;
+  for (const sph::BodyId b : ctx.scene.moves_with_trapdoor) sim.bodies()[b].vy = 0.0;
   take_snapshot();  // the final state
   ctx.metrics.add("lowering.steps", static_cast<double>(steps));
   ctx.metrics.add("lowering.kinetic_ratio_max", kinetic_ratio_max);

@@ -54,7 +54,9 @@ double lowering_record_every(const ParamSet& params) {
                                                     : params.real("stages.lowering.delta_max") / 400.0;
 }
 
-double trapdoor_load(const RunContext& ctx) { return -ctx.sim.bodies()[ctx.scene.trapdoor].fy; }
+double trapdoor_load(const RunContext& ctx) {
+  return -ctx.scene.mirror_factor() * ctx.sim.bodies()[ctx.scene.trapdoor].fy;
+}
 
 void enforce_guards(const RunContext& ctx, double delta, double speed) {
   const scene::Scene& s = ctx.scene;
@@ -65,7 +67,7 @@ void enforce_guards(const RunContext& ctx, double delta, double speed) {
   lim.max_speed = 10.0 * speed + 2.0 * std::sqrt(2.0 * g * depth) + 1e-3;
   // A soil particle sits at least dx/2 inside a wall; beyond the wall line it has gone through.
   lim.x_min = -0.5 * s.dx;
-  lim.x_max = s.L + 0.5 * s.dx;
+  lim.x_max = s.x_max() + 0.5 * s.dx;
   lim.y_min = -0.5 * s.dx;  // through the fixed base
   lim.gap_x0 = s.trapdoor_left() - 0.5 * s.dx;
   lim.gap_x1 = s.trapdoor_right() + 0.5 * s.dx;

@@ -127,7 +127,8 @@ double lowering_ramp(const ParamSet& params);
 double lowering_record_every(const ParamSet& params);
 
 /// F_y: the vertical force the soil exerts on the trapdoor per unit thickness (N/m), positive
-/// when the soil pushes the trapdoor down, as measured in the simulation's last step.
+/// when the soil pushes the trapdoor down, as measured in the simulation's last step; for the
+/// whole trapdoor, of which a half box (scene.symmetry = "half") carries half.
 double trapdoor_load(const RunContext& ctx);
 
 /// Checks the run-time guards (sph/guards.hpp) for the scene and throws RunError naming the

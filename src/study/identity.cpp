@@ -13,6 +13,7 @@ std::string canonical_physics(const ParamSet& params) {
   for (const auto& [key, value] : values) {
     const ParamSpec* spec = find_parameter(key);
     if (spec == nullptr || !spec->physics) continue;
+    if (spec->identity_when_set && spec->fallback && *spec->fallback == value) continue;
     text += key + " = " + format_value(value) + "\n";
   }
   return text;

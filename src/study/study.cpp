@@ -334,6 +334,12 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                        ", got " + fv(v) + " (" + approx(v / dx) + " dx)");
     }
   }
+  if (params.text("scene.symmetry") == "half" && (!is_multiple(L, 2.0 * dx) || !is_multiple(B, 2.0 * dx))) {
+    throw InputError(where("scene.symmetry") +
+                     ": scene.symmetry: \"half\" expects scene.L and scene.B to be even multiples of scene.dx = " +
+                     fv(dx) + " " + m + " (the centre line between two columns), got L = " + approx(L / dx) +
+                     " dx, B = " + approx(B / dx) + " dx");
+  }
   const double half = (L - B) / 2;
   if (!is_multiple(half, dx)) {
     throw InputError(where("scene.B") +

@@ -1,0 +1,34 @@
+#!/bin/bash
+# Runs every study of the paper's figures and the stability maps, then regenerates their
+# figures (docs/figures/) and tables (analysis/results/) from the catalogue. Rerun it after an
+# interruption: done runs are cache hits, interrupted ones resume from their checkpoints.
+#
+#   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
+#
+# The stability maps' runs use one thread each and run as many at once as there are cores; the
+# paper-resolution runs use every core one at a time. Only the figures (not the runs) are
+# redone with ONLY_FIGURES=1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${BUILD:-build}
+db=${1:-caldera.db}
+cores=$(nproc)
+if [[ -z ${ONLY_FIGURES:-} ]]; then
+  status=0
+  for study in stability_numerics stability_material; do
+    "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --no-progress > /dev/null || status=1
+  done
+  for study in paper_theta_psi paper_load_depths; do
+    "$build/caldera" run "workflows/$study.toml" --catalog "$db" --no-progress > /dev/null || status=1
+  done
+  # A failed stability run is a result of the map, not an error of this script.
+  (( status == 0 )) || echo "some runs failed; the maps show why (caldera status --catalog $db)" >&2
+fi
+mkdir -p analysis/results docs/figures
+/usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
+for spec in theta_psi load_depths; do
+  "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
+done
+/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png > analysis/results/theta_psi_runs.txt
+/usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
+ls docs/figures analysis/results

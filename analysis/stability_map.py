@@ -1,0 +1,226 @@
+#!/usr/bin/python3
+"""The stability maps of workflows/stability_numerics.toml and workflows/stability_material.toml,
+drawn from the run catalogue alone (nothing is rerun):
+
+    build/caldera run workflows/stability_numerics.toml --jobs 2
+    build/caldera run workflows/stability_material.toml --jobs 2
+    /usr/bin/python3 analysis/stability_map.py caldera.db docs/figures analysis/results
+
+Each run is a cell. A run that is done is stable; for the numerical knobs its load curve F/F0
+is compared with the reference run's (the defaults: cfl 0.1, alpha 0.4, correction on), as the
+RMS difference over delta after the ramp, and a stable run more than 5 % of F0 away is marked
+as off. A failed run shows the run-time check that stopped it, read from the error the
+catalogue holds. A run during which the soil pulled the trapdoor up (F < 0: the dummy-particle
+boundary carries tension, which no real interface does) is marked as such. Writes stability_numerics.png and stability_material.png into the figure
+folder and the same maps as Markdown tables (.md) into the table folder, and prints the tables.
+"""
+import bisect
+import os
+import re
+import sqlite3
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
+
+OUTCOMES = [  # (name, colour)
+    ("stable", "#4daf4a"),
+    ("stable, off the reference", "#ffd92f"),
+    ("stable, trapdoor in tension", "#a6cee3"),
+    ("failed: speed", "#e41a1c"),
+    ("failed: density", "#984ea3"),
+    ("failed: non-finite state", "#000000"),
+    ("failed: left the box", "#ff7f00"),
+    ("failed: geostatic stage", "#377eb8"),
+    ("failed: other", "#999999"),
+    ("not run", "#ffffff"),
+]
+COLOUR = dict(OUTCOMES)
+
+
+def study_ids(db, study_file):
+    """The run ids a study file expands into, as `caldera run --dry-run` lists them. A run is
+    catalogued under the first study that ran it, and two studies may share a run (the numerical
+    map's reference is also a cell of the material map), so runs are picked by id, not by the
+    catalogue's study column."""
+    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
+    out = subprocess.run([caldera, "run", study_file, "--dry-run", "--catalog", db], check=True,
+                         capture_output=True, text=True).stdout
+    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
+
+
+def load(db, ids):
+    """The runs with these ids: {id: {"status", "error", "params", "metrics", "curve": [(delta, fy)]}}."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    runs = {}
+    for rid in ids:
+        row = con.execute("SELECT status, error FROM runs WHERE id = ?", (rid,)).fetchone()
+        if row is None:
+            continue
+        runs[rid] = {"status": row[0], "error": row[1] or "",
+                     "params": dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,))),
+                     "metrics": dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,))),
+                     "curve": con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample",
+                                          (rid,)).fetchall()}
+    con.close()
+    return runs
+
+
+def failure(error):
+    m = re.search(r"failed the '([^']+)' check", error)
+    if m:
+        name = f"failed: {m.group(1)}"
+        return name if name in COLOUR else "failed: other"
+    if "geostatic stage" in error:
+        return "failed: geostatic stage"
+    return "failed: other"
+
+
+def curve_error(run, ref):
+    """RMS over the reference's samples after the ramp of (F - F_ref)/F0, the run's curve
+    interpolated linearly in delta; None where the curves do not overlap."""
+    ramp = ref["params"].get("stages.lowering.ramp", 0.0) or 0.0
+    f0 = ref["metrics"].get("F0")
+    xs = [d for d, _ in run["curve"]]
+    if not xs or not f0:
+        return None
+    total, count = 0.0, 0
+    for delta, fy_ref in ref["curve"]:
+        if delta < ramp or delta < xs[0] or delta > xs[-1]:
+            continue
+        k = min(max(bisect.bisect_left(xs, delta), 1), len(xs) - 1)
+        (d0, f0_), (d1, f1) = run["curve"][k - 1], run["curve"][k]
+        fy = f0_ + (f1 - f0_) * ((delta - d0) / (d1 - d0) if d1 > d0 else 0.0)
+        total += ((fy - fy_ref) / f0) ** 2
+        count += 1
+    return (total / count) ** 0.5 if count else None
+
+
+def classify(run, ref):
+    if run["status"] == "failed":
+        return failure(run["error"]), None
+    if run["status"] != "done":
+        return "not run", None
+    if any(fy < 0.0 for _, fy in run["curve"]):
+        return "stable, trapdoor in tension", None
+    err = curve_error(run, ref) if ref is not None else None
+    if err is not None and err > OFF_LIMIT:
+        return "stable, off the reference", err
+    return "stable", err
+
+
+def grid(runs, panel_key, x_key, y_key):
+    """{panel: {(x, y): run}} and the sorted axis values."""
+    panels, xs, ys = {}, set(), set()
+    for run in runs.values():
+        p = run["params"]
+        panels.setdefault(p[panel_key], {})[(p[x_key], p[y_key])] = run
+        xs.add(p[x_key])
+        ys.add(p[y_key])
+    return panels, sorted(xs), sorted(ys)
+
+
+def draw(path, title, panels, xs, ys, labels, cell_text):
+    keys = sorted(panels)
+    fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys) + 1.5, 3.8), squeeze=False)
+    seen = set()
+    for ax, key in zip(axes[0], keys):
+        cells = panels[key]
+        for ix, x in enumerate(xs):
+            for iy, y in enumerate(ys):
+                run = cells.get((x, y))
+                outcome, text = cell_text(run) if run else ("not run", "")
+                seen.add(outcome)
+                ax.add_patch(plt.Rectangle((ix - 0.5, iy - 0.5), 1, 1, facecolor=COLOUR[outcome], edgecolor="k",
+                                           linewidth=0.5))
+                if text:
+                    dark = outcome in ("failed: non-finite state", "failed: density", "failed: geostatic stage")
+                    ax.text(ix, iy, text, ha="center", va="center", fontsize=7, color="w" if dark else "k")
+        ax.set_xlim(-0.5, len(xs) - 0.5)
+        ax.set_ylim(-0.5, len(ys) - 0.5)
+        ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
+        ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+        ax.set_xlabel(labels["x"])
+        ax.set_ylabel(labels["y"])
+        ax.set_title(labels["panel"](key), fontsize=10)
+    handles = [Patch(facecolor=c, edgecolor="k", label=n) for n, c in OUTCOMES if n in seen]
+    fig.legend(handles=handles, loc="center right", fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0, 0, 0.8, 0.95))
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    print(path)
+
+
+def table(title, panels, xs, ys, labels, cell_text):
+    lines = [f"## {title}", ""]
+    for key in sorted(panels):
+        lines += [f"### {labels['panel'](key)}", "",
+                  f"| {labels['y']} \\ {labels['x']} | " + " | ".join(f"{x:g}" for x in xs) + " |",
+                  "|---|" + "---|" * len(xs)]
+        for y in ys:
+            row = []
+            for x in xs:
+                run = panels[key].get((x, y))
+                outcome, text = cell_text(run) if run else ("not run", "")
+                row.append(outcome + (f" ({text})" if text else ""))
+            lines.append(f"| {y:g} | " + " | ".join(row) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    db, fig_dir, table_dir = sys.argv[1:]
+    os.makedirs(fig_dir, exist_ok=True)
+    os.makedirs(table_dir, exist_ok=True)
+
+    runs = load(db, study_ids(db, os.path.join(ROOT, "workflows", "stability_numerics.toml")))
+    if runs:
+        ref = next((r for r in runs.values() if r["status"] == "done" and r["params"].get("numerics.cfl") == 0.1
+                    and r["params"].get("numerics.alpha_visc") == 0.4
+                    and r["params"].get("numerics.kernel_correction") == 1), None)
+
+        def cell(run):
+            outcome, err = classify(run, ref)
+            return outcome, (f"{100 * err:.1f}%" if err is not None else "")
+
+        panels, xs, ys = grid(runs, "numerics.kernel_correction", "numerics.cfl", "numerics.alpha_visc")
+        labels = {"x": "time step coefficient a (cfl)", "y": "artificial viscosity alpha",
+                  "panel": lambda k: "kernel correction " + ("on" if k else "off")}
+        title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: RMS of (F - F_ref)/F0)"
+        draw(os.path.join(fig_dir, "stability_numerics.png"), title, panels, xs, ys, labels, cell)
+        text = table(title, panels, xs, ys, labels, cell)
+        with open(os.path.join(table_dir, "stability_numerics.md"), "w") as f:
+            f.write(text + "\n")
+        print(text)
+
+    runs = load(db, study_ids(db, os.path.join(ROOT, "workflows", "stability_material.toml")))
+    if runs:
+        def cell(run):
+            outcome, _ = classify(run, None)
+            m = run["metrics"]
+            return outcome, (f"{m['Fy_final_ratio']:.2f}" if outcome.startswith("stable") and "Fy_final_ratio" in m
+                             else "")
+
+        panels, xs, ys = grid(runs, "material.E", "material.c", "material.psi0")
+        labels = {"x": "cohesion c (Pa)", "y": "dilatancy psi0 (degrees; phi0 = 49)",
+                  "panel": lambda k: f"E = {k:g} Pa"}
+        title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: Fy_final/F0)"
+        draw(os.path.join(fig_dir, "stability_material.png"), title, panels, xs, ys, labels, cell)
+        text = table(title, panels, xs, ys, labels, cell)
+        with open(os.path.join(table_dir, "stability_material.md"), "w") as f:
+            f.write(text + "\n")
+        print(text)
+
+
+if __name__ == "__main__":
+    main()
