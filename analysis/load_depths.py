@@ -7,17 +7,34 @@ material softens, dotted for phir.
 
     /usr/bin/python3 analysis/load_depths.py CATALOG OUT.png [STUDY]
 
-STUDY defaults to paper_load_depths (workflows/paper_load_depths.toml). Only runs that are done
+STUDY defaults to paper_load_depths: its runs are those workflows/STUDY.toml expands into, as
+`caldera run --dry-run` lists them (CALDERA names the binary, default build/caldera). Only runs that are done
 are drawn. Prints Fy_min/F0, the delta at the minimum, Fy_final/F0 and the wall time of each.
 """
 import math
+import os
+import re
 import sqlite3
+import subprocess
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def study_ids(db, study):
+    """The ids workflows/STUDY.toml expands into (`caldera run --dry-run`): a run is catalogued
+    under the first study that ran it (the H = 0.2 m critical-state run is also
+    paper_critical_state_box's), so runs are picked by id, not by the catalogue's study."""
+    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
+    out = subprocess.run([caldera, "run", os.path.join(ROOT, "workflows", study + ".toml"), "--dry-run",
+                          "--catalog", db], check=True, capture_output=True, text=True).stdout
+    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
 
 
 def terzaghi(phi_degrees, h, b):
@@ -30,9 +47,15 @@ def main():
         sys.exit(__doc__)
     db, out = sys.argv[1], sys.argv[2]
     study = sys.argv[3] if len(sys.argv) > 3 else "paper_load_depths"
+    if not out.endswith(".png"):
+        sys.exit(f"{out}: expected the figure's file name, ending in .png")
+    ids = study_ids(db, study)
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     runs = []
-    for (rid,) in con.execute("SELECT id FROM runs WHERE study = ? AND status = 'done'", (study,)):
+    for rid in ids:
+        row = con.execute("SELECT status FROM runs WHERE id = ?", (rid,)).fetchone()
+        if row is None or row[0] != "done":
+            continue
         p = dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)).fetchall())
         m = dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,)).fetchall())
         curve = con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,)).fetchall()

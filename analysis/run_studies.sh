@@ -18,7 +18,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   for study in stability_numerics stability_material; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --no-progress > /dev/null || status=1
   done
-  for study in paper_theta_psi paper_load_depths; do
+  for study in paper_theta_psi paper_load_depths paper_half_box; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --no-progress > /dev/null || status=1
   done
   # A failed stability run is a result of the map, not an error of this script.
@@ -26,9 +26,9 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
 fi
 mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
-for spec in theta_psi load_depths; do
+for spec in theta_psi load_depths half_box; do
   "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
 done
-/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png > analysis/results/theta_psi_runs.txt
+/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png paper_theta_psi > analysis/results/theta_psi_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 ls docs/figures analysis/results

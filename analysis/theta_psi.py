@@ -5,12 +5,16 @@ at fixed phi apart, beside the line theta = psi.
 
     /usr/bin/python3 analysis/theta_psi.py CATALOG OUT.png [STUDY [DELTA]]
 
-STUDY defaults to paper_theta_psi (workflows/paper_theta_psi.toml); DELTA (m) picks the
+STUDY defaults to paper_theta_psi (its runs are those workflows/STUDY.toml expands into, as
+`caldera run --dry-run` lists them; CALDERA names the binary, default build/caldera); DELTA (m) picks the
 snapshot nearest that displacement instead of the end of the run. Only runs that are done
 count. Prints one row per run (phi0, psi0, delta, theta, theta_extent and their differences
 from psi, wall time) and writes OUT.png.
 """
+import os
+import re
 import sqlite3
+import subprocess
 import sys
 
 import matplotlib
@@ -19,12 +23,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def study_ids(db, study):
+    """The ids workflows/STUDY.toml expands into (`caldera run --dry-run`): a run is catalogued
+    under the first study that ran it, so another study with the same physics may own it."""
+    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
+    out = subprocess.run([caldera, "run", os.path.join(ROOT, "workflows", study + ".toml"), "--dry-run",
+                          "--catalog", db], check=True, capture_output=True, text=True).stdout
+    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
+
+
+def number(v):
+    return float("nan") if v is None else float(v)  # SQLite keeps NaN as NULL
+
+
 def read(db, study, at):
+    ids = study_ids(db, study)
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     runs = []
-    for (rid,) in con.execute("SELECT id FROM runs WHERE study = ? AND status = 'done'", (study,)):
+    for rid in ids:
+        row = con.execute("SELECT status FROM runs WHERE id = ?", (rid,)).fetchone()
+        if row is None or row[0] != "done":
+            continue
         p = dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)).fetchall())
-        m = dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,)).fetchall())
+        m = {k: number(v) for k, v in con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,))}
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"],
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
              "wall_seconds": m.get("wall_seconds", float("nan"))}
@@ -44,9 +68,9 @@ def main():
         sys.exit(__doc__)
     study = sys.argv[3] if len(sys.argv) > 3 else "paper_theta_psi"
     at = float(sys.argv[4]) if len(sys.argv) > 4 else None
-    runs = read(sys.argv[1], study, at)
     if not sys.argv[2].endswith(".png"):
         sys.exit(f"{sys.argv[2]}: expected the figure's file name, ending in .png")
+    runs = read(sys.argv[1], study, at)
     if not runs:
         sys.exit(f"{sys.argv[1]}: no run of study {study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))

@@ -28,7 +28,8 @@
 
 namespace caldera::io {
 
-inline constexpr std::int64_t kCheckpointFormatVersion = 2;
+// 3: the Drucker-Prager state holds its cone (alpha_phi, k_c, alpha_psi).
+inline constexpr std::int64_t kCheckpointFormatVersion = 3;
 
 struct BodyState {
   std::string name;

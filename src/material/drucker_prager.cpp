@@ -162,7 +162,9 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
       x = lo + (g_lo + 0.5 * tol) / fall(x, at_x);  // leaves the loop where g does not fall
     }
     // Otherwise the bracket's upper end is the apex's dl; the return goes to the apex when even
-    // there g > 0.
+    // there g > 0. The rule is the first root: where g is not monotone (very strong softening)
+    // a root the Newton steps find below the apex wins over the apex, and a bracket [lo, apex]
+    // with g > 0 at both ends goes to the apex.
     if (!bracketed) g_hi = g(dl_apex, at_hi);
     cone_return = g_hi <= 0.0;
     // Regula falsi with the Illinois modification on [lo, hi], keeping the end where g <= 0,

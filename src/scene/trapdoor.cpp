@@ -17,8 +17,9 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   if (nx < 1 || ny < 1 || nb < 1 || nb >= nx || (nx - nb) % 2 != 0) {
     throw std::invalid_argument("build_trapdoor: L, H, B must be multiples of dx with B < L");
   }
-  if (g.half && (nx % 2 != 0 || nb % 2 != 0)) {
-    throw std::invalid_argument("build_trapdoor: a half box needs L/dx and B/dx even");
+  const long layers_needed = std::max(3L, static_cast<long>(std::ceil(2.0 * g.h / g.dx - 1e-9)));
+  if (g.half && (nx % 2 != 0 || nb % 2 != 0 || nb / 2 < layers_needed)) {
+    throw std::invalid_argument("build_trapdoor: a half box needs L/dx and B/dx even and B/(2 dx) >= the layers");
   }
   Scene s;
   s.type = "trapdoor";

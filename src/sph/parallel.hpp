@@ -95,7 +95,8 @@ class AdaptiveBlocks {
     for (double s : seconds_) total += s;
     if (nt < 2 || !(total > 0.0)) return;
     // Walk the piecewise-uniform cost to the points where it reaches k/nt of the total.
-    std::vector<std::size_t> next(bounds_);
+    std::vector<std::size_t>& next = next_;  // kept, so that no step allocates in the region
+    next = bounds_;
     std::size_t block = 0;
     double before = 0.0;  // cost of the blocks before `block`
     for (std::size_t k = 1; k < nt; ++k) {
@@ -107,10 +108,10 @@ class AdaptiveBlocks {
       next[k] = static_cast<std::size_t>(0.5 * (static_cast<double>(bounds_[k]) + ideal));
     }
     for (std::size_t k = 1; k < nt; ++k) next[k] = std::clamp(next[k], next[k - 1], next[nt]);
-    bounds_ = std::move(next);
+    bounds_.swap(next);
   }
 
-  std::vector<std::size_t> bounds_;
+  std::vector<std::size_t> bounds_, next_;
   std::vector<double> seconds_;
 };
 

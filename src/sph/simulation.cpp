@@ -15,6 +15,7 @@ void StepFields::resize(std::size_t n) {
        {&volume, &inv_rho, &sound, &ax, &ay, &drho, &dxx, &dyy, &dxy, &wxy, &bfx, &bfy}) {
     a->resize(n);
   }
+  records.resize(n);
 }
 
 Simulation::Simulation(Particles particles, std::vector<Body> bodies, const material::Material& material,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 
@@ -123,7 +124,35 @@ void Analysis::run(RunContext& ctx) {
   ctx.metrics.add("Fy_min_ratio", s.fy_min / f0);
   ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
   const sph::Particles& p = ctx.sim.particles();
-  add_band_metrics(ctx.metrics, run_shear_bands(ctx, shear_strain(p)), "");
+  const std::vector<double> eps = shear_strain(p);
+  const ShearBands bands = run_shear_bands(ctx, eps);
+  add_band_metrics(ctx.metrics, bands, "");
+  if (!ctx.scene.half) {
+    // Whether a half box (scene.symmetry = "half") would have given this run's answer: it
+    // assumes a solution symmetric about the centre line.
+    const auto columns = static_cast<std::size_t>(std::lround(ctx.scene.L / ctx.scene.dx));
+    ctx.metrics.add("asymmetry", mirror_asymmetry(p, eps, columns));
+    ctx.metrics.add("asymmetry_theta", std::abs(bands.left.angle - bands.right.angle), "degrees");
+  }
+}
+
+double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_s, std::size_t columns) {
+  const std::size_t n = p.n_soil;
+  std::vector<std::size_t> index_of(n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.id[i] < n) index_of[p.id[i]] = i;
+  }
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t id = 0; id < n; ++id) {
+    const std::size_t row = id / columns, col = id % columns;
+    const std::size_t partner = row * columns + (columns - 1 - col);
+    const std::size_t a = index_of[id], b = partner < n ? index_of[partner] : n;
+    if (a == n || b == n) return std::numeric_limits<double>::quiet_NaN();  // not such a lattice
+    const double d = eps_s[a] - eps_s[b];
+    diff += d * d;
+    norm += eps_s[a] * eps_s[a];
+  }
+  return norm > 0.0 ? std::sqrt(diff / norm) : std::numeric_limits<double>::quiet_NaN();
 }
 
 ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s) {

@@ -39,6 +39,13 @@ struct ShearBands {
 ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
                                std::size_t count, double extent_fraction, double base = 0.0);
 
+/// How far a full box's solution is from mirror symmetry about its centre line: the RMS over
+/// soil particles of eps_s(p) - eps_s(p'), p' being the particle that started at p's mirror
+/// position, over the RMS of eps_s. The soil must have been built on a lattice of `columns`
+/// columns, row by row (ids j * columns + i), as build_trapdoor does. 0 for a symmetric
+/// solution; NaN when no particle has strained.
+double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_s, std::size_t columns);
+
 /// The run's shear bands (analysis.theta_count, analysis.extent_fraction) about the scene's
 /// centre line, from the soil above the base. A half box (scene.symmetry = "half") has only the
 /// left band; the right one is its mirror image, so theta is the left band's angle.

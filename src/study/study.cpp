@@ -340,6 +340,16 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                      fv(dx) + " " + m + " (the centre line between two columns), got L = " + approx(L / dx) +
                      " dx, B = " + approx(B / dx) + " dx");
   }
+  if (params.text("scene.symmetry") == "half") {
+    // The trapdoor's right half is carried by dummy columns beside the centre line below the
+    // base: as many as the boundary has layers, so the half trapdoor must be at least that wide.
+    const double layers = std::max(3.0, std::ceil(2.0 * params.real("numerics.h_over_dx") - 1e-9));
+    if (B / dx / 2.0 < layers - 1e-9) {
+      throw InputError(where("scene.symmetry") + ": scene.symmetry: \"half\" expects scene.B to be at least " +
+                       approx(2.0 * layers) + " dx (twice the boundary's " + approx(layers) +
+                       " layers), got " + approx(B / dx) + " dx");
+    }
+  }
   const double half = (L - B) / 2;
   if (!is_multiple(half, dx)) {
     throw InputError(where("scene.B") +
