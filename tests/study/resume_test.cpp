@@ -289,9 +289,9 @@ TEST_F(ResumePointTest, AnotherCodeVersionIsRefusedNotSkipped) {
     FAIL() << "resumed from another version's checkpoint";
   } catch (const RunError& e) {
     EXPECT_EQ(std::string(e.what()),
-              files_.back() + ": checkpoint written by caldera 0.0.1 (checkpoint format 2); this is caldera " +
-                  CALDERA_VERSION +
-                  " (format 2), which cannot continue it. Resume with the build that wrote it, or rerun "
+              files_.back() + ": checkpoint written by caldera 0.0.1 (checkpoint format " +
+                  std::to_string(io::kCheckpointFormatVersion) + "); this is caldera " + CALDERA_VERSION +
+                  " (format " + std::to_string(io::kCheckpointFormatVersion) + "), which cannot continue it. Resume with the build that wrote it, or rerun "
                   "with --fresh to discard the run's checkpoints and start it over");
   }
 }
