@@ -93,6 +93,10 @@ std::vector<ParamSpec> make_declarations() {
                      "trapdoor's centre line (half the particles; valid while the solution is "
                      "symmetric, which a full run's asymmetry metrics show)"));
   d.back().identity_when_set = true;
+  d.push_back(real("scene.wall_above", "m", closed(0), closed(1e5), 0.0,
+                   "how far the side walls rise above the soil's surface (0: they end at it, and at "
+                   "H >= 0.3 m the free surface's corner particle can climb over a wall's top)"));
+  d.back().identity_when_set = true;
   d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
                      "condition of the two slot walls that continue the base down beside a lowered "
                      "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));

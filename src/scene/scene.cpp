@@ -21,6 +21,7 @@ Scene trapdoor_from_params(const ParamSet& params) {
   g.slot_free_slip = params.text("scene.slot_wall") == "free-slip";
   if (params.boolean("stages.lowering.enabled")) g.slot_depth = params.real("stages.lowering.delta_max");
   g.half = params.text("scene.symmetry") == "half";
+  g.wall_above = params.real("scene.wall_above");
   return build_trapdoor(g);
 }
 

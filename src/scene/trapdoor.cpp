@@ -55,12 +55,14 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   const long layers = s.boundary_layers;
   const long i0 = (nx - nb) / 2, i1 = g.half ? ns : i0 + nb;  // trapdoor columns [i0, i1)
   const long slot = static_cast<long>(std::ceil(g.slot_depth / g.dx - 1e-9));
-  const long mirror_top = ny + slot + layers;  // rows of the mirror above the base
-  for (long j = -layers; j < (g.half ? mirror_top : ny); ++j) {
+  const long wall_top = ny + static_cast<long>(std::ceil(g.wall_above / g.dx - 1e-9));  // rows of the side walls
+  const long mirror_top = std::max(wall_top, ny + slot + layers);                        // and of the mirror
+  for (long j = -layers; j < std::max(wall_top, g.half ? mirror_top : ny); ++j) {
     for (long i = -layers; i < ns + layers; ++i) {
       const bool inside_x = i >= 0 && i < ns;
-      if (j >= 0 && inside_x) continue;  // soil
-      if (j >= ny && i < ns) continue;   // above the left wall: only the mirror rises higher
+      if (j >= 0 && inside_x) continue;  // soil, or the open space above it
+      const bool mirror = g.half && i >= ns;
+      if (j >= (mirror ? mirror_top : wall_top)) continue;
       sph::BodyId b;
       if (g.half && i >= ns) {
         b = j < 0 ? kTrapdoor : kRight;  // the trapdoor's corner below the base, the mirror above

@@ -13,6 +13,7 @@ struct TrapdoorGeometry {
   bool slot_free_slip = true;  ///< the slot walls' own condition
   double slot_depth = 0.0;  ///< how far the trapdoor will go down: the slot walls' extra depth
   bool half = false;        ///< only x <= L/2, with a mirror wall on the centre line
+  double wall_above = 0.0;  ///< how far the side walls rise above the soil
 };
 
 /// Soil particles on a square lattice of spacing dx at ((i + 1/2) dx, (j + 1/2) dx), mass

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -97,6 +98,22 @@ TEST(TrapdoorScene, SlotWallsTakeTheirOwnCondition) {
   EXPECT_TRUE(body(s, "left wall").free_slip);
   EXPECT_FALSE(body(s, "left slot wall").free_slip);
   EXPECT_FALSE(body(s, "right slot wall").free_slip);
+}
+
+TEST(TrapdoorScene, SideWallsRiseAboveTheSoilWhenAsked) {
+  TrapdoorGeometry g{.L = 0.6, .H = 0.2, .B = 0.2, .dx = 0.004, .h = 0.006, .rho = 1800.0};
+  const Scene flush = build_trapdoor(g);
+  g.wall_above = 0.012;  // three rows
+  const Scene taller = build_trapdoor(g);
+  EXPECT_EQ(taller.particles.n_soil, flush.particles.n_soil);
+  EXPECT_EQ(taller.particles.size(), flush.particles.size() + 2u * 3u * 3u);
+  double top_left = 0.0, top_right = 0.0;
+  for (std::size_t i = taller.particles.n_soil; i < taller.particles.size(); ++i) {
+    if (taller.particles.body[i] == 1) top_left = std::max(top_left, taller.particles.y[i]);
+    if (taller.particles.body[i] == 2) top_right = std::max(top_right, taller.particles.y[i]);
+  }
+  EXPECT_NEAR(top_left, 0.2 + 0.012 - 0.002, 1e-12);
+  EXPECT_NEAR(top_right, 0.2 + 0.012 - 0.002, 1e-12);
 }
 
 TEST(TrapdoorScene, RefusesInconsistentGeometry) {
