@@ -12,10 +12,6 @@ STUDY defaults to paper_load_depths: its runs are those workflows/STUDY.toml exp
 are drawn. Prints Fy_min/F0, the delta at the minimum, Fy_final/F0 and the wall time of each.
 """
 import math
-import os
-import re
-import sqlite3
-import subprocess
 import sys
 
 import matplotlib
@@ -23,18 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def study_ids(db, study):
-    """The ids workflows/STUDY.toml expands into (`caldera run --dry-run`): a run is catalogued
-    under the first study that ran it (the H = 0.2 m critical-state run is also
-    paper_critical_state_box's), so runs are picked by id, not by the catalogue's study."""
-    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
-    out = subprocess.run([caldera, "run", os.path.join(ROOT, "workflows", study + ".toml"), "--dry-run",
-                          "--catalog", db], check=True, capture_output=True, text=True).stdout
-    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
+from catalogue import done_runs  # noqa: E402
 
 
 def terzaghi(phi_degrees, h, b):
@@ -49,18 +34,8 @@ def main():
     study = sys.argv[3] if len(sys.argv) > 3 else "paper_load_depths"
     if not out.endswith(".png"):
         sys.exit(f"{out}: expected the figure's file name, ending in .png")
-    ids = study_ids(db, study)
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    runs = []
-    for rid in ids:
-        row = con.execute("SELECT status FROM runs WHERE id = ?", (rid,)).fetchone()
-        if row is None or row[0] != "done":
-            continue
-        p = dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)).fetchall())
-        m = dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,)).fetchall())
-        curve = con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,)).fetchall()
-        runs.append({"id": rid, "p": p, "m": m, "curve": curve})
-    con.close()
+    runs = [{"id": rid, "p": r["params"], "m": r["metrics"], "curve": r["curve"]}
+            for rid, r in done_runs(db, study).items()]
     if not runs:
         sys.exit(f"{db}: no run of study {study} is done")
 

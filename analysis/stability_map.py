@@ -17,8 +17,6 @@ folder and the same maps as Markdown tables (.md) into the table folder, and pri
 import bisect
 import os
 import re
-import sqlite3
-import subprocess
 import sys
 
 import matplotlib
@@ -27,7 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from catalogue import load_runs, study_ids  # noqa: E402
+
 OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
 
 OUTCOMES = [  # (name, colour)
@@ -43,34 +42,6 @@ OUTCOMES = [  # (name, colour)
     ("not run", "#ffffff"),
 ]
 COLOUR = dict(OUTCOMES)
-
-
-def study_ids(db, study_file):
-    """The run ids a study file expands into, as `caldera run --dry-run` lists them. A run is
-    catalogued under the first study that ran it, and two studies may share a run (the numerical
-    map's reference is also a cell of the material map), so runs are picked by id, not by the
-    catalogue's study column."""
-    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
-    out = subprocess.run([caldera, "run", study_file, "--dry-run", "--catalog", db], check=True,
-                         capture_output=True, text=True).stdout
-    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
-
-
-def load(db, ids):
-    """The runs with these ids: {id: {"status", "error", "params", "metrics", "curve": [(delta, fy)]}}."""
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    runs = {}
-    for rid in ids:
-        row = con.execute("SELECT status, error FROM runs WHERE id = ?", (rid,)).fetchone()
-        if row is None:
-            continue
-        runs[rid] = {"status": row[0], "error": row[1] or "",
-                     "params": dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,))),
-                     "metrics": dict(con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,))),
-                     "curve": con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample",
-                                          (rid,)).fetchall()}
-    con.close()
-    return runs
 
 
 def failure(error):
@@ -183,7 +154,7 @@ def main():
     os.makedirs(fig_dir, exist_ok=True)
     os.makedirs(table_dir, exist_ok=True)
 
-    runs = load(db, study_ids(db, os.path.join(ROOT, "workflows", "stability_numerics.toml")))
+    runs = load_runs(db, study_ids(db, "stability_numerics"))
     if runs:
         ref = next((r for r in runs.values() if r["status"] == "done" and r["params"].get("numerics.cfl") == 0.1
                     and r["params"].get("numerics.alpha_visc") == 0.4
@@ -203,7 +174,7 @@ def main():
             f.write(text + "\n")
         print(text)
 
-    runs = load(db, study_ids(db, os.path.join(ROOT, "workflows", "stability_material.toml")))
+    runs = load_runs(db, study_ids(db, "stability_material"))
     if runs:
         def cell(run):
             outcome, _ = classify(run, None)

@@ -11,10 +11,6 @@ snapshot nearest that displacement instead of the end of the run. Only runs that
 count. Prints one row per run (phi0, psi0, delta, theta, theta_extent and their differences
 from psi, wall time) and writes OUT.png.
 """
-import os
-import re
-import sqlite3
-import subprocess
 import sys
 
 import matplotlib
@@ -22,33 +18,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def study_ids(db, study):
-    """The ids workflows/STUDY.toml expands into (`caldera run --dry-run`): a run is catalogued
-    under the first study that ran it, so another study with the same physics may own it."""
-    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
-    out = subprocess.run([caldera, "run", os.path.join(ROOT, "workflows", study + ".toml"), "--dry-run",
-                          "--catalog", db], check=True, capture_output=True, text=True).stdout
-    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
-
-
-def number(v):
-    return float("nan") if v is None else float(v)  # SQLite keeps NaN as NULL
+from catalogue import done_runs  # noqa: E402
 
 
 def read(db, study, at):
-    ids = study_ids(db, study)
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     runs = []
-    for rid in ids:
-        row = con.execute("SELECT status FROM runs WHERE id = ?", (rid,)).fetchone()
-        if row is None or row[0] != "done":
-            continue
-        p = dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)).fetchall())
-        m = {k: number(v) for k, v in con.execute("SELECT name, value FROM metrics WHERE run_id = ?", (rid,))}
+    for rid, run in done_runs(db, study).items():
+        p, m = run["params"], run["metrics"]
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"],
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
              "wall_seconds": m.get("wall_seconds", float("nan"))}
@@ -59,7 +35,6 @@ def read(db, study, at):
                 r.update(delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
                          theta_extent=m[f"snapshot_{k}.theta_extent"])
         runs.append(r)
-    con.close()
     return runs
 
 

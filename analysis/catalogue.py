@@ -1,0 +1,53 @@
+"""Reading a study's runs from the run catalogue, for the figure scripts in this folder.
+
+A run is catalogued under the first study that ran it, and two studies may share a run (the
+H = 0.2 m critical-state run of paper_load_depths is also paper_critical_state_box's), so a
+study's runs are found by id: the ids `caldera run STUDY --dry-run` lists. CALDERA names the
+binary (default build/caldera beside this folder).
+"""
+import os
+import re
+import sqlite3
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def study_ids(db, study):
+    """The run ids of a study: a study file's path, or a name in workflows/ (without .toml)."""
+    path = study if study.endswith(".toml") else os.path.join(ROOT, "workflows", study + ".toml")
+    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
+    out = subprocess.run([caldera, "run", path, "--dry-run", "--catalog", db], check=True, capture_output=True,
+                         text=True).stdout
+    return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
+
+
+def number(value):
+    """A metric's value: SQLite keeps NaN as NULL."""
+    return float("nan") if value is None else float(value)
+
+
+def load_runs(db, ids):
+    """{id: {"status", "error", "params": {key: value}, "metrics": {name: value},
+    "curve": [(delta, fy)]}} for the ids the catalogue holds, in the order given."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    runs = {}
+    for rid in ids:
+        row = con.execute("SELECT status, error FROM runs WHERE id = ?", (rid,)).fetchone()
+        if row is None:
+            continue
+        runs[rid] = {
+            "status": row[0], "error": row[1] or "",
+            "params": dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,))),
+            "metrics": {k: number(v) for k, v in con.execute("SELECT name, value FROM metrics WHERE run_id = ?",
+                                                              (rid,))},
+            "curve": con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample",
+                                 (rid,)).fetchall(),
+        }
+    con.close()
+    return runs
+
+
+def done_runs(db, study):
+    """The study's runs that are done, as load_runs gives them."""
+    return {k: r for k, r in load_runs(db, study_ids(db, study)).items() if r["status"] == "done"}
