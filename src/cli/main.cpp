@@ -189,7 +189,14 @@ int run_command(const RunArgs& args, char** argv) {
     // What a run would do, from the catalogue if there is one (read only: no migration).
     std::vector<std::string> ids, plans;
     std::optional<caldera::catalog::Database> db;
-    if (args.catalog != "none" && std::filesystem::exists(args.catalog)) db.emplace(args.catalog);
+    // An empty file, or one no caldera has set up (schema version 0), holds no runs; an empty
+    // one is not even opened, since opening sets the catalogue's journal mode and writes.
+    if (args.catalog != "none" && std::filesystem::exists(args.catalog) &&
+        std::filesystem::file_size(args.catalog) > 0) {
+      db.emplace(args.catalog);
+      caldera::catalog::Statement v = db->prepare("PRAGMA user_version");
+      if (!v.step() || v.integer(0) == 0) db.reset();
+    }
     std::size_t to_run = 0;
     for (const caldera::Study& run : runs) {
       ids.push_back(caldera::run_id(run.params));

@@ -422,6 +422,22 @@ material.psi0 = [0, 20]
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
 }
 
+TEST_F(CliRunTest, DryRunTakesAnEmptyCatalogueFileForAnEmptyCatalogue) {
+  write(R"([scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+)");
+  const fs::path empty = dir_ / "empty.db";
+  { std::ofstream(empty.string()); }  // what `sqlite3 empty.db` leaves behind: no tables
+  const Outcome o = run({"run", path_, "--dry-run", "--catalog", empty.string()});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.out.substr(0, o.out.find('\n')), "1 run of " + path_ + ", 1 to execute");
+  EXPECT_NE(o.out.find("(would run)"), std::string::npos) << o.out;
+  EXPECT_EQ(fs::file_size(empty), 0u) << "a dry run wrote into the catalogue";
+}
+
 TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
   const Outcome o = run({"run", quickstart(), "--output", "none", "--catalog", "none", "--set",
                          "stages.lowering.delta_max=0.001"});
