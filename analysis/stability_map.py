@@ -147,6 +147,15 @@ def table(title, panels, xs, ys, labels, cell_text):
     return "\n".join(lines)
 
 
+def render(name, title, panels, xs, ys, labels, cell, fig_dir, table_dir):
+    """Draws the map as fig_dir/NAME.png and writes it as table_dir/NAME.md; prints the table."""
+    draw(os.path.join(fig_dir, name + ".png"), title, panels, xs, ys, labels, cell)
+    text = table(title, panels, xs, ys, labels, cell)
+    with open(os.path.join(table_dir, name + ".md"), "w") as f:
+        f.write(text + "\n")
+    print(text)
+
+
 def main():
     if len(sys.argv) != 4:
         sys.exit(__doc__)
@@ -168,11 +177,7 @@ def main():
         labels = {"x": "time step coefficient a (cfl)", "y": "artificial viscosity alpha",
                   "panel": lambda k: "kernel correction " + ("on" if k else "off")}
         title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: RMS of (F - F_ref)/F0)"
-        draw(os.path.join(fig_dir, "stability_numerics.png"), title, panels, xs, ys, labels, cell)
-        text = table(title, panels, xs, ys, labels, cell)
-        with open(os.path.join(table_dir, "stability_numerics.md"), "w") as f:
-            f.write(text + "\n")
-        print(text)
+        render("stability_numerics", title, panels, xs, ys, labels, cell, fig_dir, table_dir)
 
     runs = load_runs(db, study_ids(db, "stability_material"))
     if runs:
@@ -186,11 +191,7 @@ def main():
         labels = {"x": "cohesion c (Pa)", "y": "dilatancy psi0 (degrees; phi0 = 49)",
                   "panel": lambda k: f"E = {k:g} Pa"}
         title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: Fy_final/F0)"
-        draw(os.path.join(fig_dir, "stability_material.png"), title, panels, xs, ys, labels, cell)
-        text = table(title, panels, xs, ys, labels, cell)
-        with open(os.path.join(table_dir, "stability_material.md"), "w") as f:
-            f.write(text + "\n")
-        print(text)
+        render("stability_material", title, panels, xs, ys, labels, cell, fig_dir, table_dir)
 
 
 if __name__ == "__main__":
