@@ -17,7 +17,20 @@ Database::Database(const std::string& path) : path_(path) {
   }
   // Another process may hold the write lock for a moment: wait up to 30 s on every statement.
   sqlite3_busy_timeout(db_, 30000);
-  exec("PRAGMA journal_mode = WAL");
+  // Switching a new file to WAL takes an exclusive lock, and SQLite answers SQLITE_BUSY at once,
+  // without its busy handler, when another process is opening the same new file: retry for as
+  // long as the busy timeout would have waited.
+  for (int attempt = 0;; ++attempt) {
+    const int rc = sqlite3_exec(db_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) break;
+    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt >= 3000) {
+      const std::string msg = sqlite3_errmsg(db_);
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw RunError(path + ": catalogue: cannot switch to WAL mode: " + msg);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   exec("PRAGMA synchronous = NORMAL");  // WAL: durable at checkpoints, never corrupt
   exec("PRAGMA foreign_keys = ON");
 }

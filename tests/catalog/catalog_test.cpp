@@ -4,7 +4,11 @@
 #include "catalog/catalog.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
+#include <vector>
 
 #include <filesystem>
 
@@ -53,6 +57,43 @@ TEST_F(CatalogTest, MigratesAFreshFileToTheLatestSchema) {
   Statement q = c.db().prepare("PRAGMA journal_mode");
   ASSERT_TRUE(q.step());
   EXPECT_EQ(q.text(0), "wal");
+}
+
+TEST_F(CatalogTest, ManyProcessesOpeningOneNewFileAtOnceAllSucceed) {
+  // The first opening switches the new file to WAL and migrates it; processes that open it in
+  // the same instant must wait for that, not fail with "database is locked". Each round starts
+  // eight processes on a file that does not exist yet and releases them together.
+  constexpr int kProcesses = 8;
+  for (int round = 0; round < 10; ++round) {
+    const std::string path = (dir_ / ("race" + std::to_string(round) + ".db")).string();
+    int gate[2];
+    ASSERT_EQ(pipe(gate), 0);
+    std::vector<pid_t> children;
+    for (int k = 0; k < kProcesses; ++k) {
+      const pid_t pid = fork();
+      ASSERT_GE(pid, 0);
+      if (pid == 0) {
+        close(gate[1]);
+        char byte = 0;
+        (void)!read(gate[0], &byte, 1);  // returns at EOF, when the parent closes its end
+        try {
+          Catalog c(path);
+          _exit(c.schema_version() == static_cast<int>(migrations().size()) ? 0 : 2);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "round %d, process %d: %s\n", round, k, e.what());
+          _exit(1);
+        }
+      }
+      children.push_back(pid);
+    }
+    close(gate[0]);
+    close(gate[1]);
+    for (const pid_t pid : children) {
+      int status = 0;
+      ASSERT_EQ(waitpid(pid, &status, 0), pid);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round;
+    }
+  }
 }
 
 TEST_F(CatalogTest, AnOlderCatalogueIsUpgradedInPlaceWithItsRowsKept) {
