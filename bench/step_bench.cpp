@@ -24,6 +24,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "core/params.hpp"
 #include "io/checkpoint.hpp"
@@ -109,8 +110,17 @@ Lowered& lowered(int threads, bool verlet) {
   const std::string cache = cache_dir == nullptr ? std::string()
                                                  : std::string(cache_dir) + "/lowered_" + std::to_string(threads) +
                                                        (verlet ? "_verlet" : "_every_step") + ".h5";
+  std::optional<caldera::io::Checkpoint> cached;
   if (!cache.empty() && std::filesystem::exists(cache)) {
-    caldera::io::Checkpoint c = caldera::io::read_checkpoint(cache);
+    cached = caldera::io::read_checkpoint(cache);
+    // A cache from a build that assembles the scene differently is remade, not trusted.
+    if (cached->particles.size() != sim.particles().size() || cached->bodies.size() != sim.bodies().size()) {
+      std::fprintf(stderr, "%s: made for another assembly of the scene; making it again\n", cache.c_str());
+      cached.reset();
+    }
+  }
+  if (cached) {
+    caldera::io::Checkpoint& c = *cached;
     for (std::size_t b = 0; b < sim.bodies().size(); ++b) {
       sim.bodies()[b].vx = c.bodies[b].vx;
       sim.bodies()[b].vy = c.bodies[b].vy;
