@@ -18,7 +18,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   for study in stability_numerics stability_material; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --no-progress > /dev/null || status=1
   done
-  for study in paper_theta_psi paper_load_depths paper_half_box; do
+  for study in paper_critical_state_box paper_theta_psi paper_load_depths paper_half_box; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --no-progress > /dev/null || status=1
   done
   # A failed stability run is a result of the map, not an error of this script.
@@ -31,4 +31,5 @@ for spec in theta_psi load_depths half_box; do
 done
 /usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png paper_theta_psi > analysis/results/theta_psi_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
+/usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
 ls docs/figures analysis/results
