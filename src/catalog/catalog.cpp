@@ -68,13 +68,17 @@ RunRow read_run(Statement& q) {
   r.stage = q.text(14);
   r.delta = q.real(15);
   r.fraction = q.is_null(16) ? -1.0 : q.real(16);
+  r.slurm_job = q.text(17);
+  r.slurm_task = q.is_null(18) ? -1 : q.integer(18);
+  r.slurm_restarts = q.integer(19);
+  r.state_sequence = q.integer(20);
   return r;
 }
 
 constexpr const char* kRunColumns =
     "id, study, study_file, status, run_dir, results_file, error, attempts, created_at, started_at, "
     "ended_at, "
-    "heartbeat_at, host, pid, stage, delta, fraction";
+    "heartbeat_at, host, pid, stage, delta, fraction, slurm_job, slurm_task, slurm_restarts, state_sequence";
 
 }  // namespace
 
@@ -206,44 +210,89 @@ void Catalog::heartbeat(const std::string& id, const std::string& stage, double 
   });
 }
 
+void Catalog::write_results(const std::string& id, const std::vector<MetricRow>& metrics,
+                            const std::vector<LoadRow>& curve) {
+  for (const char* table : {"metrics", "load_curve"}) {
+    Statement d = db_.prepare(std::string("DELETE FROM ") + table + " WHERE run_id = ?1");
+    d.bind(1, id).run();
+  }
+  Statement m = db_.prepare("INSERT INTO metrics (run_id, name, value, unit, position) VALUES (?1, ?2, ?3, ?4, ?5)");
+  Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('metric', ?1)");
+  for (std::size_t k = 0; k < metrics.size(); ++k) {
+    const MetricRow& row = metrics[k];
+    n.bind(1, row.name).run();
+    n.reset();
+    m.bind(1, id).bind(2, row.name).bind(3, row.value).bind(4, row.unit).bind(5, static_cast<std::int64_t>(k));
+    m.run();
+    m.reset();
+  }
+  Statement c = db_.prepare(
+      "INSERT INTO load_curve (run_id, sample, delta, fy, kinetic, work_trapdoor, work_gravity, time, step) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+  for (std::size_t k = 0; k < curve.size(); ++k) {
+    const LoadRow& r = curve[k];
+    c.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, r.delta).bind(4, r.fy).bind(5, r.kinetic);
+    c.bind(6, r.work_trapdoor).bind(7, r.work_gravity).bind(8, r.time).bind(9, r.step);
+    c.run();
+    c.reset();
+  }
+  refresh_wide_view();
+}
+
 void Catalog::finish(const std::string& id, const std::string& results_file,
                      const std::vector<MetricRow>& metrics, const std::vector<LoadRow>& curve) {
   db_.write([&] {
-    Statement m = db_.prepare(
-        "INSERT INTO metrics (run_id, name, value, unit, position) VALUES (?1, ?2, ?3, ?4, ?5) "
-        "ON CONFLICT (run_id, name) DO UPDATE SET value = excluded.value, unit = excluded.unit, "
-        "position = excluded.position");
-    Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('metric', ?1)");
-    for (const MetricRow& row : metrics) {
-      n.bind(1, row.name).run();
-      n.reset();
-    }
-    for (std::size_t k = 0; k < metrics.size(); ++k) {
-      const MetricRow& row = metrics[k];
-      m.bind(1, id)
-          .bind(2, row.name)
-          .bind(3, row.value)
-          .bind(4, row.unit)
-          .bind(5, static_cast<std::int64_t>(k));
-      m.run();
-      m.reset();
-    }
-    Statement c = db_.prepare(
-        "INSERT OR REPLACE INTO load_curve (run_id, sample, delta, fy, kinetic, work_trapdoor, work_gravity, "
-        "time, step) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
-    for (std::size_t k = 0; k < curve.size(); ++k) {
-      const LoadRow& r = curve[k];
-      c.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, r.delta).bind(4, r.fy).bind(5, r.kinetic);
-      c.bind(6, r.work_trapdoor).bind(7, r.work_gravity).bind(8, r.time).bind(9, r.step);
-      c.run();
-      c.reset();
-    }
+    write_results(id, metrics, curve);
     Statement u = db_.prepare(
         "UPDATE runs SET status = 'done', results_file = ?2, ended_at = ?3, heartbeat_at = ?3, error = NULL "
         "WHERE id = ?1");
     u.bind(1, id).bind(2, results_file).bind(3, utc_now());
     u.run();
-    refresh_wide_view();
+  });
+}
+
+bool Catalog::ingest(const RunRecord& r) {
+  bool changed = false;
+  db_.write([&] {
+    Statement q = db_.prepare("SELECT state_sequence, status FROM runs WHERE id = ?1");
+    q.bind(1, r.id);
+    if (!q.step()) throw RunError(db_.path() + ": catalogue: no run " + r.id + " to take a record of");
+    if (q.integer(0) >= r.sequence || q.text(1) == "done") return;
+    const bool done = r.status == "done";
+    Statement u = db_.prepare(
+        "UPDATE runs SET status = ?2, error = ?3, attempts = ?4, started_at = ?5, ended_at = ?6, heartbeat_at = ?7, "
+        "host = ?8, pid = ?9, threads = ?10, stage = ?11, delta = ?12, fraction = ?13, git_commit = ?14, "
+        "git_dirty = ?15, build_type = ?16, compiler = ?17, libraries = ?18, code_version = ?19, slurm_job = ?20, "
+        "slurm_task = ?21, slurm_restarts = ?22, state_sequence = ?23, results_file = ?24 WHERE id = ?1");
+    const auto text_or_null = [](const std::string& t) { return t.empty() ? Value{} : Value{t}; };
+    u.bind(1, r.id).bind(2, r.status).bind(3, text_or_null(r.error)).bind(4, r.attempts);
+    u.bind(5, text_or_null(r.started_at)).bind(6, text_or_null(r.ended_at)).bind(7, text_or_null(r.heartbeat_at));
+    u.bind(8, r.who.host).bind(9, r.who.pid).bind(10, r.who.threads).bind(11, text_or_null(r.stage));
+    u.bind(12, r.delta).bind(13, r.fraction >= 0.0 ? Value{r.fraction} : Value{});
+    u.bind(14, r.who.git_commit).bind(15, std::int64_t{r.who.git_dirty}).bind(16, r.who.build_type);
+    u.bind(17, r.who.compiler).bind(18, r.who.libraries).bind(19, r.who.code_version);
+    u.bind(20, text_or_null(r.slurm_job)).bind(21, r.slurm_task >= 0 ? Value{r.slurm_task} : Value{});
+    u.bind(22, r.slurm_restarts).bind(23, r.sequence).bind(24, done ? text_or_null(r.results_file) : Value{});
+    u.run();
+    Statement d = db_.prepare("DELETE FROM checkpoints WHERE run_id = ?1");
+    d.bind(1, r.id).run();
+    Statement c = db_.prepare("INSERT INTO checkpoints (run_id, path, step, sha256, created_at) VALUES (?1, ?2, ?3, ?4, ?5)");
+    for (const CheckpointRow& k : r.checkpoints) {
+      c.bind(1, r.id).bind(2, k.path).bind(3, k.step).bind(4, k.sha256).bind(5, k.created_at);
+      c.run();
+      c.reset();
+    }
+    write_results(r.id, done ? r.metrics : std::vector<MetricRow>{}, done ? r.curve : std::vector<LoadRow>{});
+    changed = true;
+  });
+  return changed;
+}
+
+void Catalog::set_slurm(const std::string& id, const std::string& job, std::int64_t task) {
+  db_.write([&] {
+    Statement u = db_.prepare("UPDATE runs SET slurm_job = ?2, slurm_task = ?3 WHERE id = ?1");
+    u.bind(1, id).bind(2, job).bind(3, task);
+    u.run();
   });
 }
 

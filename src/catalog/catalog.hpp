@@ -58,6 +58,34 @@ struct RunRow {
   std::int64_t pid = 0;
   std::string stage;
   double delta = 0.0, fraction = -1.0;
+  std::string slurm_job;          ///< empty: never submitted to Slurm
+  std::int64_t slurm_task = -1;   ///< the array task's index
+  std::int64_t slurm_restarts = 0;
+  std::int64_t state_sequence = 0;  ///< of the last state ingested from the run directory
+};
+
+struct CheckpointRow {
+  std::string path;
+  std::int64_t step = 0;
+  std::string sha256, created_at;
+};
+
+/// What a run recorded about itself away from the catalogue (a Slurm array task writes it into
+/// its run directory): `Catalog::ingest` takes it in.
+struct RunRecord {
+  std::string id, status, error;  ///< status: running, interrupted, failed or done
+  std::int64_t sequence = 0;      ///< raised by every write of the record
+  std::int64_t attempts = 0;
+  Provenance who;
+  std::string started_at, ended_at, heartbeat_at;
+  std::string slurm_job;  ///< the array's job id
+  std::int64_t slurm_task = -1, slurm_restarts = 0;
+  std::string stage;
+  double delta = 0.0, fraction = -1.0;
+  std::vector<CheckpointRow> checkpoints;
+  std::string results_file;  ///< done runs
+  std::vector<MetricRow> metrics;
+  std::vector<LoadRow> curve;
 };
 
 enum class Claim {
@@ -91,15 +119,19 @@ class Catalog {
   /// Records a committed checkpoint file and forgets the removed ones, in one transaction.
   void record_checkpoint(const std::string& id, const std::string& path, std::int64_t step,
                          const std::string& sha256, const std::vector<std::string>& removed);
-  struct CheckpointRow {
-    std::string path;
-    std::int64_t step = 0;
-    std::string sha256, created_at;
-  };
+  using CheckpointRow = catalog::CheckpointRow;
   /// The run's recorded checkpoints, oldest first.
   std::vector<CheckpointRow> checkpoints_of(const std::string& id);
   /// Forgets every checkpoint of the run (when it starts over).
   void forget_checkpoints(const std::string& id);
+
+  /// Takes in a run's record, all in one transaction, unless the catalogue holds this sequence
+  /// number of it or a later one, or the run is done already; true when it changed the run. A
+  /// record that is not done brings no metrics or load curve: what a partial run reached is its
+  /// progress, never a result.
+  bool ingest(const RunRecord& record);
+  /// Records the Slurm array job and task that are to run the run.
+  void set_slurm(const std::string& id, const std::string& job, std::int64_t task);
 
   std::optional<RunRow> find(const std::string& id);
   std::vector<RunRow> runs_of(const std::string& study);
@@ -108,6 +140,8 @@ class Catalog {
  private:
   void migrate();
   void refresh_wide_view();
+  /// Replaces the run's metrics and load curve (inside the caller's transaction).
+  void write_results(const std::string& id, const std::vector<MetricRow>& metrics, const std::vector<LoadRow>& curve);
   Database db_;
 };
 

@@ -19,6 +19,7 @@
 
 #include "catalog/query.hpp"
 #include "catalog/table.hpp"
+#include "cli/cluster.hpp"
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -26,6 +27,7 @@
 #include "study/identity.hpp"
 #include "study/runner.hpp"
 #include "study/signals.hpp"
+#include "study/slurm.hpp"
 #include "study/study.hpp"
 
 namespace {
@@ -306,6 +308,7 @@ std::vector<std::string> split_list(const std::string& text) {
 int query_command(const std::string& catalog, const std::string& expr, const std::string& columns,
                   const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::cli::sync_quietly(c);
   const auto table = caldera::catalog::select_runs(c.db(), expr, split_list(columns), declared_keys());
   std::cout << caldera::catalog::format_table(table, format);
   return 0;
@@ -313,17 +316,43 @@ int query_command(const std::string& catalog, const std::string& expr, const std
 
 int status_command(const std::string& catalog, const std::string& study) {
   caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::cli::sync_quietly(c, study);
+  // What Slurm says of the runs it was given, beside the catalogue.
+  std::vector<std::string> jobs;
+  {
+    caldera::catalog::Statement j = c.db().prepare(
+        "SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL AND (?1 = '' OR study = ?1)");
+    j.bind(1, study);
+    while (j.step()) jobs.push_back(j.text(0));
+  }
+  const auto slurm_states = caldera::slurm::task_states(jobs);
   caldera::catalog::Statement q = c.db().prepare(
       "SELECT id, study, status, attempts, stage, delta, fraction, heartbeat_at, started_at, ended_at, host, "
-      "pid, "
-      "error FROM runs WHERE ?1 = '' OR study = ?1 ORDER BY study, created_at, id");
+      "pid, error, slurm_job, slurm_task, slurm_restarts FROM runs WHERE ?1 = '' OR study = ?1 "
+      "ORDER BY study, created_at, id");
   q.bind(1, study);
   caldera::catalog::Table t;
   t.header = {"id", "study", "status", "attempts", "progress", "heartbeat", "host", "note"};
+  if (!jobs.empty()) t.header.insert(t.header.begin() + 3, "slurm");
   std::map<std::string, int> counts;
   while (q.step()) {
-    std::string status = q.text(2), progress, note = q.text(12);
-    if (status == "running") {
+    std::string status = q.text(2), progress, note = q.text(12), slurm;
+    bool slurm_active = false;
+    if (!q.is_null(13)) {
+      const std::string task = q.text(13) + "_" + std::to_string(q.integer(14));
+      const auto it = slurm_states.find(task);
+      slurm = task + " " + (it == slurm_states.end() ? std::string("(not known to Slurm now)") : it->second.state);
+      if (it != slurm_states.end()) {
+        slurm_active = caldera::slurm::active(it->second.state);
+        const std::int64_t restarts = std::max(it->second.restarts, q.integer(15));
+        if (restarts > 0) slurm += ", requeued " + std::to_string(restarts) + "x";
+      }
+    }
+    if (status == "running" && !q.is_null(13) && !slurm_active) {
+      // Its task ended without recording an end (killed, or its node lost).
+      status = "running (stale)";
+      note = "its Slurm task ended; the next caldera submit resumes it";
+    } else if (status == "running" && q.is_null(13)) {
       // A run whose process is gone (this host) or whose heartbeat is old: the next
       // `caldera run` of its study takes it over.
       const bool here = q.text(10) == caldera::catalog::this_host();
@@ -333,12 +362,14 @@ int status_command(const std::string& catalog, const std::string& study) {
         note = here ? "its process is gone; a new run of the study resumes it"
                     : "no heartbeat for a minute; a new run of the study resumes it";
       }
+    }
+    if (status == "running" || status == "running (stale)") {
       if (!q.is_null(6)) {
         char buf[160];
         // ETA from the share done so far of the current stage and the time since the start.
         const double f = q.real(6), elapsed = caldera::catalog::age_seconds(q.text(8));
         char eta[32] = "";
-        if (f > 0.01 && f < 1.0 && elapsed < 1e9)
+        if (status == "running" && f > 0.01 && f < 1.0 && elapsed < 1e9)
           std::snprintf(eta, sizeof eta, ", ETA %.0f s", elapsed * (1.0 - f) / f);
         std::snprintf(buf, sizeof buf, "%s, delta %.4g m, %.0f %%%s", q.text(4).c_str(), q.real(5), 100.0 * f,
                       eta);
@@ -347,7 +378,7 @@ int status_command(const std::string& catalog, const std::string& study) {
         progress = q.text(4);
       }
     }
-    if (status == "interrupted" || status == "running (stale)") {
+    if (status == "interrupted" || status == "running (stale)" || status == "failed") {
       // What a resume would continue from.
       const auto kept = c.checkpoints_of(q.text(0));
       if (!kept.empty()) {
@@ -357,8 +388,10 @@ int status_command(const std::string& catalog, const std::string& study) {
     }
     if (note.size() > 60) note = note.substr(0, 57) + "...";
     ++counts[status];
-    t.rows.push_back({q.text(0), q.text(1), status, q.integer(3), progress, q.text(7),
-                      q.text(10) + (q.is_null(11) ? "" : ":" + std::to_string(q.integer(11))), note});
+    std::vector<caldera::catalog::Value> row = {q.text(0), q.text(1), status, q.integer(3), progress, q.text(7),
+                      q.text(10) + (q.is_null(11) ? "" : ":" + std::to_string(q.integer(11))), note};
+    if (!jobs.empty()) row.insert(row.begin() + 3, slurm);
+    t.rows.push_back(std::move(row));
   }
   std::cout << caldera::catalog::format_table(t, "table");
   std::string summary;
@@ -495,6 +528,33 @@ int main(int argc, char** argv) {
   resume->add_option("--catalog", args.catalog, "The run catalogue (default ./caldera.db)");
   resume->add_flag("--no-progress", no_progress, "Never show the progress line");
 
+  CLI::App* submit = app.add_subcommand("submit", "Submit a study's runs that are not done as a Slurm job array");
+  caldera::cli::SubmitArgs submit_args;
+  submit->add_option("study", submit_args.path, "Study file (TOML)")->required();
+  submit->add_option("--set", submit_args.overrides, "Override a parameter: key=value (repeatable)");
+  submit->add_option("--catalog", submit_args.catalog, "The run catalogue (default ./caldera.db)");
+  submit->add_option("--output", submit_args.output, "Where the run directories go (default ./runs; each run in DIR/<run id>)");
+  submit->add_option("--slurm-option", submit_args.slurm_options,
+                     "An sbatch option for every task, e.g. --slurm-option=--partition=long (repeatable)");
+  submit->add_option("--runs-per-task", submit_args.runs_per_task, "Runs one array task executes in turn (default 1)")
+      ->check(CLI::Range(1, 100000));
+  submit->add_option("--time", submit_args.time, "Time limit of each task, as sbatch --time takes it (default 60 minutes)");
+  submit->add_option("--cpus", submit_args.cpus, "CPUs (threads) per task (default 1)")->check(CLI::Range(1, 4096));
+  submit->add_option("--mem", submit_args.memory, "Memory per task, as sbatch --mem takes it (default: the partition's)");
+  submit->add_option("--signal-lead", submit_args.signal_lead,
+                     "Seconds before the time limit at which a task is sent SIGTERM to checkpoint and requeue (default 120)")
+      ->check(CLI::Range(10, 86400));
+  submit->add_flag("--dry-run", submit_args.dry_run, "Print the batch script and the task list; submit nothing");
+
+  CLI::App* task = app.add_subcommand("task", "Run runs recorded in their own directories (what a Slurm array task runs)");
+  std::vector<std::string> task_dirs;
+  task->add_option("run_dirs", task_dirs, "Run directories, each holding the run.toml caldera submit wrote")->required();
+
+  CLI::App* sync = app.add_subcommand("sync", "Take into the catalogue what runs recorded in their own directories");
+  std::string sync_study;
+  sync->add_option("study", sync_study, "Only this study (its study.name)");
+  sync->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -511,10 +571,14 @@ int main(int argc, char** argv) {
   try {
     if (*query) return query_command(catalog_path, query_expr, query_columns, query_format);
     if (*status) return status_command(catalog_path, status_study);
+    if (*submit) return caldera::cli::submit_command(submit_args);
+    if (*task) return caldera::cli::task_command(task_dirs);
+    if (*sync) return caldera::cli::sync_command(catalog_path, sync_study);
     if (*show) return show_command(catalog_path, show_id);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
       caldera::catalog::Catalog c = open_catalog(catalog_path);
+      caldera::cli::sync_quietly(c);
       std::cout << caldera::catalog::render_table(c.db(), spec, table_format, declared_keys());
       return 0;
     }
@@ -531,7 +595,9 @@ int main(int argc, char** argv) {
       return resume_command(args, resume_id, argv);
     }
   } catch (const caldera::Interrupted& e) {
-    std::cerr << "caldera: " << e.what() << "; resume with `caldera run` or `caldera resume`\n";
+    std::cerr << "caldera: " << e.what()
+              << (*task ? "; the task requeues itself, or the next `caldera submit` resumes it\n"
+                        : "; resume with `caldera run` or `caldera resume`\n");
     return 128 + e.signal();
   } catch (const caldera::InputError& e) {
     std::cerr << "caldera: error: " << e.what() << '\n';

@@ -1,10 +1,15 @@
 #include "study/execute.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <sqlite3.h>
+#include <sys/file.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <cstdlib>
+
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -16,6 +21,7 @@
 #include "io/files.hpp"
 #include "io/hdf5.hpp"
 #include "study/identity.hpp"
+#include "study/run_state.hpp"
 
 namespace caldera {
 
@@ -80,18 +86,6 @@ std::string run_study_file(const Study& run) {
 
 namespace {
 
-/// Marks the run stopped in the catalogue. When that fails too (the same full disk), the run's
-/// own error must still reach the user: the row stays "running" with a dead pid, which the next
-/// `caldera run` takes over and resumes.
-void record_stop(catalog::Catalog* catalog, const std::string& id, const std::string& status,
-                 const std::string& error) {
-  if (catalog == nullptr) return;
-  try {
-    catalog->stop(id, status, error);
-  } catch (const std::exception&) {
-  }
-}
-
 /// The status a results file records ("running", "done", ...), or "" when there is none.
 std::string results_status(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "results.h5").string();
@@ -106,26 +100,152 @@ std::string results_status(const std::string& dir) {
   }
 }
 
-/// Forwards progress and refreshes the run's heartbeat every few seconds.
+/// Forwards progress and hands it to `beat` every `every` (the heartbeat).
 class Heartbeat final : public stage::ProgressSink {
  public:
-  Heartbeat(catalog::Catalog* catalog, std::string id, stage::ProgressSink* next)
-      : catalog_(catalog), id_(std::move(id)), next_(next) {}
+  using Beat = std::function<void(const stage::ProgressInfo&)>;
+  Heartbeat(Beat beat, std::chrono::seconds every, stage::ProgressSink* next)
+      : beat_(std::move(beat)), every_(every), next_(next) {}
   void update(const stage::ProgressInfo& info) override {
     if (next_ != nullptr) next_->update(info);
     const auto now = std::chrono::steady_clock::now();
-    if (catalog_ != nullptr && now - last_ > std::chrono::seconds(5)) {
+    if (beat_ && now - last_ > every_) {
       last_ = now;
-      catalog_->heartbeat(id_, std::string(info.stage), info.delta, info.fraction);
+      beat_(info);
     }
   }
 
  private:
-  catalog::Catalog* catalog_;
-  std::string id_;
+  Beat beat_;
+  std::chrono::seconds every_;
   stage::ProgressSink* next_;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
+
+/// The Slurm ids of this process, from the environment a batch job runs in.
+void slurm_ids(catalog::RunRecord& r) {
+  const auto env = [](const char* name) {
+    const char* v = std::getenv(name);
+    return std::string(v == nullptr ? "" : v);
+  };
+  r.slurm_job = env("SLURM_ARRAY_JOB_ID").empty() ? env("SLURM_JOB_ID") : env("SLURM_ARRAY_JOB_ID");
+  r.slurm_task = env("SLURM_ARRAY_TASK_ID").empty() ? -1 : std::atoll(env("SLURM_ARRAY_TASK_ID").c_str());
+  r.slurm_restarts = std::atoll(env("SLURM_RESTART_COUNT").c_str());
+}
+
+/// A run's record kept in its run directory (ExecuteOptions::record_in_run_dir). Each change
+/// replaces state.json durably; the directory stays locked from the claim to the end.
+class RunDirectoryLedger {
+ public:
+  RunDirectoryLedger(std::string dir, const Study& run, std::string id) : dir_(std::move(dir)) {
+    state_.record.id = std::move(id);
+    state_.study = run.name;
+    state_.study_file = run.path;
+  }
+  ~RunDirectoryLedger() {
+    if (lock_ >= 0) close(lock_);  // releases the flock
+  }
+  RunDirectoryLedger(const RunDirectoryLedger&) = delete;
+  RunDirectoryLedger& operator=(const RunDirectoryLedger&) = delete;
+
+  /// Takes the run unless it is done (its record and results check out) or another process
+  /// holds its directory. `prior` receives the last attempt's status ("" if none).
+  catalog::Claim claim(const catalog::Provenance& who, std::string& prior, std::vector<catalog::MetricRow>& metrics,
+                       std::string& results_file) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    if (ec) throw RunError(dir_ + ": cannot create the run directory: " + ec.message());
+    const std::string lock = (std::filesystem::path(dir_) / ".lock").string();
+    lock_ = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_ < 0) throw RunError(lock + ": cannot open the run's lock file");
+    if (flock(lock_, LOCK_EX | LOCK_NB) != 0) return catalog::Claim::running_elsewhere;
+    catalog::RunRecord& r = state_.record;
+    if (std::optional<RunState> old = read_run_state(dir_)) {
+      if (old->record.id != r.id) throw RunError(run_state_path(dir_) + ": the record of run " + old->record.id + ", not " + r.id);
+      prior = old->record.status;
+      if (prior == "done") {
+        if (done_record_problem(*old).empty()) {
+          metrics = old->record.metrics;
+          results_file = old->record.results_file;
+          return catalog::Claim::done;
+        }
+        prior = "failed";  // its results are not what it recorded: run it again from its checkpoints
+      }
+      r.sequence = old->record.sequence;  // later records must outnumber it
+      r.attempts = old->record.attempts;
+      r.checkpoints = std::move(old->record.checkpoints);
+    }
+    r.status = "running";
+    ++r.attempts;
+    r.who = who;
+    r.started_at = r.heartbeat_at = catalog::utc_now();
+    r.ended_at.clear();
+    r.error.clear();
+    slurm_ids(r);
+    write_run_state(dir_, state_);
+    return catalog::Claim::claimed;
+  }
+
+  void heartbeat(const stage::ProgressInfo& info) {
+    catalog::RunRecord& r = state_.record;
+    r.heartbeat_at = catalog::utc_now();
+    r.stage = std::string(info.stage);
+    r.delta = info.delta;
+    r.fraction = info.fraction;
+    write_run_state(dir_, state_);
+  }
+
+  void checkpoint(const CheckpointRecord& added, const std::vector<std::string>& removed) {
+    std::vector<catalog::CheckpointRow>& kept = state_.record.checkpoints;
+    std::erase_if(kept, [&](const catalog::CheckpointRow& c) {
+      return c.path == added.path || std::find(removed.begin(), removed.end(), c.path) != removed.end();
+    });
+    kept.push_back({added.path, added.step, added.sha256, catalog::utc_now()});
+    write_run_state(dir_, state_);
+  }
+
+  void forget_checkpoints() {
+    state_.record.checkpoints.clear();
+    write_run_state(dir_, state_);
+  }
+
+  void stop(const std::string& status, const std::string& error) {
+    state_.record.status = status;
+    state_.record.error = error;
+    state_.record.ended_at = catalog::utc_now();
+    write_run_state(dir_, state_);
+  }
+
+  /// The results file is complete on disk before the record says done, with its digest.
+  void finish(const std::string& results_file, const std::vector<catalog::MetricRow>& metrics,
+              const std::vector<catalog::LoadRow>& curve) {
+    catalog::RunRecord& r = state_.record;
+    r.status = "done";
+    r.ended_at = r.heartbeat_at = catalog::utc_now();
+    r.results_file = results_file;
+    r.metrics = metrics;
+    r.curve = curve;
+    state_.results_sha256 = io::file_sha256(results_file);
+    write_run_state(dir_, state_);
+  }
+
+ private:
+  std::string dir_;
+  RunState state_;
+  int lock_ = -1;
+};
+
+/// Marks the run stopped in the catalogue or its run directory. When that fails too (the same
+/// full disk), the run's own error must still reach the user: the record stays "running" with a
+/// dead process, which the next `caldera run` (or `caldera submit`) takes over and resumes.
+void record_stop(catalog::Catalog* catalog, RunDirectoryLedger* ledger, const std::string& id,
+                 const std::string& status, const std::string& error) {
+  try {
+    if (catalog != nullptr) catalog->stop(id, status, error);
+    if (ledger != nullptr) ledger->stop(status, error);
+  } catch (const std::exception&) {
+  }
+}
 
 std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m) {
   std::vector<catalog::MetricRow> rows;
@@ -178,6 +298,17 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       continue;
     }
     std::string prior;  // the status of the run's last attempt
+    std::optional<RunDirectoryLedger> ledger;
+    if (options.record_in_run_dir) {
+      if (dir.empty()) throw RunError(report.id + ": a run recorded in its run directory needs one");
+      ledger.emplace(dir, run, report.id);
+      const catalog::Claim claim = ledger->claim(who, prior, report.metrics, report.results_file);
+      if (claim != catalog::Claim::claimed) {
+        report.outcome = claim == catalog::Claim::done ? Outcome::cache_hit : Outcome::running_elsewhere;
+        if (options.report) options.report(report);
+        continue;
+      }
+    }
     if (catalog) {
       catalog->add_run({report.id, run.name, run.path, dir, parameter_rows(run.params)});
       if (const std::optional<catalog::RunRow> row = catalog->find(report.id)) prior = row->status;
@@ -192,9 +323,19 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         continue;
       }
     }
-    if (!catalog && !dir.empty()) prior = results_status(dir);
+    if (!catalog && !ledger && !dir.empty()) prior = results_status(dir);
     stage::ProgressSink* progress = options.progress ? options.progress(run, report.id) : nullptr;
-    Heartbeat beat(catalog ? &*catalog : nullptr, report.id, progress);
+    // The catalogue's heartbeat every 5 s; a run directory's record, a durable file write that
+    // may go over a network filesystem, every 30 s.
+    Heartbeat::Beat beat_to;
+    if (catalog) {
+      beat_to = [c = &*catalog, id = report.id](const stage::ProgressInfo& info) {
+        c->heartbeat(id, std::string(info.stage), info.delta, info.fraction);
+      };
+    } else if (ledger) {
+      beat_to = [l = &*ledger](const stage::ProgressInfo& info) { l->heartbeat(info); };
+    }
+    Heartbeat beat(beat_to, std::chrono::seconds(ledger ? 30 : 5), progress);
     RunOptions ro;
     ro.progress = &beat;
     ro.results_dir = dir;
@@ -204,6 +345,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       const std::string id = report.id;
       ro.checkpoints.saved = [c, id](const CheckpointRecord& added, const std::vector<std::string>& removed) {
         c->record_checkpoint(id, added.path, added.step, added.sha256, removed);
+      };
+    } else if (ledger) {
+      ro.checkpoints.saved = [l = &*ledger](const CheckpointRecord& added, const std::vector<std::string>& removed) {
+        l->checkpoint(added, removed);
       };
     }
     std::optional<io::Checkpoint> from;
@@ -233,6 +378,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         } else {
           remove_checkpoints(ckdir);
           if (catalog) catalog->forget_checkpoints(report.id);
+          if (ledger) ledger->forget_checkpoints();
         }
         if (!from) {
           std::error_code ec;
@@ -244,10 +390,11 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       ro.resume = from ? &*from : nullptr;
       report.result = run_study(run, ro);
     } catch (const Interrupted& e) {
-      record_stop(catalog ? &*catalog : nullptr, report.id, "interrupted", e.what());
+      record_stop(catalog ? &*catalog : nullptr, ledger ? &*ledger : nullptr, report.id, "interrupted", e.what());
       throw;
     } catch (const std::exception& e) {
-      record_stop(catalog ? &*catalog : nullptr, report.id, keep_interrupted ? "interrupted" : "failed", e.what());
+      record_stop(catalog ? &*catalog : nullptr, ledger ? &*ledger : nullptr, report.id,
+                  keep_interrupted ? "interrupted" : "failed", e.what());
       if (runs.size() == 1) throw;
       report.outcome = Outcome::failed;
       report.error = e.what();
@@ -259,6 +406,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     report.results_file = report.result.results_file;
     if (catalog)
       catalog->finish(report.id, report.results_file, report.metrics, load_rows(report.result.curve));
+    if (ledger) ledger->finish(report.results_file, report.metrics, load_rows(report.result.curve));
     if (options.report) options.report(report);
   }
   if (!failures.empty()) {

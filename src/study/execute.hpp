@@ -54,6 +54,11 @@ struct ExecuteOptions {
   bool resume_any = false;
   /// Receives what a user should be told on the side (resumed from, checkpoint skipped, ...).
   std::function<void(const std::string&)> notice;
+  /// Record each run in its run directory (state.json, see study/run_state.hpp) instead of the
+  /// catalogue: how a Slurm array task runs, away from the SQLite file. The run directory is
+  /// locked while the run executes (flock), so a second process skips it; a done record whose
+  /// results file checks out is a cache hit. Needs `output` to name the run directory.
+  bool record_in_run_dir = false;
 };
 
 /// The resolved parameters of a run as a study file of its own (dotted keys), which

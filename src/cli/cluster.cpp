@@ -1,0 +1,209 @@
+#include "cli/cluster.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <set>
+
+#include "core/error.hpp"
+#include "io/files.hpp"
+#include "study/execute.hpp"
+#include "study/identity.hpp"
+#include "study/signals.hpp"
+#include "study/slurm.hpp"
+#include "study/study.hpp"
+#include "study/sync.hpp"
+
+namespace caldera::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// "20261213T213301Z": a submission's folder name, sortable.
+std::string stamp() {
+  std::string t = catalog::utc_now();  // 2026-12-13T21:33:01.123Z
+  std::string s;
+  for (const char c : t.substr(0, 19)) {
+    if (c != '-' && c != ':') s += c;
+  }
+  return s + "Z";
+}
+
+bool has_space(const std::string& s) { return s.find_first_of(" \t\n'\"\\$`") != std::string::npos; }
+
+}  // namespace
+
+void sync_quietly(catalog::Catalog& catalog, const std::string& study) {
+  {
+    catalog::Statement q = catalog.db().prepare("SELECT 1 FROM runs WHERE slurm_job IS NOT NULL LIMIT 1");
+    if (!q.step()) return;  // nothing ever ran away from the catalogue
+  }
+  const SyncReport r = sync_catalog(catalog, study);
+  for (const std::string& p : r.problems) std::cerr << "caldera: sync: " << p << '\n';
+}
+
+int sync_command(const std::string& path, const std::string& study) {
+  if (!fs::exists(path)) throw InputError(path + ": no catalogue here (give --catalog PATH)");
+  catalog::Catalog catalog(path);
+  const SyncReport r = sync_catalog(catalog, study);
+  for (const std::string& line : r.ingested) std::printf("ingested  %s\n", line.c_str());
+  for (const std::string& p : r.problems) std::printf("problem   %s\n", p.c_str());
+  std::printf("sync: %zu ingested, %zu unchanged, %zu not taken in\n", r.ingested.size(), r.unchanged,
+              r.problems.size());
+  return 0;
+}
+
+int task_command(const std::vector<std::string>& run_dirs) {
+  install_stop_handlers();
+  int status = 0;
+  for (const std::string& dir : run_dirs) {
+    const std::string file = (fs::path(dir) / "run.toml").string();
+    if (!fs::exists(file)) throw InputError(file + ": missing: `caldera submit` writes each run's study file there");
+    const std::vector<Study> runs = expand_study(file);
+    ExecuteOptions options;
+    options.output = dir;
+    options.record_in_run_dir = true;
+    options.notice = [](const std::string& text) { std::cerr << "caldera: " << text << '\n'; };
+    options.report = [&](const RunReport& r) {
+      switch (r.outcome) {
+        case Outcome::executed:
+          std::printf("run %s: done, results %s\n", r.id.c_str(), r.results_file.c_str());
+          break;
+        case Outcome::cache_hit:
+          std::printf("run %s: done before; not run again\n", r.id.c_str());
+          break;
+        case Outcome::running_elsewhere:
+          std::printf("run %s: another process holds its directory; skipped\n", r.id.c_str());
+          break;
+        default:
+          std::printf("run %s: %s\n", r.id.c_str(), r.error.c_str());
+          break;
+      }
+      std::fflush(stdout);
+    };
+    try {
+      execute_study(runs, options);
+    } catch (const Interrupted&) {
+      throw;  // the rest of the task's runs wait for the requeued task
+    } catch (const RunError& e) {
+      std::cerr << "caldera: run failed: " << e.what() << '\n';
+      status = 1;  // the task's other runs still run
+    }
+  }
+  return status;
+}
+
+int submit_command(const SubmitArgs& args) {
+  if (args.runs_per_task < 1) throw InputError("--runs-per-task: expected at least 1");
+  const std::vector<Study> runs = expand_study(args.path, args.overrides);
+  const fs::path workdir = fs::current_path();
+  const fs::path base = fs::absolute(args.output.empty() ? fs::path("runs") : fs::path(args.output)).lexically_normal();
+  if (has_space(base.string()) || has_space(workdir.string()))
+    throw InputError(base.string() + ": run directories for Slurm tasks may not contain spaces or quotes");
+
+  // The catalogue as it stands: a dry run only reads it (when there is one).
+  std::optional<catalog::Catalog> catalog;
+  if (!args.dry_run || fs::exists(args.catalog)) catalog.emplace(args.catalog);
+  if (catalog && !args.dry_run) sync_quietly(*catalog);
+
+  std::vector<std::string> jobs;
+  if (catalog) {
+    catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
+    while (q.step()) jobs.push_back(q.text(0));
+  }
+  const std::map<std::string, slurm::TaskState> states = slurm::task_states(jobs);
+
+  struct Chosen {
+    const Study* run;
+    std::string id, dir;
+  };
+  std::vector<Chosen> chosen;
+  std::size_t done = 0, queued = 0;
+  for (const Study& run : runs) {
+    const std::string id = run_id(run.params);
+    const std::string dir = (base / id).string();
+    std::optional<catalog::RunRow> row = catalog ? catalog->find(id) : std::nullopt;
+    if (row && row->status == "done") {
+      ++done;
+      continue;
+    }
+    if (row && !row->slurm_job.empty()) {
+      const auto it = states.find(row->slurm_job + "_" + std::to_string(row->slurm_task));
+      if (it != states.end() && slurm::active(it->second.state)) {
+        std::printf("run %s: already in Slurm as %s_%lld (%s); not submitted again\n", id.c_str(),
+                    row->slurm_job.c_str(), static_cast<long long>(row->slurm_task), it->second.state.c_str());
+        ++queued;
+        continue;
+      }
+    }
+    chosen.push_back({&run, id, row ? row->run_dir : dir});
+  }
+  if (chosen.empty()) {
+    std::printf("nothing to submit: of %zu runs, %zu done and %zu in Slurm already\n", runs.size(), done, queued);
+    return 0;
+  }
+
+  const std::size_t tasks = (chosen.size() + static_cast<std::size_t>(args.runs_per_task) - 1) /
+                            static_cast<std::size_t>(args.runs_per_task);
+  const fs::path folder = workdir / "slurm" / (runs.front().name + "-" + stamp());
+  std::string manifest;
+  for (std::size_t t = 0; t < tasks; ++t) {
+    for (std::size_t k = t * args.runs_per_task; k < std::min(chosen.size(), (t + 1) * args.runs_per_task); ++k) {
+      if (has_space(chosen[k].dir)) throw InputError(chosen[k].dir + ": a run directory may not contain spaces or quotes");
+      manifest += (k == t * args.runs_per_task ? "" : " ") + chosen[k].dir;
+    }
+    manifest += "\n";
+  }
+  slurm::ArrayJob job;
+  std::error_code ec;
+  // The tasks run a copy of this binary kept with the submission, so that every task of it, and
+  // every requeue, runs the same build, whatever is rebuilt meanwhile.
+  job.caldera = (folder / "caldera").string();
+  job.workdir = workdir.string();
+  job.manifest = (folder / "tasks.txt").string();
+  job.log_dir = (folder / "logs").string();
+  job.name = "caldera-" + runs.front().name;
+  job.tasks = tasks;
+  job.time = args.time;
+  job.cpus = args.cpus;
+  job.memory = args.memory;
+  job.signal_lead = args.signal_lead;
+  job.options = args.slurm_options;
+  const std::string script = slurm::batch_script(job);
+  if (args.dry_run) {
+    std::printf("# %zu runs in %zu array tasks (%zu done, %zu in Slurm already); the script %s would hold:\n",
+                chosen.size(), tasks, done, queued, (folder / "job.sbatch").c_str());
+    std::printf("%s", script.c_str());
+    std::printf("# and %s, one line per task:\n%s", job.manifest.c_str(), manifest.c_str());
+    return 0;
+  }
+
+  // Each run's directory and its own study file, which the task reads.
+  for (const Chosen& c : chosen) {
+    catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)});
+    fs::create_directories(c.dir, ec);
+    if (ec) throw RunError(c.dir + ": cannot create the run directory: " + ec.message());
+    const std::string file = (fs::path(c.dir) / "run.toml").string();
+    if (!fs::exists(file)) io::write_file_durably(file, run_study_file(*c.run));
+  }
+  fs::create_directories(job.log_dir, ec);
+  if (ec) throw RunError(job.log_dir + ": cannot create the folder: " + ec.message());
+  fs::copy_file(fs::read_symlink("/proc/self/exe"), job.caldera, fs::copy_options::overwrite_existing, ec);
+  if (ec) throw RunError(job.caldera + ": cannot copy the caldera binary there: " + ec.message());
+  io::write_file_durably(job.manifest, manifest);
+  const std::string script_path = (folder / "job.sbatch").string();
+  io::write_file_durably(script_path, script);
+  const std::string id = slurm::submit(script_path);
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    catalog->set_slurm(chosen[k].id, id, static_cast<std::int64_t>(k / static_cast<std::size_t>(args.runs_per_task)));
+  }
+  std::printf("submitted job %s: %zu runs in %zu array tasks (%zu done, %zu in Slurm already)\n", id.c_str(),
+              chosen.size(), tasks, done, queued);
+  std::printf("script %s\nlogs   %s/\n", script_path.c_str(), job.log_dir.c_str());
+  return 0;
+}
+
+}  // namespace caldera::cli
