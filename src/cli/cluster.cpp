@@ -172,6 +172,7 @@ int submit_command(const SubmitArgs& args) {
   job.memory = args.memory;
   job.signal_lead = args.signal_lead;
   job.options = args.slurm_options;
+  job.prologue = args.prologue;
   const std::string script = slurm::batch_script(job);
   if (args.dry_run) {
     std::printf("# %zu runs in %zu array tasks (%zu done, %zu in Slurm already); the script %s would hold:\n",

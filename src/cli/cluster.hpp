@@ -16,6 +16,7 @@ struct SubmitArgs {
   std::string catalog = "caldera.db";
   std::string output;  ///< where the run directories go (default ./runs)
   std::vector<std::string> slurm_options;
+  std::vector<std::string> prologue;
   int runs_per_task = 1;
   std::string time = "60";
   int cpus = 1;

@@ -536,6 +536,8 @@ int main(int argc, char** argv) {
   submit->add_option("--output", submit_args.output, "Where the run directories go (default ./runs; each run in DIR/<run id>)");
   submit->add_option("--slurm-option", submit_args.slurm_options,
                      "An sbatch option for every task, e.g. --slurm-option=--partition=long (repeatable)");
+  submit->add_option("--prologue", submit_args.prologue,
+                     "A shell line each task runs before caldera, e.g. --prologue 'module load hdf5' (repeatable)");
   submit->add_option("--runs-per-task", submit_args.runs_per_task, "Runs one array task executes in turn (default 1)")
       ->check(CLI::Range(1, 100000));
   submit->add_option("--time", submit_args.time, "Time limit of each task, as sbatch --time takes it (default 60 minutes)");

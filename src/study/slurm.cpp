@@ -46,7 +46,9 @@ std::string batch_script(const ArrayJob& job) {
 set -u
 export OMP_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
 task=${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}
-dirs=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" )" << shell_quote(job.manifest) << R"()
+)";
+  for (const std::string& line : job.prologue) s << line << "\n";
+  s << R"(dirs=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" )" << shell_quote(job.manifest) << R"()
 echo "caldera task $task (restart ${SLURM_RESTART_COUNT:-0}) on $(hostname) at $(date -u +%FT%TZ): $dirs"
 )" << shell_quote(job.caldera) << R"( task $dirs &
 pid=$!

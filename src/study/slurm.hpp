@@ -22,6 +22,7 @@ struct ArrayJob {
   std::string memory;         ///< sbatch --mem; empty: the partition's default
   int signal_lead = 120;      ///< SIGTERM this many seconds before the time limit
   std::vector<std::string> options;  ///< further sbatch options, each its own #SBATCH line
+  std::vector<std::string> prologue; ///< shell lines each task runs first (module loads, ...)
 };
 
 /// The job array's batch script. Each task runs its runs with `caldera task`, forwarding

@@ -1,0 +1,189 @@
+#!/usr/bin/python3
+"""The speed-accuracy chart of a study from the catalogue: each run's error against the study's
+reference run, plotted against its wall time (log-log) with the Pareto front marked, and the
+table of the same figures in markdown.
+
+    /usr/bin/python3 analysis/speed_accuracy.py CATALOG OUT.png [STUDY] [--table OUT.md]
+
+STUDY defaults to speed_accuracy_cs (workflows/speed_accuracy_cs.toml). The reference is the
+done run with the smallest dx among the full-box runs at the study's base E, speed and CFL
+coefficient (the most common values). For every other done run:
+
+- the F/F0 error: the RMS over delta of the difference between its F/F0 curve and the
+  reference's (each curve divided by its own F0; the run's curve interpolated linearly onto the
+  reference's samples, over the displacements both reach);
+- the theta errors: |theta - theta_ref| at the final displacement, for the 25 % extent fit
+  (`theta_extent`, the measure the chart uses) and the top-20 fit (`theta`);
+- the wall time (`wall_seconds`, one thread per run).
+
+A run is "within tolerance" when its F/F0 error is at most 2 % and its extent-fit theta error
+at most 1 degree (issue 7's criteria). The observed convergence order in dx is the slope of
+log(F/F0 error) against log(dx) over the full-box runs at the base settings.
+Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3).
+"""
+import argparse
+import math
+import os
+import sys
+from collections import Counter
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import done_runs, load_runs, study_ids  # noqa: E402
+
+KNOBS = [("scene.dx", "dx", lambda v: f"{float(v) * 1000:g} mm"),
+         ("scene.symmetry", "symmetry", str),
+         ("material.E", "E", lambda v: f"{float(v) / 1e6:g} MPa"),
+         ("stages.lowering.speed", "speed", lambda v: f"{float(v) * 100:g} cm/s"),
+         ("numerics.cfl", "CFL", lambda v: f"{float(v):g}")]
+
+
+def param(run, key, default=None):
+    return run["params"].get(key, default)
+
+
+def normalised_curve(run):
+    curve = np.asarray(run["curve"], dtype=float)
+    f0 = run["metrics"].get("F0", float("nan"))
+    return curve[:, 0], curve[:, 1] / f0
+
+
+def describe(run, base):
+    """What the run changes from the base settings ("reference settings" when nothing)."""
+    parts = [f"{label} {fmt(param(run, key))}" for key, label, fmt in KNOBS
+             if key != "scene.dx" and str(param(run, key)) != str(base[key])]
+    return ", ".join(parts)
+
+
+def pareto(points):
+    """Indices of the points no other point beats in both time and error."""
+    front = []
+    for i, (t, e) in enumerate(points):
+        if not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != i):
+            front.append(i)
+    return sorted(front, key=lambda i: points[i][0])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("catalog")
+    ap.add_argument("out")
+    ap.add_argument("study", nargs="?", default="speed_accuracy_cs")
+    ap.add_argument("--table", default=None, help="also write the table here (markdown)")
+    ap.add_argument("--window", type=float, default=None,
+                    help="compare the F/F0 curves over delta <= this (m; default: as far as both reach)")
+    ap.add_argument("--theta-at", type=int, default=None,
+                    help="compare theta at this snapshot (index; default: at the final displacement)")
+    args = ap.parse_args()
+    ids = study_ids(args.catalog, args.study)
+    every = load_runs(args.catalog, ids)
+    runs = done_runs(args.catalog, args.study)
+    failed = {k: r for k, r in every.items() if r["status"] == "failed"}
+    if not runs:
+        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    base = {key: Counter(str(param(r, key)) for r in every.values()).most_common(1)[0][0]
+            for key, _, _ in KNOBS if key != "scene.dx"}
+    candidates = [k for k, r in runs.items() if describe(r, base) == ""]
+    if not candidates:
+        sys.exit(f"{args.study}: no done run at the base settings to be the reference")
+    ref_id = min(candidates, key=lambda k: float(param(runs[k], "scene.dx")))
+    ref = runs[ref_id]
+    d_ref, f_ref = normalised_curve(ref)
+    prefix = "" if args.theta_at is None else f"snapshot_{args.theta_at}."
+    theta_ref = ref["metrics"][prefix + "theta_extent"]
+    theta20_ref = ref["metrics"][prefix + "theta"]
+
+    rows = []
+    for rid, run in runs.items():
+        d, f = normalised_curve(run)
+        reach = min(d.max(), d_ref.max(), args.window if args.window else math.inf)
+        mask = d_ref <= reach
+        err_f = float(np.sqrt(np.mean((np.interp(d_ref[mask], d, f) - f_ref[mask]) ** 2)))
+        rows.append({
+            "id": rid, "run": run, "dx": float(param(run, "scene.dx")), "change": describe(run, base),
+            "wall": run["metrics"]["wall_seconds"], "err_f": err_f,
+            "err_theta": abs(run["metrics"][prefix + "theta_extent"] - theta_ref),
+            "err_theta20": abs(run["metrics"][prefix + "theta"] - theta20_ref),
+            "particles": run["metrics"]["particles"], "steps": run["metrics"]["steps"],
+        })
+    rows.sort(key=lambda r: r["wall"])
+    others = [r for r in rows if r["id"] != ref_id]
+    for r in others:
+        r["ok"] = r["err_f"] <= 0.02 and r["err_theta"] <= 1.0
+
+    # Convergence in dx at the base settings.
+    series = sorted((r for r in others if r["change"] == ""), key=lambda r: r["dx"])
+    order = None
+    if len(series) >= 2:
+        x = np.log([r["dx"] for r in series])
+        y = np.log([max(r["err_f"], 1e-12) for r in series])
+        order = float(np.polyfit(x, y, 1)[0])
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    for ax, key, label, tol in [(axes[0], "err_f", "RMS error of F/F0 over δ", 0.02),
+                                (axes[1], "err_theta", "|θ − θ_ref| (25 % extent fit, degrees)", 1.0)]:
+        pts = [(r["wall"], max(r[key], 1e-6)) for r in others]
+        front = pareto(pts)
+        for i, r in enumerate(others):
+            ax.scatter(r["wall"], pts[i][1], s=36, color="tab:green" if r["ok"] else "tab:red", zorder=3,
+                       edgecolor="k", linewidth=0.4)
+            ax.annotate(f"{r['dx'] * 1000:g} mm" + (f", {r['change']}" if r["change"] else ""), (r["wall"], pts[i][1]),
+                        fontsize=6.5, xytext=(3, 3), textcoords="offset points")
+        ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=0.8, label="Pareto front")
+        ax.axhline(tol, color="gray", lw=0.8, ls=":", label=f"tolerance {tol:g}")
+        ax.axvline(ref["metrics"]["wall_seconds"], color="tab:blue", lw=0.8, ls="-.",
+                   label=f"reference ({float(param(ref, 'scene.dx')) * 1000:g} mm) wall time")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time (s, one thread)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"{args.study}: error against cost (green: within 2 % of F/F0 and 1° of θ)")
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=130)
+    plt.close(fig)
+
+    where = "the final displacement" if args.theta_at is None else \
+        f"delta = {ref['metrics'].get(prefix + 'delta', float('nan')) * 100:g} cm"
+    window = f"delta <= {args.window * 100:g} cm" if args.window else "every displacement both reach"
+    lines = [f"F/F0 compared over {window}; theta at {where}.", "",
+             f"Reference: run {ref_id} (dx = {float(param(ref, 'scene.dx')) * 1000:g} mm, "
+             f"{int(ref['metrics']['particles'])} particles, {ref['metrics']['wall_seconds']:.0f} s); "
+             f"θ_ref = {theta_ref:.2f}° (extent fit), {theta20_ref:.2f}° (top-20 fit).", "",
+             "| run | dx | change from the reference settings | particles | steps | wall time (s) | "
+             "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in others:
+        lines.append(f"| {r['id']} | {r['dx'] * 1000:g} mm | {r['change'] or '—'} | {int(r['particles'])} | "
+                     f"{int(r['steps'])} | {r['wall']:.0f} | {100 * r['err_f']:.2f} % | {r['err_theta']:.2f} | "
+                     f"{r['err_theta20']:.2f} | {'yes' if r['ok'] else 'no'} |")
+    for rid, r in failed.items():
+        lines.append(f"| {rid} | {float(param(r, 'scene.dx')) * 1000:g} mm | {describe(r, base) or '—'} | | | | "
+                     f"failed: {r['error'][:90]} | | | no |")
+    lines.append("")
+    within = [r for r in others if r["ok"]]
+    if within:
+        best = min(within, key=lambda r: r["wall"])
+        lines.append(f"Cheapest within tolerance: {best['id']} (dx {best['dx'] * 1000:g} mm"
+                     f"{', ' + best['change'] if best['change'] else ''}), {best['wall']:.0f} s, "
+                     f"{ref['metrics']['wall_seconds'] / best['wall']:.1f}x faster than the reference.")
+    if order is not None:
+        coarse = ", ".join(f"{r['dx'] * 1000:g}" for r in series)
+        lines.append(f"Observed convergence order in dx (F/F0 RMS error, base settings, {coarse} mm against "
+                     f"{float(param(ref, 'scene.dx')) * 1000:g} mm): {order:.2f}.")
+    text = "\n".join(lines) + "\n"
+    if args.table:
+        with open(args.table, "w") as f:
+            f.write(text)
+    print(text, end="")
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()

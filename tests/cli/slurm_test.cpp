@@ -1,0 +1,402 @@
+// `caldera submit`, `task` and `sync`: a study's runs as a Slurm job array, each task recording
+// its run in the run directory, and the catalogue taking in what finished.
+//
+// The SlurmTest cases run against a real single-node Slurm (scripts/slurm-local.sh, which
+// scripts/test.sh starts). Where none answers they are skipped with a message, unless
+// CALDERA_REQUIRE_SLURM=1 (scripts/test.sh sets it once Slurm is up), where they fail. The
+// SyncTest cases need no Slurm: a stand-in `sbatch` accepts the script, and the test runs the
+// array task itself, with the environment Slurm would give it.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "catalog/sqlite.hpp"
+#include "support/cli.hpp"
+#include "support/h5_datasets.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CliTest;
+using testing::Outcome;
+using testing::slurp;
+
+/// A shell command's stdout (stderr dropped) and exit status.
+int sh(const std::string& command, std::string* out = nullptr) {
+  FILE* p = popen((command + " 2>/dev/null").c_str(), "r");
+  if (p == nullptr) return -1;
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
+  const int status = pclose(p);
+  if (out != nullptr) *out = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// The small runs of the tests. The sweep stops after its geostatic stage (a fraction of a
+/// second); the lowering run takes a few seconds and checkpoints every 100 steps.
+const char* const kSweep = R"([study]
+name = "six"
+[scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[numerics]
+threads = 1
+[sweep]
+material.nu = [0.2, 0.3]
+material.E = [1.0e6, 2.0e6, 3.0e6]
+)";
+
+const char* const kLowering = R"([study]
+name = "lowering"
+[scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "drucker-prager"
+E = 1.0e6
+softening = true
+phi0 = 40.0
+phir = 30.0
+psi0 = 10.0
+[stages.lowering]
+speed = 0.01
+delta_max = 0.003
+[numerics]
+threads = 1
+[output]
+snapshots = [0.001, 0.002]
+checkpoint_steps = 100
+)";
+
+class ClusterTest : public CliTest {
+ protected:
+  /// The job id `caldera submit` printed.
+  static std::string job_of(const Outcome& o) {
+    std::smatch m;
+    const std::regex re("submitted job ([0-9]+):");
+    return std::regex_search(o.out, m, re) ? m[1].str() : "";
+  }
+  struct Row {
+    std::string status, slurm_job;
+    std::int64_t slurm_task = -1, attempts = 0, restarts = 0, metrics = 0;
+  };
+  std::vector<Row> rows() {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement q = db.prepare(
+        "SELECT status, slurm_job, slurm_task, attempts, slurm_restarts, "
+        "(SELECT count(*) FROM metrics WHERE run_id = r.id) FROM runs r ORDER BY slurm_task, id");
+    std::vector<Row> out;
+    while (q.step()) {
+      out.push_back({q.text(0), q.text(1), q.is_null(2) ? -1 : q.integer(2), q.integer(3), q.integer(4), q.integer(5)});
+    }
+    return out;
+  }
+  /// The run directories under runs/, sorted.
+  std::vector<fs::path> run_dirs() {
+    std::vector<fs::path> out;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir_ / "runs", ec)) out.push_back(e.path());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  static bool has_checkpoint_of_lowering(const fs::path& run) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("ckpt_", 0) == 0 && name.find("_01.h5") != std::string::npos &&
+          name.find(".tmp") == std::string::npos)
+        return true;
+    }
+    return false;
+  }
+};
+
+// --- against a real Slurm ----------------------------------------------------------------------
+
+class SlurmTest : public ClusterTest {
+ protected:
+  void SetUp() override {
+    ClusterTest::SetUp();
+    std::string out;
+    const bool up = sh("sinfo -h -o %T", &out) == 0 &&
+                    std::regex_search(out, std::regex("^(idle|mixed|allocated)", std::regex::multiline));
+    if (!up) {
+      const char* require = std::getenv("CALDERA_REQUIRE_SLURM");
+      if (require != nullptr && std::string(require) == "1") {
+        FAIL() << "CALDERA_REQUIRE_SLURM=1 but no Slurm node answers `sinfo` (SLURM_CONF="
+               << (std::getenv("SLURM_CONF") ? std::getenv("SLURM_CONF") : "unset") << ")";
+      }
+      GTEST_SKIP() << "no Slurm answers here (sinfo): start one with `bash scripts/slurm-local.sh start` and "
+                      "export the SLURM_CONF it prints; scripts/test.sh does both";
+    }
+  }
+  /// Slurm's states of the job's tasks ("" once it has left the queue).
+  static std::string queue_of(const std::string& job) {
+    std::string out;
+    sh("squeue -h -j " + job + " -o %T", &out);
+    return out;
+  }
+  /// Waits up to `seconds` for the job to leave the queue.
+  static bool wait_gone(const std::string& job, int seconds = 180) {
+    for (int k = 0; k < seconds * 4; ++k) {
+      if (queue_of(job).empty()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    return false;
+  }
+  template <typename F>
+  static bool wait_until(F ready, int seconds = 120) {
+    for (int k = 0; k < seconds * 50; ++k) {
+      if (ready()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+};
+
+TEST_F(SlurmTest, ASixRunSweepEndsDoneWithEachRunExecutedOnceAndItsSlurmIds) {
+  write(kSweep);
+  const Outcome o = run({"submit", path_});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string job = job_of(o);
+  ASSERT_FALSE(job.empty()) << o.out;
+  EXPECT_NE(o.out.find("6 runs in 6 array tasks"), std::string::npos) << o.out;
+  ASSERT_TRUE(wait_gone(job)) << "the array did not finish";
+
+  const Outcome st = run({"status"});  // syncs first
+  ASSERT_EQ(st.status, 0) << st.err;
+  EXPECT_NE(st.out.find("6 runs: 6 done"), std::string::npos) << st.out;
+  const std::vector<Row> all = rows();
+  ASSERT_EQ(all.size(), 6u);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    EXPECT_EQ(all[k].status, "done");
+    EXPECT_EQ(all[k].attempts, 1) << "a run executed more than once";
+    EXPECT_EQ(all[k].slurm_job, job);
+    EXPECT_EQ(all[k].slurm_task, static_cast<std::int64_t>(k));
+    EXPECT_GT(all[k].metrics, 0);
+  }
+  // Nothing is left to submit.
+  const Outcome again = run({"submit", path_});
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_NE(again.out.find("nothing to submit: of 6 runs, 6 done"), std::string::npos) << again.out;
+}
+
+TEST_F(SlurmTest, ATaskSentSigtermRequeuesItselfAndResumesToTheSameBytes) {
+  write(kLowering);
+  const Outcome straight = run({"run", path_, "--catalog", "none", "--output", "straight"});
+  ASSERT_EQ(straight.status, 0) << straight.err;
+
+  const Outcome o = run({"submit", path_});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string job = job_of(o);
+  ASSERT_FALSE(job.empty()) << o.out;
+  ASSERT_TRUE(wait_until([&] { return run_dirs().size() == 1 && has_checkpoint_of_lowering(run_dirs()[0]); }))
+      << "no checkpoint of the lowering appeared";
+  ASSERT_EQ(sh("scancel --batch --signal=TERM " + job + "_0"), 0);
+  // The task checkpoints, requeues itself and waits in the queue; Slurm holds a requeued job
+  // for about two minutes before it may start again, which the test shortens.
+  ASSERT_TRUE(wait_until([&] { return queue_of(job).find("PENDING") != std::string::npos; }, 60))
+      << "the task was not requeued: " << queue_of(job);
+  const Outcome mid = run({"status"});
+  EXPECT_NE(mid.out.find("interrupted"), std::string::npos) << mid.out;
+  EXPECT_NE(mid.out.find("requeued 1x"), std::string::npos) << mid.out;
+  ASSERT_EQ(sh("scontrol update JobId=" + job + "_0 StartTime=now"), 0);
+  ASSERT_TRUE(wait_gone(job)) << "the requeued task did not finish";
+
+  ASSERT_EQ(run({"sync"}).status, 0);
+  const std::vector<Row> all = rows();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].status, "done");
+  EXPECT_EQ(all[0].attempts, 2);  // the first attempt, and its resume
+  EXPECT_EQ(all[0].restarts, 1);
+  const fs::path submission = fs::directory_iterator(dir_ / "slurm")->path();  // the only one
+  const std::string log = slurp(submission / "logs" / (job + "_0.out"));
+  EXPECT_NE(log.find("requeued to resume from its checkpoint"), std::string::npos) << log;
+  EXPECT_NE(log.find("resuming from"), std::string::npos) << log;
+  const auto expected = testing::h5_results((dir_ / "straight" / "results.h5").string());
+  const auto got = testing::h5_results((run_dirs()[0] / "results.h5").string());
+  ASSERT_FALSE(expected.empty());
+  EXPECT_EQ(got, expected) << "the requeued run's results differ from an uninterrupted run's";
+}
+
+TEST_F(SlurmTest, ATaskCancelledForGoodLeavesItsRunInterruptedAndTheNextSubmitFinishesIt) {
+  write(kLowering);
+  const Outcome o = run({"submit", path_});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string job = job_of(o);
+  ASSERT_TRUE(wait_until([&] { return run_dirs().size() == 1 && has_checkpoint_of_lowering(run_dirs()[0]); }));
+  ASSERT_EQ(sh("scancel " + job), 0);
+  ASSERT_TRUE(wait_gone(job, 60));
+
+  const Outcome st = run({"status"});
+  ASSERT_EQ(st.status, 0) << st.err;
+  EXPECT_NE(st.out.find("interrupted"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("checkpoint at step"), std::string::npos) << st.out;
+  std::vector<Row> all = rows();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].status, "interrupted");
+  EXPECT_EQ(all[0].metrics, 0);  // nothing partial is a result
+
+  const Outcome again = run({"submit", path_});
+  ASSERT_EQ(again.status, 0) << again.err;
+  const std::string job2 = job_of(again);
+  ASSERT_FALSE(job2.empty()) << again.out;
+  EXPECT_NE(again.out.find("1 runs in 1 array tasks"), std::string::npos) << again.out;
+  ASSERT_TRUE(wait_gone(job2));
+  ASSERT_EQ(run({"sync"}).status, 0);
+  all = rows();
+  EXPECT_EQ(all[0].status, "done");
+  EXPECT_EQ(all[0].slurm_job, job2);
+  EXPECT_EQ(all[0].attempts, 2);
+}
+
+// --- without Slurm: a stand-in sbatch, and the task run by the test -------------------------------
+
+class SyncTest : public ClusterTest {
+ protected:
+  void SetUp() override {
+    ClusterTest::SetUp();
+    // An sbatch that keeps the script it is given and answers with job id 4242.
+    fs::create_directories(root_ / "bin");
+    std::ofstream(root_ / "bin" / "sbatch") << "#!/bin/sh\nfor a; do last=$a; done\ncp \"$last\" " << (root_ / "submitted.sbatch").string()
+                                            << "\necho 4242\n";
+    fs::permissions(root_ / "bin" / "sbatch", fs::perms::owner_all);
+    env_ = {{"PATH", (root_ / "bin").string() + ":" + std::getenv("PATH")}};
+  }
+  Outcome run_env(const std::vector<std::string>& args, const std::vector<std::pair<std::string, std::string>>& env,
+                  const std::string& tag) {
+    const pid_t pid = start(args, tag, 0, env);
+    int w = 0;
+    waitpid(pid, &w, 0);
+    return {WIFEXITED(w) ? WEXITSTATUS(w) : 128 + WTERMSIG(w), slurp(capture_ / (tag + ".out")),
+            slurp(capture_ / (tag + ".err"))};
+  }
+  /// Runs task `k` of the stand-in job as Slurm would.
+  Outcome task(const fs::path& run_dir, int k) {
+    return run_env({"task", run_dir.string()},
+                   {{"SLURM_ARRAY_JOB_ID", "4242"}, {"SLURM_ARRAY_TASK_ID", std::to_string(k)}, {"SLURM_JOB_ID", "5000"}},
+                   "task" + std::to_string(k));
+  }
+  std::vector<std::pair<std::string, std::string>> env_;
+};
+
+TEST_F(SyncTest, DryRunPrintsTheScriptAndSubmitsNothing) {
+  write(kSweep);
+  const Outcome o = run_env({"submit", path_, "--dry-run", "--runs-per-task", "4", "--time", "30", "--cpus", "2",
+                             "--slurm-option=--partition=long", "--slurm-option=--account=geo", "--prologue",
+                             "module load hdf5"},
+                            env_, "dry");
+  ASSERT_EQ(o.status, 0) << o.err;
+  for (const char* line : {"#SBATCH --array=0-1\n", "#SBATCH --time=30\n", "#SBATCH --cpus-per-task=2\n",
+                           "#SBATCH --signal=B:TERM@120\n", "#SBATCH --requeue\n", "#SBATCH --partition=long\n",
+                           "#SBATCH --account=geo\n", "\nmodule load hdf5\ndirs=", "6 runs in 2 array tasks"}) {
+    EXPECT_NE(o.out.find(line), std::string::npos) << line << " missing from:\n" << o.out;
+  }
+  EXPECT_FALSE(fs::exists(root_ / "submitted.sbatch"));
+  EXPECT_EQ(testing::listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote files";
+}
+
+TEST_F(SyncTest, SyncTakesInWhatFinishedOnceAndASecondSyncIngestsNothing) {
+  write(kSweep);
+  const Outcome o = run_env({"submit", path_, "--runs-per-task", "3"}, env_, "submit");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(job_of(o), "4242");
+  EXPECT_TRUE(fs::exists(root_ / "submitted.sbatch"));
+  const std::vector<fs::path> dirs = run_dirs();
+  ASSERT_EQ(dirs.size(), 6u);
+  for (const Row& r : rows()) {
+    EXPECT_EQ(r.status, "pending");
+    EXPECT_EQ(r.slurm_job, "4242");
+  }
+  // The catalogue learns nothing until a sync: the tasks never touch it.
+  const std::string before = slurp(dir_ / "caldera.db");
+  for (std::size_t k = 0; k < dirs.size(); ++k) ASSERT_EQ(task(dirs[k], static_cast<int>(k / 3)).status, 0);
+  EXPECT_EQ(slurp(dir_ / "caldera.db"), before);
+
+  const Outcome first = run({"sync"});
+  ASSERT_EQ(first.status, 0) << first.err;
+  EXPECT_NE(first.out.find("sync: 6 ingested"), std::string::npos) << first.out;
+  const Outcome second = run({"sync"});
+  ASSERT_EQ(second.status, 0) << second.err;
+  EXPECT_NE(second.out.find("sync: 0 ingested"), std::string::npos) << second.out;
+  for (const Row& r : rows()) {
+    EXPECT_EQ(r.status, "done");
+    EXPECT_EQ(r.attempts, 1);
+    EXPECT_EQ(r.slurm_job, "4242");
+    EXPECT_GT(r.metrics, 0);
+  }
+  // A task run again finds its run done and does not execute it.
+  const Outcome repeat = task(dirs[0], 0);
+  ASSERT_EQ(repeat.status, 0) << repeat.err;
+  EXPECT_NE(repeat.out.find("done before; not run again"), std::string::npos) << repeat.out;
+}
+
+TEST_F(SyncTest, AHalfWrittenRunDirectoryIsNeverTakenAsDone) {
+  write(kSweep);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const std::vector<fs::path> dirs = run_dirs();
+  ASSERT_EQ(dirs.size(), 6u);
+  for (std::size_t k = 0; k < 4; ++k) ASSERT_EQ(task(dirs[k], static_cast<int>(k)).status, 0);
+  // 0: the results file cut short after its record said done.
+  {
+    const fs::path results = dirs[0] / "results.h5";
+    fs::resize_file(results, fs::file_size(results) / 2);
+  }
+  // 3: the results file changed after its record said done: it still opens and says done, but
+  // it is not the file the record's digest names.
+  std::ofstream(dirs[3] / "results.h5", std::ios::app) << 'x';
+  // 1: the record itself torn (as no atomic replacement leaves it, but a copy by hand might).
+  {
+    const std::string text = slurp(dirs[1] / "state.json");
+    std::ofstream(dirs[1] / "state.json", std::ios::trunc) << text.substr(0, text.size() / 2);
+  }
+  // 2: a task killed while replacing its record leaves the temporary file beside the old record,
+  // here the record of the run while it was running.
+  {
+    nlohmann::json state = nlohmann::json::parse(slurp(dirs[2] / "state.json"));
+    std::ofstream(dirs[2] / "state.json.tmp") << state.dump();
+    state["status"] = "running";
+    state["metrics"] = nlohmann::json::array();
+    std::ofstream(dirs[2] / "state.json", std::ios::trunc) << state.dump();
+  }
+  const Outcome s = run({"sync"});
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.find("sync: 1 ingested, 0 unchanged, 3 not taken in"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find(dirs[0].filename().string() + ": recorded done, but "), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("does not have the SHA-256 its record names; not taken as done"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("not a readable run state"), std::string::npos) << s.out;
+  std::map<std::string, int> statuses;
+  for (const Row& r : rows()) {
+    ++statuses[r.status];
+    if (r.status != "done") EXPECT_EQ(r.metrics, 0);
+  }
+  EXPECT_EQ(statuses["done"], 0);
+  EXPECT_EQ(statuses["running"], 1);  // what its last complete record says
+  EXPECT_EQ(statuses["pending"], 5);
+}
+
+}  // namespace
+}  // namespace caldera
