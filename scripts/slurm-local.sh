@@ -2,7 +2,9 @@
 # A single-node Slurm on this host, for the tests of `caldera submit` (and for trying it out):
 # munged, slurmctld and slurmd with a minimal configuration kept in one state directory.
 #
-#   bash scripts/slurm-local.sh start     # prints the SLURM_CONF to export
+#   bash scripts/slurm-local.sh start     # prints the SLURM_CONF to export (a Slurm it started
+#                                         # before and that still answers is left as it is)
+#   bash scripts/slurm-local.sh status    # exit status 0 when it answers
 #   bash scripts/slurm-local.sh stop
 #
 # Needs root and Debian's slurm-wlm and munge (scripts/install-deps.sh installs them).
@@ -28,8 +30,9 @@ stop() {
 
 case $cmd in
   stop) stop; exit 0 ;;
+  status) [[ -f $conf ]] && SLURM_CONF=$conf sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; exit ;;
   start) ;;
-  *) echo "usage: $0 start|stop" >&2; exit 2 ;;
+  *) echo "usage: $0 start|stop|status" >&2; exit 2 ;;
 esac
 
 for tool in munged slurmctld slurmd sbatch scontrol; do
@@ -37,6 +40,11 @@ for tool in munged slurmctld slurmd sbatch scontrol; do
 done
 [[ $(id -u) == 0 ]] || { echo "slurm-local: the daemons must start as root" >&2; exit 1; }
 
+# Already up (an earlier start): leave it running as it is.
+if [[ -f $conf ]] && SLURM_CONF=$conf sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
+  echo "SLURM_CONF=$conf"
+  exit 0
+fi
 stop
 mkdir -p "$dir"/{state,spool,log}
 node=$(hostname -s)

@@ -4,9 +4,9 @@
 #
 # The tests of `caldera submit` need a Slurm: as root this script installs Debian's slurm-wlm
 # and munge when they are missing and starts a single-node Slurm on this host
-# (scripts/slurm-local.sh), which it stops again at the end; those tests then fail, rather than
-# skip, if Slurm stops answering. Where Slurm cannot start (not root, no packages) they are
-# skipped with a message saying so. CALDERA_NO_SLURM=1 leaves Slurm alone.
+# (scripts/slurm-local.sh), which it stops again at the end unless it was up before; those tests
+# then fail, rather than skip, if Slurm stops answering. Where Slurm cannot start (not root, no
+# packages) they are skipped with a message saying so. CALDERA_NO_SLURM=1 leaves Slurm alone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$(bash scripts/setup.sh)
@@ -25,10 +25,12 @@ if [[ -z ${CALDERA_NO_SLURM:-} ]]; then
         echo "test: could not install ${missing[*]}; the Slurm tests will be skipped" >&2
     fi
   fi
+  was_up=
+  bash scripts/slurm-local.sh status && was_up=1
   if conf=$(bash scripts/slurm-local.sh start 2> slurm-start.log); then
     export "${conf?}"
     export CALDERA_REQUIRE_SLURM=1
-    started_slurm=1
+    [[ -n $was_up ]] || started_slurm=1  # one that ran before the tests keeps running after them
     rm -f slurm-start.log
   else
     echo "test: no Slurm could start here, so the Slurm tests will be skipped:" >&2

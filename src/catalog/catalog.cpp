@@ -72,13 +72,14 @@ RunRow read_run(Statement& q) {
   r.slurm_task = q.is_null(18) ? -1 : q.integer(18);
   r.slurm_restarts = q.integer(19);
   r.state_sequence = q.integer(20);
+  r.state_digest = q.text(21);
   return r;
 }
 
 constexpr const char* kRunColumns =
     "id, study, study_file, status, run_dir, results_file, error, attempts, created_at, started_at, "
     "ended_at, "
-    "heartbeat_at, host, pid, stage, delta, fraction, slurm_job, slurm_task, slurm_restarts, state_sequence";
+    "heartbeat_at, host, pid, stage, delta, fraction, slurm_job, slurm_task, slurm_restarts, state_sequence, state_digest";
 
 }  // namespace
 
@@ -251,19 +252,19 @@ void Catalog::finish(const std::string& id, const std::string& results_file,
   });
 }
 
-bool Catalog::ingest(const RunRecord& r) {
+bool Catalog::ingest(const RunRecord& r, const std::string& digest) {
   bool changed = false;
   db_.write([&] {
-    Statement q = db_.prepare("SELECT state_sequence, status FROM runs WHERE id = ?1");
+    Statement q = db_.prepare("SELECT state_digest, status FROM runs WHERE id = ?1");
     q.bind(1, r.id);
     if (!q.step()) throw RunError(db_.path() + ": catalogue: no run " + r.id + " to take a record of");
-    if (q.integer(0) >= r.sequence || q.text(1) == "done") return;
+    if (q.text(0) == digest || q.text(1) == "done") return;
     const bool done = r.status == "done";
     Statement u = db_.prepare(
         "UPDATE runs SET status = ?2, error = ?3, attempts = ?4, started_at = ?5, ended_at = ?6, heartbeat_at = ?7, "
         "host = ?8, pid = ?9, threads = ?10, stage = ?11, delta = ?12, fraction = ?13, git_commit = ?14, "
         "git_dirty = ?15, build_type = ?16, compiler = ?17, libraries = ?18, code_version = ?19, slurm_job = ?20, "
-        "slurm_task = ?21, slurm_restarts = ?22, state_sequence = ?23, results_file = ?24 WHERE id = ?1");
+        "slurm_task = ?21, slurm_restarts = ?22, state_sequence = ?23, results_file = ?24, state_digest = ?25 WHERE id = ?1");
     const auto text_or_null = [](const std::string& t) { return t.empty() ? Value{} : Value{t}; };
     u.bind(1, r.id).bind(2, r.status).bind(3, text_or_null(r.error)).bind(4, r.attempts);
     u.bind(5, text_or_null(r.started_at)).bind(6, text_or_null(r.ended_at)).bind(7, text_or_null(r.heartbeat_at));
@@ -273,6 +274,7 @@ bool Catalog::ingest(const RunRecord& r) {
     u.bind(17, r.who.compiler).bind(18, r.who.libraries).bind(19, r.who.code_version);
     u.bind(20, text_or_null(r.slurm_job)).bind(21, r.slurm_task >= 0 ? Value{r.slurm_task} : Value{});
     u.bind(22, r.slurm_restarts).bind(23, r.sequence).bind(24, done ? text_or_null(r.results_file) : Value{});
+    u.bind(25, digest);
     u.run();
     Statement d = db_.prepare("DELETE FROM checkpoints WHERE run_id = ?1");
     d.bind(1, r.id).run();
@@ -288,10 +290,10 @@ bool Catalog::ingest(const RunRecord& r) {
   return changed;
 }
 
-void Catalog::set_slurm(const std::string& id, const std::string& job, std::int64_t task) {
+void Catalog::set_slurm(const std::string& id, const std::string& job, std::int64_t task, const std::string& run_dir) {
   db_.write([&] {
-    Statement u = db_.prepare("UPDATE runs SET slurm_job = ?2, slurm_task = ?3 WHERE id = ?1");
-    u.bind(1, id).bind(2, job).bind(3, task);
+    Statement u = db_.prepare("UPDATE runs SET slurm_job = ?2, slurm_task = ?3, run_dir = ?4 WHERE id = ?1");
+    u.bind(1, id).bind(2, job).bind(3, task).bind(4, run_dir);
     u.run();
   });
 }

@@ -62,6 +62,7 @@ struct RunRow {
   std::int64_t slurm_task = -1;   ///< the array task's index
   std::int64_t slurm_restarts = 0;
   std::int64_t state_sequence = 0;  ///< of the last state ingested from the run directory
+  std::string state_digest;         ///< its SHA-256
 };
 
 struct CheckpointRow {
@@ -125,13 +126,13 @@ class Catalog {
   /// Forgets every checkpoint of the run (when it starts over).
   void forget_checkpoints(const std::string& id);
 
-  /// Takes in a run's record, all in one transaction, unless the catalogue holds this sequence
-  /// number of it or a later one, or the run is done already; true when it changed the run. A
-  /// record that is not done brings no metrics or load curve: what a partial run reached is its
-  /// progress, never a result.
-  bool ingest(const RunRecord& record);
-  /// Records the Slurm array job and task that are to run the run.
-  void set_slurm(const std::string& id, const std::string& job, std::int64_t task);
+  /// Takes in a run's record, all in one transaction, unless the last record taken in had this
+  /// digest (the SHA-256 of the record's file), or the run is done already; true when it changed
+  /// the run. A record that is not done brings no metrics or load curve: what a partial run
+  /// reached is its progress, never a result.
+  bool ingest(const RunRecord& record, const std::string& digest);
+  /// Records the Slurm array job and task that are to run the run, and its run directory.
+  void set_slurm(const std::string& id, const std::string& job, std::int64_t task, const std::string& run_dir);
 
   std::optional<RunRow> find(const std::string& id);
   std::vector<RunRow> runs_of(const std::string& study);

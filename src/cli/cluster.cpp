@@ -12,6 +12,8 @@
 #include "io/files.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
+#include "study/run_state.hpp"
+#include "study/runner.hpp"
 #include "study/signals.hpp"
 #include "study/slurm.hpp"
 #include "study/study.hpp"
@@ -98,6 +100,16 @@ int task_command(const std::vector<std::string>& run_dirs) {
 
 int submit_command(const SubmitArgs& args) {
   if (args.runs_per_task < 1) throw InputError("--runs-per-task: expected at least 1");
+  const long limit = slurm::time_limit_seconds(args.time);
+  if (limit < 0) {
+    throw InputError("--time: expected a time limit as sbatch takes it (minutes, minutes:seconds, hours:minutes:seconds, "
+                     "days-hours, days-hours:minutes or days-hours:minutes:seconds), got '" + args.time + "'");
+  }
+  if (limit <= args.signal_lead + 60) {
+    // The SIGTERM would come before a task does any work, and every requeue would repeat it.
+    throw InputError("--time: expected more than --signal-lead + 60 s = " + std::to_string(args.signal_lead + 60) +
+                     " s, got '" + args.time + "' (" + std::to_string(limit) + " s)");
+  }
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
   const fs::path workdir = fs::current_path();
   const fs::path base = fs::absolute(args.output.empty() ? fs::path("runs") : fs::path(args.output)).lexically_normal();
@@ -114,7 +126,10 @@ int submit_command(const SubmitArgs& args) {
     catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
     while (q.step()) jobs.push_back(q.text(0));
   }
-  const std::map<std::string, slurm::TaskState> states = slurm::task_states(jobs);
+  std::string slurm_error;
+  const std::map<std::string, slurm::TaskState> states = slurm::task_states(jobs, &slurm_error);
+  // Without Slurm's word on the earlier tasks, a run could be submitted twice.
+  if (!slurm_error.empty()) throw RunError("Slurm does not say what became of the earlier tasks: " + slurm_error);
 
   struct Chosen {
     const Study* run;
@@ -124,7 +139,6 @@ int submit_command(const SubmitArgs& args) {
   std::size_t done = 0, queued = 0;
   for (const Study& run : runs) {
     const std::string id = run_id(run.params);
-    const std::string dir = (base / id).string();
     std::optional<catalog::RunRow> row = catalog ? catalog->find(id) : std::nullopt;
     if (row && row->status == "done") {
       ++done;
@@ -139,32 +153,40 @@ int submit_command(const SubmitArgs& args) {
         continue;
       }
     }
-    chosen.push_back({&run, id, row ? row->run_dir : dir});
+    if (row && row->slurm_job.empty() && row->status == "running" &&
+        ((row->host == catalog::this_host() && catalog::process_alive(row->pid)) ||
+         (row->host != catalog::this_host() && catalog::age_seconds(row->heartbeat_at) < 60))) {
+      std::printf("run %s: running in another caldera process (%s:%lld); not submitted\n", id.c_str(), row->host.c_str(),
+                  static_cast<long long>(row->pid));
+      ++queued;
+      continue;
+    }
+    // A run catalogued before keeps its directory (its checkpoints are there), made absolute
+    // against this working directory, where a relative one was made.
+    const std::string dir = row && !row->run_dir.empty() ? fs::absolute(row->run_dir).lexically_normal().string()
+                                                        : (base / id).string();
+    if (has_space(dir)) throw InputError(dir + ": a run directory may not contain spaces or quotes");
+    chosen.push_back({&run, id, dir});
   }
   if (chosen.empty()) {
-    std::printf("nothing to submit: of %zu runs, %zu done and %zu in Slurm already\n", runs.size(), done, queued);
+    std::printf("nothing to submit: of %zu runs, %zu done and %zu in Slurm or another process already\n", runs.size(),
+                done, queued);
     return 0;
   }
 
-  const std::size_t tasks = (chosen.size() + static_cast<std::size_t>(args.runs_per_task) - 1) /
-                            static_cast<std::size_t>(args.runs_per_task);
-  const fs::path folder = workdir / "slurm" / (runs.front().name + "-" + stamp());
+  const std::size_t per = static_cast<std::size_t>(args.runs_per_task);
+  const std::size_t tasks = (chosen.size() + per - 1) / per;
   std::string manifest;
   for (std::size_t t = 0; t < tasks; ++t) {
-    for (std::size_t k = t * args.runs_per_task; k < std::min(chosen.size(), (t + 1) * args.runs_per_task); ++k) {
-      if (has_space(chosen[k].dir)) throw InputError(chosen[k].dir + ": a run directory may not contain spaces or quotes");
-      manifest += (k == t * args.runs_per_task ? "" : " ") + chosen[k].dir;
-    }
+    for (std::size_t k = t * per; k < std::min(chosen.size(), (t + 1) * per); ++k)
+      manifest += (k == t * per ? "" : " ") + chosen[k].dir;
     manifest += "\n";
   }
+  // Each submission has a folder of its own, made exclusively (two submits in one second get two).
+  const std::string stem = runs.front().name + "-" + stamp();
+  fs::path folder = workdir / "slurm" / stem;
   slurm::ArrayJob job;
-  std::error_code ec;
-  // The tasks run a copy of this binary kept with the submission, so that every task of it, and
-  // every requeue, runs the same build, whatever is rebuilt meanwhile.
-  job.caldera = (folder / "caldera").string();
   job.workdir = workdir.string();
-  job.manifest = (folder / "tasks.txt").string();
-  job.log_dir = (folder / "logs").string();
   job.name = "caldera-" + runs.front().name;
   job.tasks = tasks;
   job.time = args.time;
@@ -173,20 +195,45 @@ int submit_command(const SubmitArgs& args) {
   job.signal_lead = args.signal_lead;
   job.options = args.slurm_options;
   job.prologue = args.prologue;
-  const std::string script = slurm::batch_script(job);
+  const auto place = [&](const fs::path& f) {
+    // The tasks run a copy of this binary kept with the submission, so that every task of it,
+    // and every requeue, runs the same build, whatever is rebuilt meanwhile.
+    job.caldera = (f / "caldera").string();
+    job.manifest = (f / "tasks.txt").string();
+    job.log_dir = (f / "logs").string();
+  };
+  place(folder);
   if (args.dry_run) {
-    std::printf("# %zu runs in %zu array tasks (%zu done, %zu in Slurm already); the script %s would hold:\n",
+    std::printf("# %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already); the script %s "
+                "would hold:\n",
                 chosen.size(), tasks, done, queued, (folder / "job.sbatch").c_str());
-    std::printf("%s", script.c_str());
+    std::printf("%s", slurm::batch_script(job).c_str());
     std::printf("# and %s, one line per task:\n%s", job.manifest.c_str(), manifest.c_str());
     return 0;
   }
+  std::error_code ec;
+  fs::create_directories(folder.parent_path(), ec);
+  if (ec) throw RunError(folder.parent_path().string() + ": cannot create the folder: " + ec.message());
+  for (int n = 2; !fs::create_directory(folder, ec); ++n) {
+    if (ec || n > 1000) throw RunError(folder.string() + ": cannot create the submission folder" + (ec ? ": " + ec.message() : ""));
+    folder = workdir / "slurm" / (stem + "-" + std::to_string(n));
+  }
+  place(folder);
+  const std::string script = slurm::batch_script(job);
 
-  // Each run's directory and its own study file, which the task reads.
+  // Each run's directory and its own study file, which the task reads; --fresh discards what
+  // earlier attempts left there.
   for (const Chosen& c : chosen) {
     catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)});
     fs::create_directories(c.dir, ec);
     if (ec) throw RunError(c.dir + ": cannot create the run directory: " + ec.message());
+    if (args.fresh) {
+      remove_checkpoints((fs::path(c.dir) / "checkpoints").string());
+      catalog->forget_checkpoints(c.id);
+      fs::remove(run_state_path(c.dir), ec);
+      fs::remove(fs::path(c.dir) / "results.h5", ec);
+      fs::remove(fs::path(c.dir) / "results.xdmf", ec);
+    }
     const std::string file = (fs::path(c.dir) / "run.toml").string();
     if (!fs::exists(file)) io::write_file_durably(file, run_study_file(*c.run));
   }
@@ -198,11 +245,10 @@ int submit_command(const SubmitArgs& args) {
   const std::string script_path = (folder / "job.sbatch").string();
   io::write_file_durably(script_path, script);
   const std::string id = slurm::submit(script_path);
-  for (std::size_t k = 0; k < chosen.size(); ++k) {
-    catalog->set_slurm(chosen[k].id, id, static_cast<std::int64_t>(k / static_cast<std::size_t>(args.runs_per_task)));
-  }
-  std::printf("submitted job %s: %zu runs in %zu array tasks (%zu done, %zu in Slurm already)\n", id.c_str(),
-              chosen.size(), tasks, done, queued);
+  for (std::size_t k = 0; k < chosen.size(); ++k)
+    catalog->set_slurm(chosen[k].id, id, static_cast<std::int64_t>(k / per), chosen[k].dir);
+  std::printf("submitted job %s: %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already)\n",
+              id.c_str(), chosen.size(), tasks, done, queued);
   std::printf("script %s\nlogs   %s/\n", script_path.c_str(), job.log_dir.c_str());
   return 0;
 }

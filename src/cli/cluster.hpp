@@ -23,6 +23,7 @@ struct SubmitArgs {
   std::string memory;
   int signal_lead = 120;
   bool dry_run = false;
+  bool fresh = false;  ///< discard the runs' checkpoints and records first
 };
 
 int submit_command(const SubmitArgs& args);

@@ -325,7 +325,9 @@ int status_command(const std::string& catalog, const std::string& study) {
     j.bind(1, study);
     while (j.step()) jobs.push_back(j.text(0));
   }
-  const auto slurm_states = caldera::slurm::task_states(jobs);
+  std::string slurm_error;
+  const auto slurm_states = caldera::slurm::task_states(jobs, &slurm_error);
+  if (!slurm_error.empty()) std::cerr << "caldera: status: Slurm does not answer, so its column is empty: " << slurm_error << '\n';
   caldera::catalog::Statement q = c.db().prepare(
       "SELECT id, study, status, attempts, stage, delta, fraction, heartbeat_at, started_at, ended_at, host, "
       "pid, error, slurm_job, slurm_task, slurm_restarts FROM runs WHERE ?1 = '' OR study = ?1 "
@@ -348,7 +350,7 @@ int status_command(const std::string& catalog, const std::string& study) {
         if (restarts > 0) slurm += ", requeued " + std::to_string(restarts) + "x";
       }
     }
-    if (status == "running" && !q.is_null(13) && !slurm_active) {
+    if (status == "running" && !q.is_null(13) && !slurm_active && slurm_error.empty()) {
       // Its task ended without recording an end (killed, or its node lost).
       status = "running (stale)";
       note = "its Slurm task ended; the next caldera submit resumes it";
@@ -547,6 +549,8 @@ int main(int argc, char** argv) {
                      "Seconds before the time limit at which a task is sent SIGTERM to checkpoint and requeue (default 120)")
       ->check(CLI::Range(10, 86400));
   submit->add_flag("--dry-run", submit_args.dry_run, "Print the batch script and the task list; submit nothing");
+  submit->add_flag("--fresh", submit_args.fresh,
+                   "Discard the runs' checkpoints, records and results first, so that they start over");
 
   CLI::App* task = app.add_subcommand("task", "Run runs recorded in their own directories (what a Slurm array task runs)");
   std::vector<std::string> task_dirs;

@@ -7,7 +7,10 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <map>
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +25,8 @@
 #include "io/hdf5.hpp"
 #include "study/identity.hpp"
 #include "study/run_state.hpp"
+#include "study/slurm.hpp"
+#include "study/sync.hpp"
 
 namespace caldera {
 
@@ -133,6 +138,34 @@ void slurm_ids(catalog::RunRecord& r) {
   r.slurm_restarts = std::atoll(env("SLURM_RESTART_COUNT").c_str());
 }
 
+/// An exclusive flock on a run directory's ".lock", held while this process runs the run: the
+/// run-directory side of "no run executes twice" (the catalogue's claim is the other side).
+class DirectoryLock {
+ public:
+  DirectoryLock() = default;
+  ~DirectoryLock() {
+    if (fd_ >= 0) close(fd_);  // releases the flock
+  }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+  /// False when another process holds the lock. Throws RunError where the filesystem cannot
+  /// lock (some parallel filesystems without flock support): the run directories must be on
+  /// one that can.
+  bool take(const std::string& dir) {
+    const std::string path = (std::filesystem::path(dir) / ".lock").string();
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw RunError(path + ": cannot open the run's lock file: " + std::strerror(errno));
+    if (flock(fd_, LOCK_EX | LOCK_NB) == 0) return true;
+    if (errno == EWOULDBLOCK) return false;
+    throw RunError(path + ": cannot lock the run directory (" + std::strerror(errno) +
+                   "); run directories must be on a filesystem with flock support");
+  }
+
+ private:
+  int fd_ = -1;
+};
+
 /// A run's record kept in its run directory (ExecuteOptions::record_in_run_dir). Each change
 /// replaces state.json durably; the directory stays locked from the claim to the end.
 class RunDirectoryLedger {
@@ -141,9 +174,6 @@ class RunDirectoryLedger {
     state_.record.id = std::move(id);
     state_.study = run.name;
     state_.study_file = run.path;
-  }
-  ~RunDirectoryLedger() {
-    if (lock_ >= 0) close(lock_);  // releases the flock
   }
   RunDirectoryLedger(const RunDirectoryLedger&) = delete;
   RunDirectoryLedger& operator=(const RunDirectoryLedger&) = delete;
@@ -155,10 +185,7 @@ class RunDirectoryLedger {
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
     if (ec) throw RunError(dir_ + ": cannot create the run directory: " + ec.message());
-    const std::string lock = (std::filesystem::path(dir_) / ".lock").string();
-    lock_ = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (lock_ < 0) throw RunError(lock + ": cannot open the run's lock file");
-    if (flock(lock_, LOCK_EX | LOCK_NB) != 0) return catalog::Claim::running_elsewhere;
+    if (!lock_.take(dir_)) return catalog::Claim::running_elsewhere;
     catalog::RunRecord& r = state_.record;
     if (std::optional<RunState> old = read_run_state(dir_)) {
       if (old->record.id != r.id) throw RunError(run_state_path(dir_) + ": the record of run " + old->record.id + ", not " + r.id);
@@ -232,7 +259,7 @@ class RunDirectoryLedger {
  private:
   std::string dir_;
   RunState state_;
-  int lock_ = -1;
+  DirectoryLock lock_;
 };
 
 /// Marks the run stopped in the catalogue or its run directory. When that fails too (the same
@@ -271,6 +298,8 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   if (!options.catalog_path.empty()) catalog.emplace(options.catalog_path);
   catalog::Provenance who = build_provenance();
   std::vector<std::string> failures;
+  std::map<std::string, slurm::TaskState> slurm_states;  // asked once, when a run was given to Slurm
+  bool slurm_known = false;
   for (const Study& run : runs) {
     who.threads = make_numerics(run.params).threads;
     RunReport report;
@@ -309,9 +338,42 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         continue;
       }
     }
+    DirectoryLock dir_lock;
+    bool dir_locked = false;
     if (catalog) {
       catalog->add_run({report.id, run.name, run.path, dir, parameter_rows(run.params)});
-      if (const std::optional<catalog::RunRow> row = catalog->find(report.id)) prior = row->status;
+      std::optional<catalog::RunRow> row = catalog->find(report.id);
+      // What a Slurm task recorded in the run directory first: a run it finished is a cache hit.
+      if (row && !row->run_dir.empty() && row->status != "done") {
+        SyncReport taken;
+        sync_run(*catalog, *row, taken);
+        for (const std::string& p : taken.problems) notify(p);
+        row = catalog->find(report.id);
+      }
+      if (row) prior = row->status;
+      bool elsewhere = false;
+      if (row && row->status != "done" && !row->slurm_job.empty()) {
+        // Given to Slurm: not while its task is queued or running.
+        if (!slurm_known) {
+          std::vector<std::string> jobs;
+          catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
+          while (q.step()) jobs.push_back(q.text(0));
+          slurm_states = slurm::task_states(jobs);
+          slurm_known = true;
+        }
+        const auto it = slurm_states.find(row->slurm_job + "_" + std::to_string(row->slurm_task));
+        elsewhere = it != slurm_states.end() && slurm::active(it->second.state);
+      }
+      std::error_code exists_ec;
+      if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
+        elsewhere = !dir_lock.take(dir);  // a task on this host has it
+        dir_locked = !elsewhere;
+      }
+      if (elsewhere) {
+        report.outcome = Outcome::running_elsewhere;
+        if (options.report) options.report(report);
+        continue;
+      }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds);
       if (claim != catalog::Claim::claimed) {
         report.outcome = claim == catalog::Claim::done ? Outcome::cache_hit : Outcome::running_elsewhere;
@@ -384,6 +446,8 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
           std::error_code ec;
           std::filesystem::create_directories(dir, ec);
           if (ec) throw RunError(dir + ": cannot create the run directory: " + ec.message());
+          if (catalog && !dir_locked && !dir_lock.take(dir))
+            throw RunError(dir + ": another process took the run directory meanwhile");
           io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));
         }
       }

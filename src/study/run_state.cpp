@@ -80,6 +80,7 @@ std::optional<RunState> read_run_state(const std::string& run_dir) {
   std::ostringstream text;
   text << in.rdbuf();
   RunState s;
+  s.digest = io::bytes_sha256(text.str().data(), text.str().size());
   try {
     const json j = json::parse(text.str());
     if (j.at("format").get<int>() != kFormat) {
@@ -146,11 +147,10 @@ std::string done_record_problem(const RunState& state) {
     const io::Handle f = io::open_file_read(file);
     const std::string status = io::read_string_attribute(f.get(), "status", file);
     if (status != "done") return file + " is marked " + status + ", not done";
+    if (io::file_sha256(file) != state.results_sha256) return file + " does not have the SHA-256 its record names";
   } catch (const RunError& e) {
     return e.what();
   }
-  const std::string digest = io::file_sha256(file);
-  if (digest != state.results_sha256) return file + " does not have the SHA-256 its record names";
   return "";
 }
 

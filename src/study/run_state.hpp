@@ -18,6 +18,7 @@ struct RunState {
   catalog::RunRecord record;
   std::string study, study_file;
   std::string results_sha256;
+  std::string digest;  ///< SHA-256 of the record's file as read (read_run_state)
 };
 
 /// `<run_dir>/state.json`.

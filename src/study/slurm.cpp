@@ -50,21 +50,30 @@ task=${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}
   for (const std::string& line : job.prologue) s << line << "\n";
   s << R"(dirs=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" )" << shell_quote(job.manifest) << R"()
 echo "caldera task $task (restart ${SLURM_RESTART_COUNT:-0}) on $(hostname) at $(date -u +%FT%TZ): $dirs"
+)" << R"(# SIGTERM (from --signal before the time limit, from `scancel --batch --signal=TERM`, from
+# scancel, or from Slurm at the limit) goes on to caldera, which checkpoints its run and exits
+# with 143.
+pid=
+trap '[[ -n $pid ]] && kill -TERM $pid 2>/dev/null' TERM INT
 )" << shell_quote(job.caldera) << R"( task $dirs &
 pid=$!
-# SIGTERM (from --signal before the time limit, from scancel, or from Slurm at the limit) goes
-# to caldera, which checkpoints its run and exits with 143.
-trap 'kill -TERM $pid 2>/dev/null' TERM INT
 wait $pid
 rc=$?
-while ((rc > 128)) && kill -0 $pid 2>/dev/null; do
+# A trapped signal ends `wait` early: wait on while caldera runs, then once more for its own
+# exit status (bash keeps the status of a child it has reaped, so this also holds when caldera
+# ended between the signal and the check).
+while kill -0 $pid 2>/dev/null; do
   wait $pid
   rc=$?
 done
+wait $pid
+again=$?
+((again != 127)) && rc=$again
 if ((rc == 143 || rc == 130)); then
-  # Stopped after a checkpoint. While the job still runs (the time limit is near, or it was sent
-  # `scancel --signal=TERM`), put it back in the queue to resume; a cancelled job stays cancelled
-  # and its run interrupted, for the next `caldera submit`.
+  # Stopped after a checkpoint. While the job still runs (the time limit is near, or it was
+  # sent `scancel --batch --signal=TERM`), put it back in the queue to resume; a cancelled job,
+  # or one at its time limit, is completing and stays so: its run is interrupted, for the next
+  # `caldera submit`.
   state=$(squeue -h -j "$task" -o %T 2>/dev/null)
   if [[ $state == RUNNING ]]; then
     scontrol requeue "$task" && echo "caldera task $task: requeued to resume from its checkpoint"
@@ -104,12 +113,19 @@ std::string field(const std::string& line, const std::string& key) {
 
 }  // namespace
 
-std::map<std::string, TaskState> task_states(const std::vector<std::string>& jobs) {
+std::map<std::string, TaskState> task_states(const std::vector<std::string>& jobs, std::string* error) {
   std::map<std::string, TaskState> states;
   for (const std::string& job : jobs) {
     if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos) continue;
     std::string out;
-    if (shell("scontrol show job -o " + job, out) != 0) continue;
+    if (shell("scontrol show job -o " + job, out) != 0) {
+      // A job the controller has forgotten is simply gone; anything else means Slurm did not say.
+      if (out.find("Invalid job id") == std::string::npos && error != nullptr && error->empty()) {
+        while (!out.empty() && out.back() == '\n') out.pop_back();
+        *error = "scontrol show job " + job + ": " + (out.empty() ? "failed" : out);
+      }
+      continue;
+    }
     std::istringstream lines(out);
     std::string line;
     while (std::getline(lines, line)) {
@@ -129,6 +145,38 @@ std::map<std::string, TaskState> task_states(const std::vector<std::string>& job
     }
   }
   return states;
+}
+
+long time_limit_seconds(const std::string& text) {
+  // Split "days-rest" and the colon fields of rest; every field a non-negative integer.
+  long days = 0;
+  std::string rest = text;
+  const std::size_t dash = text.find('-');
+  const auto number = [](const std::string& s, long& v) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9) return false;
+    v = std::stol(s);
+    return true;
+  };
+  if (dash != std::string::npos) {
+    if (!number(text.substr(0, dash), days)) return -1;
+    rest = text.substr(dash + 1);
+  }
+  std::vector<long> f;
+  std::istringstream parts(rest);
+  std::string part;
+  while (std::getline(parts, part, ':')) {
+    long v = 0;
+    if (!number(part, v)) return -1;
+    f.push_back(v);
+  }
+  if (rest.empty() || rest.back() == ':' || f.empty() || f.size() > 3) return -1;
+  if (dash != std::string::npos) {  // days-hours[:minutes[:seconds]]
+    const long h = f[0], m = f.size() > 1 ? f[1] : 0, s = f.size() > 2 ? f[2] : 0;
+    return ((days * 24 + h) * 60 + m) * 60 + s;
+  }
+  if (f.size() == 1) return f[0] * 60;              // minutes
+  if (f.size() == 2) return f[0] * 60 + f[1];       // minutes:seconds
+  return (f[0] * 60 + f[1]) * 60 + f[2];            // hours:minutes:seconds
 }
 
 bool active(const std::string& state) {

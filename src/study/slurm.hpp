@@ -27,8 +27,8 @@ struct ArrayJob {
 
 /// The job array's batch script. Each task runs its runs with `caldera task`, forwarding
 /// SIGTERM to it; a task that stopped on SIGTERM while its job was still running (the time
-/// limit is near, or `scancel --signal=TERM`) requeues itself to resume from its checkpoint,
-/// while a cancelled one is left alone.
+/// limit is near, or `scancel --batch --signal=TERM`) requeues itself to resume from its
+/// checkpoint, while a cancelled one, or one at its time limit, is left alone.
 std::string batch_script(const ArrayJob& job);
 
 /// Submits the script with `sbatch --parsable`; returns the job id. Throws RunError with what
@@ -41,9 +41,15 @@ struct TaskState {
 };
 
 /// The state Slurm holds of every task of these array jobs, keyed "JOB_TASK", from
-/// `scontrol show job` (jobs the controller has forgotten, and all jobs where Slurm's commands
-/// are missing, are absent).
-std::map<std::string, TaskState> task_states(const std::vector<std::string>& jobs);
+/// `scontrol show job` (jobs the controller has forgotten are absent). When scontrol fails for
+/// another reason (no Slurm here, a controller that does not answer), `error` (if given)
+/// receives what it said and the job's tasks are absent too.
+std::map<std::string, TaskState> task_states(const std::vector<std::string>& jobs, std::string* error = nullptr);
+
+/// Seconds of a time limit written as sbatch --time takes it ("minutes", "minutes:seconds",
+/// "hours:minutes:seconds", "days-hours", "days-hours:minutes", "days-hours:minutes:seconds");
+/// -1 when it is none of these.
+long time_limit_seconds(const std::string& text);
 
 /// Whether a task in this state will still run (or runs): pending, running, requeued, ...
 bool active(const std::string& state);

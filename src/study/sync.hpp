@@ -15,11 +15,16 @@ struct SyncReport {
   std::size_t unchanged = 0;          ///< records the catalogue holds already
 };
 
-/// Reads the record (state.json) of every catalogued run that is not done and has a run
-/// directory (only the runs of `study` when it is not empty), and ingests each one the catalogue
-/// does not hold yet. Idempotent: a second sync finds every record unchanged. A record that
-/// cannot be read, or a done record whose results file does not check out, is reported and not
-/// taken in: a run is never made done by a partial record.
+/// Takes in the record (state.json) of one catalogued run, if its run directory has one the
+/// catalogue does not hold yet. A record that cannot be read, is another run's, or says done
+/// while its results file does not check out, is added to the report's problems and not taken
+/// in: a run is never made done by a partial record. Never throws for one run's trouble.
+void sync_run(catalog::Catalog& catalog, const catalog::RunRow& row, SyncReport& report);
+
+/// sync_run for every catalogued run that is not done and has a run directory (only the runs
+/// of `study` when it is not empty). Idempotent: a second sync finds every record unchanged. A
+/// run given to Slurm whose run directory is not found from here (a relative path, resolved
+/// against the working directory) is reported.
 SyncReport sync_catalog(catalog::Catalog& catalog, const std::string& study = "");
 
 }  // namespace caldera

@@ -4,10 +4,12 @@
 // The SlurmTest cases run against a real single-node Slurm (scripts/slurm-local.sh, which
 // scripts/test.sh starts). Where none answers they are skipped with a message, unless
 // CALDERA_REQUIRE_SLURM=1 (scripts/test.sh sets it once Slurm is up), where they fail. The
-// SyncTest cases need no Slurm: a stand-in `sbatch` accepts the script, and the test runs the
-// array task itself, with the environment Slurm would give it.
+// SyncTest cases need no Slurm: a stand-in `sbatch` accepts the script, a stand-in `scontrol`
+// knows no job, and the test runs the array task itself, with the environment Slurm would give
+// it.
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -284,6 +286,10 @@ class SyncTest : public ClusterTest {
     std::ofstream(root_ / "bin" / "sbatch") << "#!/bin/sh\nfor a; do last=$a; done\ncp \"$last\" " << (root_ / "submitted.sbatch").string()
                                             << "\necho 4242\n";
     fs::permissions(root_ / "bin" / "sbatch", fs::perms::owner_all);
+    // An scontrol whose controller has forgotten every job, as Slurm's does some time after the
+    // job ended.
+    std::ofstream(root_ / "bin" / "scontrol") << "#!/bin/sh\necho 'slurm_load_jobs error: Invalid job id specified' >&2\nexit 1\n";
+    fs::permissions(root_ / "bin" / "scontrol", fs::perms::owner_all);
     env_ = {{"PATH", (root_ / "bin").string() + ":" + std::getenv("PATH")}};
   }
   Outcome run_env(const std::vector<std::string>& args, const std::vector<std::pair<std::string, std::string>>& env,
@@ -396,6 +402,69 @@ TEST_F(SyncTest, AHalfWrittenRunDirectoryIsNeverTakenAsDone) {
   EXPECT_EQ(statuses["done"], 0);
   EXPECT_EQ(statuses["running"], 1);  // what its last complete record says
   EXPECT_EQ(statuses["pending"], 5);
+}
+
+TEST_F(SyncTest, ALocalRunAfterATaskFinishedIsACacheHitNotASecondExecution) {
+  write(kSweep);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const std::vector<fs::path> dirs = run_dirs();
+  for (std::size_t k = 0; k < dirs.size(); ++k) ASSERT_EQ(task(dirs[k], static_cast<int>(k)).status, 0);
+  const std::string before = slurp(dirs[0] / "results.h5");
+  // No sync in between: `caldera run` takes in what the tasks recorded before it claims.
+  const Outcome o = run({"run", path_});
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::size_t hits = 0;
+  for (std::size_t at = o.out.find("cache hit"); at != std::string::npos; at = o.out.find("cache hit", at + 1)) ++hits;
+  EXPECT_EQ(hits, 6u) << o.out;
+  for (const Row& r : rows()) EXPECT_EQ(r.attempts, 1) << "a run executed twice";
+  EXPECT_EQ(slurp(dirs[0] / "results.h5"), before);
+}
+
+TEST_F(SyncTest, ARunDirectoryThatStartsOverIsStillTakenIn) {
+  write(kLowering);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const fs::path dir = run_dirs().at(0);
+  // The task stopped by SIGTERM after a checkpoint: the catalogue takes in "interrupted".
+  const pid_t pid = start({"task", dir.string()}, "first", 0, {{"SLURM_ARRAY_JOB_ID", "4242"}, {"SLURM_ARRAY_TASK_ID", "0"}});
+  for (int k = 0; k < 3000 && !has_checkpoint_of_lowering(dir); ++k) usleep(10000);
+  ASSERT_TRUE(has_checkpoint_of_lowering(dir));
+  kill(pid, SIGTERM);
+  int w = 0;
+  waitpid(pid, &w, 0);
+  ASSERT_TRUE(WIFEXITED(w) && WEXITSTATUS(w) == 128 + SIGTERM) << slurp(capture_ / "first.err");
+  ASSERT_NE(run({"sync"}).out.find("sync: 1 ingested"), std::string::npos);
+  EXPECT_EQ(rows().at(0).status, "interrupted");
+  // Submitted again with --fresh: the directory's record starts over from sequence 1, and the
+  // finished run's record is taken in all the same.
+  const Outcome again = run_env({"submit", path_, "--fresh"}, env_, "again");
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_FALSE(fs::exists(dir / "state.json"));
+  ASSERT_EQ(task(dir, 0).status, 0);
+  const Outcome s = run({"sync"});
+  EXPECT_NE(s.out.find("sync: 1 ingested"), std::string::npos) << s.out;
+  EXPECT_EQ(rows().at(0).status, "done");
+}
+
+TEST_F(SyncTest, TwoSubmitsInOneSecondKeepTheirOwnFolders) {
+  std::ofstream(path_) << "[study]\nname = \"one\"\n[scene]\nL = 0.1\nH = 0.05\nB = 0.04\ndx = 0.005\n"
+                          "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n";
+  ASSERT_EQ(run_env({"submit", path_, "--set", "material.E=1e6"}, env_, "a").status, 0);
+  ASSERT_EQ(run_env({"submit", path_, "--set", "material.E=2e6"}, env_, "b").status, 0);
+  std::vector<std::string> manifests;
+  for (const auto& e : fs::directory_iterator(dir_ / "slurm")) manifests.push_back(slurp(e.path() / "tasks.txt"));
+  ASSERT_EQ(manifests.size(), 2u);
+  EXPECT_NE(manifests[0], manifests[1]);
+}
+
+TEST_F(SyncTest, ATimeLimitWithinTheSignalLeadIsRefused) {
+  write(kSweep);
+  const Outcome o = run_env({"submit", path_, "--time", "2"}, env_, "short");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err, "caldera: error: --time: expected more than --signal-lead + 60 s = 180 s, got '2' (120 s)\n");
+  const Outcome bad = run_env({"submit", path_, "--time", "1:xx"}, env_, "bad");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--time: expected a time limit as sbatch takes it"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "caldera.db"));
 }
 
 }  // namespace

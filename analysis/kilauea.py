@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Fig. 11 of the paper from the catalogue: the accumulated shear strain of each run of a study
+at its final displacement, one panel per run, with the run's theta, as PNG (for
+workflows/paper_kilauea.toml: constant parameters with psi = 5 and 30 degrees, and the
+simplified critical state).
+
+    /usr/bin/python3 analysis/kilauea.py CATALOG OUT.png [STUDY]
+
+Needs Debian's python3-h5py, python3-matplotlib and python3-numpy (hence /usr/bin/python3).
+"""
+import argparse
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import done_runs  # noqa: E402
+from fields import results_file, square_markers  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("catalog")
+    ap.add_argument("out")
+    ap.add_argument("study", nargs="?", default="paper_kilauea")
+    args = ap.parse_args()
+    runs = done_runs(args.catalog, args.study)
+    if not runs:
+        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    order = sorted(runs, key=lambda k: (runs[k]["params"].get("material.softening", 0), float(runs[k]["params"]["material.psi0"])))
+    fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
+    panels = []
+    for ax, rid in zip(axes[:, 0], order):
+        r = runs[rid]
+        with h5py.File(results_file(args.catalog, rid), "r") as f:
+            g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
+            soil = np.asarray(g["kind"]) == 0
+            x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
+            delta = float(g.attrs["delta"])
+            dx = float(f["parameters"].attrs["scene.dx"])
+        sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99)), linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_xlim(x.min() - dx, x.max() + dx)
+        ax.set_ylim(y.min() - dx, y.max() + dx)
+        fig.colorbar(sc, ax=ax, label="shear strain", shrink=0.85)
+        p, m = r["params"], r["metrics"]
+        kind = "critical state" if int(p.get("material.softening", 0)) else "constant parameters"
+        ax.set_title(f"{kind}, ψ0 = {float(p['material.psi0']):g}°, δ = {delta:g} m: θ = {m['theta']:.1f}° "
+                     f"(top-20 fit), {m['theta_extent']:.1f}° (25 % extent fit)", fontsize=9)
+        panels.append((ax, sc, dx))
+        print(f"{rid}  {kind:20s} psi0 {float(p['material.psi0']):4g}  theta {m['theta']:7.2f}  "
+              f"theta_extent {m['theta_extent']:7.2f}  Fy_final/F0 {m['Fy_final_ratio']:.3f}")
+    fig.suptitle(f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)")
+    fig.tight_layout()
+    for ax, sc, dx in panels:
+        square_markers(fig, ax, sc, dx)
+    fig.savefig(args.out, dpi=120)
+    plt.close(fig)
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()
