@@ -5,8 +5,9 @@
 #
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
-# The stability maps' runs use one thread each and run as many at once as there are cores; the
-# paper-resolution runs use every core one at a time. Only the figures (not the runs) are
+# The stability maps', the speed-accuracy chart's, Fig. 9's, Fig. 10's and Fig. 11's runs use
+# one thread each and run as many at once as there are cores (so their wall times are
+# comparable); the other paper-resolution runs use every core one at a time. Only the figures (not the runs) are
 # redone with ONLY_FIGURES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,8 +16,10 @@ db=${1:-caldera.db}
 cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
-  for study in stability_numerics stability_material; do
-    "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --no-progress > /dev/null || status=1
+  for study in stability_numerics stability_material speed_accuracy_cs paper_smoothing_eta paper_smoothing_ell \
+      paper_scaling paper_kilauea; do
+    "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
+      --no-progress > /dev/null || status=1
   done
   for study in paper_critical_state_box paper_theta_psi paper_load_depths paper_half_box; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --no-progress > /dev/null || status=1
@@ -32,4 +35,11 @@ done
 /usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png paper_theta_psi > analysis/results/theta_psi_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
+/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png > analysis/results/smoothing.txt
+# The 2.5 mm reference is good to delta = 0.9 cm (README, "The speed-accuracy chart").
+/usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_cs.png --window 0.009 --theta-at 0 \
+  --table analysis/results/speed_accuracy_cs.md > /dev/null
+/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --table analysis/results/speed_accuracy_cs_2cm.md > /dev/null
+/usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
+/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png > analysis/results/kilauea.txt
 ls docs/figures analysis/results

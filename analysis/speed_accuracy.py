@@ -143,7 +143,7 @@ def main():
         ax.set_xlabel("wall time (s, one thread)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="best")
     fig.suptitle(f"{args.study}: error against cost (green: within 2 % of F/F0 and 1° of θ)")
     fig.tight_layout()
     fig.savefig(args.out, dpi=130)
