@@ -5,7 +5,8 @@ elastoplastic regime number Lambda_ep = G delta / (rho g H^2 tan phi) (Eq. 4) eq
 as PNG; and two figures of merit:
 
 - convergence in E: the largest spread (largest - smallest) / mean of F/F0 across the moduli of
-  one scale over delta/H from 0.05 to the end (the paper: the curves converge past 0.05);
+  one scale over delta/H from 0.005 to 0.05, from 0.05 to --to (default 0.1) and from 0.05 to
+  the end (the paper: the curves converge past 0.05);
 - collapse: for each caldera run and the sandbox run of the same scaled modulus, the RMS over
   delta/H of the difference of their F/F0 curves (the paper: the scales give similar curves).
 
@@ -33,6 +34,8 @@ def main():
     ap.add_argument("catalog")
     ap.add_argument("out")
     ap.add_argument("study", nargs="?", default="paper_scaling")
+    ap.add_argument("--to", type=float, default=0.1,
+                    help="also give the spread over delta/H from 0.05 to this (default 0.1)")
     args = ap.parse_args()
     runs = done_runs(args.catalog, args.study)
     scales = {}
@@ -76,11 +79,15 @@ def main():
         grid = np.linspace(0.05, end, 200)
         v = np.array([np.interp(grid, r["x"], r["f"]) for r in rs])
         s = (v.max(axis=0) - v.min(axis=0)) / v.mean(axis=0)
+        mid = np.linspace(0.05, min(args.to, end), 200)
+        vm = np.array([np.interp(mid, r["x"], r["f"]) for r in rs])
+        sm = (vm.max(axis=0) - vm.min(axis=0)) / vm.mean(axis=0)
         early = np.linspace(0.005, 0.05, 100)
         ve = np.array([np.interp(early, r["x"], r["f"]) for r in rs])
         se = (ve.max(axis=0) - ve.min(axis=0)) / ve.mean(axis=0)
-        print(f"{name}: {len(rs)} moduli; spread of F/F0 across E: largest {100 * s.max():.1f} % past delta/H = 0.05 "
-              f"(at delta/H = {grid[int(np.argmax(s))]:.3f}), largest {100 * se.max():.1f} % for delta/H in 0.005-0.05")
+        print(f"{name}: {len(rs)} moduli; spread of F/F0 across E: largest {100 * se.max():.1f} % for delta/H in "
+              f"0.005-0.05, {100 * sm.max():.1f} % in 0.05-{min(args.to, end):g}, {100 * s.max():.1f} % in 0.05-{end:.3g} "
+              f"(at delta/H = {grid[int(np.argmax(s))]:.3f})")
     for r in sorted(scales.get("caldera", []), key=lambda r: r["E"]):
         match = [s for s in scales.get("sandbox", []) if abs(s["scaled"] / r["scaled"] - 1.0) < 1e-3]
         if not match:

@@ -127,6 +127,17 @@ void Analysis::run(RunContext& ctx) {
   const std::vector<double> eps = shear_strain(p);
   const ShearBands bands = run_shear_bands(ctx, eps);
   add_band_metrics(ctx.metrics, bands, "");
+  // The elastoplastic regime number of Eq. 4, Lambda_ep = G delta / (rho g H^2 tan phi0), at the
+  // final displacement, and the displacement where it reaches 3: below it elastic strains
+  // matter (the paper's Section 5.5), so that is where a softened E changes the answer.
+  const ParamSet& prm = ctx.params;
+  const double tan_phi = std::tan(prm.real("material.phi0") * std::numbers::pi / 180.0);
+  const double weight = prm.real("material.rho") * prm.real("scene.g") * prm.real("scene.H") * prm.real("scene.H");
+  if (tan_phi > 0.0 && weight > 0.0) {
+    const double G = prm.real("material.E") / (2.0 * (1.0 + prm.real("material.nu")));
+    ctx.metrics.add("lambda_ep", G * ctx.curve.samples.back().delta / (weight * tan_phi));
+    ctx.metrics.add("delta_lambda_ep_3", 3.0 * weight * tan_phi / G, "m");
+  }
   if (!ctx.scene.half) {
     // Whether a half box (scene.symmetry = "half") would have given this run's answer: it
     // assumes a solution symmetric about the centre line.
