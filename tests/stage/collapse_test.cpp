@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "core/error.hpp"
 #include "study/runner.hpp"
 
@@ -47,6 +50,11 @@ TEST(Collapse, CriticalStateLoadRecoversAfterItsMinimum) {
 TEST(Collapse, ConstantParameterLoadDoesNotRecover) {
   const RunResult r = run_study(coarse_sand(false), {});
   const stage::Metrics& m = r.metrics;
+  // Eq. 4 by hand: G = E / (2 (1 + nu)) = 1e6 / 2.6 Pa, rho g H^2 tan 49 = 1800 9.81 0.01 1.15037 N/m,
+  // at the final displacement (the last sample, within a sample of delta_max = 1 cm).
+  const double weight = 1800.0 * 9.81 * 0.01 * std::tan(49.0 * std::numbers::pi / 180.0), G = 1e6 / 2.6;
+  EXPECT_NEAR(m.at("delta_lambda_ep_3"), 3.0 * weight / G, 1e-12 * weight / G);
+  EXPECT_NEAR(m.at("lambda_ep"), G * 0.01 / weight, 0.01 * G * 0.01 / weight);
   EXPECT_LT(m.at("Fy_min_ratio"), 0.7);
   EXPECT_LT(m.at("Fy_final_ratio") - m.at("Fy_min_ratio"), 0.02)
       << "Fy_min/F0 " << m.at("Fy_min_ratio") << " at " << m.at("delta_at_Fy_min") << " m, Fy_final/F0 "
