@@ -32,11 +32,13 @@ from catalogue import done_runs  # noqa: E402
 
 def results_file(db, rid):
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    row = con.execute("SELECT results_file FROM runs WHERE id = ?", (rid,)).fetchone()
+    row = con.execute("SELECT results_file, run_dir FROM runs WHERE id = ?", (rid,)).fetchone()
     con.close()
-    if row is None or not row[0]:
+    # A run that did not finish has no results file in the catalogue, but its run directory keeps
+    # the one it wrote (marked failed or interrupted, with its snapshots).
+    path = row[0] or (os.path.join(row[1], "results.h5") if row and row[1] else None) if row else None
+    if not path:
         sys.exit(f"{db}: run {rid} has no results file")
-    path = row[0]
     if os.path.isabs(path):
         return path
     for base in (os.path.dirname(os.path.abspath(db)), os.getcwd()):

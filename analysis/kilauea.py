@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import load_runs, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
@@ -29,10 +29,13 @@ def main():
     ap.add_argument("catalog")
     ap.add_argument("out")
     ap.add_argument("study", nargs="?", default="paper_kilauea")
+    ap.add_argument("--include-failed", action="store_true",
+                    help="also draw failed runs, at the last snapshot they wrote, with the reason they stopped")
     args = ap.parse_args()
-    runs = done_runs(args.catalog, args.study)
+    runs = load_runs(args.catalog, study_ids(args.catalog, args.study))
+    runs = {k: r for k, r in runs.items() if r["status"] == "done" or (args.include_failed and r["status"] == "failed")}
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+        sys.exit(f"{args.catalog}: study {args.study} has no done runs (see --include-failed)")
     order = sorted(runs, key=lambda k: (runs[k]["params"].get("material.softening", 0), float(runs[k]["params"]["material.psi0"])))
     fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
     panels = []
@@ -43,19 +46,28 @@ def main():
             soil = np.asarray(g["kind"]) == 0
             x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
             delta = float(g.attrs["delta"])
+            snap_theta = float(g.attrs["theta"]) if "theta" in g.attrs else float("nan")
+            snap_extent = float(g.attrs["theta_extent"]) if "theta_extent" in g.attrs else float("nan")
             dx = float(f["parameters"].attrs["scene.dx"])
         sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99)), linewidths=0)
         ax.set_aspect("equal")
         ax.set_xlim(x.min() - dx, x.max() + dx)
         ax.set_ylim(y.min() - dx, y.max() + dx)
         fig.colorbar(sc, ax=ax, label="shear strain", shrink=0.85)
-        p, m = r["params"], r["metrics"]
+        p = r["params"]
         kind = "critical state" if int(p.get("material.softening", 0)) else "constant parameters"
-        ax.set_title(f"{kind}, ψ0 = {float(p['material.psi0']):g}°, δ = {delta:g} m: θ = {m['theta']:.1f}° "
-                     f"(top-20 fit), {m['theta_extent']:.1f}° (25 % extent fit)", fontsize=9)
+        # A snapshot's theta is in its attributes; a done run's final theta in its metrics.
+        theta, theta_extent = snap_theta, snap_extent
+        if r["status"] == "done":
+            theta, theta_extent = r["metrics"]["theta"], r["metrics"]["theta_extent"]
+        title = (f"{kind}, ψ0 = {float(p['material.psi0']):g}°, δ = {delta:g} m: θ = {theta:.1f}° (top-20 fit), "
+                 f"{theta_extent:.1f}° (25 % extent fit)")
+        if r["status"] != "done":
+            title += f"\nfailed later: {r['error'][:110]}"
+        ax.set_title(title, fontsize=8)
         panels.append((ax, sc, dx))
-        print(f"{rid}  {kind:20s} psi0 {float(p['material.psi0']):4g}  theta {m['theta']:7.2f}  "
-              f"theta_extent {m['theta_extent']:7.2f}  Fy_final/F0 {m['Fy_final_ratio']:.3f}")
+        print(f"{rid}  {r['status']:6s} {kind:20s} psi0 {float(p['material.psi0']):4g}  at delta {delta:g} m: theta "
+              f"{theta:7.2f}  theta_extent {theta_extent:7.2f}" + ("" if r["status"] == "done" else f"  ({r['error'][:150]})"))
     fig.suptitle(f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)")
     fig.tight_layout()
     for ax, sc, dx in panels:

@@ -41,5 +41,6 @@ done
   --table analysis/results/speed_accuracy_cs.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --table analysis/results/speed_accuracy_cs_2cm.md > /dev/null
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
-/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png > analysis/results/kilauea.txt
+# Every Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot each wrote.
+/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
 ls docs/figures analysis/results
