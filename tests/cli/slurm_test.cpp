@@ -397,7 +397,9 @@ TEST_F(SyncTest, AHalfWrittenRunDirectoryIsNeverTakenAsDone) {
   std::map<std::string, int> statuses;
   for (const Row& r : rows()) {
     ++statuses[r.status];
-    if (r.status != "done") EXPECT_EQ(r.metrics, 0);
+    if (r.status != "done") {
+      EXPECT_EQ(r.metrics, 0);
+    }
   }
   EXPECT_EQ(statuses["done"], 0);
   EXPECT_EQ(statuses["running"], 1);  // what its last complete record says
