@@ -24,6 +24,45 @@ from catalogue import load_runs, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
+def draw_strain_panels(db, runs, order, out, suptitle, describe):
+    """One panel per run id of `order`: the accumulated shear strain of its last snapshot, titled
+    with describe(run) and that snapshot's theta (a done run's final theta); returns, per run,
+    (delta of the snapshot, theta top-20, theta extent)."""
+    fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
+    panels, found = [], {}
+    for ax, rid in zip(axes[:, 0], order):
+        r = runs[rid]
+        with h5py.File(results_file(db, rid), "r") as f:
+            g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
+            soil = np.asarray(g["kind"]) == 0
+            x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
+            delta = float(g.attrs["delta"])
+            theta = float(g.attrs["theta"]) if "theta" in g.attrs else float("nan")
+            theta_extent = float(g.attrs["theta_extent"]) if "theta_extent" in g.attrs else float("nan")
+            dx = float(f["parameters"].attrs["scene.dx"])
+        if r["status"] == "done":  # the final state's theta, of the same particles
+            theta, theta_extent = r["metrics"]["theta"], r["metrics"]["theta_extent"]
+        sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99)), linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_xlim(x.min() - dx, x.max() + dx)
+        ax.set_ylim(y.min() - dx, y.max() + dx)
+        fig.colorbar(sc, ax=ax, label="shear strain", shrink=0.85)
+        title = (f"{describe(r)}, δ = {delta:g} m: θ = {theta:.1f}° (top-20 fit), "
+                 f"{theta_extent:.1f}° (25 % extent fit)")
+        if r["status"] != "done":
+            title += f"\nfailed later: {r['error'][:110]}"
+        ax.set_title(title, fontsize=8)
+        panels.append((ax, sc, dx))
+        found[rid] = (delta, theta, theta_extent)
+    fig.suptitle(suptitle)
+    fig.tight_layout()
+    for ax, sc, dx in panels:
+        square_markers(fig, ax, sc, dx)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return found
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("catalog")
@@ -37,43 +76,19 @@ def main():
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs (see --include-failed)")
     order = sorted(runs, key=lambda k: (runs[k]["params"].get("material.softening", 0), float(runs[k]["params"]["material.psi0"])))
-    fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
-    panels = []
-    for ax, rid in zip(axes[:, 0], order):
-        r = runs[rid]
-        with h5py.File(results_file(args.catalog, rid), "r") as f:
-            g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
-            soil = np.asarray(g["kind"]) == 0
-            x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
-            delta = float(g.attrs["delta"])
-            snap_theta = float(g.attrs["theta"]) if "theta" in g.attrs else float("nan")
-            snap_extent = float(g.attrs["theta_extent"]) if "theta_extent" in g.attrs else float("nan")
-            dx = float(f["parameters"].attrs["scene.dx"])
-        sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99)), linewidths=0)
-        ax.set_aspect("equal")
-        ax.set_xlim(x.min() - dx, x.max() + dx)
-        ax.set_ylim(y.min() - dx, y.max() + dx)
-        fig.colorbar(sc, ax=ax, label="shear strain", shrink=0.85)
+
+    def describe(r):
         p = r["params"]
         kind = "critical state" if int(p.get("material.softening", 0)) else "constant parameters"
-        # A snapshot's theta is in its attributes; a done run's final theta in its metrics.
-        theta, theta_extent = snap_theta, snap_extent
-        if r["status"] == "done":
-            theta, theta_extent = r["metrics"]["theta"], r["metrics"]["theta_extent"]
-        title = (f"{kind}, ψ0 = {float(p['material.psi0']):g}°, δ = {delta:g} m: θ = {theta:.1f}° (top-20 fit), "
-                 f"{theta_extent:.1f}° (25 % extent fit)")
-        if r["status"] != "done":
-            title += f"\nfailed later: {r['error'][:110]}"
-        ax.set_title(title, fontsize=8)
-        panels.append((ax, sc, dx))
-        print(f"{rid}  {r['status']:6s} {kind:20s} psi0 {float(p['material.psi0']):4g}  at delta {delta:g} m: theta "
-              f"{theta:7.2f}  theta_extent {theta_extent:7.2f}" + ("" if r["status"] == "done" else f"  ({r['error'][:150]})"))
-    fig.suptitle(f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)")
-    fig.tight_layout()
-    for ax, sc, dx in panels:
-        square_markers(fig, ax, sc, dx)
-    fig.savefig(args.out, dpi=120)
-    plt.close(fig)
+        return f"{kind}, ψ0 = {float(p['material.psi0']):g}°"
+
+    found = draw_strain_panels(args.catalog, runs, order, args.out, f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)",
+                               describe)
+    for rid in order:
+        r = runs[rid]
+        delta, theta, theta_extent = found[rid]
+        print(f"{rid}  {r['status']:6s} {describe(r):38s} at delta {delta:g} m: theta {theta:7.2f}  theta_extent "
+              f"{theta_extent:7.2f}" + ("" if r["status"] == "done" else f"  ({r['error'][:150]})"))
     print(args.out)
 
 

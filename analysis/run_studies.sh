@@ -17,7 +17,7 @@ cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
   for study in stability_numerics stability_material speed_accuracy_cs paper_smoothing_eta paper_smoothing_ell \
-      paper_scaling paper_kilauea; do
+      paper_scaling paper_kilauea paper_eq36; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -43,4 +43,5 @@ done
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
 # Every Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot each wrote.
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
+/usr/bin/python3 analysis/eq36.py "$db" docs/figures/eq36.png > analysis/results/eq36.md
 ls docs/figures analysis/results
