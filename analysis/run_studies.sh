@@ -16,8 +16,8 @@ db=${1:-caldera.db}
 cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
-  for study in stability_numerics stability_material speed_accuracy_cs paper_smoothing_eta paper_smoothing_ell \
-      paper_scaling paper_kilauea paper_eq36; do
+  for study in stability_numerics stability_material speed_accuracy_cs speed_accuracy_kilauea \
+      paper_smoothing_eta paper_smoothing_ell paper_scaling paper_kilauea paper_eq36; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -40,6 +40,8 @@ done
 /usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_cs.png --window 0.009 --theta-at 0 \
   --table analysis/results/speed_accuracy_cs.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --table analysis/results/speed_accuracy_cs_2cm.md > /dev/null
+/usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_kilauea.png speed_accuracy_kilauea \
+  --table analysis/results/speed_accuracy_kilauea.md > /dev/null
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
 # Every Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot each wrote.
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
