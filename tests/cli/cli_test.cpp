@@ -555,27 +555,7 @@ class CliResumeTest : public CliTest {
  protected:
   void SetUp() override {
     CliTest::SetUp();
-    write(R"([scene]
-L = 0.1
-H = 0.05
-B = 0.04
-dx = 0.005
-[material]
-model = "drucker-prager"
-E = 1.0e6
-softening = true
-phi0 = 40.0
-phir = 30.0
-psi0 = 10.0
-[stages.lowering]
-speed = 0.01
-delta_max = 0.003
-[numerics]
-threads = 1
-[output]
-snapshots = [0.001, 0.002]
-checkpoint_steps = 100
-)");
+    write(testing::kLowering);
     const Outcome o = run({"run", path_, "--catalog", "none", "--output", "straight", "--format", "json"});
     ASSERT_EQ(o.status, 0) << o.err;
     straight_ = json::parse(o.out);

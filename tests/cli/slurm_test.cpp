@@ -35,6 +35,7 @@ namespace fs = std::filesystem;
 using testing::CliTest;
 using testing::Outcome;
 using testing::slurp;
+using testing::kLowering;
 
 /// A shell command's stdout (stderr dropped) and exit status.
 int sh(const std::string& command, std::string* out = nullptr) {
@@ -49,8 +50,8 @@ int sh(const std::string& command, std::string* out = nullptr) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-/// The small runs of the tests. The sweep stops after its geostatic stage (a fraction of a
-/// second); the lowering run takes a few seconds and checkpoints every 100 steps.
+/// A 6-run sweep that stops after its geostatic stage (a fraction of a second per run); the
+/// lowering run is testing::kLowering.
 const char* const kSweep = R"([study]
 name = "six"
 [scene]
@@ -69,29 +70,6 @@ material.nu = [0.2, 0.3]
 material.E = [1.0e6, 2.0e6, 3.0e6]
 )";
 
-const char* const kLowering = R"([study]
-name = "lowering"
-[scene]
-L = 0.1
-H = 0.05
-B = 0.04
-dx = 0.005
-[material]
-model = "drucker-prager"
-E = 1.0e6
-softening = true
-phi0 = 40.0
-phir = 30.0
-psi0 = 10.0
-[stages.lowering]
-speed = 0.01
-delta_max = 0.003
-[numerics]
-threads = 1
-[output]
-snapshots = [0.001, 0.002]
-checkpoint_steps = 100
-)";
 
 class ClusterTest : public CliTest {
  protected:

@@ -20,6 +20,33 @@ namespace caldera::testing {
 
 namespace fs = std::filesystem;
 
+/// A small Drucker-Prager box lowered 3 mm: a few seconds, checkpointing every 100 steps, with
+/// two snapshots, for the tests that stop a run midway and resume it.
+const char* const kLowering = R"([study]
+name = "lowering"
+[scene]
+L = 0.1
+H = 0.05
+B = 0.04
+dx = 0.005
+[material]
+model = "drucker-prager"
+E = 1.0e6
+softening = true
+phi0 = 40.0
+phir = 30.0
+psi0 = 10.0
+[stages.lowering]
+speed = 0.01
+delta_max = 0.003
+[numerics]
+threads = 1
+[output]
+snapshots = [0.001, 0.002]
+checkpoint_steps = 100
+)";
+
+
 struct Outcome {
   int status = -1;  ///< the exit status; 128 + the signal if the child was killed
   std::string out;
