@@ -36,10 +36,24 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs, load_runs, study_ids  # noqa: E402
 
-KNOBS = [("scene.dx", "dx", lambda v: f"{float(v) * 1000:g} mm"),
+def scaled(value, units):
+    """The value in the largest of `units` ((factor, name), smallest first) it reaches."""
+    v = float(value)
+    factor, name = units[0]
+    for f, n in units:
+        if abs(v) >= f:
+            factor, name = f, n
+    return f"{v / factor:g} {name}"
+
+
+def length(v):
+    return scaled(v, [(1e-3, "mm"), (1.0, "m")])
+
+
+KNOBS = [("scene.dx", "dx", length),
          ("scene.symmetry", "symmetry", str),
-         ("material.E", "E", lambda v: f"{float(v) / 1e6:g} MPa"),
-         ("stages.lowering.speed", "speed", lambda v: f"{float(v) * 100:g} cm/s"),
+         ("material.E", "E", lambda v: scaled(v, [(1e3, "kPa"), (1e6, "MPa"), (1e9, "GPa")])),
+         ("stages.lowering.speed", "speed", lambda v: scaled(v, [(1e-2, "cm/s"), (1.0, "m/s")])),
          ("numerics.cfl", "CFL", lambda v: f"{float(v):g}")]
 
 
@@ -132,12 +146,12 @@ def main():
         for i, r in enumerate(others):
             ax.scatter(r["wall"], pts[i][1], s=36, color="tab:green" if r["ok"] else "tab:red", zorder=3,
                        edgecolor="k", linewidth=0.4)
-            ax.annotate(f"{r['dx'] * 1000:g} mm" + (f", {r['change']}" if r["change"] else ""), (r["wall"], pts[i][1]),
+            ax.annotate(length(r["dx"]) + (f", {r['change']}" if r["change"] else ""), (r["wall"], pts[i][1]),
                         fontsize=6.5, xytext=(3, 3), textcoords="offset points")
         ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=0.8, label="Pareto front")
         ax.axhline(tol, color="gray", lw=0.8, ls=":", label=f"tolerance {tol:g}")
         ax.axvline(ref["metrics"]["wall_seconds"], color="tab:blue", lw=0.8, ls="-.",
-                   label=f"reference ({float(param(ref, 'scene.dx')) * 1000:g} mm) wall time")
+                   label=f"reference ({length(param(ref, 'scene.dx'))}) wall time")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("wall time (s, one thread)")
@@ -153,30 +167,30 @@ def main():
         f"delta = {ref['metrics'].get(prefix + 'delta', float('nan')) * 100:g} cm"
     window = f"delta <= {args.window * 100:g} cm" if args.window else "every displacement both reach"
     lines = [f"F/F0 compared over {window}; theta at {where}.", "",
-             f"Reference: run {ref_id} (dx = {float(param(ref, 'scene.dx')) * 1000:g} mm, "
+             f"Reference: run {ref_id} (dx = {length(param(ref, 'scene.dx'))}, "
              f"{int(ref['metrics']['particles'])} particles, {ref['metrics']['wall_seconds']:.0f} s); "
              f"θ_ref = {theta_ref:.2f}° (extent fit), {theta20_ref:.2f}° (top-20 fit).", "",
              "| run | dx | change from the reference settings | particles | steps | wall time (s) | "
              "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in others:
-        lines.append(f"| {r['id']} | {r['dx'] * 1000:g} mm | {r['change'] or '—'} | {int(r['particles'])} | "
+        lines.append(f"| {r['id']} | {length(r['dx'])} | {r['change'] or '—'} | {int(r['particles'])} | "
                      f"{int(r['steps'])} | {r['wall']:.0f} | {100 * r['err_f']:.2f} % | {r['err_theta']:.2f} | "
                      f"{r['err_theta20']:.2f} | {'yes' if r['ok'] else 'no'} |")
     for rid, r in failed.items():
-        lines.append(f"| {rid} | {float(param(r, 'scene.dx')) * 1000:g} mm | {describe(r, base) or '—'} | | | | "
+        lines.append(f"| {rid} | {length(param(r, 'scene.dx'))} | {describe(r, base) or '—'} | | | | "
                      f"failed: {r['error'][:90]} | | | no |")
     lines.append("")
     within = [r for r in others if r["ok"]]
     if within:
         best = min(within, key=lambda r: r["wall"])
-        lines.append(f"Cheapest within tolerance: {best['id']} (dx {best['dx'] * 1000:g} mm"
+        lines.append(f"Cheapest within tolerance: {best['id']} (dx {length(best['dx'])}"
                      f"{', ' + best['change'] if best['change'] else ''}), {best['wall']:.0f} s, "
                      f"{ref['metrics']['wall_seconds'] / best['wall']:.1f}x faster than the reference.")
     if order is not None:
-        coarse = ", ".join(f"{r['dx'] * 1000:g}" for r in series)
-        lines.append(f"Observed convergence order in dx (F/F0 RMS error, base settings, {coarse} mm against "
-                     f"{float(param(ref, 'scene.dx')) * 1000:g} mm): {order:.2f}.")
+        coarse = ", ".join(length(r["dx"]) for r in series)
+        lines.append(f"Observed convergence order in dx (F/F0 RMS error, base settings, {coarse} against "
+                     f"{length(param(ref, 'scene.dx'))}): {order:.2f}.")
     text = "\n".join(lines) + "\n"
     if args.table:
         with open(args.table, "w") as f:
