@@ -133,16 +133,23 @@ class SlurmTest : public ClusterTest {
                       "export the SLURM_CONF it prints; scripts/test.sh does both";
     }
   }
-  /// Slurm's states of the job's tasks ("" once it has left the queue).
+  /// Slurm's states of the job's tasks, one per line, from the controller's own record
+  /// (`scontrol show job`; the test Slurm keeps finished jobs for an hour). squeue is not asked:
+  /// a task between its requeue and its next start may be missing from its listing.
   static std::string queue_of(const std::string& job) {
-    std::string out;
-    sh("squeue -h -j " + job + " -o %T", &out);
-    return out;
+    std::string out, states;
+    sh("scontrol show job -o " + job, &out);
+    const std::regex state(" JobState=([A-Z_]+)");
+    for (auto it = std::sregex_iterator(out.begin(), out.end(), state); it != std::sregex_iterator(); ++it)
+      states += (*it)[1].str() + "\n";
+    return states;
   }
-  /// Waits up to `seconds` for the job to leave the queue.
+  /// Waits up to `seconds` for every task of the job to reach an end state.
   static bool wait_gone(const std::string& job, int seconds = 180) {
+    const std::regex live("PENDING|RUNNING|REQUEUE|CONFIGURING|COMPLETING|SUSPENDED|RESIZING|SIGNALING|STAGE_OUT");
     for (int k = 0; k < seconds * 4; ++k) {
-      if (queue_of(job).empty()) return true;
+      const std::string states = queue_of(job);
+      if (!states.empty() && !std::regex_search(states, live)) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(250));
     }
     return false;
