@@ -40,22 +40,20 @@ for tool in munged slurmctld slurmd sbatch scontrol; do
 done
 [[ $(id -u) == 0 ]] || { echo "slurm-local: the daemons must start as root" >&2; exit 1; }
 
-# Already up (an earlier start): leave it running as it is.
-if [[ -f $conf ]] && SLURM_CONF=$conf sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
-  echo "SLURM_CONF=$conf"
-  exit 0
-fi
-stop
-mkdir -p "$dir"/{state,spool,log}
 node=$(hostname -s)
 cpus=$(nproc)
 mem=$(awk '/MemTotal/ { printf "%d", $2 / 1024 * 0.9 }' /proc/meminfo)
-cat > "$conf" <<CONF
+# cred_expire is also how long Slurm holds a requeued job before it may start again (120 s by
+# default); slurmd refuses a relaunch in the same second as the kill of the job's last start
+# ("Job credential revoked"), which that hold is there to prevent. Ten seconds keeps the hold
+# and the requeue test short.
+wanted=$(cat <<CONF
 ClusterName=caldera-local
 SlurmctldHost=$node
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
+AuthInfo=cred_expire=10
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool
 SlurmctldPidFile=$dir/slurmctld.pid
@@ -82,6 +80,17 @@ TCPTimeout=5
 NodeName=$node CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=$node Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
 CONF
+)
+
+# Already up with this configuration (an earlier start): leave it running as it is.
+if [[ -f $conf && $(cat "$conf") == "$wanted" ]] &&
+   SLURM_CONF=$conf sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
+  echo "SLURM_CONF=$conf"
+  exit 0
+fi
+stop
+mkdir -p "$dir"/{state,spool,log}
+printf '%s\n' "$wanted" > "$conf"
 
 if ! pgrep -x munged > /dev/null; then
   mkdir -p /run/munge && chown munge:munge /run/munge

@@ -144,11 +144,15 @@ class SlurmTest : public ClusterTest {
       states += (*it)[1].str() + "\n";
     return states;
   }
-  /// Waits up to `seconds` for every task of the job to reach an end state.
-  static bool wait_gone(const std::string& job, int seconds = 180) {
+  /// Waits up to `seconds` for every task of the job to reach an end state. `history`, when
+  /// given, gets each distinct answer in turn, for the failure message.
+  static bool wait_gone(const std::string& job, int seconds = 180, std::string* history = nullptr) {
     const std::regex live("PENDING|RUNNING|REQUEUE|CONFIGURING|COMPLETING|SUSPENDED|RESIZING|SIGNALING|STAGE_OUT");
+    std::string last;
     for (int k = 0; k < seconds * 4; ++k) {
       const std::string states = queue_of(job);
+      if (history != nullptr && states != last) *history += "[" + states + "] ";
+      last = states;
       if (!states.empty() && !std::regex_search(states, live)) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(250));
     }
@@ -203,20 +207,23 @@ TEST_F(SlurmTest, ATaskSentSigtermRequeuesItselfAndResumesToTheSameBytes) {
   ASSERT_TRUE(wait_until([&] { return run_dirs().size() == 1 && has_checkpoint_of_lowering(run_dirs()[0]); }))
       << "no checkpoint of the lowering appeared";
   ASSERT_EQ(sh("scancel --batch --signal=TERM " + job + "_0"), 0);
-  // The task checkpoints, requeues itself and waits in the queue; Slurm holds a requeued job
-  // for about two minutes before it may start again, which the test shortens.
+  // The task checkpoints, requeues itself and waits in the queue. Slurm holds a requeued job for
+  // its credential lifetime before it may start again (scripts/slurm-local.sh sets 10 s; 120 s
+  // is Slurm's default, which the waits below also cover). The test does not shorten the hold
+  // with `scontrol update StartTime=now`: a start in the same second as the kill is refused by
+  // slurmd ("Job credential revoked") and the task ends FAILED, which is what the hold prevents.
   ASSERT_TRUE(wait_until([&] { return queue_of(job).find("PENDING") != std::string::npos; }, 60))
       << "the task was not requeued: " << queue_of(job);
   const Outcome mid = run({"status"});
   EXPECT_NE(mid.out.find("interrupted"), std::string::npos) << mid.out;
   EXPECT_NE(mid.out.find("requeued 1x"), std::string::npos) << mid.out;
-  ASSERT_EQ(sh("scontrol update JobId=" + job + "_0 StartTime=now"), 0);
-  ASSERT_TRUE(wait_gone(job)) << "the requeued task did not finish";
+  std::string history;
+  ASSERT_TRUE(wait_gone(job, 240, &history)) << "the requeued task did not finish: " << history;
 
   ASSERT_EQ(run({"sync"}).status, 0);
   const std::vector<Row> all = rows();
   ASSERT_EQ(all.size(), 1u);
-  EXPECT_EQ(all[0].status, "done");
+  EXPECT_EQ(all[0].status, "done") << "Slurm's states of the task: " << history;
   EXPECT_EQ(all[0].attempts, 2);  // the first attempt, and its resume
   EXPECT_EQ(all[0].restarts, 1);
   const fs::path submission = fs::directory_iterator(dir_ / "slurm")->path();  // the only one
