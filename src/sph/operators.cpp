@@ -1,5 +1,6 @@
 #include "sph/operators.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -47,21 +48,6 @@ inline void pair_term(const Side& i, const Side& j, const Numerics& num, double 
 }
 
 }  // namespace
-
-void particle_quantities(const Particles& p, const Numerics& num, StepFields& f) {
-  const std::size_t n = p.size();
-  serially([&] {
-    f.resize(n);
-    f.records.resize(n);
-  });
-  parallel_for(0, n, num.threads, [&](std::size_t i) {
-    const double volume = p.mass[i] / p.rho[i], inv_rho = 1.0 / p.rho[i], sound = std::sqrt(num.young / p.rho[i]);
-    f.volume[i] = volume;
-    f.inv_rho[i] = inv_rho;
-    f.sound[i] = sound;
-    f.records[i] = {p.x[i], p.y[i], p.vx[i], p.vy[i], p.sxx[i], p.syy[i], p.sxy[i], inv_rho, sound, p.rho[i], volume, p.mass[i]};
-  });
-}
 
 Mat2 correction_inverse(const Mat2& m, bool enabled) {
   const double det = m.det();
@@ -152,55 +138,121 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 
 namespace {
 
-// Four neighbours at a time, in GCC's generic vectors. The compiler maps them onto whatever the
-// target offers (one AVX2 or AVX-512 register, or two SSE2 ones); every operation is IEEE
+// Eight neighbours at a time, in GCC's generic vectors. The compiler maps them onto whatever the
+// target offers (one AVX-512 register, two AVX2 or four SSE2 ones); every operation is IEEE
 // arithmetic lane by lane, so the results depend on the fixed lane count, never on the
-// instruction set or the thread count.
-using V = double __attribute__((vector_size(32)));
-using Mask = std::int64_t __attribute__((vector_size(32)));
+// instruction set or the thread count. Eight lanes rather than four: where the registers hold
+// eight doubles the sweep does twice the pairs per instruction, which outweighs the spare
+// lanes at a row's end (a row of 26 pairs fills 32 lanes rather than 28).
+constexpr std::size_t kLanes = 8;
+using V = double __attribute__((vector_size(8 * kLanes)));
+using Mask = std::int64_t __attribute__((vector_size(8 * kLanes)));
+using V4 = double __attribute__((vector_size(32)));
 
-inline V load(const double* a) {
-  V v;
-  std::memcpy(&v, a, sizeof v);
-  return v;
-}
-
+// The AVX-512 intrinsics are called in their masked forms with every lane selected: the plain
+// ones pass an undefined vector as the masked-off source, which GCC 12 warns about
+// (-Wmaybe-uninitialized) at every use.
 inline V root(V v) {
-#ifdef __AVX__
-  return _mm256_sqrt_pd(v);
+#if defined(__AVX512F__)
+  return _mm512_mask_sqrt_pd(v, 0xFF, v);
+#elif defined(__AVX__)
+  V4 lo, hi;
+  std::memcpy(&lo, &v, sizeof lo);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&v) + sizeof lo, sizeof hi);
+  lo = _mm256_sqrt_pd(lo);
+  hi = _mm256_sqrt_pd(hi);
+  std::memcpy(&v, &lo, sizeof lo);
+  std::memcpy(reinterpret_cast<char*>(&v) + sizeof lo, &hi, sizeof hi);
+  return v;
 #else
-  return V{std::sqrt(v[0]), std::sqrt(v[1]), std::sqrt(v[2]), std::sqrt(v[3])};
+  for (std::size_t l = 0; l < kLanes; ++l) v[l] = std::sqrt(v[l]);
+  return v;
 #endif
 }
 
-/// The sum of the lanes, always in the order (0 + 1) + (2 + 3).
-inline double total(V v) { return (v[0] + v[1]) + (v[2] + v[3]); }
-
-/// Rows a0..a3 of a 4 x 4 block become its columns.
-inline void transpose(V& a0, V& a1, V& a2, V& a3) {
-  const V t0 = __builtin_shuffle(a0, a1, Mask{0, 4, 2, 6});
-  const V t1 = __builtin_shuffle(a0, a1, Mask{1, 5, 3, 7});
-  const V t2 = __builtin_shuffle(a2, a3, Mask{0, 4, 2, 6});
-  const V t3 = __builtin_shuffle(a2, a3, Mask{1, 5, 3, 7});
-  a0 = __builtin_shuffle(t0, t2, Mask{0, 1, 4, 5});
-  a1 = __builtin_shuffle(t1, t3, Mask{0, 1, 4, 5});
-  a2 = __builtin_shuffle(t0, t2, Mask{2, 3, 6, 7});
-  a3 = __builtin_shuffle(t1, t3, Mask{2, 3, 6, 7});
+/// The lane sums of eight vectors, lane k of the result for vector k, each always added in the
+/// order ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)): pairs of lanes, then pairs of pairs, then
+/// halves, on all eight vectors at a time.
+inline V totals(V a0, V a1, V a2, V a3, V a4, V a5, V a6, V a7) {
+  const Mask even{0, 8, 2, 10, 4, 12, 6, 14}, odd{1, 9, 3, 11, 5, 13, 7, 15};
+  const V s01 = __builtin_shuffle(a0, a1, even) + __builtin_shuffle(a0, a1, odd);
+  const V s23 = __builtin_shuffle(a2, a3, even) + __builtin_shuffle(a2, a3, odd);
+  const V s45 = __builtin_shuffle(a4, a5, even) + __builtin_shuffle(a4, a5, odd);
+  const V s67 = __builtin_shuffle(a6, a7, even) + __builtin_shuffle(a6, a7, odd);
+  const Mask low{0, 1, 8, 9, 4, 5, 12, 13}, high{2, 3, 10, 11, 6, 7, 14, 15};
+  const V u = __builtin_shuffle(s01, s23, low) + __builtin_shuffle(s01, s23, high);
+  const V w = __builtin_shuffle(s45, s67, low) + __builtin_shuffle(s45, s67, high);
+  return __builtin_shuffle(u, w, Mask{0, 1, 2, 3, 8, 9, 10, 11}) + __builtin_shuffle(u, w, Mask{4, 5, 6, 7, 12, 13, 14, 15});
 }
 
-/// Field `offset` (a multiple of 4) of the four records, as four lanes each of the next four fields.
-inline void gather(const SweepRecord* rec, const std::uint32_t (&j)[4], std::size_t offset, V& a, V& b, V& c, V& d) {
-  a = load(reinterpret_cast<const double*>(rec + j[0]) + offset);
-  b = load(reinterpret_cast<const double*>(rec + j[1]) + offset);
-  c = load(reinterpret_cast<const double*>(rec + j[2]) + offset);
-  d = load(reinterpret_cast<const double*>(rec + j[3]) + offset);
-  transpose(a, b, c, d);
+/// Four fields of record p in lanes 0-3 and four of record q in lanes 4-7.
+inline V halves(const double* p, const double* q) {
+#if defined(__AVX512F__)
+  const __m512d low = _mm512_castpd256_pd512(_mm256_load_pd(p));
+  return _mm512_mask_insertf64x4(low, 0xFF, low, _mm256_load_pd(q), 1);
+#else
+  V v;
+  std::memcpy(&v, p, 32);
+  std::memcpy(reinterpret_cast<char*>(&v) + 32, q, 32);
+  return v;
+#endif
+}
+
+/// Fields `offset` to `offset` + 3 (offset a multiple of 4, so each load is aligned) of the
+/// eight records j, as four vectors of eight lanes: lane l holds record j[l]'s. Each vector is
+/// built from two records, k in lanes 0-3 and k + 4 in lanes 4-7, and the 4 x 4 blocks in each
+/// half are transposed.
+inline void gather(const SweepRecord* rec, const std::uint32_t* j, std::size_t offset, V& a, V& b, V& c, V& d) {
+  const auto at = [&](std::size_t l) { return reinterpret_cast<const double*>(rec + j[l]) + offset; };
+  const V a0 = halves(at(0), at(4)), a1 = halves(at(1), at(5)), a2 = halves(at(2), at(6)), a3 = halves(at(3), at(7));
+  const V t0 = __builtin_shuffle(a0, a1, Mask{0, 8, 2, 10, 4, 12, 6, 14});
+  const V t1 = __builtin_shuffle(a0, a1, Mask{1, 9, 3, 11, 5, 13, 7, 15});
+  const V t2 = __builtin_shuffle(a2, a3, Mask{0, 8, 2, 10, 4, 12, 6, 14});
+  const V t3 = __builtin_shuffle(a2, a3, Mask{1, 9, 3, 11, 5, 13, 7, 15});
+  a = __builtin_shuffle(t0, t2, Mask{0, 1, 8, 9, 4, 5, 12, 13});
+  b = __builtin_shuffle(t1, t3, Mask{0, 1, 8, 9, 4, 5, 12, 13});
+  c = __builtin_shuffle(t0, t2, Mask{2, 3, 10, 11, 6, 7, 14, 15});
+  d = __builtin_shuffle(t1, t3, Mask{2, 3, 10, 11, 6, 7, 14, 15});
 }
 
 }  // namespace
 
+void particle_quantities(const Particles& p, const Numerics& num, StepFields& f) {
+  const std::size_t n = p.size();
+  serially([&] {
+    f.resize(n);
+    f.records.resize(n);
+  });
+  // Eight particles at a time (a division and a square root are correctly rounded, so lanes
+  // and the scalar tail give the same bits); blocks of eight split between threads.
+  parallel_for(0, (n + kLanes - 1) / kLanes, num.threads, [&](std::size_t block) {
+    const std::size_t first = block * kLanes, last = std::min(first + kLanes, n);
+    if (last - first == kLanes) {
+      V rho, mass;
+      std::memcpy(&rho, p.rho.data() + first, sizeof rho);
+      std::memcpy(&mass, p.mass.data() + first, sizeof mass);
+      const V volume = mass / rho, inv_rho = 1.0 / rho, sound = root(num.young / rho);
+      std::memcpy(f.volume.data() + first, &volume, sizeof volume);
+      std::memcpy(f.inv_rho.data() + first, &inv_rho, sizeof inv_rho);
+      std::memcpy(f.sound.data() + first, &sound, sizeof sound);
+    } else {
+      for (std::size_t i = first; i < last; ++i) {
+        f.volume[i] = p.mass[i] / p.rho[i];
+        f.inv_rho[i] = 1.0 / p.rho[i];
+        f.sound[i] = std::sqrt(num.young / p.rho[i]);
+      }
+    }
+    for (std::size_t i = first; i < last; ++i) {
+      f.records[i] = {p.x[i],  p.y[i],       p.vx[i],    p.vy[i],  p.sxx[i],      p.syy[i],
+                      p.sxy[i], f.inv_rho[i], f.sound[i], p.rho[i], f.volume[i], p.mass[i]};
+    }
+  });
+}
+
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
   const SweepRecord* rec = f.records.data();
+  const std::uint32_t* index = nl.index.data();
+  double* factor = nl.factor.data();
   const std::size_t n = p.n_soil;
   const WendlandC2 kernel(num.h);
   // F(r) in WendlandC2::gradient_factor's operations.
@@ -209,7 +261,7 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   // halving and doubling are exact, so (-alpha (c_i + c_j) mu + 2 beta mu^2) / (rho_i + rho_j)
   // gives the same bits with two multiplications fewer.
   const double alpha_visc = num.alpha_visc, two_beta_visc = 2.0 * num.beta_visc;
-  const Mask lane{0, 1, 2, 3};
+  const Mask lane{0, 1, 2, 3, 4, 5, 6, 7};
   const V zero{};
   // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
   const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
@@ -219,11 +271,15 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
     // mass-weighted sum Dm for continuity, momentum.
     V ma{}, mb{}, md{}, ga{}, gb{}, gc{}, gd{}, da{}, db{}, dc{}, dd{}, ax{}, ay{};
     const std::size_t end = nl.offset[i + 1];
-    for (std::size_t k = nl.offset[i]; k < end; k += 4) {
+    for (std::size_t k = nl.offset[i]; k < end; k += kLanes) {
       const std::size_t left = end - k;
       // Past the row's end a lane reads particle i itself and is switched off below.
-      std::uint32_t j[4];
-      for (std::size_t l = 0; l < 4; ++l) j[l] = l < left ? nl.index[k + l] : static_cast<std::uint32_t>(i);
+      std::uint32_t spare[kLanes];
+      const std::uint32_t* j = index + k;
+      if (left < kLanes) {
+        for (std::size_t l = 0; l < kLanes; ++l) spare[l] = l < left ? index[k + l] : static_cast<std::uint32_t>(i);
+        j = spare;
+      }
       V x, y, vx, vy, sxx, syy, sxy, inv_rho, sound, rho, vol, mass;
       gather(rec, j, 0, x, y, vx, vy);
       gather(rec, j, 4, sxx, syy, sxy, inv_rho);
@@ -235,10 +291,10 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
       const V t = 1.0 - half_q;
       const Mask live = (half_q < 1.0) & (lane < static_cast<std::int64_t>(left));
       const V fk = live ? scale * (t * t * t) : zero;  // skin pairs and spare lanes: 0
-      if (left >= 4) {
-        std::memcpy(&nl.factor[k], &fk, sizeof fk);
+      if (left >= kLanes) {
+        std::memcpy(factor + k, &fk, sizeof fk);
       } else {
-        for (std::size_t l = 0; l < left; ++l) nl.factor[k + l] = fk[l];
+        for (std::size_t l = 0; l < left; ++l) factor[k + l] = fk[l];
       }
       // V_j grad_i W_ij and m_j grad_i W_ij, with grad_i W_ij = F (x_i - x_j).
       const V vf = vol * fk, mf = mass * fk;
@@ -268,9 +324,10 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
       ax += pxx * mgx + pxy * mgy;
       ay += pxy * mgx + pyy * mgy;
     }
-    const double mb_total = total(mb);
-    const Mat2 l = correction_inverse({total(ma), mb_total, mb_total, total(md)}, num.kernel_correction);
-    const double g_a = total(ga), g_b = total(gb), g_c = total(gc), g_d = total(gd);
+    // The thirteen lane sums, eight and five at a time.
+    const V s1 = totals(ma, mb, md, ga, gb, gc, gd, da), s2 = totals(db, dc, dd, ax, ay, zero, zero, zero);
+    const Mat2 l = correction_inverse({s1[0], s1[1], s1[1], s1[2]}, num.kernel_correction);
+    const double g_a = s1[3], g_b = s1[4], g_c = s1[5], g_d = s1[6];
     // grad v = G L, row-major: (grad v)_ab = dv_a/dx_b.
     const double vxx = g_a * l.a + g_b * l.c;
     const double vxy = g_a * l.b + g_b * l.d;
@@ -281,9 +338,9 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
     f.dxy[i] = 0.5 * (vxy + vyx);
     f.wxy[i] = 0.5 * (vxy - vyx);
     // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
-    f.drho[i] = total(da) * l.a + total(db) * l.c + total(dc) * l.b + total(dd) * l.d;
-    f.ax[i] = total(ax) + num.gx - num.damping * ri.vx;
-    f.ay[i] = total(ay) + num.gy - num.damping * ri.vy;
+    f.drho[i] = s1[7] * l.a + s2[0] * l.c + s2[1] * l.b + s2[2] * l.d;
+    f.ax[i] = s2[3] + num.gx - num.damping * ri.vx;
+    f.ay[i] = s2[4] + num.gy - num.damping * ri.vy;
   });
 }
 
