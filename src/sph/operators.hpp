@@ -28,9 +28,8 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 
 /// velocity_gradient and momentum in one sweep over the neighbours, eight pairs at a time: each
 /// sum is kept as eight lane sums, added as ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)) at the
-/// end, so the results differ
-/// from the one-pair-at-a-time gathers above by round-off only, and never depend on the thread
-/// count or the instruction set. It computes the soil rows' factors F(r) from the current
+/// end, so the results differ from the one-pair-at-a-time gathers above by round-off only, and
+/// never depend on the thread count or the instruction set. It computes the soil rows' factors F(r) from the current
 /// positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the
 /// list; M is summed once for its two equal off-diagonal entries.
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
