@@ -222,4 +222,9 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   state[kAlphaPsi] = dp_alpha(psi);
   return result;
 }
+
+void DruckerPrager::update_points(const PointArrays& a, std::size_t first, std::size_t last) const {
+  update_each(*this, a, first, last);
+}
+
 }  // namespace caldera::material

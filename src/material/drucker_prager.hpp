@@ -50,6 +50,7 @@ class DruckerPrager final : public Material {
   std::vector<double> initial_state() const override;
   ElasticModuli moduli() const override { return moduli_; }
   Sym3 update(const Sym3& stress, const Sym3& de, std::span<double> state) const override;
+  void update_points(const PointArrays& a, std::size_t first, std::size_t last) const override;
 
   /// phi and psi (degrees) after an accumulated plastic strain eps_acc (Eqs. 33-34).
   double friction(double eps_acc) const;

@@ -17,6 +17,9 @@ class Elastic final : public Material {
   Sym3 update(const Sym3& stress, const Sym3& de, std::span<double>) const override {
     return stress + moduli_.stress_increment(de);
   }
+  void update_points(const PointArrays& a, std::size_t first, std::size_t last) const override {
+    update_each(*this, a, first, last);
+  }
 
  private:
   ElasticModuli moduli_;

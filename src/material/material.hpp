@@ -37,6 +37,37 @@ struct ElasticModuli {
   }
 };
 
+/// Many material points in arrays, for Material::update_points: point i's stress
+/// (sxx[i], syy[i], szz[i], sxy[i]) and its state variables (state[i * n_state], ...) are
+/// updated in place for the strain increment dt (dxx[i], dyy[i], 0, dxy[i]).
+struct PointArrays {
+  double* sxx;
+  double* syy;
+  double* szz;
+  double* sxy;
+  const double* dxx;
+  const double* dyy;
+  const double* dxy;
+  double dt;
+  double* state;
+  std::size_t n_state;
+};
+
+/// update() of points [first, last) of `a`, in index order, by a model M whose update() the
+/// compiler may inline (a final class, in the translation unit that defines its update).
+template <class M>
+void update_each(const M& model, const PointArrays& a, std::size_t first, std::size_t last) {
+  for (std::size_t i = first; i < last; ++i) {
+    const Sym3 de{a.dxx[i] * a.dt, a.dyy[i] * a.dt, 0.0, a.dxy[i] * a.dt};
+    const Sym3 s = model.update({a.sxx[i], a.syy[i], a.szz[i], a.sxy[i]}, de,
+                                std::span<double>(a.state + i * a.n_state, a.n_state));
+    a.sxx[i] = s.xx;
+    a.syy[i] = s.yy;
+    a.szz[i] = s.zz;
+    a.sxy[i] = s.xy;
+  }
+}
+
 class Material {
  public:
   virtual ~Material() = default;
@@ -55,6 +86,12 @@ class Material {
   /// Advances one material point: `stress` (already rotated by the Jaumann terms) plus the
   /// response to the strain increment `de` (de_zz = 0 in plane strain). Updates `state` in place.
   virtual Sym3 update(const Sym3& stress, const Sym3& de, std::span<double> state) const = 0;
+
+  /// update() of points [first, last), in index order, with the same results; a model
+  /// overrides it to spare a virtual call, and the passing of its arguments, per point.
+  virtual void update_points(const PointArrays& a, std::size_t first, std::size_t last) const {
+    update_each(*this, a, first, last);
+  }
 };
 
 }  // namespace caldera::material

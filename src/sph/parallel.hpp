@@ -69,12 +69,20 @@ class AdaptiveBlocks {
   /// it ends in a barrier, after which the boundaries are updated.
   template <class Body>
   void run(std::size_t n, Body&& body) {
+    run_ranges(n, [&](std::size_t first, std::size_t last) {
+      for (std::size_t i = first; i < last; ++i) body(i);
+    });
+  }
+
+  /// As run, calling body(first, last) once per thread for its block [first, last).
+  template <class Body>
+  void run_ranges(std::size_t n, Body&& body) {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
 #pragma omp single
     reset_if_needed(n, nt);
     const double start = omp_get_wtime();
-    for (std::size_t i = bounds_[t]; i < bounds_[t + 1]; ++i) body(i);
+    body(bounds_[t], bounds_[t + 1]);
     seconds_[t] = omp_get_wtime() - start;
 #pragma omp barrier
 #pragma omp single

@@ -123,23 +123,28 @@ void Simulation::integrate() {
   const material::Material& mat = material_;
   // The plastic particles, whose update costs several times an elastic one's, gather in the
   // shear bands: the blocks follow the time each thread took.
-  integrate_blocks_.run(ns, [&](std::size_t i) {
-    // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
-    p.vx[i] += f.ax[i] * dt;
-    p.vy[i] += f.ay[i] * dt;
-    p.x[i] += p.vx[i] * dt;
-    p.y[i] += p.vy[i] * dt;
-    p.rho[i] += f.drho[i] * dt;  // Eq. A.5
-    // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), then the constitutive response.
-    const double r = dt * f.wxy[i];
-    const double sxy = p.sxy[i];
-    Sym3 s{p.sxx[i] + 2.0 * r * sxy, p.syy[i] - 2.0 * r * sxy, p.szz[i], sxy + r * (p.syy[i] - p.sxx[i])};
-    const Sym3 de{f.dxx[i] * dt, f.dyy[i] * dt, 0.0, f.dxy[i] * dt};
-    s = mat.update(s, de, std::span<double>(p.state.data() + i * nstate, nstate));
-    p.set_stress(i, s);
-    p.exx[i] += de.xx;  // Eq. A.6
-    p.eyy[i] += de.yy;
-    p.exy[i] += de.xy;
+  const material::PointArrays points{p.sxx.data(), p.syy.data(), p.szz.data(), p.sxy.data(), f.dxx.data(),
+                                     f.dyy.data(),  f.dxy.data(), dt,           p.state.data(), nstate};
+  integrate_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
+      p.vx[i] += f.ax[i] * dt;
+      p.vy[i] += f.ay[i] * dt;
+      p.x[i] += p.vx[i] * dt;
+      p.y[i] += p.vy[i] * dt;
+      p.rho[i] += f.drho[i] * dt;  // Eq. A.5
+      // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), in place.
+      const double r = dt * f.wxy[i];
+      const double sxx = p.sxx[i], syy = p.syy[i], sxy = p.sxy[i];
+      p.sxx[i] = sxx + 2.0 * r * sxy;
+      p.syy[i] = syy - 2.0 * r * sxy;
+      p.sxy[i] = sxy + r * (syy - sxx);
+      p.exx[i] += f.dxx[i] * dt;  // Eq. A.6
+      p.eyy[i] += f.dyy[i] * dt;
+      p.exy[i] += f.dxy[i] * dt;
+    }
+    // Then the constitutive response of the block's particles, in one call.
+    mat.update_points(points, first, last);
   });
   parallel_for(ns, p.size(), numerics_.threads, [&](std::size_t b) {
     p.x[b] += bodies_[p.body[b]].vx * dt;  // rigid bodies move with their own velocity
