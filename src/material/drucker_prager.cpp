@@ -1,6 +1,8 @@
 #include "material/drucker_prager.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 
@@ -80,17 +82,38 @@ double DruckerPrager::yield(const Sym3& s, double phi_degrees) const {
   return s.deviator().norm() + k.alpha * s.trace() - k.kc;
 }
 
+namespace {
+
+/// The elastic trial of one point and whether it stays inside the cone of its current friction
+/// angle (kept in its state: most particles stay elastic in a step and need no tangent and no
+/// exponential at all). F = q - R with R = k_c - alpha_phi I1 is <= 0 when q^2 <= R^2 and
+/// R >= 0, which needs no square root.
+struct Trial {
+  Sym3 stress, deviator;
+  double i1, q2, reach;
+  bool elastic;
+};
+inline Trial elastic_trial(const ElasticModuli& moduli, const Sym3& stress, const Sym3& de, double alpha_n,
+                           double kc_n) {
+  Trial t;
+  t.stress = stress + moduli.stress_increment(de);
+  t.deviator = t.stress.deviator();
+  t.i1 = t.stress.trace();
+  t.q2 = t.deviator.dot(t.deviator);
+  t.reach = kc_n - alpha_n * t.i1;
+  t.elastic = t.reach >= 0.0 && t.q2 <= t.reach * t.reach;
+  return t;
+}
+
+}  // namespace
+
 Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double> state) const {
-  const Sym3 trial = stress + moduli_.stress_increment(de);
-  // The cone of the particle's current friction angle, kept in its state: most particles stay
-  // elastic in a step and need no tangent and no exponential at all.
   const double alpha_n = state[kAlphaPhi], kc_n = state[kKc];
-  const Sym3 s_trial = trial.deviator();
-  const double i1_trial = trial.trace();
-  // F = q - R with R = k_c - alpha_phi I1: inside the cone when q^2 <= R^2 and R >= 0, which
-  // needs no square root for the particles that stay elastic.
-  const double q2 = s_trial.dot(s_trial), reach = kc_n - alpha_n * i1_trial;
-  if (reach >= 0.0 && q2 <= reach * reach) return trial;
+  const Trial t = elastic_trial(moduli_, stress, de, alpha_n, kc_n);
+  const Sym3& trial = t.stress;
+  const Sym3& s_trial = t.deviator;
+  const double i1_trial = t.i1, q2 = t.q2, reach = t.reach;
+  if (t.elastic) return trial;
   const double q_trial = std::sqrt(q2);  // sqrt(2 J2)
   const double f_trial = q_trial - reach;  // yield(trial, phi_n)
   if (f_trial <= 0.0) return trial;
@@ -224,7 +247,33 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
 }
 
 void DruckerPrager::update_points(const PointArrays& a, std::size_t first, std::size_t last) const {
-  update_each(*this, a, first, last);
+  // In chunks: first the elastic trial of every point, keeping those that stay elastic, then the
+  // plastic return of the others, one after another. The returns then follow each other without
+  // the elastic points' branches between them, so the processor overlaps one return's long
+  // chain of dependent operations with the next one's. Each point's result is update()'s.
+  constexpr std::size_t kChunk = 256;
+  std::uint32_t plastic[kChunk];
+  for (std::size_t begin = first; begin < last; begin += kChunk) {
+    const std::size_t end = std::min(begin + kChunk, last);
+    std::size_t count = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      const Sym3 de{a.dxx[i] * a.dt, a.dyy[i] * a.dt, 0.0, a.dxy[i] * a.dt};
+      const double* state = a.state + i * a.n_state;
+      const Trial t = elastic_trial(moduli_, {a.sxx[i], a.syy[i], a.szz[i], a.sxy[i]}, de, state[kAlphaPhi], state[kKc]);
+      if (t.elastic) {
+        a.sxx[i] = t.stress.xx;
+        a.syy[i] = t.stress.yy;
+        a.szz[i] = t.stress.zz;
+        a.sxy[i] = t.stress.xy;
+      } else {
+        plastic[count++] = static_cast<std::uint32_t>(i - begin);
+      }
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = begin + plastic[k];
+      update_each(*this, a, i, i + 1);
+    }
+  }
 }
 
 }  // namespace caldera::material

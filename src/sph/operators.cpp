@@ -249,7 +249,7 @@ void particle_quantities(const Particles& p, const Numerics& num, StepFields& f)
   });
 }
 
-void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, AdaptiveBlocks* blocks) {
   const SweepRecord* rec = f.records.data();
   const std::uint32_t* index = nl.index.data();
   double* factor = nl.factor.data();
@@ -265,7 +265,7 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   const V zero{};
   // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
   const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
-  parallel_rows(0, n, num.threads, cost, [&](std::size_t i) {
+  const auto row = [&](std::size_t i) {
     const SweepRecord ri = rec[i];
     // Lane sums: correction matrix M (symmetric: a, b = c, d), velocity-gradient sum G,
     // mass-weighted sum Dm for continuity, momentum.
@@ -341,7 +341,12 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
     f.drho[i] = s1[7] * l.a + s2[0] * l.c + s2[1] * l.b + s2[2] * l.d;
     f.ax[i] = s2[3] + num.gx - num.damping * ri.vx;
     f.ay[i] = s2[4] + num.gy - num.damping * ri.vy;
-  });
+  };
+  if (blocks != nullptr && omp_in_parallel()) {
+    blocks->run(n, row);
+  } else {
+    parallel_rows(0, n, num.threads, cost, row);
+  }
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sph/neighbours.hpp"
+#include "sph/parallel.hpp"
 #include "sph/particles.hpp"
 #include "sph/simulation.hpp"
 
@@ -32,7 +33,12 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 /// never depend on the thread count or the instruction set. It computes the soil rows' factors F(r) from the current
 /// positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the
 /// list; M is summed once for its two equal off-diagonal entries.
-void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
+///
+/// Inside a parallel region and given `blocks`, the rows are split between threads by the time
+/// each took in the last step (a core that runs slower, or is shared, gets fewer rows);
+/// otherwise by row length.
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f,
+                AdaptiveBlocks* blocks = nullptr);
 
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy).

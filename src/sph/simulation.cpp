@@ -106,7 +106,7 @@ void Simulation::step() {
     NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, particles_.n_soil);
     ops::particle_quantities(particles_, numerics_, fields_);
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    ops::soil_rates(particles_, neighbours_, numerics_, fields_);
+    ops::soil_rates(particles_, neighbours_, numerics_, fields_, &sweep_blocks_);
     ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
     integrate();
   }

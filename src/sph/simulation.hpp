@@ -115,6 +115,7 @@ class Simulation {
   NeighbourList neighbours_;
   NeighbourState list_;
   AdaptiveBlocks integrate_blocks_;  ///< how the soil's time integration is split between threads
+  AdaptiveBlocks sweep_blocks_;      ///< and its sweep over the neighbours
   StepFields fields_;
   long steps_ = 0;
   double time_ = 0.0;
