@@ -23,6 +23,11 @@ inline Side side(const Particles& p, const StepFields& f, std::size_t i) {
   return {p.x[i], p.y[i], p.vx[i], p.vy[i], p.sxx[i], p.syy[i], p.sxy[i], f.inv_rho[i], f.sound[i], p.rho[i]};
 }
 
+/// The same values from the particle's record (a copy of them, made for the step).
+inline Side side(const SweepRecord& r) {
+  return {r.x, r.y, r.vx, r.vy, r.sxx, r.syy, r.sxy, r.inv_rho, r.sound, r.rho};
+}
+
 /// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j.
 inline void pair_term(const Side& i, const Side& j, const Numerics& num, double factor, double& tx, double& ty) {
   const double rx = i.x - j.x;
@@ -223,37 +228,56 @@ void particle_quantities(const Particles& p, const Numerics& num, StepFields& f)
     f.resize(n);
     f.records.resize(n);
   });
-  // Eight particles at a time (a division and a square root are correctly rounded, so lanes
-  // and the scalar tail give the same bits); blocks of eight split between threads.
   parallel_for(0, (n + kLanes - 1) / kLanes, num.threads, [&](std::size_t block) {
-    const std::size_t first = block * kLanes, last = std::min(first + kLanes, n);
-    if (last - first == kLanes) {
-      V rho, mass;
-      std::memcpy(&rho, p.rho.data() + first, sizeof rho);
-      std::memcpy(&mass, p.mass.data() + first, sizeof mass);
-      const V volume = mass / rho, inv_rho = 1.0 / rho, sound = root(num.young / rho);
-      std::memcpy(f.volume.data() + first, &volume, sizeof volume);
-      std::memcpy(f.inv_rho.data() + first, &inv_rho, sizeof inv_rho);
-      std::memcpy(f.sound.data() + first, &sound, sizeof sound);
-    } else {
-      for (std::size_t i = first; i < last; ++i) {
-        f.volume[i] = p.mass[i] / p.rho[i];
-        f.inv_rho[i] = 1.0 / p.rho[i];
-        f.sound[i] = std::sqrt(num.young / p.rho[i]);
-      }
-    }
-    for (std::size_t i = first; i < last; ++i) {
-      f.records[i] = {p.x[i],  p.y[i],       p.vx[i],    p.vy[i],  p.sxx[i],      p.syy[i],
-                      p.sxy[i], f.inv_rho[i], f.sound[i], p.rho[i], f.volume[i], p.mass[i]};
-    }
+    particle_quantities(p, num, f, block * kLanes, std::min(block * kLanes + kLanes, n));
   });
 }
 
-void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, AdaptiveBlocks* blocks) {
+void particle_quantities(const Particles& p, const Numerics& num, StepFields& f, std::size_t first,
+                         std::size_t last) {
+  // Eight particles at a time (a division and a square root are correctly rounded, so lanes
+  // and the scalar tail give the same bits).
+  std::size_t i = first;
+  for (; i + kLanes <= last; i += kLanes) {
+    V rho, mass;
+    std::memcpy(&rho, p.rho.data() + i, sizeof rho);
+    std::memcpy(&mass, p.mass.data() + i, sizeof mass);
+    const V volume = mass / rho, inv_rho = 1.0 / rho, sound = root(num.young / rho);
+    std::memcpy(f.volume.data() + i, &volume, sizeof volume);
+    std::memcpy(f.inv_rho.data() + i, &inv_rho, sizeof inv_rho);
+    std::memcpy(f.sound.data() + i, &sound, sizeof sound);
+  }
+  for (; i < last; ++i) {
+    f.volume[i] = p.mass[i] / p.rho[i];
+    f.inv_rho[i] = 1.0 / p.rho[i];
+    f.sound[i] = std::sqrt(num.young / p.rho[i]);
+  }
+  for (i = first; i < last; ++i) {
+    f.records[i] = {p.x[i],  p.y[i],       p.vx[i],    p.vy[i],  p.sxx[i],    p.syy[i],
+                    p.sxy[i], f.inv_rho[i], f.sound[i], p.rho[i], f.volume[i], p.mass[i]};
+  }
+}
+
+namespace {
+
+/// The soil sweep's constants, and its work for one row.
+class SoilSweep {
+ public:
+  SoilSweep(NeighbourList& nl, const Numerics& num, StepFields& f) : nl_(nl), num_(num), f_(f) {}
+  void rows(std::size_t first, std::size_t last) const;
+ private:
+  NeighbourList& nl_;
+  const Numerics& num_;
+  StepFields& f_;
+};
+
+void SoilSweep::rows(std::size_t first, std::size_t last) const {
+  NeighbourList& nl = nl_;
+  const Numerics& num = num_;
+  StepFields& f = f_;
   const SweepRecord* rec = f.records.data();
   const std::uint32_t* index = nl.index.data();
   double* factor = nl.factor.data();
-  const std::size_t n = p.n_soil;
   const WendlandC2 kernel(num.h);
   // F(r) in WendlandC2::gradient_factor's operations.
   const double h = num.h, half_inv_h = kernel.half_inv_h(), scale = kernel.gradient_scale(), eps2 = 0.01 * h * h;
@@ -263,9 +287,7 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   const double alpha_visc = num.alpha_visc, two_beta_visc = 2.0 * num.beta_visc;
   const Mask lane{0, 1, 2, 3, 4, 5, 6, 7};
   const V zero{};
-  // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
-  const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
-  const auto row = [&](std::size_t i) {
+  for (std::size_t i = first; i < last; ++i) {
     const SweepRecord ri = rec[i];
     // Lane sums: correction matrix M (symmetric: a, b = c, d), velocity-gradient sum G,
     // mass-weighted sum Dm for continuity, momentum.
@@ -341,12 +363,21 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
     f.drho[i] = s1[7] * l.a + s2[0] * l.c + s2[1] * l.b + s2[2] * l.d;
     f.ax[i] = s2[3] + num.gx - num.damping * ri.vx;
     f.ay[i] = s2[4] + num.gy - num.damping * ri.vy;
-  };
-  if (blocks != nullptr && omp_in_parallel()) {
-    blocks->run(n, row);
-  } else {
-    parallel_rows(0, n, num.threads, cost, row);
   }
+}
+
+}  // namespace
+
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
+  const SoilSweep sweep(nl, num, f);
+  // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
+  const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
+  parallel_rows(0, p.n_soil, num.threads, cost, [&](std::size_t i) { sweep.rows(i, i + 1); });
+}
+
+void soil_rows(const Particles& /*p*/, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
+               std::size_t last) {
+  SoilSweep(nl, num, f).rows(first, last);
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
@@ -355,10 +386,11 @@ void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Bo
   const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
   parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
     double fx = 0.0, fy = 0.0;
+    const Side sb = side(f.records[b]);
     for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
       const std::size_t i = nl.index[k];  // a soil particle
       double tx, ty;
-      pair_term(side(p, f, i), side(p, f, b), num, nl.factor[k], tx, ty);
+      pair_term(side(f.records[i]), sb, num, nl.factor[k], tx, ty);
       const double mm = p.mass[i] * p.mass[b];
       fx -= mm * tx;
       fy -= mm * ty;

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "sph/neighbours.hpp"
-#include "sph/parallel.hpp"
 #include "sph/particles.hpp"
 #include "sph/simulation.hpp"
 
@@ -14,6 +13,9 @@ namespace caldera::sph::ops {
 
 /// Volume m/rho, 1/rho and the numerical sound speed sqrt(E/rho) of every particle.
 void particle_quantities(const Particles& p, const Numerics& num, StepFields& f);
+/// The same for particles [first, last) only, on the calling thread (`f` already sized).
+void particle_quantities(const Particles& p, const Numerics& num, StepFields& f, std::size_t first,
+                         std::size_t last);
 
 /// Velocity gradient with the kernel gradient correction (Eqs. A.11-A.12):
 ///   G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij,  M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
@@ -33,15 +35,15 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 /// never depend on the thread count or the instruction set. It computes the soil rows' factors F(r) from the current
 /// positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the
 /// list; M is summed once for its two equal off-diagonal entries.
-///
-/// Inside a parallel region and given `blocks`, the rows are split between threads by the time
-/// each took in the last step (a core that runs slower, or is shared, gets fewer rows);
-/// otherwise by row length.
-void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f,
-                AdaptiveBlocks* blocks = nullptr);
+void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
+/// soil_rates for the soil rows [first, last) only, on the calling thread (`f` filled by
+/// particle_quantities and the boundary extrapolation).
+void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
+               std::size_t last);
 
 /// The force the soil exerts on each boundary particle (the negative of its share in the
-/// momentum sums above) and, summed in index order, on each body (Body::fx, fy).
+/// momentum sums above) and, summed in index order, on each body (Body::fx, fy). It reads the
+/// particles from their records (the same values), so the soil may move while it runs.
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f);
 

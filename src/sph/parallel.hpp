@@ -74,6 +74,19 @@ class AdaptiveBlocks {
     });
   }
 
+  /// Calls body(first, last) once per thread for its block [first, last) of the current
+  /// boundaries, untimed and leaving them as they are, for work that should stay with the
+  /// threads that own the particles in run(); ends in a barrier.
+  template <class Body>
+  void run_ranges_untimed(std::size_t n, Body&& body) {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+    reset_if_needed(n, nt);
+    body(bounds_[t], bounds_[t + 1]);
+#pragma omp barrier
+  }
+
   /// As run, calling body(first, last) once per thread for its block [first, last).
   template <class Body>
   void run_ranges(std::size_t n, Body&& body) {

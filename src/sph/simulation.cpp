@@ -97,56 +97,69 @@ void Simulation::update_neighbours() {
 void Simulation::step() {
   apply_body_velocities(particles_, bodies_);
   update_neighbours();
+  const std::size_t ns = particles_.n_soil, n = particles_.size();
   // One parallel region for the rest of the step: each phase below is a worksharing loop of it
   // (sph/parallel.hpp) ending in a barrier. Nothing in it throws.
 #pragma omp parallel num_threads(numerics_.threads)
   {
-    // The soil rows' factors come with the soil sweep (ops::soil_rates); the boundary rows'
-    // are computed here, for the boundary forces.
-    NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, particles_.n_soil);
-    ops::particle_quantities(particles_, numerics_, fields_);
+    // The boundary rows' factors (the soil rows' come with the soil sweep), and the
+    // per-particle quantities: the soil's by the threads that own them, the boundary's in
+    // equal shares.
+    NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, ns);
+    soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
+      ops::particle_quantities(particles_, numerics_, fields_, first, last);
+    });
+    parallel_for(ns, n, numerics_.threads, [&](std::size_t b) {
+      ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
+    });
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    ops::soil_rates(particles_, neighbours_, numerics_, fields_, &sweep_blocks_);
+    // The boundary forces read the particles' records, so the soil may move meanwhile.
     ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
-    integrate();
+    // Each thread sweeps its block of soil rows and then integrates the same particles: the
+    // integration of particle i needs only the rates of its own row, so no barrier comes
+    // between, and the blocks follow the time the two took together. The plastic particles,
+    // whose update costs several times an elastic one's, gather in the shear bands.
+    soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
+      ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last);
+      integrate(first, last);
+    });
+    move_bodies();
   }
   ++steps_;
   time_ += numerics_.dt;
 }
 
-void Simulation::integrate() {
+void Simulation::integrate(std::size_t first, std::size_t last) {
   Particles& p = particles_;
   const StepFields& f = fields_;
   const double dt = numerics_.dt;
-  const std::size_t ns = p.n_soil;
-  const std::size_t nstate = p.n_state;
-  const material::Material& mat = material_;
-  // The plastic particles, whose update costs several times an elastic one's, gather in the
-  // shear bands: the blocks follow the time each thread took.
+  for (std::size_t i = first; i < last; ++i) {
+    // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
+    p.vx[i] += f.ax[i] * dt;
+    p.vy[i] += f.ay[i] * dt;
+    p.x[i] += p.vx[i] * dt;
+    p.y[i] += p.vy[i] * dt;
+    p.rho[i] += f.drho[i] * dt;  // Eq. A.5
+    // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), in place.
+    const double r = dt * f.wxy[i];
+    const double sxx = p.sxx[i], syy = p.syy[i], sxy = p.sxy[i];
+    p.sxx[i] = sxx + 2.0 * r * sxy;
+    p.syy[i] = syy - 2.0 * r * sxy;
+    p.sxy[i] = sxy + r * (syy - sxx);
+    p.exx[i] += f.dxx[i] * dt;  // Eq. A.6
+    p.eyy[i] += f.dyy[i] * dt;
+    p.exy[i] += f.dxy[i] * dt;
+  }
+  // Then the constitutive response of the block's particles, in one call.
   const material::PointArrays points{p.sxx.data(), p.syy.data(), p.szz.data(), p.sxy.data(), f.dxx.data(),
-                                     f.dyy.data(),  f.dxy.data(), dt,           p.state.data(), nstate};
-  integrate_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i) {
-      // Eqs. A.3-A.4, in this order: the new velocity moves the particle.
-      p.vx[i] += f.ax[i] * dt;
-      p.vy[i] += f.ay[i] * dt;
-      p.x[i] += p.vx[i] * dt;
-      p.y[i] += p.vy[i] * dt;
-      p.rho[i] += f.drho[i] * dt;  // Eq. A.5
-      // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), in place.
-      const double r = dt * f.wxy[i];
-      const double sxx = p.sxx[i], syy = p.syy[i], sxy = p.sxy[i];
-      p.sxx[i] = sxx + 2.0 * r * sxy;
-      p.syy[i] = syy - 2.0 * r * sxy;
-      p.sxy[i] = sxy + r * (syy - sxx);
-      p.exx[i] += f.dxx[i] * dt;  // Eq. A.6
-      p.eyy[i] += f.dyy[i] * dt;
-      p.exy[i] += f.dxy[i] * dt;
-    }
-    // Then the constitutive response of the block's particles, in one call.
-    mat.update_points(points, first, last);
-  });
-  parallel_for(ns, p.size(), numerics_.threads, [&](std::size_t b) {
+                                     f.dyy.data(),  f.dxy.data(), dt,           p.state.data(), p.n_state};
+  material_.update_points(points, first, last);
+}
+
+void Simulation::move_bodies() {
+  Particles& p = particles_;
+  const double dt = numerics_.dt;
+  parallel_for(p.n_soil, p.size(), numerics_.threads, [&](std::size_t b) {
     p.x[b] += bodies_[p.body[b]].vx * dt;  // rigid bodies move with their own velocity
     p.y[b] += bodies_[p.body[b]].vy * dt;
   });

@@ -104,7 +104,8 @@ class Simulation {
  private:
   void sort_particles();
   void update_neighbours();
-  void integrate();
+  void integrate(std::size_t first, std::size_t last);  ///< soil particles [first, last)
+  void move_bodies();
 
   Particles particles_;
   std::vector<Body> bodies_;
@@ -114,8 +115,9 @@ class Simulation {
   NeighbourSearch search_;
   NeighbourList neighbours_;
   NeighbourState list_;
-  AdaptiveBlocks integrate_blocks_;  ///< how the soil's time integration is split between threads
-  AdaptiveBlocks sweep_blocks_;      ///< and its sweep over the neighbours
+  /// How the soil particles are split between threads, for their quantities, their sweep over
+  /// the neighbours and their time integration alike: a particle's data stays with one core.
+  AdaptiveBlocks soil_blocks_;
   StepFields fields_;
   long steps_ = 0;
   double time_ = 0.0;
