@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <span>
+#include <vector>
 
 namespace caldera::material {
 namespace {
@@ -164,6 +166,58 @@ TEST(DruckerPrager, SofteningCurveFollowsEqs33And34) {
   const DruckerPrager constant(sand(30.0, 10.0));
   EXPECT_EQ(constant.friction(5.0), 30.0);
   EXPECT_EQ(constant.dilatancy(5.0), 10.0);
+}
+
+TEST(DruckerPrager, ABlockOfPointsGivesEachPointsOwnUpdateBitForBit) {
+  // update_points takes the elastic trials of a chunk first and the plastic returns after: each
+  // point's stress and state must still be update()'s, bit for bit, whatever its neighbours do.
+  DruckerPragerParams p{.E = kE, .nu = kNu, .c = 200.0, .phi0 = 45.0, .phir = 30.0, .psi0 = 15.0};
+  p.softening = true;
+  p.eta_c = 0.05;
+  const DruckerPrager dp(p);
+  const std::size_t n = 700;  // three chunks, the last one short
+  const std::size_t ns = dp.state_variables().size();
+  std::vector<double> sxx(n), syy(n), szz(n), sxy(n), dxx(n), dyy(n), dxy(n), state;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = static_cast<double>(i);
+    sxx[i] = -0.5e4 * (1.0 + 0.3 * std::sin(a));
+    syy[i] = -1e4 * (1.0 + 0.2 * std::cos(1.7 * a));
+    szz[i] = -0.6e4;
+    sxy[i] = 2e3 * std::sin(0.37 * a);
+    // Strain rates from well inside the cone to far outside it, and some in tension.
+    const double amp = (i % 7 == 0 ? 3e-1 : i % 2 == 0 ? 3e-2 : 1e-5) * (i % 11 == 0 ? -1.0 : 1.0);
+    dxx[i] = amp * std::cos(0.9 * a);
+    dyy[i] = -amp * std::sin(1.3 * a);
+    dxy[i] = amp * std::sin(2.1 * a);
+    std::vector<double> s0 = dp.initial_state();
+    state.insert(state.end(), s0.begin(), s0.end());
+  }
+  const double dt = 1e-2;
+  // The reference: each point by itself, twice over (the second step starts from a softened state).
+  std::vector<double> rxx = sxx, ryy = syy, rzz = szz, rxy = sxy, rstate = state;
+  std::size_t plastic = 0;
+  for (int step = 0; step < 2; ++step) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Sym3 s = dp.update({rxx[i], ryy[i], rzz[i], rxy[i]}, {dxx[i] * dt, dyy[i] * dt, 0.0, dxy[i] * dt},
+                               std::span<double>(rstate.data() + i * ns, ns));
+      rxx[i] = s.xx;
+      ryy[i] = s.yy;
+      rzz[i] = s.zz;
+      rxy[i] = s.xy;
+    }
+    const PointArrays a{sxx.data(), syy.data(), szz.data(), sxy.data(), dxx.data(), dyy.data(), dxy.data(),
+                        dt,         state.data(), ns};
+    dp.update_points(a, 0, 300);  // two calls, so that a block may start mid-chunk
+    dp.update_points(a, 300, n);
+  }
+  for (std::size_t i = 0; i < n; ++i) plastic += rstate[i * ns + DruckerPrager::kEpAcc] > 0.0 ? 1 : 0;
+  EXPECT_GT(plastic, n / 5);
+  EXPECT_LT(plastic, n);
+  EXPECT_EQ(sxx, rxx);
+  EXPECT_EQ(syy, ryy);
+  EXPECT_EQ(szz, rzz);
+  EXPECT_EQ(sxy, rxy);
+  EXPECT_EQ(state, rstate);
 }
 
 TEST(DruckerPrager, DilatancyAboveFrictionIsRefused) {
