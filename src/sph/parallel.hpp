@@ -65,35 +65,12 @@ void parallel_rows(std::size_t begin, std::size_t end, int threads, Cost&& cost,
 /// space and time (the plastic particles of a shear band).
 class AdaptiveBlocks {
  public:
-  /// Runs body(i) for i in [0, n) inside the caller's parallel region (every thread calls it);
-  /// it ends in a barrier, after which the boundaries are updated.
-  template <class Body>
-  void run(std::size_t n, Body&& body) {
-    run_ranges(n, [&](std::size_t first, std::size_t last) {
-      for (std::size_t i = first; i < last; ++i) body(i);
-    });
-  }
-
-  /// Calls body(first, last) once per thread for its block [first, last) of the current
-  /// boundaries, untimed and leaving them as they are, for work that should stay with the
-  /// threads that own the particles in run(); ends in a barrier.
-  template <class Body>
-  void run_ranges_untimed(std::size_t n, Body&& body) {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single
-    reset_if_needed(n, nt);
-    body(bounds_[t], bounds_[t + 1]);
-#pragma omp barrier
-  }
-
-  /// As run, calling body(first, last) once per thread for its block [first, last).
+  /// Calls body(first, last) once per thread, inside the caller's parallel region (every
+  /// thread calls it), for its block [first, last) of [0, n); it ends in a barrier, after
+  /// which the boundaries are updated.
   template <class Body>
   void run_ranges(std::size_t n, Body&& body) {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single
-    reset_if_needed(n, nt);
+    const std::size_t t = own_block(n);
     const double start = omp_get_wtime();
     body(bounds_[t], bounds_[t + 1]);
     seconds_[t] = omp_get_wtime() - start;
@@ -102,7 +79,25 @@ class AdaptiveBlocks {
     rebalance();
   }
 
+  /// As run_ranges, untimed and leaving the boundaries as they are: for work that should stay
+  /// with the threads that own the particles in run_ranges. Ends in a barrier.
+  template <class Body>
+  void run_ranges_untimed(std::size_t n, Body&& body) {
+    const std::size_t t = own_block(n);
+    body(bounds_[t], bounds_[t + 1]);
+#pragma omp barrier
+  }
+
  private:
+  /// The calling thread's number, once the boundaries are set for n indices and this team.
+  std::size_t own_block(std::size_t n) {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+    reset_if_needed(n, nt);
+    return t;
+  }
+
   void reset_if_needed(std::size_t n, std::size_t nt) {
     if (bounds_.size() == nt + 1 && bounds_.back() == n) return;
     bounds_.assign(nt + 1, 0);
