@@ -43,7 +43,7 @@ void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepF
 
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy). It reads the
-/// particles from their records (the same values), so the soil may move while it runs.
+/// particles' values from their records, as the soil sweep does.
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f);
 

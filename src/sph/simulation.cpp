@@ -98,6 +98,7 @@ void Simulation::step() {
   apply_body_velocities(particles_, bodies_);
   update_neighbours();
   const std::size_t ns = particles_.n_soil, n = particles_.size();
+  if (fields_.records.size() != n) fields_.resize(n);  // the phases below write by index
   // One parallel region for the rest of the step: each phase below is a worksharing loop of it
   // (sph/parallel.hpp) ending in a barrier. Nothing in it throws.
 #pragma omp parallel num_threads(numerics_.threads)
@@ -113,7 +114,8 @@ void Simulation::step() {
       ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
     });
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    // The boundary forces read the particles' records, so the soil may move meanwhile.
+    // The boundary forces need nothing from the soil sweep, so they come before it, and the
+    // sweep and the integration then follow each other without a barrier.
     ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
     // Each thread sweeps its block of soil rows and then integrates the same particles: the
     // integration of particle i needs only the rates of its own row, so no barrier comes
