@@ -1,17 +1,28 @@
-// The same input gives bitwise-identical particle state on one and two threads.
+// The same input gives bitwise-identical particle state on one, two and three threads.
 
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
 
 #include "study/runner.hpp"
 
 namespace caldera {
 namespace {
 
-ParamSet box(int threads) {
+ParamSet box(int threads, bool plastic = false) {
   ParamSet p;
   const ParamOrigin o{"test", 0};
+  if (plastic) {
+    // Soft, cohesionless and softening: the trapdoor below makes shear bands within the run.
+    p.set("material.model", std::string("drucker-prager"), o);
+    p.set("material.E", 2e5, o);
+    p.set("material.phi0", 35.0, o);
+    p.set("material.phir", 25.0, o);
+    p.set("material.psi0", 10.0, o);
+    p.set("material.softening", true, o);
+    p.set("material.eta_c", 0.02, o);
+  }
   p.set("scene.L", 0.12, o);
   p.set("scene.H", 0.06, o);
   p.set("scene.B", 0.04, o);
@@ -52,6 +63,30 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
   const double f1 = one.sim->bodies()[one.scene.trapdoor].fy;
   const double f2 = two.sim->bodies()[two.scene.trapdoor].fy;
   EXPECT_EQ(std::memcmp(&f1, &f2, sizeof f1), 0);
+}
+
+TEST(Determinism, PlasticSoilGivesIdenticalBitsOnOneAndThreeThreads) {
+  // Three threads on a two-core machine: blocks of unequal size whose boundaries move with the
+  // time each thread took, and plastic returns taken in chunks after the elastic trials.
+  Assembled one = assemble(box(1, true));
+  Assembled three = assemble(box(3, true));
+  for (Assembled* a : {&one, &three}) {
+    a->sim->bodies()[a->scene.trapdoor].vy = -0.05;
+    for (int s = 0; s < 400; ++s) a->sim->step();
+  }
+  const sph::Particles& p1 = one.sim->particles();
+  const sph::Particles& p3 = three.sim->particles();
+  const std::size_t acc = 4;  // eps_acc, the fifth state variable of Drucker-Prager
+  ASSERT_EQ(p1.state_names[acc], "ep_acc");
+  std::size_t plastic = 0;
+  for (std::size_t i = 0; i < p1.n_soil; ++i) plastic += p1.state[i * p1.n_state + acc] > 0.0 ? 1 : 0;
+  EXPECT_GT(plastic, p1.n_soil / 20) << "too few particles yielded to test the plastic path";
+  EXPECT_TRUE(same_bits(p1.x, p3.x));
+  EXPECT_TRUE(same_bits(p1.y, p3.y));
+  EXPECT_TRUE(same_bits(p1.vx, p3.vx));
+  EXPECT_TRUE(same_bits(p1.sxx, p3.sxx));
+  EXPECT_TRUE(same_bits(p1.sxy, p3.sxy));
+  EXPECT_TRUE(same_bits(p1.state, p3.state));
 }
 
 }  // namespace
