@@ -151,6 +151,12 @@ std::vector<ParamSpec> make_declarations() {
                    "a particle that has gone into a wall's dummy layers (a soil particle at rest is dx from "
                    "the first layer), such as the one at a lowered trapdoor's edge; 0 turns it off"));
   d.back().identity_when_set = true;
+  d.push_back(choice("numerics.integrator", {"paper", "symplectic"}, "paper",
+                     "time step: 'paper' advances velocity and stress together from the step's start "
+                     "(Eqs. A.3-A.6), which lets undamped elastic waves grow unless the artificial "
+                     "viscosity holds them back; 'symplectic' updates the stress first and the velocity "
+                     "from the new stress, which keeps them bounded and is stable at larger numerics.cfl"));
+  d.back().identity_when_set = true;
   d.push_back(integer("numerics.sort_every", 1, 1000000, 20,
                       "re-sort the particles by cell every this many steps (changes round-off only)"));
   d.push_back(real("numerics.skin", "h", closed(0), closed(2), 0.1,

@@ -279,17 +279,23 @@ class SoilSweep {
  public:
   SoilSweep(NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t n_soil)
       : nl_(nl), num_(num), f_(f), n_soil_(n_soil) {}
-  void rows(std::size_t first, std::size_t last) const {
-    if (num_.repulsion > 0.0) {
-      rows<true>(first, last);
-    } else {
-      rows<false>(first, last);
+  void rows(std::size_t first, std::size_t last, SweepPart part) const {
+    const bool repel = num_.repulsion > 0.0;
+    switch (part) {
+      case SweepPart::kAll:
+        return repel ? rows<SweepPart::kAll, true>(first, last) : rows<SweepPart::kAll, false>(first, last);
+      case SweepPart::kKinematics:
+        return rows<SweepPart::kKinematics, false>(first, last);
+      case SweepPart::kMomentum:
+        return repel ? rows<SweepPart::kMomentum, true>(first, last)
+                     : rows<SweepPart::kMomentum, false>(first, last);
     }
   }
  private:
-  /// kRepel adds the boundary particles' repulsion (Numerics::repulsion) to the momentum sums;
-  /// without it the sweep is the same code as before the repulsion existed.
-  template <bool kRepel>
+  /// kPart picks the sums (SweepPart); kRepel adds the boundary particles' repulsion
+  /// (Numerics::repulsion) to the momentum sums; without it the sweep is the same code as
+  /// before the repulsion existed.
+  template <SweepPart kPart, bool kRepel>
   void rows(std::size_t first, std::size_t last) const;
   NeighbourList& nl_;
   const Numerics& num_;
@@ -297,8 +303,10 @@ class SoilSweep {
   std::size_t n_soil_;
 };
 
-template <bool kRepel>
+template <SweepPart kPart, bool kRepel>
 void SoilSweep::rows(std::size_t first, std::size_t last) const {
+  constexpr bool kKinematics = kPart != SweepPart::kMomentum;
+  constexpr bool kMomentum = kPart != SweepPart::kKinematics;
   NeighbourList& nl = nl_;
   const Numerics& num = num_;
   StepFields& f = f_;
@@ -333,47 +341,64 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
       }
       V x, y, vx, vy, sxx, syy, sxy, inv_rho, sound, rho, vol, mass;
       gather(rec, j, 0, x, y, vx, vy);
-      gather(rec, j, 4, sxx, syy, sxy, inv_rho);
+      if constexpr (kMomentum) gather(rec, j, 4, sxx, syy, sxy, inv_rho);
       gather(rec, j, 8, sound, rho, vol, mass);
 
       const V rx = ri.x - x, ry = ri.y - y;  // x_i - x_j
       const V r2 = rx * rx + ry * ry;
-      const V half_q = root(r2) * half_inv_h;
-      const V t = 1.0 - half_q;
-      const Mask live = (half_q < 1.0) & (lane < static_cast<std::int64_t>(left));
-      const V fk = live ? scale * (t * t * t) : zero;  // skin pairs and spare lanes: 0
-      if (left >= kLanes) {
-        std::memcpy(factor + k, &fk, sizeof fk);
-      } else {
-        for (std::size_t l = 0; l < left; ++l) factor[k + l] = fk[l];
+      V fk;
+      if constexpr (kKinematics) {
+        const V half_q = root(r2) * half_inv_h;
+        const V t = 1.0 - half_q;
+        const Mask live = (half_q < 1.0) & (lane < static_cast<std::int64_t>(left));
+        fk = live ? scale * (t * t * t) : zero;  // skin pairs and spare lanes: 0
+        if (left >= kLanes) {
+          std::memcpy(factor + k, &fk, sizeof fk);
+        } else {
+          for (std::size_t l = 0; l < left; ++l) factor[k + l] = fk[l];
+        }
+      } else {  // the factors the kinematics pass stored, from these very positions
+        if (left >= kLanes) {
+          std::memcpy(&fk, factor + k, sizeof fk);
+        } else {
+          fk = zero;
+          for (std::size_t l = 0; l < left; ++l) fk[l] = factor[k + l];
+        }
       }
       // V_j grad_i W_ij and m_j grad_i W_ij, with grad_i W_ij = F (x_i - x_j).
-      const V vf = vol * fk, mf = mass * fk;
-      const V vgx = vf * rx, vgy = vf * ry, mgx = mf * rx, mgy = mf * ry;
-
-      // M = sum V_j (x_j - x_i) (x) grad_i W_ij, with x_j - x_i = -(x_i - x_j).
-      ma -= rx * vgx;
-      mb -= rx * vgy;
-      md -= ry * vgy;
+      const V mf = mass * fk;
+      const V mgx = mf * rx, mgy = mf * ry;
       const V dvx = vx - ri.vx, dvy = vy - ri.vy;  // v_j - v_i
-      ga += dvx * vgx;
-      gb += dvx * vgy;
-      gc += dvy * vgx;
-      gd += dvy * vgy;
-      da -= dvx * mgx;
-      db -= dvx * mgy;
-      dc -= dvy * mgx;
-      dd -= dvy * mgy;
 
-      // Momentum: [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij, Pi_ij (Eq. A.9)
-      // only where the pair approaches (v_ij . x_ij < 0), as a select rather than a branch.
-      const V vr = -(dvx * rx + dvy * ry);  // (v_i - v_j) . (x_i - x_j)
-      const V mu = h * vr / (r2 + eps2);
-      const V pi = vr < 0.0 ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho) : zero;
-      const V kk = ri.inv_rho * inv_rho;
-      const V pxx = kk * (ri.sxx + sxx) - pi, pyy = kk * (ri.syy + syy) - pi, pxy = kk * (ri.sxy + sxy);
-      ax += pxx * mgx + pxy * mgy;
-      ay += pxy * mgx + pyy * mgy;
+      if constexpr (kKinematics) {
+        const V vf = vol * fk;
+        const V vgx = vf * rx, vgy = vf * ry;
+        // M = sum V_j (x_j - x_i) (x) grad_i W_ij, with x_j - x_i = -(x_i - x_j).
+        ma -= rx * vgx;
+        mb -= rx * vgy;
+        md -= ry * vgy;
+        ga += dvx * vgx;
+        gb += dvx * vgy;
+        gc += dvy * vgx;
+        gd += dvy * vgy;
+        da -= dvx * mgx;
+        db -= dvx * mgy;
+        dc -= dvy * mgx;
+        dd -= dvy * mgy;
+      }
+
+      if constexpr (kMomentum) {
+        // Momentum: [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij, Pi_ij (Eq. A.9)
+        // only where the pair approaches (v_ij . x_ij < 0), as a select rather than a branch.
+        const V vr = -(dvx * rx + dvy * ry);  // (v_i - v_j) . (x_i - x_j)
+        const V mu = h * vr / (r2 + eps2);
+        const V pi =
+            vr < 0.0 ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho) : zero;
+        const V kk = ri.inv_rho * inv_rho;
+        const V pxx = kk * (ri.sxx + sxx) - pi, pyy = kk * (ri.syy + syy) - pi, pxy = kk * (ri.sxy + sxy);
+        ax += pxx * mgx + pxy * mgy;
+        ay += pxy * mgx + pyy * mgy;
+      }
       if constexpr (kRepel) {
         // D [(r0/r)^12 - (r0/r)^4] (x_i - x_b)/r^2 from each boundary particle b nearer than r0.
         Mask boundary;
@@ -388,6 +413,12 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
           ay += push * ry;
         }
       }
+    }
+    if constexpr (kPart == SweepPart::kMomentum) {
+      const V s = totals(ax, ay, zero, zero, zero, zero, zero, zero);
+      f.ax[i] = s[0] + num.gx - num.damping * ri.vx;
+      f.ay[i] = s[1] + num.gy - num.damping * ri.vy;
+      continue;
     }
     // The thirteen lane sums, eight and five at a time.
     const V s1 = totals(ma, mb, md, ga, gb, gc, gd, da), s2 = totals(db, dc, dd, ax, ay, zero, zero, zero);
@@ -404,8 +435,10 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
     f.wxy[i] = 0.5 * (vxy - vyx);
     // sum_j m_j v_ij . L^T grad W = sum_ab Dm_ab L_ba
     f.drho[i] = s1[7] * l.a + s2[0] * l.c + s2[1] * l.b + s2[2] * l.d;
-    f.ax[i] = s2[3] + num.gx - num.damping * ri.vx;
-    f.ay[i] = s2[4] + num.gy - num.damping * ri.vy;
+    if constexpr (kMomentum) {
+      f.ax[i] = s2[3] + num.gx - num.damping * ri.vx;
+      f.ay[i] = s2[4] + num.gy - num.damping * ri.vy;
+    }
   }
 }
 
@@ -415,12 +448,12 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
   const SoilSweep sweep(nl, num, f, p.n_soil);
   // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
   const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
-  parallel_rows(0, p.n_soil, num.threads, cost, [&](std::size_t i) { sweep.rows(i, i + 1); });
+  parallel_rows(0, p.n_soil, num.threads, cost, [&](std::size_t i) { sweep.rows(i, i + 1, SweepPart::kAll); });
 }
 
 void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
-               std::size_t last) {
-  SoilSweep(nl, num, f, p.n_soil).rows(first, last);
+               std::size_t last, SweepPart part) {
+  SoilSweep(nl, num, f, p.n_soil).rows(first, last, part);
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,

@@ -37,10 +37,17 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 /// positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the
 /// list; M is summed once for its two equal off-diagonal entries.
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
+/// Which of the soil sweep's sums a pass computes: all of them (the paper's step, one pass), or
+/// the kinematics and the momentum in two passes over the same positions (the symplectic step,
+/// Integrator::kSymplectic): kKinematics computes and stores the factors F(r) and fills d,
+/// omega and drho; kMomentum reads those factors back and fills a. Each part gives the same
+/// bits as kAll does for its outputs from the same records.
+enum class SweepPart { kAll, kKinematics, kMomentum };
+
 /// soil_rates for the soil rows [first, last) only, on the calling thread (`f` filled by
 /// particle_quantities and the boundary extrapolation).
 void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
-               std::size_t last);
+               std::size_t last, SweepPart part = SweepPart::kAll);
 
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy). It reads the

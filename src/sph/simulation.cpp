@@ -114,17 +114,39 @@ void Simulation::step() {
       ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
     });
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    // The boundary forces need nothing from the soil sweep, so they come before it, and the
-    // sweep and the integration then follow each other without a barrier.
-    ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
-    // Each thread sweeps its block of soil rows and then integrates the same particles: the
-    // integration of particle i needs only the rates of its own row, so no barrier comes
-    // between, and the blocks follow the time the two took together. The plastic particles,
-    // whose update costs several times an elastic one's, gather in the shear bands.
-    soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
-      ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last);
-      integrate(first, last);
-    });
+    if (numerics_.integrator == Integrator::kPaper) {
+      // The boundary forces need nothing from the soil sweep, so they come before it, and the
+      // sweep and the integration then follow each other without a barrier.
+      ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
+      // Each thread sweeps its block of soil rows and then integrates the same particles: the
+      // integration of particle i needs only the rates of its own row, so no barrier comes
+      // between, and the blocks follow the time the two took together. The plastic particles,
+      // whose update costs several times an elastic one's, gather in the shear bands.
+      soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
+        ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last);
+        integrate(first, last);
+      });
+    } else {
+      // The kinematics and the new stress, density and strain of each block's particles ...
+      soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
+        ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last, ops::SweepPart::kKinematics);
+        update_stress(first, last);
+      });
+      // ... go into the records, the boundary's stress is extrapolated from the new stress, and
+      // the momentum follows from it at the same positions.
+      soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
+        ops::particle_quantities(particles_, numerics_, fields_, first, last);
+      });
+      parallel_for(ns, n, numerics_.threads, [&](std::size_t b) {
+        ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
+      });
+      extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
+      ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
+      soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
+        ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last, ops::SweepPart::kMomentum);
+        kick_drift(first, last);
+      });
+    }
     move_bodies();
   }
   ++steps_;
@@ -132,6 +154,13 @@ void Simulation::step() {
 }
 
 void Simulation::integrate(std::size_t first, std::size_t last) {
+  // Eqs. A.3-A.6 in this order; each particle's updates read only its own values, so the two
+  // loops give the bits of one.
+  kick_drift(first, last);
+  update_stress(first, last);
+}
+
+void Simulation::kick_drift(std::size_t first, std::size_t last) {
   Particles& p = particles_;
   const StepFields& f = fields_;
   const double dt = numerics_.dt;
@@ -141,6 +170,14 @@ void Simulation::integrate(std::size_t first, std::size_t last) {
     p.vy[i] += f.ay[i] * dt;
     p.x[i] += p.vx[i] * dt;
     p.y[i] += p.vy[i] * dt;
+  }
+}
+
+void Simulation::update_stress(std::size_t first, std::size_t last) {
+  Particles& p = particles_;
+  const StepFields& f = fields_;
+  const double dt = numerics_.dt;
+  for (std::size_t i = first; i < last; ++i) {
     p.rho[i] += f.drho[i] * dt;  // Eq. A.5
     // Jaumann rotation of sigma_n (Eq. A.1, R = dt omega), in place.
     const double r = dt * f.wxy[i];

@@ -1,7 +1,8 @@
 #pragma once
 // One SPH simulation: particles, rigid boundary bodies, a material and the numerics, advanced
-// by symplectic Euler (Eqs. A.3-A.6 of Mullet, Segall & Favero Neto 2023). Everything a step
-// reads is passed in; nothing here knows about files, studies or terminals.
+// by an explicit step (Eqs. A.3-A.6 of Mullet, Segall & Favero Neto 2023, or its symplectic
+// variant: Integrator). Everything a step reads is passed in; nothing here knows about files,
+// studies or terminals.
 
 #include <array>
 #include <cstddef>
@@ -26,6 +27,21 @@ struct Body {
   double fx = 0.0, fy = 0.0;  ///< force the soil exerts on the body in the last step (N/m)
 };
 
+/// How a step advances velocity and stress (Appendix A of Mullet, Segall & Favero Neto 2023).
+enum class Integrator {
+  /// Eqs. A.3-A.6 as the paper writes them: every rate from the state at the step's start, in one
+  /// sweep over the neighbours. Position follows the new velocity (symplectic Euler in x and v),
+  /// but velocity and stress advance together from the old state, forward Euler between them: an
+  /// undamped elastic wave grows by (omega dt)^2 / 2 a step, which only the artificial viscosity
+  /// holds back, and not at every resolution (README, "The time integration").
+  kPaper,
+  /// The stress, density and strain first, from the velocity gradient at the step's start; then
+  /// the momentum from the new stress, and the new velocity moves the particle. Symplectic Euler
+  /// in velocity and stress too: an elastic wave neither grows nor decays for omega dt < 2. Two
+  /// sweeps over the same positions, the second reusing the first's kernel factors.
+  kSymplectic,
+};
+
 struct Numerics {
   double h = 0.0;           ///< smoothing length (m)
   double dt = 0.0;          ///< time step (s)
@@ -43,6 +59,7 @@ struct Numerics {
   /// and the boundary body the reaction. D (m^2/s^2) = 0 turns it off.
   double repulsion = 0.0;
   double repulsion_r0 = 0.0;  ///< its range (m)
+  Integrator integrator = Integrator::kPaper;
 };
 
 /// What the neighbour list was built from: it is rebuilt (and the particles re-sorted, when a
@@ -110,6 +127,8 @@ class Simulation {
   void sort_particles();
   void update_neighbours();
   void integrate(std::size_t first, std::size_t last);  ///< soil particles [first, last)
+  void kick_drift(std::size_t first, std::size_t last);  ///< velocity and position
+  void update_stress(std::size_t first, std::size_t last);  ///< density, stress, strain
   void move_bodies();
 
   Particles particles_;

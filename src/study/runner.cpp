@@ -40,6 +40,8 @@ sph::Numerics make_numerics(const ParamSet& params) {
   // stress of rho g H gives a particle across dx, at any scale of the scene.
   n.repulsion = params.real("numerics.wall_repulsion") * params.real("scene.g") * params.real("scene.H");
   n.repulsion_r0 = 0.75 * params.real("scene.dx");
+  n.integrator = params.text("numerics.integrator") == "symplectic" ? sph::Integrator::kSymplectic
+                                                                     : sph::Integrator::kPaper;
   return n;
 }
 
