@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 /// A tiny critical-state trapdoor box: geostatic, lowering with one snapshot, analysis.
-Study tiny_study(int threads = 1) {
+Study tiny_study(int threads = 1, const std::string& integrator = "paper") {
   Study s;
   s.name = "tiny";
   s.path = "(test)";
@@ -40,6 +40,7 @@ Study tiny_study(int threads = 1) {
   s.params.set("output.checkpoint_steps", std::int64_t{150}, o);
   s.params.set("output.checkpoints_kept", std::int64_t{1000}, o);
   s.params.set("numerics.threads", std::int64_t{threads}, o);
+  if (integrator != "paper") s.params.set("numerics.integrator", integrator, o);
   return s;
 }
 
@@ -153,8 +154,10 @@ TEST_F(ResumeTest, ACheckpointReadsBackBitForBit) {
   EXPECT_EQ(fresh.sim->steps(), a.sim->steps());
 }
 
-TEST_F(ResumeTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEveryStage) {
-  const Study s = tiny_study();
+class ResumeEveryStageTest : public ResumeTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(ResumeEveryStageTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEveryStage) {
+  const Study s = tiny_study(1, GetParam());
   const fs::path straight = dir_ / "straight";
   const RunResult whole = run(s, straight);
   const auto expected = testing::h5_results((straight / "results.h5").string());
@@ -192,15 +195,28 @@ TEST_F(ResumeTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEveryStage) {
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(Integrators, ResumeEveryStageTest, ::testing::Values("paper", "symplectic"));
+
 TEST_F(ResumeTest, TwoThreadsGiveTheSameBytesAsOne) {
-  const RunResult one = run(tiny_study(1), dir_ / "one");
-  const RunResult two = run(tiny_study(2), dir_ / "two");
-  expect_same_metrics(one, two, /*skip_threads=*/true);
-  auto a = testing::h5_results((dir_ / "one" / "results.h5").string());
-  auto b = testing::h5_results((dir_ / "two" / "results.h5").string());
-  a.erase("metrics/threads");
-  b.erase("metrics/threads");
-  EXPECT_EQ(a, b);
+  for (const char* integrator : {"paper", "symplectic"}) {
+    SCOPED_TRACE(integrator);
+    const fs::path d = dir_ / integrator;
+    const RunResult one = run(tiny_study(1, integrator), d / "one");
+    const RunResult two = run(tiny_study(2, integrator), d / "two");
+    expect_same_metrics(one, two, /*skip_threads=*/true);
+    auto a = testing::h5_results((d / "one" / "results.h5").string());
+    auto b = testing::h5_results((d / "two" / "results.h5").string());
+    a.erase("metrics/threads");
+    b.erase("metrics/threads");
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST_F(ResumeTest, TheIntegratorKeyReachesTheStep) {
+  // The key selects another step: the same run with it gives another load.
+  const RunResult paper = run(tiny_study(1, "paper"), dir_ / "paper");
+  const RunResult symplectic = run(tiny_study(1, "symplectic"), dir_ / "symplectic");
+  EXPECT_NE(paper.metrics.at("Fy_final"), symplectic.metrics.at("Fy_final"));
 }
 
 class ResumePointTest : public ResumeTest {
