@@ -1,17 +1,20 @@
 #!/usr/bin/python3
-"""The stability maps of workflows/stability_numerics.toml and workflows/stability_material.toml,
-drawn from the run catalogue alone (nothing is rerun):
+"""The stability maps of workflows/stability_numerics.toml, workflows/stability_symplectic.toml
+and workflows/stability_material.toml, drawn from the run catalogue alone (nothing is rerun):
 
     build/caldera run workflows/stability_numerics.toml --jobs 2
+    build/caldera run workflows/stability_symplectic.toml --jobs 2
     build/caldera run workflows/stability_material.toml --jobs 2
     /usr/bin/python3 analysis/stability_map.py caldera.db docs/figures analysis/results
 
 Each run is a cell. A run that is done is stable; for the numerical knobs its load curve F/F0
 is compared with the reference run's (the defaults: cfl 0.1, alpha 0.4, correction on), as the
-RMS difference over delta after the ramp, and a stable run more than 5 % of F0 away is marked
+RMS difference over delta after the ramp (for both steps' maps, against the paper's step at the
+defaults), and a stable run more than 5 % of F0 away is marked
 as off. A failed run shows the run-time check that stopped it, read from the error the
 catalogue holds. A run during which the soil pulled the trapdoor up (F < 0: the dummy-particle
-boundary carries tension, which no real interface does) is marked as such. Writes stability_numerics.png and stability_material.png into the figure
+boundary carries tension, which no real interface does) is marked as such. Writes
+stability_numerics.png, stability_symplectic.png and stability_material.png into the figure
 folder and the same maps as Markdown tables (.md) into the table folder, and prints the tables.
 """
 import bisect
@@ -163,11 +166,17 @@ def main():
     os.makedirs(fig_dir, exist_ok=True)
     os.makedirs(table_dir, exist_ok=True)
 
-    runs = load_runs(db, study_ids(db, "stability_numerics"))
-    if runs:
-        ref = next((r for r in runs.values() if r["status"] == "done" and r["params"].get("numerics.cfl") == 0.1
-                    and r["params"].get("numerics.alpha_visc") == 0.4
-                    and r["params"].get("numerics.kernel_correction") == 1), None)
+    # Both steps' maps measure against the paper's step at the defaults (cfl 0.1, alpha 0.4,
+    # correction on), so that the symplectic map's cells also say what changing the step costs.
+    ref = None
+    for study, step in (("stability_numerics", "the paper's step"), ("stability_symplectic", "the symplectic step")):
+        runs = load_runs(db, study_ids(db, study))
+        if not runs:
+            continue
+        if ref is None:
+            ref = next((r for r in runs.values() if r["status"] == "done" and r["params"].get("numerics.cfl") == 0.1
+                        and r["params"].get("numerics.alpha_visc") == 0.4
+                        and r["params"].get("numerics.kernel_correction") == 1), None)
 
         def cell(run):
             outcome, err = classify(run, ref)
@@ -176,8 +185,9 @@ def main():
         panels, xs, ys = grid(runs, "numerics.kernel_correction", "numerics.cfl", "numerics.alpha_visc")
         labels = {"x": "time step coefficient a (cfl)", "y": "artificial viscosity alpha",
                   "panel": lambda k: "kernel correction " + ("on" if k else "off")}
-        title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: RMS of (F - F_ref)/F0)"
-        render("stability_numerics", title, panels, xs, ys, labels, cell, fig_dir, table_dir)
+        title = (f"Stability, {step}: coarse critical-state box, trapdoor lowered 1 cm "
+                 "(cell: RMS of (F - F_ref)/F0)")
+        render(study, title, panels, xs, ys, labels, cell, fig_dir, table_dir)
 
     runs = load_runs(db, study_ids(db, "stability_material"))
     if runs:

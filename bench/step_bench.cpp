@@ -182,6 +182,26 @@ BENCHMARK(BM_CriticalStateLowering)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(400);
 
+/// The same lowered box advanced by the symplectic step (numerics.integrator = "symplectic"),
+/// at the same time step: its cost per step beside the paper's step above. It takes larger
+/// steps where stable, which this per-step figure leaves out (README, "The time integration").
+void BM_CriticalStateLoweringSymplectic(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  Lowered& l = lowered(threads, true);
+  caldera::sph::Simulation& sim = *l.a.sim;
+  sim.bodies()[l.trapdoor].vy = -l.study.params.real("stages.lowering.speed");
+  sim.numerics().integrator = caldera::sph::Integrator::kSymplectic;
+  time_steps(state, sim);
+  sim.numerics().integrator = caldera::sph::Integrator::kPaper;
+  sim.bodies()[l.trapdoor].vy = 0.0;
+}
+BENCHMARK(BM_CriticalStateLoweringSymplectic)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(400);
+
 void BM_MillionParticles(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const caldera::ParamSet params = elastic_box(4.0, 1.0, 0.002, threads);
