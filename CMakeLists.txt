@@ -9,8 +9,8 @@ endif()
 option(CALDERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CALDERA_BUILD_TESTS "Build the test suite" ON)
 option(CALDERA_BUILD_BENCH "Build the benchmarks" ON)
-# The soil sweep works on four neighbours at once; with -march=native they fill one AVX2 or
-# AVX-512 register instead of two SSE2 ones. The results are the same bits either way (the lane
+# The soil sweep works on eight neighbours at once; with -march=native they fill one AVX-512
+# register or two AVX2 ones instead of four SSE2 ones. The results are the same bits either way (the lane
 # count is fixed in the code and FMA contraction is off), but a native binary runs only on CPUs
 # with the build machine's instruction set: turn this off to build on a cluster's login node
 # for compute nodes of another generation.

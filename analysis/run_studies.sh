@@ -16,7 +16,7 @@ db=${1:-caldera.db}
 cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
-  for study in stability_numerics stability_material speed_accuracy_cs speed_accuracy_kilauea \
+  for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_scaling paper_kilauea paper_eq36; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
@@ -36,10 +36,12 @@ done
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
 /usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png > analysis/results/smoothing.txt
-# The 2.5 mm reference is good to delta = 0.9 cm (README, "The speed-accuracy chart").
-/usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_cs.png --window 0.009 --theta-at 0 \
+# F/F0 over the whole 2 cm; theta at delta = 1 cm, the paper's Fig. 4 displacement (README,
+# "The speed-accuracy chart"); theta at 0.5 cm beside it.
+/usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_cs.png --theta-at 1 \
   --table analysis/results/speed_accuracy_cs.md > /dev/null
-/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --table analysis/results/speed_accuracy_cs_2cm.md > /dev/null
+/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --theta-at 0 \
+  --table analysis/results/speed_accuracy_cs_05cm.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_kilauea.png speed_accuracy_kilauea \
   --table analysis/results/speed_accuracy_kilauea.md > /dev/null
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt

@@ -17,7 +17,9 @@ coefficient (the most common values). For every other done run:
 - the wall time (`wall_seconds`, one thread per run).
 
 A run is "within tolerance" when its F/F0 error is at most 2 % and its extent-fit theta error
-at most 1 degree (issue 7's criteria). The observed convergence order in dx is the slope of
+at most 1 degree (issue 7's criteria). A shortcut's run is also measured against the run at the
+base settings and the same dx (F/F0 and both theta fits): the error the shortcut adds on its
+own, apart from the resolution's. The observed convergence order in dx is the slope of
 log(F/F0 error) against log(dx) over the full-box runs at the base settings.
 Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3).
 """
@@ -54,7 +56,8 @@ KNOBS = [("scene.dx", "dx", length),
          ("scene.symmetry", "symmetry", str),
          ("material.E", "E", lambda v: scaled(v, [(1e3, "kPa"), (1e6, "MPa"), (1e9, "GPa")])),
          ("stages.lowering.speed", "speed", lambda v: scaled(v, [(1e-2, "cm/s"), (1.0, "m/s")])),
-         ("numerics.cfl", "CFL", lambda v: f"{float(v):g}")]
+         ("numerics.cfl", "CFL", lambda v: f"{float(v):g}"),
+         ("numerics.wall_repulsion", "repulsion", lambda v: f"{float(v):g}")]
 
 
 def param(run, key, default=None):
@@ -112,13 +115,29 @@ def main():
     theta_ref = ref["metrics"][prefix + "theta_extent"]
     theta20_ref = ref["metrics"][prefix + "theta"]
 
+    def curve_error(run, against):
+        """RMS over against's samples of the difference of the F/F0 curves (run's interpolated)."""
+        d, f = normalised_curve(run)
+        d_a, f_a = normalised_curve(against)
+        reach = min(d.max(), d_a.max(), args.window if args.window else math.inf)
+        mask = d_a <= reach
+        return float(np.sqrt(np.mean((np.interp(d_a[mask], d, f) - f_a[mask]) ** 2)))
+
+    # The run at the base settings of each dx: what a shortcut is measured against on its own.
+    base_at = {float(param(r, "scene.dx")): r for r in runs.values() if describe(r, base) == ""}
+
     rows = []
     for rid, run in runs.items():
-        d, f = normalised_curve(run)
-        reach = min(d.max(), d_ref.max(), args.window if args.window else math.inf)
-        mask = d_ref <= reach
-        err_f = float(np.sqrt(np.mean((np.interp(d_ref[mask], d, f) - f_ref[mask]) ** 2)))
+        err_f = curve_error(run, ref)
+        own = base_at.get(float(param(run, "scene.dx")))
+        if describe(run, base) == "" or own is None:
+            own_f = own_theta = own_theta20 = None
+        else:
+            own_f = curve_error(run, own)
+            own_theta = abs(run["metrics"][prefix + "theta_extent"] - own["metrics"][prefix + "theta_extent"])
+            own_theta20 = abs(run["metrics"][prefix + "theta"] - own["metrics"][prefix + "theta"])
         rows.append({
+            "own_f": own_f, "own_theta": own_theta, "own_theta20": own_theta20,
             "id": rid, "run": run, "dx": float(param(run, "scene.dx")), "change": describe(run, base),
             "wall": run["metrics"]["wall_seconds"], "err_f": err_f,
             "err_theta": abs(run["metrics"][prefix + "theta_extent"] - theta_ref),
@@ -170,16 +189,25 @@ def main():
              f"Reference: run {ref_id} (dx = {length(param(ref, 'scene.dx'))}, "
              f"{int(ref['metrics']['particles'])} particles, {ref['metrics']['wall_seconds']:.0f} s); "
              f"θ_ref = {theta_ref:.2f}° (extent fit), {theta20_ref:.2f}° (top-20 fit).", "",
+             "The last three columns measure a shortcut against the run at the base settings and the same dx: "
+             "the error the shortcut adds on its own.", "",
              "| run | dx | change from the reference settings | particles | steps | wall time (s) | "
-             "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° | "
+             "shortcut alone: F/F0 | Δθ extent (°) | Δθ top-20 (°) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def own(r):
+        if r["own_f"] is None:
+            return "— | — | —"
+        return f"{100 * r['own_f']:.2f} % | {r['own_theta']:.2f} | {r['own_theta20']:.2f}"
+
     for r in others:
         lines.append(f"| {r['id']} | {length(r['dx'])} | {r['change'] or '—'} | {int(r['particles'])} | "
                      f"{int(r['steps'])} | {r['wall']:.0f} | {100 * r['err_f']:.2f} % | {r['err_theta']:.2f} | "
-                     f"{r['err_theta20']:.2f} | {'yes' if r['ok'] else 'no'} |")
+                     f"{r['err_theta20']:.2f} | {'yes' if r['ok'] else 'no'} | {own(r)} |")
     for rid, r in failed.items():
         lines.append(f"| {rid} | {length(param(r, 'scene.dx'))} | {describe(r, base) or '—'} | | | | "
-                     f"failed: {r['error'][:90]} | | | no |")
+                     f"failed: {r['error'][:90]} | | | no | | | |")
     lines.append("")
     within = [r for r in others if r["ok"]]
     if within:

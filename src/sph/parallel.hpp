@@ -67,16 +67,24 @@ class AdaptiveBlocks {
  public:
   /// Calls body(first, last) once per thread, inside the caller's parallel region (every
   /// thread calls it), for its block [first, last) of [0, n); it ends in a barrier, after
-  /// which the boundaries are updated.
+  /// which the boundaries are updated from the time each thread took. Where a step has several
+  /// timed parts on the same blocks, all but the last pass `rebalance_after = false`: the
+  /// boundaries then follow the time of all of them together.
   template <class Body>
-  void run_ranges(std::size_t n, Body&& body) {
+  void run_ranges(std::size_t n, Body&& body, bool rebalance_after = true) {
     const std::size_t t = own_block(n);
     const double start = omp_get_wtime();
     body(bounds_[t], bounds_[t + 1]);
-    seconds_[t] = omp_get_wtime() - start;
+    pending_[t] += omp_get_wtime() - start;
 #pragma omp barrier
+    if (rebalance_after) {
 #pragma omp single
-    rebalance();
+      {
+        seconds_.swap(pending_);
+        std::fill(pending_.begin(), pending_.end(), 0.0);
+        rebalance();
+      }
+    }
   }
 
   /// As run_ranges, untimed and leaving the boundaries as they are: for work that should stay
@@ -103,6 +111,7 @@ class AdaptiveBlocks {
     bounds_.assign(nt + 1, 0);
     for (std::size_t k = 0; k <= nt; ++k) bounds_[k] = n * k / nt;
     seconds_.assign(nt, 0.0);
+    pending_.assign(nt, 0.0);
   }
 
   void rebalance() {
@@ -128,7 +137,7 @@ class AdaptiveBlocks {
   }
 
   std::vector<std::size_t> bounds_, next_;
-  std::vector<double> seconds_;
+  std::vector<double> seconds_, pending_;  ///< the last step's times; this step's so far
 };
 
 /// Runs fn once: inside a parallel region on one of its threads, the others waiting at the end.

@@ -128,17 +128,20 @@ void Simulation::step() {
       });
     } else {
       // The kinematics and the new stress, density and strain of each block's particles ...
-      soil_blocks_.run_ranges(ns, [&](std::size_t first, std::size_t last) {
-        ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last, ops::SweepPart::kKinematics);
-        update_stress(first, last);
-      });
+      soil_blocks_.run_ranges(
+          ns,
+          [&](std::size_t first, std::size_t last) {
+            ops::soil_rows(particles_, neighbours_, numerics_, fields_, first, last, ops::SweepPart::kKinematics);
+            update_stress(first, last);
+          },
+          /*rebalance_after=*/false);
       // ... go into the records, the boundary's stress is extrapolated from the new stress, and
-      // the momentum follows from it at the same positions.
+      // the momentum follows from it at the same positions. The blocks follow the time of both
+      // sweeps together.
+      // (The boundary particles' own quantities have not changed: their records need only the
+      // stress and velocity the extrapolation writes.)
       soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
         ops::particle_quantities(particles_, numerics_, fields_, first, last);
-      });
-      parallel_for(ns, n, numerics_.threads, [&](std::size_t b) {
-        ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
       });
       extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
       ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);

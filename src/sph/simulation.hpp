@@ -74,7 +74,8 @@ struct NeighbourState {
 
 /// What the soil sweep reads of one neighbour, packed so that a neighbour costs three aligned
 /// 32-byte loads rather than twelve scattered ones; filled once per step after the boundary
-/// particles' stress and velocity are extrapolated.
+/// particles' stress and velocity are extrapolated (and the soil's and the boundary's stress
+/// filled again before the symplectic step's momentum sweep).
 struct alignas(32) SweepRecord {
   double x, y, vx, vy;
   double sxx, syy, sxy, inv_rho;

@@ -1,4 +1,5 @@
-// The same input gives bitwise-identical particle state on one, two and three threads.
+// The same input gives bitwise-identical particle state on one, two and three threads, with
+// either time step (numerics.integrator).
 
 #include <gtest/gtest.h>
 
@@ -10,7 +11,7 @@
 namespace caldera {
 namespace {
 
-ParamSet box(int threads, bool plastic = false) {
+ParamSet box(int threads, bool plastic = false, const std::string& integrator = "paper") {
   ParamSet p;
   const ParamOrigin o{"test", 0};
   if (plastic) {
@@ -30,6 +31,7 @@ ParamSet box(int threads, bool plastic = false) {
   p.set("numerics.threads", std::int64_t{threads}, o);
   p.set("numerics.sort_every", std::int64_t{7}, o);
   p.set("numerics.beta_visc", 0.3, o);
+  if (integrator != "paper") p.set("numerics.integrator", integrator, o);
   return p;
 }
 
@@ -65,11 +67,11 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
   EXPECT_EQ(std::memcmp(&f1, &f2, sizeof f1), 0);
 }
 
-TEST(Determinism, PlasticSoilGivesIdenticalBitsOnOneAndThreeThreads) {
+void expect_plastic_soil_identical_on_one_and_three_threads(const std::string& integrator) {
   // Three threads on a two-core machine: blocks of unequal size whose boundaries move with the
   // time each thread took, and plastic returns taken in chunks after the elastic trials.
-  Assembled one = assemble(box(1, true));
-  Assembled three = assemble(box(3, true));
+  Assembled one = assemble(box(1, true, integrator));
+  Assembled three = assemble(box(3, true, integrator));
   for (Assembled* a : {&one, &three}) {
     a->sim->bodies()[a->scene.trapdoor].vy = -0.05;
     for (int s = 0; s < 400; ++s) a->sim->step();
@@ -87,6 +89,14 @@ TEST(Determinism, PlasticSoilGivesIdenticalBitsOnOneAndThreeThreads) {
   EXPECT_TRUE(same_bits(p1.sxx, p3.sxx));
   EXPECT_TRUE(same_bits(p1.sxy, p3.sxy));
   EXPECT_TRUE(same_bits(p1.state, p3.state));
+}
+
+TEST(Determinism, PlasticSoilGivesIdenticalBitsOnOneAndThreeThreads) {
+  expect_plastic_soil_identical_on_one_and_three_threads("paper");
+}
+
+TEST(Determinism, PlasticSoilGivesIdenticalBitsOnOneAndThreeThreadsWithTheSymplecticStep) {
+  expect_plastic_soil_identical_on_one_and_three_threads("symplectic");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -79,36 +80,52 @@ TEST(Integrator, TheSymplecticStepKeepsTheirEnergyBounded) {
   }
 }
 
-TEST(Integrator, TheTwoSweepPartsGiveTheBitsOfTheWholeSweep) {
-  // From the same records, the kinematics part gives the whole sweep's d, omega and drho, and
-  // the momentum part, reading back the factors the kinematics part stored, its accelerations.
+void expect_parts_give_the_whole_sweeps_bits(const sph::Numerics& num) {
+  // From the same records, the kinematics part gives the whole sweep's d, omega and drho and
+  // its factors, and the momentum part, reading those factors back, its accelerations.
   Assembled a = ringing_box("paper", 0.1);
   for (int s = 0; s < 20; ++s) a.sim->step();  // stressed, moving soil
-  sph::Simulation& sim = *a.sim;
+  const sph::Simulation& sim = *a.sim;
   const sph::Particles& p = sim.particles();
-  sph::NeighbourList nl = sim.neighbours();
-  sph::StepFields whole = sim.fields(), parts = sim.fields();
   const std::size_t ns = p.n_soil;
-  sph::ops::soil_rows(p, nl, sim.numerics(), whole, 0, ns, sph::ops::SweepPart::kAll);
-  sph::NeighbourList nl2 = sim.neighbours();
-  std::fill(nl2.factor.begin(), nl2.factor.end(), 0.0);
-  sph::ops::soil_rows(p, nl2, sim.numerics(), parts, 0, ns, sph::ops::SweepPart::kKinematics);
-  std::fill(parts.ax.begin(), parts.ax.end(), 0.0);
-  sph::ops::soil_rows(p, nl2, sim.numerics(), parts, 0, ns, sph::ops::SweepPart::kMomentum);
+  sph::NeighbourList nl = sim.neighbours(), nl2 = sim.neighbours();
+  sph::StepFields whole = sim.fields(), parts = sim.fields();
+  sph::ops::soil_rows(p, nl, num, whole, 0, ns, sph::ops::SweepPart::kAll);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::fill(nl2.factor.begin(), nl2.factor.end(), nan);
+  for (auto* v : {&parts.dxx, &parts.dyy, &parts.dxy, &parts.wxy, &parts.drho, &parts.ax, &parts.ay})
+    std::fill(v->begin(), v->end(), nan);
+  sph::ops::soil_rows(p, nl2, num, parts, 0, ns, sph::ops::SweepPart::kKinematics);
+  EXPECT_TRUE(std::isnan(parts.ax[0])) << "the kinematics part wrote the momentum";
+  sph::ops::soil_rows(p, nl2, num, parts, 0, ns, sph::ops::SweepPart::kMomentum);
   double moving = 0.0;
   for (std::size_t i = 0; i < ns; ++i) moving = std::max(moving, std::abs(whole.ax[i]));
   ASSERT_GT(moving, 0.0);
-  const auto same = [&](const std::vector<double>& x, const std::vector<double>& y) {
-    return std::memcmp(x.data(), y.data(), ns * sizeof(double)) == 0;
+  const auto same = [](const std::vector<double>& x, const std::vector<double>& y, std::size_t n) {
+    return std::memcmp(x.data(), y.data(), n * sizeof(double)) == 0;
   };
-  EXPECT_TRUE(same(whole.dxx, parts.dxx));
-  EXPECT_TRUE(same(whole.dyy, parts.dyy));
-  EXPECT_TRUE(same(whole.dxy, parts.dxy));
-  EXPECT_TRUE(same(whole.wxy, parts.wxy));
-  EXPECT_TRUE(same(whole.drho, parts.drho));
-  EXPECT_TRUE(same(whole.ax, parts.ax));
-  EXPECT_TRUE(same(whole.ay, parts.ay));
-  EXPECT_TRUE(same(nl.factor, nl2.factor));
+  EXPECT_TRUE(same(whole.dxx, parts.dxx, ns));
+  EXPECT_TRUE(same(whole.dyy, parts.dyy, ns));
+  EXPECT_TRUE(same(whole.dxy, parts.dxy, ns));
+  EXPECT_TRUE(same(whole.wxy, parts.wxy, ns));
+  EXPECT_TRUE(same(whole.drho, parts.drho, ns));
+  EXPECT_TRUE(same(whole.ax, parts.ax, ns));
+  EXPECT_TRUE(same(whole.ay, parts.ay, ns));
+  EXPECT_TRUE(same(nl.factor, nl2.factor, nl.offset[ns]));  // every soil row's pairs
+}
+
+TEST(Integrator, TheTwoSweepPartsGiveTheBitsOfTheWholeSweep) {
+  Assembled a = ringing_box("paper", 0.1);
+  expect_parts_give_the_whole_sweeps_bits(a.sim->numerics());
+}
+
+TEST(Integrator, TheTwoSweepPartsGiveTheBitsOfTheWholeSweepWithTheWallsRepulsion) {
+  // A range past dx, so that the bottom row, dx from the first dummy layer, is repelled.
+  Assembled a = ringing_box("paper", 0.1);
+  sph::Numerics num = a.sim->numerics();
+  num.repulsion = 5.0;
+  num.repulsion_r0 = 0.005;
+  expect_parts_give_the_whole_sweeps_bits(num);
 }
 
 }  // namespace
