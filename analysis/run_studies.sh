@@ -36,14 +36,17 @@ done
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
 /usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png > analysis/results/smoothing.txt
-# F/F0 over the whole 2 cm; theta at delta = 1 cm, the paper's Fig. 4 displacement (README,
-# "The speed-accuracy chart"); theta at 0.5 cm beside it.
+# F/F0 over every displacement; theta at delta/H = 0.05 in both charts (1 cm in the sandbox, the
+# paper's Fig. 4 displacement, and 50 m at Kilauea), and at the final displacement beside it
+# (README, "The speed-accuracy chart").
 /usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_cs.png --theta-at 1 \
   --table analysis/results/speed_accuracy_cs.md > /dev/null
-/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null --theta-at 0 \
-  --table analysis/results/speed_accuracy_cs_05cm.md > /dev/null
+/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null \
+  --table analysis/results/speed_accuracy_cs_final.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" docs/figures/speed_accuracy_kilauea.png speed_accuracy_kilauea \
-  --table analysis/results/speed_accuracy_kilauea.md > /dev/null
+  --theta-at 0 --table analysis/results/speed_accuracy_kilauea.md > /dev/null
+/usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null speed_accuracy_kilauea \
+  --table analysis/results/speed_accuracy_kilauea_final.md > /dev/null
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
 # Every Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot each wrote.
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt

@@ -16,8 +16,9 @@ coefficient (the most common values). For every other done run:
   (`theta_extent`, the measure the chart uses) and the top-20 fit (`theta`);
 - the wall time (`wall_seconds`, one thread per run).
 
-A run is "within tolerance" when its F/F0 error is at most 2 % and its extent-fit theta error
-at most 1 degree (issue 7's criteria). A shortcut's run is also measured against the run at the
+A run is "within tolerance" when its F/F0 error is at most 2 % and both theta fits are within
+1 degree (issue 7's criteria; both fits, since either alone can land within 1 degree by chance:
+the extent fit's value moves by degrees between neighbouring resolutions). A shortcut's run is also measured against the run at the
 base settings and the same dx (F/F0 and both theta fits): the error the shortcut adds on its
 own, apart from the resolution's. The observed convergence order in dx is the slope of
 log(F/F0 error) against log(dx) over the full-box runs at the base settings.
@@ -147,7 +148,7 @@ def main():
     rows.sort(key=lambda r: r["wall"])
     others = [r for r in rows if r["id"] != ref_id]
     for r in others:
-        r["ok"] = r["err_f"] <= 0.02 and r["err_theta"] <= 1.0
+        r["ok"] = r["err_f"] <= 0.02 and r["err_theta"] <= 1.0 and r["err_theta20"] <= 1.0
 
     # Convergence in dx at the base settings.
     series = sorted((r for r in others if r["change"] == ""), key=lambda r: r["dx"])
@@ -177,14 +178,14 @@ def main():
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7, loc="best")
-    fig.suptitle(f"{args.study}: error against cost (green: within 2 % of F/F0 and 1° of θ)")
+    fig.suptitle(f"{args.study}: error against cost (green: within 2 % of F/F0 and 1° of both θ fits)")
     fig.tight_layout()
     fig.savefig(args.out, dpi=130)
     plt.close(fig)
 
-    where = "the final displacement" if args.theta_at is None else \
-        f"delta = {ref['metrics'].get(prefix + 'delta', float('nan')) * 100:g} cm"
-    window = f"delta <= {args.window * 100:g} cm" if args.window else "every displacement both reach"
+    at = float(f"{ref['metrics'].get(prefix + 'delta', float('nan')):.3g}")
+    where = "the final displacement" if args.theta_at is None else f"delta = {length(at)}"
+    window = f"delta <= {length(args.window)}" if args.window else "every displacement both reach"
     lines = [f"F/F0 compared over {window}; theta at {where}.", "",
              f"Reference: run {ref_id} (dx = {length(param(ref, 'scene.dx'))}, "
              f"{int(ref['metrics']['particles'])} particles, {ref['metrics']['wall_seconds']:.0f} s); "
@@ -192,7 +193,7 @@ def main():
              "The last three columns measure a shortcut against the run at the base settings and the same dx: "
              "the error the shortcut adds on its own.", "",
              "| run | dx | change from the reference settings | particles | steps | wall time (s) | "
-             "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° | "
+             "F/F0 RMS error | Δθ extent (°) | Δθ top-20 (°) | within 2 % and 1° (both fits) | "
              "shortcut alone: F/F0 | Δθ extent (°) | Δθ top-20 (°) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
