@@ -135,11 +135,9 @@ void Simulation::step() {
             update_stress(first, last);
           },
           /*rebalance_after=*/false);
-      // ... go into the records, the boundary's stress is extrapolated from the new stress, and
-      // the momentum follows from it at the same positions. The blocks follow the time of both
-      // sweeps together.
-      // (The boundary particles' own quantities have not changed: their records need only the
-      // stress and velocity the extrapolation writes.)
+      // ... go into the soil's records (the boundary particles' own quantities have not
+      // changed), the boundary's stress is extrapolated from the new stress, and the momentum
+      // follows from it at the same positions. The blocks follow both sweeps' time together.
       soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
         ops::particle_quantities(particles_, numerics_, fields_, first, last);
       });
