@@ -60,8 +60,12 @@ def main():
     ap.add_argument("out")
     ap.add_argument("study", nargs="?", default="paper_critical_state_box")
     ap.add_argument("--band", type=int, default=5, help="lattice rows per colour band")
+    ap.add_argument("--symmetry", choices=("full", "half"),
+                    help="only the study's runs with this scene.symmetry (paper_half_box has one of each)")
     args = ap.parse_args()
     runs = done_runs(args.catalog, args.study)
+    if args.symmetry:
+        runs = {k: r for k, r in runs.items() if r["params"].get("scene.symmetry", "full") == args.symmetry}
     if len(runs) != 1:
         sys.exit(f"{args.catalog}: study {args.study} has {len(runs)} done runs; this figure needs exactly one")
     rid = next(iter(runs))

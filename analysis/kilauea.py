@@ -24,23 +24,26 @@ from catalogue import load_runs, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
-def draw_strain_panels(db, runs, order, out, suptitle, describe):
-    """One panel per run id of `order`: the accumulated shear strain of its last snapshot, titled
-    with describe(run) and that snapshot's theta (a done run's final theta); returns, per run,
+def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None):
+    """One panel per run id of `order`: the accumulated shear strain of its last snapshot (or of
+    snapshot number `snapshot`, counted from 0, where the run wrote it), titled with describe(run)
+    and that snapshot's theta (at the last one, a done run's final theta); returns, per run,
     (delta of the snapshot, theta top-20, theta extent)."""
     fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
     panels, found = [], {}
     for ax, rid in zip(axes[:, 0], order):
         r = runs[rid]
         with h5py.File(results_file(db, rid), "r") as f:
-            g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
+            keys = sorted(f["snapshots"].keys())
+            last = snapshot is None or snapshot >= len(keys) - 1
+            g = f["snapshots"][keys[-1] if last else keys[snapshot]]
             soil = np.asarray(g["kind"]) == 0
             x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
             delta = float(g.attrs["delta"])
             theta = float(g.attrs["theta"]) if "theta" in g.attrs else float("nan")
             theta_extent = float(g.attrs["theta_extent"]) if "theta_extent" in g.attrs else float("nan")
             dx = float(f["parameters"].attrs["scene.dx"])
-        if r["status"] == "done":  # the final state's theta, of the same particles
+        if r["status"] == "done" and last:  # the final state's theta, of the same particles
             theta, theta_extent = r["metrics"]["theta"], r["metrics"]["theta_extent"]
         sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99)), linewidths=0)
         ax.set_aspect("equal")
@@ -49,7 +52,7 @@ def draw_strain_panels(db, runs, order, out, suptitle, describe):
         fig.colorbar(sc, ax=ax, label="shear strain", shrink=0.85)
         title = (f"{describe(r)}, δ = {delta:g} m: θ = {theta:.1f}° (top-20 fit), "
                  f"{theta_extent:.1f}° (25 % extent fit)")
-        if r["status"] != "done":
+        if r["status"] != "done" and last:
             title += f"\nfailed later: {r['error'][:110]}"
         ax.set_title(title, fontsize=8)
         panels.append((ax, sc, dx))
@@ -70,6 +73,8 @@ def main():
     ap.add_argument("study", nargs="?", default="paper_kilauea")
     ap.add_argument("--include-failed", action="store_true",
                     help="also draw failed runs, at the last snapshot they wrote, with the reason they stopped")
+    ap.add_argument("--snapshot", type=int, default=None,
+                    help="draw snapshot number K (from 0; output.snapshots in order) instead of the last")
     args = ap.parse_args()
     runs = load_runs(args.catalog, study_ids(args.catalog, args.study))
     runs = {k: r for k, r in runs.items() if r["status"] == "done" or (args.include_failed and r["status"] == "failed")}
@@ -83,7 +88,7 @@ def main():
         return f"{kind}, ψ0 = {float(p['material.psi0']):g}°"
 
     found = draw_strain_panels(args.catalog, runs, order, args.out, f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)",
-                               describe)
+                               describe, args.snapshot)
     for rid in order:
         r = runs[rid]
         delta, theta, theta_extent = found[rid]

@@ -35,6 +35,8 @@ done
 /usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png paper_theta_psi > analysis/results/theta_psi_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
+/usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields_symplectic.png paper_half_box --symmetry full \
+  > analysis/results/critical_state_fields_symplectic.txt
 /usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png > analysis/results/smoothing.txt
 # F/F0 over every displacement; theta at delta/H = 0.05 in both charts (1 cm in the sandbox, the
 # paper's Fig. 4 displacement, and 50 m at Kilauea), and at the final displacement beside it
@@ -48,7 +50,10 @@ done
 /usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null speed_accuracy_kilauea \
   --table analysis/results/speed_accuracy_kilauea_final.md > /dev/null
 /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
-# Every Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot each wrote.
+# The psi = 30 Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot it
+# wrote. The second figure is every run at 200 m, its second snapshot.
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
+/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_200m.png --include-failed --snapshot 1 \
+  > analysis/results/kilauea_200m.txt
 /usr/bin/python3 analysis/eq36.py "$db" docs/figures/eq36.png > analysis/results/eq36.md
 ls docs/figures analysis/results

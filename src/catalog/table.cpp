@@ -223,10 +223,22 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
            : std::holds_alternative<std::int64_t>(x) ? static_cast<double>(std::get<std::int64_t>(x))
                                                      : NAN;
   };
+  // Numbers by value, before text (and before a run that lacks the parameter), text by text.
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     for (std::size_t c = 0; c < n_rows; ++c) {
-      const double x = key(runs.rows[a][first + c]), y = key(runs.rows[b][first + c]);
-      if (x != y) return x < y;
+      const Value& va = runs.rows[a][first + c];
+      const Value& vb = runs.rows[b][first + c];
+      const bool missing_a = std::holds_alternative<std::monostate>(va);
+      const bool missing_b = std::holds_alternative<std::monostate>(vb);
+      if (missing_a != missing_b) return missing_b;
+      const double x = key(va), y = key(vb);
+      if (std::isnan(x) != std::isnan(y)) return !std::isnan(x);
+      if (!std::isnan(x)) {
+        if (x != y) return x < y;
+        continue;
+      }
+      const std::string sa = display(va), sb = display(vb);
+      if (sa != sb) return sa < sb;
     }
     return display(runs.rows[a][0]) < display(runs.rows[b][0]);
   });

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +26,7 @@
 #include "cli/progress.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "study/estimate.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
 #include "study/runner.hpp"
@@ -454,6 +456,13 @@ int resume_command(RunArgs args, const std::string& id, char** argv) {
   return run_command(args, argv);
 }
 
+/// Four significant digits: what an error estimate deserves.
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 int show_command(const std::string& catalog, const std::string& id) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   const std::string full = resolve_run(c, catalog, id);
@@ -484,6 +493,59 @@ int show_command(const std::string& catalog, const std::string& id) {
     std::printf(", delta %.6g to %.6g m, F_y %.6g to %.6g N/m", l.real(1), l.real(2), l.real(3), l.real(4));
   }
   std::printf("\n");
+  if (const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, full)) {
+    std::printf("\ndx error estimate (study/estimate.hpp): series in scene.dx");
+    for (const caldera::SeriesRun& s : e->series) std::printf(" %.6g", s.dx);
+    std::printf(" m, the finest's partner %.6g m\n", e->series[e->partner].dx);
+    std::printf("  %-34s %-12s %-12s %s\n", "measure", "estimate", "vs finest", "finest's error");
+    const auto line = [](const std::string& what, const caldera::MeasureEstimate& m) {
+      std::printf("  %-34s %-12s %-12s %s\n", what.c_str(), format_number(m.error()).c_str(),
+                  format_number(m.vs_finest).c_str(), format_number(m.finest_error).c_str());
+    };
+    line("F/F0 curve (RMS over delta)", e->load);
+    for (const auto& [name, m] : e->thetas) line(name + " (degrees)", m);
+  }
+  return 0;
+}
+
+/// `caldera estimate [EXPR]`: each selected done run's dx error estimate (study/estimate.hpp),
+/// for the F/F0 curve and the theta metrics named in `thetas`.
+int estimate_command(const std::string& catalog, const std::string& expr, const std::string& thetas,
+                     const std::string& format) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::cli::sync_quietly(c);
+  const std::vector<std::string> names = split_list(thetas);
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, declared_keys());
+  caldera::catalog::Table t;
+  t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
+  for (const std::string& n : names) t.header.push_back(n + "_error");
+  const auto number = [](double v) -> caldera::catalog::Value {
+    if (std::isnan(v)) return {};
+    return std::stod(format_number(v));
+  };
+  for (const auto& row : selected.rows) {
+    const std::string id = std::get<std::string>(row[0]);
+    if (std::get<std::string>(row[2]) != "done") continue;
+    std::vector<caldera::catalog::Value> out = {id, row[1], row[3]};
+    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, id);
+    if (!e) {
+      out.emplace_back(std::string("none"));
+      out.resize(t.header.size());
+      t.rows.push_back(std::move(out));
+      continue;
+    }
+    std::string dxs;
+    for (const caldera::SeriesRun& s : e->series) dxs += (dxs.empty() ? "" : " ") + format_number(s.dx);
+    out.insert(out.end(), {dxs, e->series[e->partner].dx, number(e->load.error()), number(e->load.vs_finest)});
+    for (const std::string& n : names) {
+      caldera::catalog::Value v;
+      for (const auto& [name, m] : e->thetas)
+        if (name == n) v = number(m.error());
+      out.push_back(v);
+    }
+    t.rows.push_back(std::move(out));
+  }
+  std::cout << caldera::catalog::format_table(t, format);
   return 0;
 }
 
@@ -522,6 +584,17 @@ int main(int argc, char** argv) {
   std::string show_id;
   show->add_option("run", show_id, "The run's id (or an unambiguous prefix)")->required();
   show->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
+  CLI::App* estimate = app.add_subcommand(
+      "estimate", "Each done run's dx error estimate, from the runs the same but for scene.dx");
+  std::string estimate_expr, estimate_format = "table", estimate_thetas = "theta,theta_extent";
+  estimate->add_option("expr", estimate_expr, "Which runs, as for query (empty: every done run)");
+  estimate->add_option("--thetas", estimate_thetas,
+                       "The theta metrics to estimate besides F/F0 (comma-separated; default theta,theta_extent; "
+                       "e.g. snapshot_1.theta)");
+  estimate->add_option("--format", estimate_format, "table, csv, json or markdown")
+      ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
+  estimate->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
 
   CLI::App* run = app.add_subcommand("run", "Run a study's stages and print its metrics");
   RunArgs args;
@@ -606,6 +679,7 @@ int main(int argc, char** argv) {
     if (*task) return caldera::cli::task_command(task_dirs);
     if (*sync) return caldera::cli::sync_command(catalog_path, sync_study);
     if (*show) return show_command(catalog_path, show_id);
+    if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_thetas, estimate_format);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
       caldera::catalog::Catalog c = open_catalog(catalog_path);

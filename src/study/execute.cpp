@@ -51,28 +51,30 @@ catalog::Provenance build_provenance() {
   return p;
 }
 
+catalog::ParameterRow parameter_row(const std::string& key, const ParamValue& value) {
+  catalog::ParameterRow r{key, {}, ""};
+  if (const auto* d = std::get_if<double>(&value)) {
+    r.value = *d;
+    r.kind = "real";
+  } else if (const auto* i = std::get_if<std::int64_t>(&value)) {
+    r.value = *i;
+    r.kind = "integer";
+  } else if (const auto* b = std::get_if<bool>(&value)) {
+    r.value = std::int64_t{*b};
+    r.kind = "boolean";
+  } else if (const auto* s = std::get_if<std::string>(&value)) {
+    r.value = *s;
+    r.kind = "text";
+  } else {
+    r.value = format_value(value);
+    r.kind = "list";
+  }
+  return r;
+}
+
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params) {
   std::vector<catalog::ParameterRow> rows;
-  for (const auto& [key, value] : params.resolved()) {
-    catalog::ParameterRow r{key, {}, ""};
-    if (const auto* d = std::get_if<double>(&value)) {
-      r.value = *d;
-      r.kind = "real";
-    } else if (const auto* i = std::get_if<std::int64_t>(&value)) {
-      r.value = *i;
-      r.kind = "integer";
-    } else if (const auto* b = std::get_if<bool>(&value)) {
-      r.value = std::int64_t{*b};
-      r.kind = "boolean";
-    } else if (const auto* s = std::get_if<std::string>(&value)) {
-      r.value = *s;
-      r.kind = "text";
-    } else {
-      r.value = format_value(value);
-      r.kind = "list";
-    }
-    rows.push_back(std::move(r));
-  }
+  for (const auto& [key, value] : params.resolved()) rows.push_back(parameter_row(key, value));
   return rows;
 }
 

@@ -18,6 +18,9 @@ namespace caldera {
 /// Where this build came from: git commit and dirty flag, build type, compiler, libraries.
 catalog::Provenance build_provenance();
 
+/// The typed catalogue row of one parameter's value (a boolean as 0 or 1, a list as its TOML).
+catalog::ParameterRow parameter_row(const std::string& key, const ParamValue& value);
+
 /// The typed catalogue rows of a run's resolved parameters.
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params);
 

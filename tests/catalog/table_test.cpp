@@ -81,6 +81,36 @@ compare = "theta"
   fs::remove_all(dir);
 }
 
+TEST(TableSpec, RowsSortByTextParametersToo) {
+  // Numbers by value, text by text, and a run that lacks the parameter last.
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_text_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    const std::vector<std::pair<std::string, std::vector<ParameterRow>>> runs = {
+        {"a", {{"scene.symmetry", std::string("half"), "text"}, {"numerics.integrator", std::string("paper"), "text"}}},
+        {"b", {{"scene.symmetry", std::string("full"), "text"}}},
+        {"c", {{"scene.symmetry", std::string("full"), "text"}, {"numerics.integrator", std::string("symplectic"), "text"}}},
+        {"d", {{"scene.symmetry", std::string("half"), "text"}, {"numerics.integrator", std::string("symplectic"), "text"}}},
+    };
+    for (const auto& [id, params] : runs) {
+      c.add_run({id, "s", "s.toml", "runs/" + id, params});
+      Provenance me;
+      me.pid = getpid();
+      c.claim(id, me, 60);
+      c.finish(id, "", {{"F0", 1.0, "N/m"}}, {});
+    }
+  }
+  std::ofstream(dir / "spec.toml") << "[table]\ntitle = \"t\"\nrows = [\"numerics.integrator\", \"scene.symmetry\"]\n"
+                                      "columns = [\"F0\"]\n";
+  Catalog c((dir / "c.db").string());
+  EXPECT_EQ(render_table(c.db(), load_table_spec((dir / "spec.toml").string()), "csv", {}),
+            "numerics.integrator,scene.symmetry,F0,run\npaper,half,1,a\nsymplectic,full,1,c\nsymplectic,half,1,d\n"
+            ",full,1,b\n");
+  fs::remove_all(dir);
+}
+
 TEST(TableSpec, BadSpecsAreRefused) {
   const fs::path path = fs::path(::testing::TempDir()) / "caldera_bad_spec.toml";
   std::ofstream(path) << "[table]\ncolumns = [\"theta\"]\n";

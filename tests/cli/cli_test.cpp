@@ -446,6 +446,43 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
   }
 };
 
+TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeries) {
+  // The small box lowered 1.5 mm at dx = 2.5 and 5 mm: a series of two, so the finest run's error
+  // is its difference to the other (the partner at twice its dx) and the coarser one's twice that.
+  write(std::string(testing::kLowering) + "[sweep]\nscene.dx = [0.0025, 0.005]\n");
+  const Outcome r = run({"run", path_, "--no-progress", "--set", "stages.lowering.delta_max=0.0015", "--set",
+                         "output.snapshots=[0.001]"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Outcome e = run({"estimate", "study = lowering", "--format", "csv"});
+  ASSERT_EQ(e.status, 0) << e.err;
+  std::istringstream lines(e.out);
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "id,study,dx,series_dx,partner_dx,F_error,F_vs_finest,theta_error,theta_extent_error");
+  std::map<std::string, std::vector<std::string>> by_dx;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 7u) << line;
+    by_dx[cells[2]] = cells;
+  }
+  ASSERT_EQ(by_dx.size(), 2u) << e.out;
+  const auto& fine = by_dx.at("0.0025");
+  const auto& coarse = by_dx.at("0.005");
+  EXPECT_EQ(fine[3], "0.0025 0.005");
+  EXPECT_EQ(fine[4], "0.005");
+  EXPECT_EQ(std::stod(fine[6]), 0.0);
+  const double d = std::stod(fine[5]);
+  EXPECT_GT(d, 0.0);
+  EXPECT_NEAR(std::stod(coarse[6]), d, 1e-3 * d);       // vs finest: the same difference
+  EXPECT_NEAR(std::stod(coarse[5]), 2.0 * d, 2e-3 * d);  // plus the finest's error
+  const Outcome s = run({"show", fine[0]});
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.find("dx error estimate"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("F/F0 curve (RMS over delta)"), std::string::npos) << s.out;
+}
+
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {
   write_sweep();
   const std::vector<std::string> tags = {"p0", "p1", "p2", "p3"};

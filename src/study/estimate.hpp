@@ -1,0 +1,71 @@
+#pragma once
+// A run's own estimate of its discretisation error, from the catalogue. The done runs that are
+// the same physics but for scene.dx form the run's resolution series. Each run's error is
+// bounded by the triangle inequality as
+//
+//   e_k = |X_k - X_1| + |X_1 - X_p| / (dx_p / dx_1 - 1)
+//
+// for a measure X (the F/F0 curve, as an RMS over delta, or a theta): its measured difference
+// from the series' finest run 1, plus that run's own error by Richardson's extrapolation with
+// order 1 against a partner p, the run whose dx is nearest to twice the finest's.
+//
+// Why order 1 and not the order the runs would give: in the speed-accuracy charts the F/F0
+// curves of two neighbouring resolutions differ by about 1 % however close they are (2 against
+// 2.5 mm: 0.63 %; 4 against 5 mm: 1.24 %), so an order fitted to the runs of a series is ruled
+// by that floor and comes out near zero, which would make every estimate many times the
+// measured differences. The charts' regression against their finest run gives 1.24-1.36;
+// order 1 overestimates the error of a method converging that fast, and the partner at 2 dx
+// keeps the extrapolation's factor near 1. README, "The speed-accuracy chart".
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "catalog/catalog.hpp"
+
+namespace caldera {
+
+/// One done run of a resolution series.
+struct SeriesRun {
+  std::string id;
+  double dx = 0.0;
+  std::vector<double> delta, load;  ///< the load curve, load = F_y / F0
+  /// The run's theta metrics: theta, theta_extent and their snapshot_k. forms.
+  std::vector<std::pair<std::string, double>> thetas;
+};
+
+/// The estimate for one measure of one run.
+struct MeasureEstimate {
+  double vs_finest = 0.0;     ///< |X_k - X_1| (0 for the finest run)
+  double finest_error = 0.0;  ///< |X_1 - X_p| / (dx_p / dx_1 - 1)
+  double error() const { return vs_finest + finest_error; }
+};
+
+/// The RMS over the finer run's samples (up to the smaller of the two runs' largest delta) of
+/// the difference between the coarser run's F/F0, interpolated linearly, and the finer's. The
+/// speed-accuracy chart's F/F0 error (analysis/speed_accuracy.py), the same arithmetic.
+double curve_difference(const SeriesRun& fine, const SeriesRun& coarse);
+
+/// A run's resolution series and its estimates.
+struct DxEstimate {
+  std::string id;
+  double dx = 0.0;
+  std::vector<SeriesRun> series;  ///< done runs, finest first, this run among them
+  std::size_t partner = 1;        ///< the series' index of the finest run's partner
+  MeasureEstimate load;           ///< the F/F0 curve (RMS over delta)
+  /// Each theta metric of the run that the finest run and the partner have too, in degrees.
+  std::vector<std::pair<std::string, MeasureEstimate>> thetas;
+};
+
+/// The done runs catalogued with the same physics parameters as `id` except `key`: equal
+/// values, a parameter missing from a run's rows (catalogued before it existed) taken at its
+/// declared default. `id` itself is not among them.
+std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
+
+/// The estimate for a done run, or nothing when the run is not done or has no companion in
+/// scene.dx. Of runs at the same dx (catalogued by different builds) this run, or else the
+/// first by id, counts.
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id);
+
+}  // namespace caldera

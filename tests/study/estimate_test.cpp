@@ -1,0 +1,137 @@
+// The dx error estimate: the curve difference's arithmetic; the resolution series found in a
+// catalogue (same physics but for scene.dx, defaults filled in, other studies' runs included,
+// failed runs left out); the estimate exact for an error of order 1 and above the true error of
+// a faster one; the partner nearest to twice the finest dx.
+
+#include "study/estimate.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "catalog/catalog.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CurveDifference, InterpolatesTheCoarseRunOntoTheFineOnesSamplesBothReach) {
+  SeriesRun fine, coarse;
+  fine.delta = {0.0, 1.0, 2.0, 3.0, 4.0};
+  fine.load = {1.0, 1.0, 1.0, 1.0, 1.0};
+  coarse.delta = {0.0, 2.0, 3.0};  // reaches 3 only: the fine run's sample at 4 is left out
+  coarse.load = {1.0, 3.0, 1.0};   // at 1.0 interpolated to 2.0
+  // Differences 0, 1, 2, 0 over the samples 0..3.
+  EXPECT_DOUBLE_EQ(curve_difference(fine, coarse), std::sqrt((0.0 + 1.0 + 4.0 + 0.0) / 4.0));
+  EXPECT_TRUE(std::isnan(curve_difference(fine, SeriesRun{})));
+}
+
+class SeriesCatalog : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / "caldera_estimate_test";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "c.db").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (an error of order 1.5 whose difference
+  /// to another run is exact in closed form), and theta = 30 + 100 dx (an error of order 1).
+  void add(catalog::Catalog& c, const std::string& id, const std::string& study, double dx, double e, bool done,
+           const std::string& integrator = "") {
+    std::vector<catalog::ParameterRow> params = {{"scene.dx", dx, "real"},
+                                                 {"scene.H", 0.2, "real"},
+                                                 {"material.E", e, "real"},
+                                                 {"numerics.threads", static_cast<std::int64_t>(1 + id.size() % 2), "integer"}};
+    if (!integrator.empty()) params.push_back({"numerics.integrator", integrator, "text"});
+    c.add_run({id, study, study + ".toml", "runs/" + id, params});
+    catalog::Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    if (!done) {
+      c.stop(id, "failed", "unstable");
+      return;
+    }
+    std::vector<catalog::LoadRow> curve;
+    for (int k = 0; k <= 20; ++k) {
+      catalog::LoadRow r;
+      r.delta = 0.001 * k;
+      r.fy = 100.0 * (1.0 + 2.0 * std::pow(dx, 1.5) * (r.delta / 0.02));
+      curve.push_back(r);
+    }
+    c.finish(id, "", {{"F0", 100.0, "N/m"}, {"theta", 30.0 + 100.0 * dx, "degrees"}, {"snapshot_1.theta", 20.0, "degrees"}},
+             curve);
+  }
+
+  fs::path dir_;
+  std::string path_;
+};
+
+TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
+  catalog::Catalog c(path_);
+  add(c, "a4", "s", 0.004, 5e6, true);
+  add(c, "b2", "other_study", 0.002, 5e6, true);  // another study's run of the same physics counts
+  add(c, "c8", "s", 0.008, 5e6, true, "paper");   // the integrator's default, written out: the same physics
+  add(c, "d1", "s", 0.001, 5e6, false);           // failed: left out
+  add(c, "e4", "s", 0.004, 1e6, true);            // another E: another series
+  add(c, "f8", "s", 0.008, 5e6, true, "symplectic");  // another integrator: another series
+
+  std::vector<std::string> found = companions(c, "a4", "scene.dx");
+  EXPECT_EQ(found, (std::vector<std::string>{"b2", "c8"}));
+  EXPECT_EQ(companions(c, "e4", "scene.dx"), std::vector<std::string>{});
+  EXPECT_EQ(companions(c, "a4", "material.E"), std::vector<std::string>{"e4"});
+
+  const std::optional<DxEstimate> e = estimate_dx(c, "a4");
+  ASSERT_TRUE(e.has_value());
+  ASSERT_EQ(e->series.size(), 3u);
+  EXPECT_EQ(e->series[0].id, "b2");
+  EXPECT_EQ(e->series[2].id, "c8");
+  EXPECT_EQ(e->partner, 1u);  // 4 mm, twice the finest 2 mm: the extrapolation's factor is 1
+  // The curves differ by 2 (dx_b^1.5 - dx_a^1.5) delta/0.02, whose RMS over the 21 samples of
+  // delta/0.02 = k/20 is that times rms_g.
+  double s = 0.0;
+  for (int k = 0; k <= 20; ++k) s += (k / 20.0) * (k / 20.0);
+  const double rms_g = std::sqrt(s / 21.0);
+  const double step = 2.0 * (std::pow(0.004, 1.5) - std::pow(0.002, 1.5)) * rms_g;
+  EXPECT_NEAR(e->load.vs_finest, step, 1e-14);
+  EXPECT_NEAR(e->load.finest_error, step, 1e-14);
+  // Order 1.5 converges faster than the order 1 assumed: the estimate is above the true error.
+  const double truth = 2.0 * std::pow(0.004, 1.5) * rms_g;
+  EXPECT_GT(e->load.error(), truth);
+  EXPECT_LT(e->load.error(), 2.0 * truth);
+  // theta = 30 + 100 dx, order 1: the estimate is exact, 100 dx.
+  ASSERT_EQ(e->thetas.size(), 2u);
+  EXPECT_EQ(e->thetas[0].first, "snapshot_1.theta");
+  EXPECT_EQ(e->thetas[0].second.error(), 0.0);  // the same at every dx
+  EXPECT_EQ(e->thetas[1].first, "theta");
+  EXPECT_NEAR(e->thetas[1].second.vs_finest, 0.2, 1e-12);
+  EXPECT_NEAR(e->thetas[1].second.error(), 0.4, 1e-12);
+  const std::optional<DxEstimate> coarse = estimate_dx(c, "c8");
+  ASSERT_TRUE(coarse.has_value());
+  EXPECT_NEAR(coarse->thetas[1].second.error(), 0.8, 1e-12);
+  const std::optional<DxEstimate> fine = estimate_dx(c, "b2");
+  ASSERT_TRUE(fine.has_value());
+  EXPECT_EQ(fine->thetas[1].second.vs_finest, 0.0);
+  EXPECT_NEAR(fine->thetas[1].second.error(), 0.2, 1e-12);
+
+  EXPECT_FALSE(estimate_dx(c, "e4").has_value());  // no companion
+  EXPECT_FALSE(estimate_dx(c, "d1").has_value());  // not done
+}
+
+TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
+  catalog::Catalog c(path_);
+  for (const double dx : {0.002, 0.0025, 0.005, 0.01}) add(c, "r" + std::to_string(dx), "s", dx, 5e6, true);
+  const std::optional<DxEstimate> e = estimate_dx(c, "r" + std::to_string(0.0025));
+  ASSERT_TRUE(e.has_value());
+  ASSERT_EQ(e->series.size(), 4u);
+  EXPECT_EQ(e->series[e->partner].dx, 0.005);  // 2.5 times against 1.25 and 5 times
+  // theta's error of order 1 still comes out exact: 100 dx.
+  EXPECT_NEAR(e->thetas[1].second.error(), 0.25, 1e-12);
+}
+
+}  // namespace
+}  // namespace caldera
