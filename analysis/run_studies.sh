@@ -5,10 +5,10 @@
 #
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
-# The stability maps', the speed-accuracy chart's, Fig. 9's, Fig. 10's and Fig. 11's runs use
-# one thread each and run as many at once as there are cores (so their wall times are
-# comparable); the other paper-resolution runs use every core one at a time. Only the figures (not the runs) are
-# redone with ONLY_FIGURES=1.
+# The stability maps', the speed-accuracy chart's, Fig. 9's (both series), Fig. 10's, Fig. 11's
+# and Eq. 36's runs use one thread each and run as many at once as there are cores (so their
+# wall times are comparable); the other paper-resolution runs use every core one at a time.
+# Only the figures (not the runs) are redone with ONLY_FIGURES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD:-build}
@@ -17,7 +17,8 @@ cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
-      paper_smoothing_eta paper_smoothing_ell paper_scaling paper_kilauea paper_eq36; do
+      paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
+      paper_kilauea paper_eq36; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -37,7 +38,9 @@ done
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields_symplectic.png paper_half_box --symmetry full \
   > analysis/results/critical_state_fields_symplectic.txt
-/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png > analysis/results/smoothing.txt
+/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png --recovery 0.001 0.01 > analysis/results/smoothing.txt
+/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing_dx.png --series dx --recovery 0.001 0.01 \
+  > analysis/results/smoothing_dx.txt
 # F/F0 over every displacement; theta at delta/H = 0.05 in both charts (1 cm in the sandbox, the
 # paper's Fig. 4 displacement, and 50 m at Kilauea), and at the final displacement beside it
 # (README, "The speed-accuracy chart").

@@ -321,6 +321,21 @@ material.psi0 = [0, 20]
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
 }
 
+TEST_F(CliRunTest, EveryShippedStudyValidatesAndExpands) {
+  // A study file in workflows/ that a change broke (a renamed key, a value out of range, two
+  // keys that exclude each other) fails here rather than when a user runs it.
+  std::vector<fs::path> studies;
+  for (const auto& entry : fs::directory_iterator(CALDERA_WORKFLOWS))
+    if (entry.path().extension() == ".toml") studies.push_back(entry.path());
+  std::sort(studies.begin(), studies.end());
+  ASSERT_GE(studies.size(), 10u);
+  for (const fs::path& study : studies) {
+    const Outcome o = run({"run", study.string(), "--dry-run", "--catalog", "none"});
+    EXPECT_EQ(o.status, 0) << study << ": " << o.err;
+    EXPECT_NE(o.out.find("(would run)"), std::string::npos) << study << ": " << o.out;
+  }
+}
+
 TEST_F(CliRunTest, DryRunTakesAnEmptyCatalogueFileForAnEmptyCatalogue) {
   write(kSmallBox);
   const fs::path empty = dir_ / "empty.db";
