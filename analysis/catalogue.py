@@ -29,7 +29,8 @@ def number(value):
 
 def load_runs(db, ids):
     """{id: {"status", "error", "params": {key: value}, "metrics": {name: value},
-    "curve": [(delta, fy)]}} for the ids the catalogue holds, in the order given."""
+    "curve": [(delta, fy)], "time": [t of each sample]}} for the ids the catalogue holds, in the
+    order given."""
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     runs = {}
     for rid in ids:
@@ -43,6 +44,8 @@ def load_runs(db, ids):
                                                               (rid,))},
             "curve": con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample",
                                  (rid,)).fetchall(),
+            "time": [t for (t,) in con.execute("SELECT time FROM load_curve WHERE run_id = ? ORDER BY sample",
+                                                (rid,))],
         }
     con.close()
     return runs

@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""A ringing load from the catalogue: for each done run of a study (default load_ringing), the
+load's dominant period and RMS oscillation in windows of delta, against the soil column's
+quarter-wave period, and the F/F0 curves as PNG.
+
+    /usr/bin/python3 analysis/ringing.py CATALOG OUT.png [STUDY] [--window 0.005]
+
+In each window the load F/F0 is taken against time, a quadratic trend is subtracted, and the
+period is that of the largest peak of the remainder's spectrum (Hann window; "-" when the peak
+is in the lowest two bins, the trend's remainder), with the RMS of the remainder beside it. The quarter-wave period of a column of height H on a rigid base with a
+free top is 4H/c_p, c_p = sqrt(M/rho), M = E (1 - nu)/((1 + nu)(1 - 2 nu)) the constrained
+modulus. A window needs at least 32 samples: record the load finely
+(stages.lowering.record_every) for this.
+Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3).
+"""
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import done_runs  # noqa: E402
+
+
+def quarter_wave(p):
+    e, nu, rho, h = (float(p[k]) for k in ("material.E", "material.nu", "material.rho", "scene.H"))
+    m = e * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    return 4 * h / math.sqrt(m / rho)
+
+
+def describe(p):
+    return (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
+            f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}")
+
+
+def windows(curve, time, f0, width):
+    """(from, to, period s, RMS, mean F/F0) per window of delta that holds 32 samples or more."""
+    c = np.asarray(curve, dtype=float)
+    d, f, t = c[:, 0], c[:, 1] / f0, np.asarray(time, dtype=float)
+    out = []
+    lo = 0.0
+    while lo + width <= d.max() + 1e-12:
+        m = (d >= lo) & (d < lo + width)
+        if m.sum() >= 32:
+            tt, ff = t[m], f[m]
+            rest = ff - np.polyval(np.polyfit(tt, ff, 2), tt)
+            spec = np.abs(np.fft.rfft(rest * np.hanning(len(rest))))
+            freq = np.fft.rfftfreq(len(rest), float(np.median(np.diff(tt))))
+            k = int(np.argmax(spec[1:])) + 1
+            # A peak in the lowest two bins is the trend's remainder, not an oscillation: no period.
+            period = 1.0 / freq[k] if k > 2 else float("nan")
+            out.append((lo, lo + width, period, float(rest.std()), float(ff.mean())))
+        lo += width
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("catalog")
+    ap.add_argument("out")
+    ap.add_argument("study", nargs="?", default="load_ringing")
+    ap.add_argument("--window", type=float, default=0.005, help="window of delta (m)")
+    args = ap.parse_args()
+    runs = done_runs(args.catalog, args.study)
+    if not runs:
+        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    print(f"{'run':16s}  {'settings':38s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
+          f"{'RMS':>7s} {'mean F/F0':>9s}")
+    for rid, r in runs.items():
+        p = r["params"]
+        f0 = r["metrics"]["F0"]
+        c = np.asarray(r["curve"], dtype=float)
+        ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, label=describe(p))
+        for lo, hi, period, rms, mean in windows(r["curve"], r["time"], f0, args.window):
+            shown = "-" if math.isnan(period) else f"{period * 1e3:.2f}"
+            print(f"{rid}  {describe(p):38s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
+                  f"{quarter_wave(p) * 1e3:11.2f} {rms:7.3f} {mean:9.3f}")
+    ax.set_xlabel("trapdoor displacement δ (cm)")
+    ax.set_ylabel("F / F0")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{args.study}: the critical-state box at H = 0.3 m, φr = 39°, load sampled every 0.8 ms",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=130)
+    plt.close(fig)
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()
