@@ -61,8 +61,12 @@ def main():
             print(f"{name:>22} {h:5.2f} {m['Fy_min_ratio']:9.3f} {1e3 * m['delta_at_Fy_min']:6.2f} "
                   f"{m['Fy_final_ratio']:11.3f} {m.get('wall_seconds', float('nan')):7.0f}  {r['id']}")
         soft, phi = g
-        ax.set_title("constant parameters, φ = 49°, ψ = 30°" if not soft else
-                     f"critical state, φ0 = 49° → φr = {phi:g}°, ψ0 = 30°", fontsize=10)
+        cutoff = {r["p"].get("material.dilatancy_cutoff") for r in runs if material(r) == g}
+        title = ("constant parameters, φ = 49°, ψ = 30°" if not soft else
+                 f"critical state, φ0 = 49° → φr = {phi:g}°, ψ0 = 30°")
+        if cutoff != {None}:
+            title += ", dilatancy cut-off " + ", ".join(f"{c:g}" for c in sorted(c for c in cutoff if c is not None))
+        ax.set_title(title, fontsize=10)
         ax.set_xlabel("trapdoor displacement δ (mm)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")

@@ -6,9 +6,9 @@
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
 # The stability maps', the speed-accuracy chart's, Fig. 9's (both series), Fig. 10's, Fig. 11's,
-# Eq. 36's, the load ringing's and the shallow theta-psi runs use one thread each and run as
-# many at once as there are cores (so their wall times are comparable); the other
-# paper-resolution runs use every core one at a time.
+# Eq. 36's, the load ringing's, the shallow theta-psi and the dilatancy cut-off runs use one
+# thread each and run as many at once as there are cores (so their wall times are comparable);
+# the other paper-resolution runs use every core one at a time.
 # Only the figures (not the runs) are redone with ONLY_FIGURES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +19,8 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
-      paper_kilauea paper_eq36 load_ringing paper_theta_psi_shallow; do
+      paper_kilauea paper_eq36 load_ringing paper_theta_psi_shallow dilatancy_cutoff \
+      dilatancy_cutoff_kilauea; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -39,6 +40,8 @@ done
   > analysis/results/theta_psi_shallow_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png > analysis/results/load_ringing.txt
+/usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \
+  > analysis/results/load_depths_cutoff_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields_symplectic.png paper_half_box --symmetry full \
   > analysis/results/critical_state_fields_symplectic.txt
@@ -62,5 +65,7 @@ done
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
 /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_200m.png --include-failed --snapshot 1 \
   > analysis/results/kilauea_200m.txt
+/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_cutoff.png dilatancy_cutoff_kilauea --snapshot 1 \
+  > analysis/results/kilauea_cutoff.txt
 /usr/bin/python3 analysis/eq36.py "$db" docs/figures/eq36.png > analysis/results/eq36.md
 ls docs/figures analysis/results

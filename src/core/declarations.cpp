@@ -132,6 +132,13 @@ std::vector<ParamSpec> make_declarations() {
     s.derived_default = "none (eta_c is used)";
     d.push_back(std::move(s));
   }
+  {
+    ParamSpec s = real("material.dilatancy_cutoff", "", open(0), closed(1e3), std::nullopt,
+                       "dilatancy cut-off: once a particle's plastic volumetric strain (dilation "
+                       "positive) reaches this, its psi is 0 and it dilates no further (not in the paper)");
+    s.derived_default = "none (no cut-off)";
+    d.push_back(std::move(s));
+  }
 
   // --- numerics ---
   d.push_back(real("numerics.h_over_dx", "", closed(1.0), closed(2.5), 1.5,

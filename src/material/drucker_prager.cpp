@@ -43,6 +43,7 @@ DruckerPrager::DruckerPrager(const DruckerPragerParams& params)
   }
   if (p_.phir > p_.phi0) throw std::invalid_argument("DruckerPrager: phir > phi0 is hardening");
   if (p_.softening && !(p_.eta_c > 0.0)) throw std::invalid_argument("DruckerPrager: eta_c must be > 0");
+  if (!(p_.dilatancy_cutoff >= 0.0)) throw std::invalid_argument("DruckerPrager: dilatancy_cutoff must be >= 0");
   const Cone k = cone(p_.c, p_.phi0);
   alpha0_ = k.alpha;
   kc0_ = k.kc;
@@ -237,7 +238,8 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   const double phi = known ? at_hi.phi : friction(eps);
   state[kPhi] = phi;
   // psi0 exp(-eps/eta_c) with the exponential friction() took, where it took one.
-  const double psi = !p_.softening ? p_.psi0 : p_.psi0 * (known ? at_hi.decay : std::exp(-eps / p_.eta_c));
+  double psi = !p_.softening ? p_.psi0 : p_.psi0 * (known ? at_hi.decay : std::exp(-eps / p_.eta_c));
+  if (p_.dilatancy_cutoff > 0.0 && ep.trace() >= p_.dilatancy_cutoff) psi = 0.0;
   state[kPsi] = psi;
   const Cone k = known ? at_hi.k : cone(p_.c, phi);
   state[kAlphaPhi] = k.alpha;

@@ -13,6 +13,11 @@
 // unsoftened cone, then a bracketed regula falsi if those do not settle it). When the return to
 // the cone would flip the deviator, the stress returns to the apex I1 = k_c/alpha_phi
 // (tension cut-off; the zero stress for c = 0).
+//
+// Not in the paper: an optional dilatancy cut-off (DruckerPragerParams::dilatancy_cutoff) sets
+// psi to 0 once the plastic volumetric strain reaches a limit, as geotechnical codes bound the
+// dilation of a constant-psi Mohr-Coulomb soil at its loosest state. Without it a constant psi
+// dilates without bound wherever the soil shears without bound.
 
 #include "material/material.hpp"
 
@@ -26,6 +31,9 @@ struct DruckerPragerParams {
   double psi0 = 0.0;       ///< initial dilatancy angle (degrees)
   bool softening = false;  ///< phi and psi follow Eqs. 33-34; otherwise constant
   double eta_c = 0.1;      ///< characteristic plastic strain of the softening
+  /// Dilatancy cut-off: once the plastic volumetric strain tr(eps_p) (dilation positive) reaches
+  /// it, psi is 0 and the point dilates no further; 0: no cut-off (the paper's model).
+  double dilatancy_cutoff = 0.0;
 };
 
 /// alpha of Eqs. 30 and 32 for an angle in degrees.

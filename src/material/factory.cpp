@@ -26,6 +26,7 @@ std::unique_ptr<Material> drucker_prager(const ParamSet& p) {
   d.softening = p.boolean("material.softening");
   const double h = p.real("numerics.h_over_dx") * p.real("scene.dx");
   d.eta_c = p.has("material.ell") ? p.real("material.ell") / h : p.real("material.eta_c");
+  if (p.has("material.dilatancy_cutoff")) d.dilatancy_cutoff = p.real("material.dilatancy_cutoff");
   return std::make_unique<DruckerPrager>(d);
 }
 

@@ -120,6 +120,43 @@ TEST(DruckerPrager, TheStateKeepsTheConeOfItsAngles) {
   }
 }
 
+// The dilatancy cut-off: a constant psi dilates at 3 alpha_psi per unit of deviatoric plastic
+// strain until the plastic volumetric strain reaches the cut-off, and not at all after it; the
+// stress stays on the cone; without the cut-off the same shear goes on dilating.
+TEST(DruckerPrager, TheDilatancyCutOffStopsTheDilation) {
+  for (const bool softening : {false, true}) {
+    SCOPED_TRACE(softening ? "softening" : "constant");
+    DruckerPragerParams p = sand(30.0, 30.0);
+    p.softening = softening;
+    p.eta_c = 0.5;  // slow: psi is still large at the cut-off
+    p.dilatancy_cutoff = 2e-4;
+    const DruckerPrager dp(p);
+    DruckerPragerParams free = p;
+    free.dilatancy_cutoff = 0.0;
+    const DruckerPrager unbounded(free);
+    std::vector<double> state = dp.initial_state(), state_free = unbounded.initial_state();
+    Sym3 s = geostatic_point(), s_free = s;
+    int after = 0;
+    for (int k = 0; k < 80; ++k) {
+      const double trace_before = state[0] + state[1] + state[2];
+      s = dp.update(s, {0.0, 0.0, 0.0, 2e-5}, state);
+      s_free = unbounded.update(s_free, {0.0, 0.0, 0.0, 2e-5}, state_free);
+      const double trace = state[0] + state[1] + state[2];
+      ASSERT_LE(dp.yield(s, state[DruckerPrager::kPhi]), 1e-9 * 1e4) << k;
+      if (trace_before >= p.dilatancy_cutoff) {
+        ++after;
+        EXPECT_EQ(state[DruckerPrager::kPsi], 0.0) << k;
+        EXPECT_EQ(state[DruckerPrager::kAlphaPsi], 0.0) << k;
+        EXPECT_NEAR(trace, trace_before, 1e-15) << "dilated past the cut-off at step " << k;
+      }
+    }
+    EXPECT_GT(after, 20) << "the shear never reached the cut-off";
+    const double trace = state[0] + state[1] + state[2];
+    EXPECT_LT(trace, 1.5 * p.dilatancy_cutoff);  // one step's overshoot at most
+    EXPECT_GT(state_free[0] + state_free[1] + state_free[2], 3.0 * p.dilatancy_cutoff);
+  }
+}
+
 TEST(DruckerPrager, PureTensionReturnsToTheApex) {
   const DruckerPrager dp(sand(30.0, 10.0));
   std::vector<double> state = dp.initial_state();

@@ -37,6 +37,21 @@ TEST(MaterialFactory, EllSetsEtaCThroughTheSmoothingLength) {
   EXPECT_NEAR(dynamic_cast<const DruckerPrager&>(*finer).friction(0.2), 15.0 + 34.0 * std::exp(-1.0), 1e-12);
 }
 
+// material.dilatancy_cutoff reaches the model: sheared past it, a constant psi drops to 0;
+// without the key it never does.
+TEST(MaterialFactory, DilatancyCutOffReachesTheModel) {
+  for (const bool cut : {false, true}) {
+    ParamSet p = dp_params();
+    p.set("material.softening", false, {"test", 0});
+    if (cut) p.set("material.dilatancy_cutoff", 1e-4, {"test", 0});
+    const auto m = make_material(p);
+    std::vector<double> state = m->initial_state();
+    Sym3 s{-0.5e4, -1e4, -0.5e4, 0.0};
+    for (int k = 0; k < 100; ++k) s = m->update(s, {0.0, 0.0, 0.0, 2e-5}, state);
+    EXPECT_EQ(state[DruckerPrager::kPsi], cut ? 0.0 : 30.0) << (cut ? "with" : "without") << " the cut-off";
+  }
+}
+
 TEST(MaterialFactory, ResidualFrictionDefaultsToPeak) {
   ParamSet p;
   p.set("material.model", std::string("drucker-prager"), {"test", 0});
