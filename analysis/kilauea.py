@@ -74,8 +74,11 @@ def main():
     ap.add_argument("--include-failed", action="store_true",
                     help="also draw failed runs, at the last snapshot they wrote, with the reason they stopped")
     ap.add_argument("--snapshot", type=int, default=None,
-                    help="draw snapshot number K (from 0; output.snapshots in order) instead of the last")
+                    help="draw snapshot number K (from 0; output.snapshots in order) instead of the last; a run "
+                         "that stopped before it is drawn at its last")
     args = ap.parse_args()
+    if args.snapshot is not None and args.snapshot < 0:
+        sys.exit(f"--snapshot {args.snapshot}: expected a snapshot number from 0")
     runs = load_runs(args.catalog, study_ids(args.catalog, args.study))
     runs = {k: r for k, r in runs.items() if r["status"] == "done" or (args.include_failed and r["status"] == "failed")}
     if not runs:

@@ -120,7 +120,7 @@ Sym3 DruckerPrager::update(const Sym3& stress, const Sym3& de, std::span<double>
   if (f_trial <= 0.0) return trial;
 
   const double G = moduli_.G, K = moduli_.K;
-  const double alpha_psi = state[kAlphaPsi];  // dp_alpha(dilatancy(eps_acc))
+  const double alpha_psi = state[kAlphaPsi];  // dp_alpha(psi): dilatancy(eps_acc), or 0 past the cut-off
   // Unit deviatoric flow direction (zero when the trial deviator vanishes: pure volumetric).
   const Sym3 n = q_trial > 0.0 ? (1.0 / q_trial) * s_trial : Sym3{};
   const Sym3 ep_n{state[kEpXX], state[kEpYY], state[kEpZZ], state[kEpXY]};

@@ -32,7 +32,8 @@ struct DruckerPragerParams {
   bool softening = false;  ///< phi and psi follow Eqs. 33-34; otherwise constant
   double eta_c = 0.1;      ///< characteristic plastic strain of the softening
   /// Dilatancy cut-off: once the plastic volumetric strain tr(eps_p) (dilation positive) reaches
-  /// it, psi is 0 and the point dilates no further; 0: no cut-off (the paper's model).
+  /// it, psi is 0 from the next step on, so the point dilates no further than the one step that
+  /// crosses it; 0: no cut-off (the paper's model).
   double dilatancy_cutoff = 0.0;
 };
 

@@ -60,7 +60,9 @@ struct DxEstimate {
 
 /// The done runs catalogued with the same physics parameters as `id` except `key`: equal
 /// values, a parameter missing from a run's rows (catalogued before it existed) taken at its
-/// declared default. `id` itself is not among them.
+/// declared default. That holds for the parameters declared identity_when_set, as every
+/// physics parameter added after runs were catalogued is; any other parameter must be in both
+/// runs' rows. `id` itself is not among them.
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
 /// The estimate for a done run, or nothing when the run is not done or has no companion in

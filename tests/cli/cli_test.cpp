@@ -492,10 +492,17 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   EXPECT_GT(d, 0.0);
   EXPECT_NEAR(std::stod(coarse[6]), d, 1e-3 * d);       // vs finest: the same difference
   EXPECT_NEAR(std::stod(coarse[5]), 2.0 * d, 2e-3 * d);  // plus the finest's error
+  ASSERT_EQ(fine.size(), 9u) << e.out;
+  ASSERT_EQ(coarse.size(), 9u) << e.out;
+  // theta: the finest's error is its difference to the partner, the coarser run's twice that.
+  const double t = std::stod(fine[7]);
+  EXPECT_NEAR(std::stod(coarse[7]), 2.0 * t, 2e-3 * std::max(t, 1e-3));
   const Outcome s = run({"show", fine[0]});
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("dx error estimate"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("F/F0 curve (RMS over delta)"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("theta (degrees)"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("snapshot_0.theta (degrees)"), std::string::npos) << s.out;
 }
 
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {

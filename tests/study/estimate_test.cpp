@@ -39,14 +39,15 @@ class SeriesCatalog : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (an error of order 1.5 whose difference
+  /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (its numerics.threads, not physics, differs
+  /// from run to run and must not split a series) (an error of order 1.5 whose difference
   /// to another run is exact in closed form), and theta = 30 + 100 dx (an error of order 1).
   void add(catalog::Catalog& c, const std::string& id, const std::string& study, double dx, double e, bool done,
            const std::string& integrator = "") {
     std::vector<catalog::ParameterRow> params = {{"scene.dx", dx, "real"},
                                                  {"scene.H", 0.2, "real"},
                                                  {"material.E", e, "real"},
-                                                 {"numerics.threads", static_cast<std::int64_t>(1 + id.size() % 2), "integer"}};
+                                                 {"numerics.threads", static_cast<std::int64_t>(1 + id[0] % 3), "integer"}};
     if (!integrator.empty()) params.push_back({"numerics.integrator", integrator, "text"});
     c.add_run({id, study, study + ".toml", "runs/" + id, params});
     catalog::Provenance me;
