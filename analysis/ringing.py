@@ -86,7 +86,9 @@ def main():
     ax.set_ylabel("F / F0")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"{args.study}: the critical-state box at H = 0.3 m, φr = 39°, load sampled every 0.8 ms",
+    first = next(iter(runs.values()))
+    step = float(np.median(np.diff(np.asarray(first["time"], dtype=float)))) * 1e3
+    ax.set_title(f"{args.study}: H = {float(first['params']['scene.H']):g} m, load sampled every {step:.2g} ms",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(args.out, dpi=130)
