@@ -516,6 +516,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
   caldera::cli::sync_quietly(c);
   const std::vector<std::string> names = split_list(thetas);
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, declared_keys());
+  const caldera::SeriesIndex index(c, "scene.dx");
   caldera::catalog::Table t;
   t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
   for (const std::string& n : names) t.header.push_back(n + "_error");
@@ -527,7 +528,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
     const std::string id = std::get<std::string>(row[0]);
     if (std::get<std::string>(row[2]) != "done") continue;
     std::vector<caldera::catalog::Value> out = {id, row[1], row[3]};
-    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, id);
+    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, index, id);
     if (!e) {
       out.emplace_back(std::string("none"));
       out.resize(t.header.size());

@@ -6,6 +6,7 @@
 #include <map>
 #include <tuple>
 
+#include "catalog/query.hpp"
 #include "core/params.hpp"
 #include "study/execute.hpp"
 
@@ -13,20 +14,6 @@ namespace caldera {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-/// The run's physics parameters as the catalogue holds them.
-std::map<std::string, catalog::Value> physics_of(catalog::Catalog& c, const std::string& id) {
-  std::map<std::string, catalog::Value> out;
-  catalog::Statement q = c.db().prepare("SELECT key, value FROM parameters WHERE run_id = ?1");
-  q.bind(1, id);
-  while (q.step()) {
-    const std::string key = q.text(0);
-    const ParamSpec* spec = find_parameter(key);
-    if (spec != nullptr && !spec->physics) continue;
-    out.emplace(key, q.value(1));
-  }
-  return out;
-}
 
 /// A parameter's value, or its declared default when the run's rows lack it; monostate for a
 /// missing parameter with no plain default (a derived one), which equals only another such.
@@ -86,58 +73,78 @@ double curve_difference(const SeriesRun& fine, const SeriesRun& coarse) {
   return n == 0 ? kNaN : std::sqrt(sum / static_cast<double>(n));
 }
 
-std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, const std::string& key) {
-  const std::map<std::string, catalog::Value> mine = physics_of(c, id);
-  // The catalogue narrows the candidates by the parameters every run of this build stores;
-  // the exact comparison, defaults included, follows.
-  std::vector<std::pair<std::string, catalog::Value>> fixed;
-  for (const auto& [k, v] : mine) {
+SeriesIndex::SeriesIndex(catalog::Catalog& c, const std::string& key) : key_(key) {
+  // One pass over the done runs' parameters, in run order.
+  catalog::Statement q = c.db().prepare(
+      "SELECT p.run_id, p.key, p.value FROM parameters p JOIN runs r ON r.id = p.run_id "
+      "WHERE r.status = 'done' ORDER BY p.run_id, p.key");
+  std::string run;
+  std::map<std::string, catalog::Value> params;
+  const auto flush = [&] {
+    if (run.empty()) return;
+    const std::string sig = signature(params);
+    signature_.emplace(run, sig);
+    groups_[sig].push_back(run);
+    value_.emplace(run, value_or_default(params, key_));
+    params.clear();
+  };
+  while (q.step()) {
+    if (q.text(0) != run) {
+      flush();
+      run = q.text(0);
+    }
+    const std::string k = q.text(1);
     const ParamSpec* spec = find_parameter(k);
-    if (k != key && (spec == nullptr || !spec->identity_when_set)) fixed.emplace_back(k, v);
+    if (spec == nullptr || spec->physics) params.emplace(k, q.value(2));
   }
-  std::vector<std::string> candidates;
-  {
-    std::string sql =
-        "SELECT p.run_id FROM parameters p JOIN runs r ON r.id = p.run_id AND r.status = 'done' "
-        "WHERE p.run_id != ?1 AND (";
-    for (std::size_t k = 0; k < fixed.size(); ++k) {
-      if (k > 0) sql += " OR ";
-      sql += "(p.key = ?" + std::to_string(2 * k + 2) + " AND p.value IS ?" + std::to_string(2 * k + 3) + ")";
-    }
-    sql += fixed.empty() ? "0)" : ")";
-    sql += " GROUP BY p.run_id HAVING count(*) = " + std::to_string(fixed.size()) + " ORDER BY p.run_id";
-    catalog::Statement q = c.db().prepare(sql);
-    q.bind(1, id);
-    for (std::size_t k = 0; k < fixed.size(); ++k) {
-      q.bind(static_cast<int>(2 * k + 2), fixed[k].first).bind(static_cast<int>(2 * k + 3), fixed[k].second);
-    }
-    while (q.step()) candidates.push_back(q.text(0));
+  flush();
+}
+
+std::string SeriesIndex::signature(const std::map<std::string, catalog::Value>& params) const {
+  // Every declared physics parameter with a plain default, at its value or default, and every
+  // other parameter the run's rows hold; sorted by key; `key_` left out. A value is written
+  // with its type, so that 1 and 1.0 stay apart.
+  std::map<std::string, catalog::Value> all = params;
+  for (const ParamSpec& spec : declared_parameters()) {
+    if (spec.physics && spec.fallback) all.emplace(spec.key, value_or_default(params, spec.key));
   }
+  std::string sig;
+  for (const auto& [k, v] : all) {
+    if (k == key_) continue;
+    sig += k + '=' + std::to_string(v.index()) + ':' + catalog::display(v) + '\n';
+  }
+  return sig;
+}
+
+std::vector<std::string> SeriesIndex::companions(const std::string& id) const {
+  const auto it = signature_.find(id);
+  if (it == signature_.end()) return {};
+  const catalog::Value& mine = value_.at(id);
   std::vector<std::string> out;
-  for (const std::string& other : candidates) {
-    const std::map<std::string, catalog::Value> theirs = physics_of(c, other);
-    bool same = true;
-    for (const auto* params : {&mine, &theirs}) {
-      for (const auto& [k, v] : *params) {
-        if (k == key) continue;
-        if (value_or_default(mine, k) != value_or_default(theirs, k)) same = false;
-      }
-    }
-    if (same && value_or_default(mine, key) != value_or_default(theirs, key)) out.push_back(other);
+  for (const std::string& other : groups_.at(it->second)) {
+    if (other != id && value_.at(other) != mine) out.push_back(other);
   }
   return out;
 }
 
+double SeriesIndex::value(const std::string& id) const {
+  const auto it = value_.find(id);
+  const double* d = it == value_.end() ? nullptr : std::get_if<double>(&it->second);
+  return d != nullptr ? *d : kNaN;
+}
+
+std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, const std::string& key) {
+  return SeriesIndex(c, key).companions(id);
+}
+
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const std::string& id) {
-  const std::optional<catalog::RunRow> row = c.find(id);
-  if (!row || row->status != "done") return std::nullopt;
-  const std::vector<std::string> others = companions(c, id, "scene.dx");
+  return estimate_dx(c, SeriesIndex(c, "scene.dx"), id);
+}
+
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& index, const std::string& id) {
+  const std::vector<std::string> others = index.companions(id);  // empty unless the run is done
   if (others.empty()) return std::nullopt;
-  const auto dx_of = [&](const std::string& run) {
-    const catalog::Value v = value_or_default(physics_of(c, run), "scene.dx");
-    const double* d = std::get_if<double>(&v);
-    return d != nullptr ? *d : kNaN;
-  };
+  const auto dx_of = [&](const std::string& run) { return index.value(run); };
   DxEstimate e;
   e.id = id;
   e.dx = dx_of(id);

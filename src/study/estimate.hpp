@@ -17,6 +17,7 @@
 // order 1 overestimates the error of a method converging that fast, and the partner at 2 dx
 // keeps the extrapolation's factor near 1. README, "The speed-accuracy chart".
 
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -58,16 +59,35 @@ struct DxEstimate {
   std::vector<std::pair<std::string, MeasureEstimate>> thetas;
 };
 
-/// The done runs catalogued with the same physics parameters as `id` except `key`: equal
-/// values, a parameter missing from a run's rows (catalogued before it existed) taken at its
-/// declared default. That holds for the parameters declared identity_when_set, as every
-/// physics parameter added after runs were catalogued is; any other parameter must be in both
-/// runs' rows. `id` itself is not among them.
+/// The catalogue's done runs grouped by their physics parameters but one key, read in one pass
+/// over the parameters: two runs are in one group when every other physics parameter is equal,
+/// a parameter missing from a run's rows (catalogued before it existed) taken at its declared
+/// default. A `caldera estimate` over many runs builds it once.
+class SeriesIndex {
+ public:
+  SeriesIndex(catalog::Catalog& catalog, const std::string& key);
+  /// The done runs in `id`'s group with another value of the key (`id` excluded; empty when
+  /// `id` is not a done run).
+  std::vector<std::string> companions(const std::string& id) const;
+  /// The run's value of the key (NaN when it is not a real or the run is not a done one).
+  double value(const std::string& id) const;
+
+ private:
+  std::string signature(const std::map<std::string, catalog::Value>& params) const;
+  std::string key_;
+  std::map<std::string, std::string> signature_;                ///< run -> its group's signature
+  std::map<std::string, std::vector<std::string>> groups_;      ///< signature -> runs, by id
+  std::map<std::string, catalog::Value> value_;                 ///< run -> its value of the key
+};
+
+/// The done runs catalogued with the same physics parameters as `id` except `key`
+/// (SeriesIndex). `id` itself is not among them.
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
 /// The estimate for a done run, or nothing when the run is not done or has no companion in
 /// scene.dx. Of runs at the same dx (catalogued by different builds) this run, or else the
-/// first by id, counts.
+/// first by id, counts. The second form takes an index of scene.dx built once.
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id);
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index, const std::string& id);
 
 }  // namespace caldera

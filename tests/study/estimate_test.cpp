@@ -123,6 +123,22 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_FALSE(estimate_dx(c, "d1").has_value());  // not done
 }
 
+TEST_F(SeriesCatalog, AParameterARunLacksIsTakenAtItsDefaultBothWays) {
+  // material.E's default is 1e7: a run catalogued without the row is the same physics as one
+  // that wrote it out, whichever of the two asks.
+  catalog::Catalog c(path_);
+  add(c, "a4", "s", 0.004, 1e7, true);
+  c.add_run({"b8", "s", "s.toml", "runs/b8", {{"scene.dx", 0.008, "real"}, {"scene.H", 0.2, "real"}}});
+  catalog::Provenance me;
+  me.pid = getpid();
+  c.claim("b8", me, 60);
+  c.finish("b8", "", {{"F0", 100.0, "N/m"}, {"theta", 30.8, "degrees"}}, {});
+  EXPECT_EQ(companions(c, "a4", "scene.dx"), std::vector<std::string>{"b8"});
+  EXPECT_EQ(companions(c, "b8", "scene.dx"), std::vector<std::string>{"a4"});
+  add(c, "c8", "s", 0.008, 5e6, true);  // another E: not of the series
+  EXPECT_EQ(companions(c, "c8", "scene.dx"), std::vector<std::string>{});
+}
+
 TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
   catalog::Catalog c(path_);
   for (const double dx : {0.002, 0.0025, 0.005, 0.01}) add(c, "r" + std::to_string(dx), "s", dx, 5e6, true);
