@@ -37,7 +37,7 @@ def quarter_wave(p):
 def describe(p):
     return (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
             f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}, φr = {float(p['material.phir']):g}°, "
-            f"ψ0 = {float(p['material.psi0']):g}°")
+            f"ψ0 = {float(p['material.psi0']):g}°" + ("" if int(p.get("material.softening", 0)) else ", no softening"))
 
 
 def windows(curve, time, f0, width):
@@ -72,7 +72,7 @@ def main():
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs")
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    print(f"{'run':16s}  {'settings':58s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
+    print(f"{'run':16s}  {'settings':72s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
           f"{'RMS':>7s} {'mean F/F0':>9s}")
     for rid, r in runs.items():
         p = r["params"]
@@ -81,7 +81,7 @@ def main():
         ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, label=describe(p))
         for lo, hi, period, rms, mean in windows(r["curve"], r["time"], f0, args.window):
             shown = "-" if math.isnan(period) else f"{period * 1e3:.2f}"
-            print(f"{rid}  {describe(p):58s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
+            print(f"{rid}  {describe(p):72s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
                   f"{quarter_wave(p) * 1e3:11.2f} {rms:7.3f} {mean:9.3f}")
     ax.set_xlabel("trapdoor displacement δ (cm)")
     ax.set_ylabel("F / F0")
