@@ -144,15 +144,16 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const std::string& id
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& index, const std::string& id) {
   const std::vector<std::string> others = index.companions(id);  // empty unless the run is done
   if (others.empty()) return std::nullopt;
-  const auto dx_of = [&](const std::string& run) { return index.value(run); };
   DxEstimate e;
   e.id = id;
-  e.dx = dx_of(id);
+  e.dx = index.value(id);
   e.series.push_back(load_series_run(c, id, e.dx));
-  for (const std::string& other : others) e.series.push_back(load_series_run(c, other, dx_of(other)));
-  // Finest first; at one dx this run before the others, then by id.
-  const auto rank = [&](const SeriesRun& r) { return std::make_tuple(r.dx, r.id != id, r.id); };
-  std::sort(e.series.begin(), e.series.end(), [&](const SeriesRun& a, const SeriesRun& b) { return rank(a) < rank(b); });
+  for (const std::string& other : others) e.series.push_back(load_series_run(c, other, index.value(other)));
+  // Finest first, then by id. No companion shares this run's dx, so only other runs can share
+  // one; the first by id of those stays.
+  std::sort(e.series.begin(), e.series.end(), [](const SeriesRun& a, const SeriesRun& b) {
+    return std::tie(a.dx, a.id) < std::tie(b.dx, b.id);
+  });
   e.series.erase(std::unique(e.series.begin(), e.series.end(),
                              [](const SeriesRun& a, const SeriesRun& b) { return a.dx == b.dx; }),
                  e.series.end());

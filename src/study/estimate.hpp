@@ -85,8 +85,7 @@ class SeriesIndex {
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
 /// The estimate for a done run, or nothing when the run is not done or has no companion in
-/// scene.dx. Of runs at the same dx (catalogued by different builds) this run, or else the
-/// first by id, counts. The second form takes an index of scene.dx built once.
+/// scene.dx. Of other runs at one dx (catalogued by different builds) the first by id counts. The second form takes an index of scene.dx built once.
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id);
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index, const std::string& id);
 
