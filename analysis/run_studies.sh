@@ -35,11 +35,11 @@ mkdir -p analysis/results docs/figures
 for spec in theta_psi theta_psi_shallow theta_psi_dx2 load_depths half_box; do
   "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
 done
-/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi.png paper_theta_psi > analysis/results/theta_psi_runs.txt
-/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi_shallow.png paper_theta_psi_shallow \
-  > analysis/results/theta_psi_shallow_runs.txt
-/usr/bin/python3 analysis/theta_psi.py "$db" docs/figures/theta_psi_dx2.png paper_theta_psi_dx2 \
-  > analysis/results/theta_psi_dx2_runs.txt
+for study in paper_theta_psi paper_theta_psi_shallow paper_theta_psi_dx2; do
+  name=${study#paper_}
+  /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
+    > "analysis/results/${name}_runs.txt"
+done
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png > analysis/results/load_ringing.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \

@@ -1,16 +1,25 @@
 #!/usr/bin/python3
 """theta against psi from the run catalogue (Mullet, Segall & Favero Neto 2023, Fig. 5): the
 top-20 fit (dots) and the 25 % extent fit (open squares), associative runs (phi = psi) and runs
-at fixed phi apart, beside the line theta = psi.
+at fixed phi apart, beside the line theta = psi; with --fields, the paper's Fig. 4 too: each
+run's accumulated shear strain with both fitted angles and psi drawn from the trapdoor's edges.
 
-    /usr/bin/python3 analysis/theta_psi.py CATALOG OUT.png [STUDY [DELTA]]
+    /usr/bin/python3 analysis/theta_psi.py CATALOG OUT.png [STUDY [DELTA]] [--fields FIELDS.png]
 
 STUDY defaults to paper_theta_psi (its runs are those workflows/STUDY.toml expands into, as
 `caldera run --dry-run` lists them; CALDERA names the binary, default build/caldera); DELTA (m) picks the
 snapshot nearest that displacement instead of the end of the run. Only runs that are done
 count. Prints one row per run (phi0, psi0, delta, theta, theta_extent and their differences
 from psi, wall time) and writes OUT.png.
+
+The fields figure draws each fitted angle as a line from the trapdoor's edge: the fits give an
+angle and an intercept, and the catalogue keeps the angle only, so a line shows the angle, not
+where the fitted particles lie. Needs Debian's python3-h5py, python3-matplotlib and
+python3-numpy (hence /usr/bin/python3).
 """
+import argparse
+import math
+import os
 import sys
 
 import matplotlib
@@ -18,36 +27,102 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs  # noqa: E402
+
+
+def nearest_snapshot(metrics, at):
+    """The number of the snapshot whose delta is nearest `at`, or None when the run has none."""
+    snaps = sorted({int(k.split(".")[0][9:]) for k in metrics if k.startswith("snapshot_") and k.endswith(".delta")})
+    return min(snaps, key=lambda k: abs(metrics[f"snapshot_{k}.delta"] - at)) if snaps else None
 
 
 def read(db, study, at):
     runs = []
     for rid, run in done_runs(db, study).items():
         p, m = run["params"], run["metrics"]
-        r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"],
+        r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"], "params": p, "snapshot": None,
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
              "wall_seconds": m.get("wall_seconds", float("nan"))}
-        if at is not None:
-            snaps = sorted({int(k.split(".")[0][9:]) for k in m if k.startswith("snapshot_") and k.endswith(".delta")})
-            if snaps:
-                k = min(snaps, key=lambda k: abs(m[f"snapshot_{k}.delta"] - at))
-                r.update(delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
-                         theta_extent=m[f"snapshot_{k}.theta_extent"])
+        k = nearest_snapshot(m, at) if at is not None else None
+        if k is not None:
+            r.update(snapshot=k, delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
+                     theta_extent=m[f"snapshot_{k}.theta_extent"])
         runs.append(r)
     return runs
 
 
+def draw_fields(db, runs, out, study):
+    """Fig. 4: one panel per run (associative runs first, then by psi), its shear strain at the
+    displacement the table reports, with the fitted angles and psi drawn from both edges."""
+    import h5py
+    import numpy as np
+    from fields import results_file, square_markers
+
+    columns = 5
+    series = [[r for r in runs if r["phi0"] == r["psi0"]], [r for r in runs if r["phi0"] != r["psi0"]]]
+    rows = sum(math.ceil(len(s) / columns) for s in series)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 1.9 * rows + 0.8), squeeze=False)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    placed, row = [], 0
+    for s in series:
+        for i, r in enumerate(s):
+            placed.append((axes[row + i // columns][i % columns], r))
+        row += math.ceil(len(s) / columns)
+    markers = []
+    for ax, r in placed:
+        p = r["params"]
+        if str(p.get("scene.symmetry", "full")) != "full":
+            sys.exit(f"{db}: run {r['id']} is a half box; --fields draws full boxes")
+        length, width, height, dx = (float(p[k]) for k in ("scene.L", "scene.B", "scene.H", "scene.dx"))
+        with h5py.File(results_file(db, r["id"]), "r") as f:
+            keys = sorted(f["snapshots"].keys())
+            # Snapshot k of the metrics is the k-th group; without one the table reports the end.
+            g = f["snapshots"][keys[r["snapshot"]] if r["snapshot"] is not None else keys[-1]]
+            soil = np.asarray(g["kind"]) == 0
+            x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
+        ax.set_axis_on()
+        sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99.5)),
+                        linewidths=0)
+        for edge, inward in ((0.5 * (length - width), 1.0), (0.5 * (length + width), -1.0)):
+            for angle, style, colour in ((r["psi0"], "--", "tab:cyan"), (r["theta"], "-", "tab:green"),
+                                         (r["theta_extent"], ":", "white")):
+                ax.plot([edge, edge + inward * height * math.tan(math.radians(angle))], [0.0, height], style,
+                        color=colour, lw=1.2)
+        ax.set_aspect("equal")
+        ax.set_xlim(0.5 * length - width, 0.5 * length + width)
+        ax.set_ylim(-3 * dx, height + 2 * dx)
+        ax.tick_params(labelsize=6)
+        ax.set_title(f"φ = {r['phi0']:g}°, ψ = {r['psi0']:g}°: θ {r['theta']:.1f}° (top-20), "
+                     f"{r['theta_extent']:.1f}° (extent)", fontsize=8)
+        markers.append((ax, sc, dx))
+    delta = sorted({round(r["delta"], 4) for r in runs})
+    fig.suptitle(f"{study}: shear strain at δ = {', '.join(f'{d * 100:g}' for d in delta)} cm (the paper's Fig. 4); "
+                 "lines from the trapdoor's edges: ψ (dashed), top-20 fit (solid), 25 % extent fit (dotted)",
+                 fontsize=10)
+    fig.tight_layout()
+    for ax, sc, dx in markers:
+        square_markers(fig, ax, sc, dx)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    study = sys.argv[3] if len(sys.argv) > 3 else "paper_theta_psi"
-    at = float(sys.argv[4]) if len(sys.argv) > 4 else None
-    if not sys.argv[2].endswith(".png"):
-        sys.exit(f"{sys.argv[2]}: expected the figure's file name, ending in .png")
-    runs = read(sys.argv[1], study, at)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("catalog")
+    ap.add_argument("out")
+    ap.add_argument("study", nargs="?", default="paper_theta_psi")
+    ap.add_argument("delta", nargs="?", type=float, default=None,
+                    help="report the snapshot nearest this displacement (m) instead of the end of the run")
+    ap.add_argument("--fields", metavar="FIELDS.png", help="also draw each run's shear strain (Fig. 4)")
+    args = ap.parse_args()
+    for name in [args.out] + ([args.fields] if args.fields else []):
+        if not name.endswith(".png"):
+            sys.exit(f"{name}: expected the figure's file name, ending in .png")
+    runs = read(args.catalog, args.study, args.delta)
     if not runs:
-        sys.exit(f"{sys.argv[1]}: no run of study {study} is done")
+        sys.exit(f"{args.catalog}: no run of study {args.study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
     print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} {'wall_s':>7}  run")
     for r in runs:
@@ -74,8 +149,11 @@ def main():
         ax.legend(loc="upper left")
     axes[0].set_ylabel("shear-band angle θ (degrees)")
     fig.tight_layout()
-    fig.savefig(sys.argv[2], dpi=150)
-    print(sys.argv[2])
+    fig.savefig(args.out, dpi=150)
+    print(args.out)
+    if args.fields:
+        draw_fields(args.catalog, runs, args.fields, args.study)
+        print(args.fields)
 
 
 if __name__ == "__main__":
