@@ -37,7 +37,15 @@ def quarter_wave(p):
 def describe(p):
     return (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
             f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}, φr = {float(p['material.phir']):g}°, "
-            f"ψ0 = {float(p['material.psi0']):g}°" + ("" if int(p.get("material.softening", 0)) else ", no softening"))
+            f"ψ0 = {float(p['material.psi0']):g}°" + softening(p))
+
+
+def softening(p):
+    """How the run softens, where it is not the study's usual eta_c = 0.1."""
+    if not int(p.get("material.softening", 0)):
+        return ", no softening"
+    eta = float(p.get("material.eta_c", 0.1))
+    return "" if eta == 0.1 else f", η_c = {eta:g}"
 
 
 def windows(curve, time, f0, width):
@@ -74,11 +82,12 @@ def main():
     fig, ax = plt.subplots(figsize=(9, 4.5))
     print(f"{'run':16s}  {'settings':72s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
           f"{'RMS':>7s} {'mean F/F0':>9s}")
-    for rid, r in runs.items():
+    for number, (rid, r) in enumerate(runs.items()):
         p = r["params"]
         f0 = r["metrics"]["F0"]
         c = np.asarray(r["curve"], dtype=float)
-        ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, label=describe(p))
+        # The colour cycle has ten colours: the next ten runs are dashed.
+        ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, ls="-" if number % 20 < 10 else "--", label=describe(p))
         for lo, hi, period, rms, mean in windows(r["curve"], r["time"], f0, args.window):
             shown = "-" if math.isnan(period) else f"{period * 1e3:.2f}"
             print(f"{rid}  {describe(p):72s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
