@@ -19,7 +19,7 @@ matrix that is not symmetric when psi differs from phi. Over `--directions` dire
 A particle is on the cone when its yield function is within 10^-6 |s| of zero and it has
 yielded before (eps_acc > 0). That includes particles on the cone that are unloading, so the
 counts bound what the yielding particles can do. Prints one row per run, with the largest
-|h|/(chi - h) among them. The README ("F/F0 against delta at four depths") shows that while
+|h|/(chi - h) among them and the share of all the soil whose phi - psi is 35 degrees or more. The README ("F/F0 against delta at four depths") shows that while
 chi > 0 this model's in-plane acoustic tensor has real eigenvalues whatever the state; the
 flutter count checks that algebra on the runs' states.
 Needs Debian's python3-h5py and python3-numpy (hence /usr/bin/python3).
@@ -44,14 +44,18 @@ def norm(t):
 
 
 def softening_modulus(p, g, unit_dev, alpha_psi, i1):
-    """h (Pa) of each selected particle: the cone's shrinking per unit plastic multiplier, < 0."""
+    """h (Pa) of each selected particle: the cone's change per unit plastic multiplier, negative
+    where it shrinks. It can be positive: eps_acc is the norm of the plastic strain tensor, which
+    shrinks where the flow turns against the strain accumulated before, and phi then recovers."""
     if not int(p.get("material.softening", 0)):
         return np.zeros(len(i1))
     phi = g["phi"]
-    phir, eta = float(p["material.phir"]), float(p["material.eta_c"])
+    phir, eta, c = float(p["material.phir"]), float(p["material.eta_c"]), float(p.get("material.c", 0.0))
     t = np.tan(np.radians(phi))
     root = np.sqrt(9.0 + 12.0 * t * t)
-    dalpha = 9.0 * math.sqrt(2.0) * (1.0 + t * t) * (math.pi / 180.0) / root ** 3  # per degree
+    dt_r3 = (1.0 + t * t) * (math.pi / 180.0) / root ** 3  # d tan(phi)/d phi / root^3, per degree
+    dalpha = 9.0 * math.sqrt(2.0) * dt_r3
+    dkc = -36.0 * math.sqrt(2.0) * c * t * dt_r3
     dphi = -(phi - phir) / eta  # degrees per unit eps_acc
     ep = np.stack([g["ep_xx"], g["ep_yy"], g["ep_zz"], g["ep_xy"]], 1)
     m = unit_dev.copy()
@@ -59,12 +63,13 @@ def softening_modulus(p, g, unit_dev, alpha_psi, i1):
     ep_norm = norm(ep)
     dot = ep[:, 0] * m[:, 0] + ep[:, 1] * m[:, 1] + ep[:, 2] * m[:, 2] + 2.0 * ep[:, 3] * m[:, 3]
     deps = np.where(ep_norm > 0.0, dot / np.where(ep_norm > 0.0, ep_norm, 1.0), norm(m))
-    return -dalpha * i1 * dphi * deps  # c = 0 in these runs' sand: k_c does not move
+    return -(dalpha * i1 - dkc) * dphi * deps
 
 
 def analyse(p, g, directions):
     """(particles on the cone, flutter count, loss-of-ellipticity count, how many of them have
-    phi - psi >= 35 degrees and the same two counts among those, the largest |h|/(chi - h))."""
+    phi - psi >= 35 degrees and the same two counts among those, the largest |h|/(chi - h), the
+    share of all the soil with phi - psi >= 35 degrees)."""
     e, nu = float(p["material.E"]), float(p["material.nu"])
     G, K = e / (2.0 * (1.0 + nu)), e / (3.0 * (1.0 - 2.0 * nu))
     i1 = g["sxx"] + g["syy"] + g["szz"]
@@ -94,7 +99,7 @@ def analyse(p, g, directions):
     h = chi - (2.0 * G + 9.0 * K * ap * aq)
     softening = float(np.max(np.abs(h) / (chi - h))) if len(chi) else 0.0
     return (int(on.sum()), int(flutter.sum()), int(loss.sum()), int(strong.sum()), int(flutter[strong].sum()),
-            int(loss[strong].sum()), softening)
+            int(loss[strong].sum()), softening, float(np.mean(g["phi"] - g["psi"] >= 35.0)))
 
 
 def main():
@@ -111,16 +116,16 @@ def main():
     names = ("sxx", "syy", "szz", "sxy", "phi", "psi", "alpha_phi", "alpha_psi", "k_c", "ep_xx", "ep_yy", "ep_zz",
              "ep_xy", "ep_acc")
     print(f"{'run':16s}  {'settings':82s} {'delta':>7s} {'on cone':>8s} {'flutter':>7s} {'no ellip.':>9s} "
-          f"{'phi-psi>=35':>11s} {'flutter':>7s} {'no ellip.':>9s} {'max |h|/chi0':>12s}")
+          f"{'phi-psi>=35':>11s} {'flutter':>7s} {'no ellip.':>9s} {'max |h|/chi0':>12s} {'soil phi-psi>=35':>16s}")
     for rid, r in runs.items():
         with h5py.File(results_file(args.catalog, rid), "r") as f:
             snap = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
             soil = np.asarray(snap["kind"]) == 0
             g = {k: np.asarray(snap[k])[soil] for k in names}
             delta = float(snap.attrs["delta"])
-        on, fl, lo, strong, fl_s, lo_s, soft = analyse(r["params"], g, args.directions)
+        on, fl, lo, strong, fl_s, lo_s, soft, share = analyse(r["params"], g, args.directions)
         print(f"{rid}  {describe(r['params']):82s} {delta * 1e3:5.1f}mm {on:8d} {fl:7d} {lo:9d} {strong:11d} "
-              f"{fl_s:7d} {lo_s:9d} {soft:12.2e}")
+              f"{fl_s:7d} {lo_s:9d} {soft:12.2e} {share:16.3f}")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,8 @@ quarter-wave period, and the F/F0 curves as PNG.
 
     /usr/bin/python3 analysis/ringing.py CATALOG OUT.png [STUDY] [--window 0.005]
 
+OUT.png may be "-" for the table alone.
+
 In each window the load F/F0 is taken against time, a quadratic trend is subtracted, and the
 period is that of the largest peak of the remainder's spectrum (Hann window; "-" when the peak
 is in the lowest two bins, the trend's remainder), with the RMS of the remainder beside it. The quarter-wave period of a column of height H on a rigid base with a
@@ -92,6 +94,9 @@ def main():
             shown = "-" if math.isnan(period) else f"{period * 1e3:.2f}"
             print(f"{rid}  {describe(p):72s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
                   f"{quarter_wave(p) * 1e3:11.2f} {rms:7.3f} {mean:9.3f}")
+    if args.out == "-":
+        plt.close(fig)
+        return
     ax.set_xlabel("trapdoor displacement δ (cm)")
     ax.set_ylabel("F / F0")
     ax.grid(alpha=0.3)

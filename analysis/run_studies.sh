@@ -43,6 +43,7 @@ done
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png > analysis/results/load_ringing.txt
 /usr/bin/python3 analysis/acoustic.py "$db" > analysis/results/load_ringing_acoustic.txt
+/usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths > analysis/results/load_depths_ringing.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \
   > analysis/results/load_depths_cutoff_runs.txt
 /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
