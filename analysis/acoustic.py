@@ -35,7 +35,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs  # noqa: E402
 from fields import results_file  # noqa: E402
-from ringing import describe  # noqa: E402
+from ringing import describe, usual_settings  # noqa: E402
 
 
 def norm(t):
@@ -113,6 +113,7 @@ def main():
     runs = done_runs(args.catalog, args.study)
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    usual = usual_settings(runs)
     names = ("sxx", "syy", "szz", "sxy", "phi", "psi", "alpha_phi", "alpha_psi", "k_c", "ep_xx", "ep_yy", "ep_zz",
              "ep_xy", "ep_acc")
     print(f"{'run':16s}  {'settings':82s} {'delta':>7s} {'on cone':>8s} {'flutter':>7s} {'no ellip.':>9s} "
@@ -124,7 +125,7 @@ def main():
             g = {k: np.asarray(snap[k])[soil] for k in names}
             delta = float(snap.attrs["delta"])
         on, fl, lo, strong, fl_s, lo_s, soft, share = analyse(r["params"], g, args.directions)
-        print(f"{rid}  {describe(r['params']):82s} {delta * 1e3:5.1f}mm {on:8d} {fl:7d} {lo:9d} {strong:11d} "
+        print(f"{rid}  {describe(r['params'], usual):82s} {delta * 1e3:5.1f}mm {on:8d} {fl:7d} {lo:9d} {strong:11d} "
               f"{fl_s:7d} {lo_s:9d} {soft:12.2e} {share:16.3f}")
 
 

@@ -24,14 +24,17 @@ from catalogue import load_runs, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
-def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None):
-    """One panel per run id of `order`: the accumulated shear strain of its last snapshot (or of
-    snapshot number `snapshot`, counted from 0, where the run wrote it), titled with describe(run)
-    and that snapshot's theta (at the last one, a done run's final theta); returns, per run,
-    (delta of the snapshot, theta top-20, theta extent)."""
-    fig, axes = plt.subplots(len(order), 1, figsize=(9, 3.0 * len(order) + 0.6), squeeze=False)
+def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None, columns=1):
+    """One panel per run id of `order`, `columns` to a row: the accumulated shear strain of its
+    last snapshot (or of snapshot number `snapshot`, counted from 0, where the run wrote it),
+    titled with describe(run) and that snapshot's theta (at the last one, a done run's final
+    theta); returns, per run, (delta of the snapshot, theta top-20, theta extent)."""
+    rows = -(-len(order) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(9 * columns, 3.0 * rows + 0.6), squeeze=False)
+    for ax in axes.flat[len(order):]:
+        ax.set_axis_off()
     panels, found = [], {}
-    for ax, rid in zip(axes[:, 0], order):
+    for ax, rid in zip(axes.flat, order):
         r = runs[rid]
         with h5py.File(results_file(db, rid), "r") as f:
             keys = sorted(f["snapshots"].keys())

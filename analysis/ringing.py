@@ -3,9 +3,10 @@
 load's dominant period and RMS oscillation in windows of delta, against the soil column's
 quarter-wave period, and the F/F0 curves as PNG.
 
-    /usr/bin/python3 analysis/ringing.py CATALOG OUT.png [STUDY] [--window 0.005]
+    /usr/bin/python3 analysis/ringing.py CATALOG OUT.png [STUDY] [--window 0.005] [--fields FIELDS.png]
 
-OUT.png may be "-" for the table alone.
+OUT.png may be "-" for the table alone. --fields also draws each run's accumulated shear strain
+at its end, three runs to a row, which shows the mechanism each run has come to.
 
 In each window the load F/F0 is taken against time, a quadratic trend is subtracted, and the
 period is that of the largest peak of the remainder's spectrum (Hann window; "-" when the peak
@@ -28,6 +29,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs  # noqa: E402
+from kilauea import draw_strain_panels  # noqa: E402
 
 
 def quarter_wave(p):
@@ -36,10 +38,26 @@ def quarter_wave(p):
     return 4 * h / math.sqrt(m / rho)
 
 
-def describe(p):
-    return (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
+def describe(p, usual=None):
+    """A run's settings; `usual` ({key: value}, from usual_settings) adds dx and the trapdoor's
+    speed where the run's differ from the most common among the runs shown."""
+    text = (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
             f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}, φr = {float(p['material.phir']):g}°, "
             f"ψ0 = {float(p['material.psi0']):g}°" + softening(p))
+    for key, name, unit, scale in (("scene.dx", "dx", "mm", 1e3), ("stages.lowering.speed", "V", "cm/s", 1e2)):
+        if usual and key in p and float(p[key]) != usual.get(key):
+            text += f", {name} = {float(p[key]) * scale:g} {unit}"
+    return text
+
+
+def usual_settings(runs):
+    """The most common dx and trapdoor speed among the runs (the first run's on a tie)."""
+    usual = {}
+    for key in ("scene.dx", "stages.lowering.speed"):
+        values = [float(r["params"][key]) for r in runs.values() if key in r["params"]]
+        if values:
+            usual[key] = max(values, key=values.count)
+    return usual
 
 
 def softening(p):
@@ -77,23 +95,29 @@ def main():
     ap.add_argument("out")
     ap.add_argument("study", nargs="?", default="load_ringing")
     ap.add_argument("--window", type=float, default=0.005, help="window of delta (m)")
+    ap.add_argument("--fields", metavar="FIELDS.png", help="also draw each run's shear strain at its end")
     args = ap.parse_args()
     runs = done_runs(args.catalog, args.study)
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    usual = usual_settings(runs)
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    print(f"{'run':16s}  {'settings':72s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
+    print(f"{'run':16s}  {'settings':84s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
           f"{'RMS':>7s} {'mean F/F0':>9s}")
     for number, (rid, r) in enumerate(runs.items()):
         p = r["params"]
         f0 = r["metrics"]["F0"]
         c = np.asarray(r["curve"], dtype=float)
         # The colour cycle has ten colours: the next ten runs are dashed.
-        ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, ls="-" if number % 20 < 10 else "--", label=describe(p))
+        ax.plot(c[:, 0] * 100, c[:, 1] / f0, lw=0.8, ls="-" if number % 20 < 10 else "--", label=describe(p, usual))
         for lo, hi, period, rms, mean in windows(r["curve"], r["time"], f0, args.window):
             shown = "-" if math.isnan(period) else f"{period * 1e3:.2f}"
-            print(f"{rid}  {describe(p):72s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
+            print(f"{rid}  {describe(p, usual):84s} {lo * 1e3:5.1f}-{hi * 1e3:<5.1f} {shown:>11s} "
                   f"{quarter_wave(p) * 1e3:11.2f} {rms:7.3f} {mean:9.3f}")
+    if args.fields:
+        draw_strain_panels(args.catalog, runs, list(runs), args.fields, f"{args.study}: shear strain at the end",
+                           lambda r: describe(r["params"], usual), columns=3)
+        print(args.fields)
     if args.out == "-":
         plt.close(fig)
         return

@@ -41,7 +41,8 @@ for study in paper_theta_psi paper_theta_psi_shallow paper_theta_psi_dx2; do
     > "analysis/results/${name}_runs.txt"
 done
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
-/usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png > analysis/results/load_ringing.txt
+/usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png --fields docs/figures/load_ringing_fields.png \
+  > analysis/results/load_ringing.txt
 /usr/bin/python3 analysis/acoustic.py "$db" > analysis/results/load_ringing_acoustic.txt
 /usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths > analysis/results/load_depths_ringing.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \
