@@ -51,19 +51,23 @@ def describe(p, usual=None):
 
 
 def usual_settings(runs):
-    """The most common dx and trapdoor speed among the runs (the first run's on a tie)."""
+    """The most common dx and trapdoor speed among the runs (the first run's on a tie); none
+    where no two runs share a value, so that every run is labelled with its own."""
     usual = {}
     for key in ("scene.dx", "stages.lowering.speed"):
         values = [float(r["params"][key]) for r in runs.values() if key in r["params"]]
-        if values:
-            usual[key] = max(values, key=values.count)
+        common = max(values, key=values.count) if values else None
+        if common is not None and (values.count(common) > 1 or len(values) == 1):
+            usual[key] = common
     return usual
 
 
 def softening(p):
-    """How the run softens, where it is not the study's usual eta_c = 0.1."""
+    """How the run softens, where it is not load_ringing's usual eta_c = 0.1."""
     if not int(p.get("material.softening", 0)):
         return ", no softening"
+    if "material.ell" in p:
+        return f", η_c = ℓ/h, ℓ = {float(p['material.ell']) * 1e3:g} mm"
     eta = float(p.get("material.eta_c", 0.1))
     return "" if eta == 0.1 else f", η_c = {eta:g}"
 

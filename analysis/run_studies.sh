@@ -19,7 +19,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
-      paper_kilauea paper_eq36 load_ringing paper_theta_psi_shallow paper_theta_psi_dx2 dilatancy_cutoff \
+      paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 dilatancy_cutoff \
       dilatancy_cutoff_kilauea; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
@@ -44,6 +44,8 @@ done
 /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png --fields docs/figures/load_ringing_fields.png \
   > analysis/results/load_ringing.txt
 /usr/bin/python3 analysis/acoustic.py "$db" > analysis/results/load_ringing_acoustic.txt
+/usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing_ell.png load_ringing_ell \
+  --fields docs/figures/load_ringing_ell_fields.png > analysis/results/load_ringing_ell.txt
 /usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths > analysis/results/load_depths_ringing.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \
   > analysis/results/load_depths_cutoff_runs.txt

@@ -22,13 +22,16 @@ import math
 import os
 import sys
 
+import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs  # noqa: E402
+from fields import results_file, square_markers  # noqa: E402
 
 
 def nearest_snapshot(metrics, at):
@@ -55,10 +58,6 @@ def read(db, study, at):
 def draw_fields(db, runs, out, study):
     """Fig. 4: one panel per run (associative runs first, then by psi), its shear strain at the
     displacement the table reports, with the fitted angles and psi drawn from both edges."""
-    import h5py
-    import numpy as np
-    from fields import results_file, square_markers
-
     columns = 5
     series = [[r for r in runs if r["phi0"] == r["psi0"]], [r for r in runs if r["phi0"] != r["psi0"]]]
     rows = sum(math.ceil(len(s) / columns) for s in series)
