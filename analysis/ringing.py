@@ -38,26 +38,30 @@ def quarter_wave(p):
     return 4 * h / math.sqrt(m / rho)
 
 
+# What a run's label adds where the runs shown differ in it: (key, name, unit, scale to the unit).
+VARIED = (("scene.H", "H", "m", 1.0), ("scene.dx", "dx", "mm", 1e3), ("stages.lowering.speed", "V", "cm/s", 1e2))
+
+
 def describe(p, usual=None):
-    """A run's settings; `usual` ({key: value}, from usual_settings) adds dx and the trapdoor's
-    speed where the run's differ from the most common among the runs shown."""
+    """A run's settings; `usual` ({key: value}, from usual_settings) adds the depth, dx and the
+    trapdoor's speed where the run's differ from the most common among the runs shown."""
     text = (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
             f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}, φr = {float(p['material.phir']):g}°, "
             f"ψ0 = {float(p['material.psi0']):g}°" + softening(p))
-    for key, name, unit, scale in (("scene.dx", "dx", "mm", 1e3), ("stages.lowering.speed", "V", "cm/s", 1e2)):
+    for key, name, unit, scale in VARIED:
         if usual and key in p and float(p[key]) != usual.get(key):
             text += f", {name} = {float(p[key]) * scale:g} {unit}"
     return text
 
 
 def usual_settings(runs):
-    """The most common dx and trapdoor speed among the runs (the first run's on a tie); none
-    where no two runs share a value, so that every run is labelled with its own."""
+    """The depth, dx and trapdoor speed that more than half the runs share; none where no value
+    is that common, so that every run is labelled with its own."""
     usual = {}
-    for key in ("scene.dx", "stages.lowering.speed"):
+    for key, _, _, _ in VARIED:
         values = [float(r["params"][key]) for r in runs.values() if key in r["params"]]
         common = max(values, key=values.count) if values else None
-        if common is not None and (values.count(common) > 1 or len(values) == 1):
+        if common is not None and (2 * values.count(common) > len(values) or len(values) == 1):
             usual[key] = common
     return usual
 
@@ -131,7 +135,8 @@ def main():
     ax.legend(fontsize=8)
     first = next(iter(runs.values()))
     step = float(np.median(np.diff(np.asarray(first["time"], dtype=float)))) * 1e3
-    ax.set_title(f"{args.study}: H = {float(first['params']['scene.H']):g} m, load sampled every {step:.2g} ms",
+    depths = sorted({float(r["params"]["scene.H"]) for r in runs.values()})
+    ax.set_title(f"{args.study}: H = {', '.join(f'{d:g}' for d in depths)} m, load sampled every {step:.2g} ms",
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(args.out, dpi=130)
