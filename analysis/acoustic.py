@@ -19,7 +19,7 @@ matrix that is not symmetric when psi differs from phi. Over `--directions` dire
 A particle is on the cone when its yield function is within 10^-6 |s| of zero and it has
 yielded before (eps_acc > 0). That includes particles on the cone that are unloading, so the
 counts bound what the yielding particles can do. Prints one row per run, with the largest
-|h|/(chi - h) among them and the share of all the soil whose phi - psi is 35 degrees or more.
+|h|/(2G + 9K alpha_phi alpha_psi) among them and the share of all the soil whose phi - psi is 35 degrees or more.
 The README ("F/F0 against delta at four depths") shows that while chi > 0 this model's
 in-plane acoustic tensor has real eigenvalues whatever the state; the flutter count checks that
 algebra on the runs' states.
@@ -69,7 +69,7 @@ def softening_modulus(p, g, unit_dev, alpha_psi, i1):
 
 def analyse(p, g, directions):
     """(particles on the cone, flutter count, loss-of-ellipticity count, how many of them have
-    phi - psi >= 35 degrees and the same two counts among those, the largest |h|/(chi - h), the
+    phi - psi >= 35 degrees and the same two counts among those, the largest |h|/chi0, the
     share of all the soil with phi - psi >= 35 degrees)."""
     e, nu = float(p["material.E"]), float(p["material.nu"])
     G, K = e / (2.0 * (1.0 + nu)), e / (3.0 * (1.0 - 2.0 * nu))
@@ -81,7 +81,9 @@ def analyse(p, g, directions):
     sel = {k: v[on] for k, v in g.items()}
     unit = dev[on] / q[on, None]
     ap, aq = sel["alpha_phi"], sel["alpha_psi"]
-    chi = 2.0 * G + 9.0 * K * ap * aq + softening_modulus(p, sel, unit, aq, i1[on])
+    chi0 = 2.0 * G + 9.0 * K * ap * aq  # the unsoftened cone's
+    h = softening_modulus(p, sel, unit, aq, i1[on])
+    chi = chi0 + h
     s2 = np.zeros((len(chi), 2, 2))
     s2[:, 0, 0], s2[:, 1, 1] = unit[:, 0], unit[:, 1]
     s2[:, 0, 1] = s2[:, 1, 0] = unit[:, 3]
@@ -97,8 +99,7 @@ def analyse(p, g, directions):
         flutter |= (A[:, 0, 0] - A[:, 1, 1]) ** 2 + 4.0 * A[:, 0, 1] * A[:, 1, 0] < 0.0
         loss |= A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0] <= 0.0
     strong = sel["phi"] - sel["psi"] >= 35.0
-    h = chi - (2.0 * G + 9.0 * K * ap * aq)
-    softening = float(np.max(np.abs(h) / (chi - h))) if len(chi) else 0.0
+    softening = float(np.max(np.abs(h) / chi0)) if len(chi) else 0.0
     return (int(on.sum()), int(flutter.sum()), int(loss.sum()), int(strong.sum()), int(flutter[strong].sum()),
             int(loss[strong].sum()), softening, float(np.mean(g["phi"] - g["psi"] >= 35.0)))
 
