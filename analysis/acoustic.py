@@ -19,7 +19,8 @@ matrix that is not symmetric when psi differs from phi. Over `--directions` dire
 A particle is on the cone when its yield function is within 10^-6 |s| of zero and it has
 yielded before (eps_acc > 0). That includes particles on the cone that are unloading, so the
 counts bound what the yielding particles can do. Prints one row per run, with the largest
-|h|/(2G + 9K alpha_phi alpha_psi) among them and the share of all the soil whose phi - psi is 35 degrees or more.
+|h|/(2G + 9K alpha_phi alpha_psi) among them and the share of all the soil whose phi - psi is
+35 degrees or more.
 The README ("F/F0 against delta at four depths") shows that while chi > 0 this model's
 in-plane acoustic tensor has real eigenvalues whatever the state; the flutter count checks that
 algebra on the runs' states.
