@@ -9,7 +9,8 @@
 //                            bands are plastic, timed while the trapdoor goes on down;
 //   MillionParticles         memory: a 2000 x 500 elastic box (1,000,000 soil particles).
 // Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true and read the
-// medians; each benchmark takes 1 and 2 threads as its argument.
+// medians; each benchmark takes 1 and 2 threads as its first argument, and each a choice of
+// where the pairs' kernel factors are computed (numerics.factors) as its last.
 //
 // Making the lowered critical-state box takes about a minute. With CALDERA_BENCH_CACHE set to
 // a directory, the state is saved there as a checkpoint after it is first made and read back on
@@ -78,15 +79,24 @@ void time_steps(benchmark::State& state, caldera::sph::Simulation& sim) {
   state.counters["peak_bytes_per_particle"] = peak_rss_bytes() / n;
 }
 
+/// Arguments: threads, and 1 to compute each pair's kernel factor once for both particles
+/// (numerics.factors = "pairs") or 0 to compute it in each particle's row (the default).
 void BM_ElasticBoxStep(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const caldera::ParamSet params = elastic_box(0.8, 0.2, 0.004, threads);
   caldera::Assembled a = caldera::assemble(params);
+  a.sim->numerics().pair_factors = state.range(1) != 0;
   caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 0.2, 0.3 / 0.7);
   for (int k = 0; k < 20; ++k) a.sim->step();
   time_steps(state, *a.sim);
 }
-BENCHMARK(BM_ElasticBoxStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ElasticBoxStep)
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 /// The critical-state box after its geostatic stage and 3 mm of lowering, made once per thread
 /// count (it takes a minute) and reused by the repetitions.
@@ -163,21 +173,28 @@ Lowered& lowered(int threads, bool verlet) {
   return *slot;
 }
 
-/// Arguments: threads, and 1 for the Verlet list (skin 0.1 h, the default) or 0 for a list
-/// rebuilt every step (skin 0), side by side.
+/// Arguments: threads; 1 for the Verlet list (skin 0.1 h, the default) or 0 for a list
+/// rebuilt every step (skin 0); and 0 for the kernel factors computed in each row (the
+/// default) or 1 for once per pair (numerics.factors = "pairs"), side by side.
 void BM_CriticalStateLowering(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   Lowered& l = lowered(threads, state.range(1) != 0);
   caldera::sph::Simulation& sim = *l.a.sim;
   sim.bodies()[l.trapdoor].vy = -l.study.params.real("stages.lowering.speed");
+  sim.numerics().pair_factors = state.range(2) != 0;
   time_steps(state, sim);
+  sim.numerics().pair_factors = false;
   sim.bodies()[l.trapdoor].vy = 0.0;
 }
 BENCHMARK(BM_CriticalStateLowering)
-    ->Args({1, 1})
-    ->Args({1, 0})
-    ->Args({2, 1})
-    ->Args({2, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 1, 1})
+    ->Args({1, 0, 0})
+    ->Args({1, 0, 1})
+    ->Args({2, 1, 0})
+    ->Args({2, 1, 1})
+    ->Args({2, 0, 0})
+    ->Args({2, 0, 1})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(400);
@@ -185,32 +202,45 @@ BENCHMARK(BM_CriticalStateLowering)
 /// The same lowered box advanced by the symplectic step (numerics.integrator = "symplectic"),
 /// at the same time step: its cost per step beside the paper's step above. It takes larger
 /// steps where stable, which this per-step figure leaves out (README, "The time integration").
+/// Arguments: threads, and the kernel factors per row (0) or per pair (1).
 void BM_CriticalStateLoweringSymplectic(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   Lowered& l = lowered(threads, true);
   caldera::sph::Simulation& sim = *l.a.sim;
   sim.bodies()[l.trapdoor].vy = -l.study.params.real("stages.lowering.speed");
   sim.numerics().integrator = caldera::sph::Integrator::kSymplectic;
+  sim.numerics().pair_factors = state.range(1) != 0;
   time_steps(state, sim);
+  sim.numerics().pair_factors = false;
   sim.numerics().integrator = caldera::sph::Integrator::kPaper;
   sim.bodies()[l.trapdoor].vy = 0.0;
 }
 BENCHMARK(BM_CriticalStateLoweringSymplectic)
-    ->Arg(1)
-    ->Arg(2)
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(400);
 
+/// Arguments: threads, and the kernel factors per row (0) or per pair (1), as above; one per
+/// invocation, since the peak is the process's.
 void BM_MillionParticles(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const caldera::ParamSet params = elastic_box(4.0, 1.0, 0.002, threads);
   caldera::Assembled a = caldera::assemble(params);
+  a.sim->numerics().pair_factors = state.range(1) != 0;
   caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 1.0, 0.3 / 0.7);
   a.sim->step();
   time_steps(state, *a.sim);
 }
-BENCHMARK(BM_MillionParticles)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_MillionParticles)
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 }  // namespace
 

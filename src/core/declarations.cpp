@@ -169,6 +169,13 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(real("numerics.skin", "h", closed(0), closed(2), 0.1,
                    "Verlet skin in units of h: neighbours are listed to 2h + skin and the list is rebuilt once a "
                    "particle has moved skin/2 (0 rebuilds every step; changes round-off only)"));
+  d.push_back(
+      choice("numerics.factors", {"rows", "pairs"}, "rows",
+             "where each pair's kernel factor and artificial viscosity are computed: 'rows' in each "
+             "particle's sweep over its neighbours (twice per pair), 'pairs' once per pair in a pass of "
+             "its own, stored for both rows (about 250 bytes more per particle); the same results to "
+             "the bit, at another cost (README, \"Speed\")",
+             /*physics=*/false));
   d.push_back(integer("numerics.threads", 0, 4096, 0,
                       "OpenMP threads; 0 uses every available core (results do not depend on it)",
                       /*physics=*/false));

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "core/error.hpp"
 #include "sph/parallel.hpp"
@@ -124,11 +126,58 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
       for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
       out.index.resize(out.offset[n]);
       out.factor.resize(out.offset[n]);
+      out.visc.clear();
+      out.pair_offset.clear();
+      out.here.clear();
+      out.there.clear();
+      out.paired = false;
     }
     if (!idx.empty()) {
       std::memcpy(out.index.data() + out.offset[begin], idx.data(), idx.size() * sizeof(std::uint32_t));
     }
   }
+}
+
+void NeighbourSearch::pair_up(std::size_t n_soil, int threads, NeighbourList& out) {
+  if (out.pairs() > std::numeric_limits<std::uint32_t>::max()) {
+    throw std::length_error("neighbour list: too many entries for 32-bit pair indices");
+  }
+  const auto owns = [&](std::size_t i, std::uint32_t j) { return j > i; };  // boundary j > every soil i
+  out.pair_offset.assign(n_soil + 1, 0);
+  parallel_for(0, n_soil, threads, [&](std::size_t i) {
+    std::size_t count = 0;
+    for (std::size_t k = out.offset[i]; k < out.offset[i + 1]; ++k) count += owns(i, out.index[k]) ? 1 : 0;
+    out.pair_offset[i + 1] = count;
+  });
+  for (std::size_t i = 0; i < n_soil; ++i) out.pair_offset[i + 1] += out.pair_offset[i];
+  const std::size_t total = out.pair_offset[n_soil];
+  if (2 * total != out.pairs()) {
+    throw std::logic_error("neighbour list: " + std::to_string(out.pairs()) + " entries are not twice the " +
+                           std::to_string(total) + " pairs of the soil rows");
+  }
+  out.visc.assign(out.pairs(), 0.0);
+  out.here.resize(total);
+  out.there.resize(total);
+  std::size_t unmatched = 0;
+#pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static) reduction(+ : unmatched)
+  for (std::size_t i = 0; i < n_soil; ++i) {
+    std::size_t u = out.pair_offset[i];
+    for (std::size_t k = out.offset[i]; k < out.offset[i + 1]; ++k) {
+      const std::uint32_t j = out.index[k];
+      if (!owns(i, j)) continue;
+      std::size_t m = out.offset[j];
+      while (m < out.offset[j + 1] && out.index[m] != i) ++m;
+      unmatched += m == out.offset[j + 1] ? 1 : 0;
+      out.here[u] = static_cast<std::uint32_t>(k);
+      out.there[u] = static_cast<std::uint32_t>(m);
+      ++u;
+    }
+  }
+  if (unmatched != 0) {
+    throw std::logic_error("neighbour list: " + std::to_string(unmatched) +
+                           " pairs are listed in one row only");
+  }
+  out.paired = true;
 }
 
 void NeighbourSearch::update_factors(const Particles& p, const WendlandC2& kernel, int threads, NeighbourList& out,

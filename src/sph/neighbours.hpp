@@ -20,6 +20,16 @@ struct NeighbourList {
   std::vector<std::size_t> offset;
   std::vector<std::uint32_t> index;
   std::vector<double> factor;  ///< F(r_ij) = W'(r_ij)/r_ij, so grad_i W_ij = F (x_i - x_j)
+  std::vector<double> visc;    ///< Pi_ij of each entry, where ops::pair_terms computes it (else empty)
+
+  /// Each pair once (NeighbourSearch::pair_up, for Numerics::pair_factors): the pairs of soil
+  /// row i are [pair_offset[i], pair_offset[i+1]), those of its entries whose particle j is a
+  /// boundary particle or a soil particle after i; pair u is entry here[u] of row i and entry
+  /// there[u] of row j, the one that lists i. Every entry of the list is one of the two.
+  /// Emptied by every build; `paired` says whether they belong to the current list.
+  std::vector<std::size_t> pair_offset;
+  std::vector<std::uint32_t> here, there;
+  bool paired = false;
 
   std::size_t pairs() const { return index.size(); }
 };
@@ -36,6 +46,11 @@ class NeighbourSearch {
   /// has moved skin/2 (a Verlet list).
   void build_pairs(const std::vector<double>& x, const std::vector<double>& y, std::size_t n_soil, double radius,
                    int threads, NeighbourList& out);
+
+  /// Fills `out`'s pair index (NeighbourList::here, there) from its rows. The rows list each
+  /// other symmetrically (the same distance test both ways), so every pair is found twice;
+  /// throws std::logic_error if one is not.
+  static void pair_up(std::size_t n_soil, int threads, NeighbourList& out);
 
   /// Sets the factor F(r) of every listed pair in rows [first_row, n) for the particles' current
   /// positions; pairs beyond the support get exactly 0, so they add nothing to any sum.

@@ -28,8 +28,10 @@ inline Side side(const SweepRecord& r) {
   return {r.x, r.y, r.vx, r.vy, r.sxx, r.syy, r.sxy, r.inv_rho, r.sound, r.rho};
 }
 
-/// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j.
-inline void pair_term(const Side& i, const Side& j, const Numerics& num, double factor, double& tx, double& ty) {
+/// [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij for soil particle i and neighbour j;
+/// Pi_ij from `stored_pi` where given (pair_terms's), else computed.
+inline void pair_term(const Side& i, const Side& j, const Numerics& num, double factor, double& tx,
+                      double& ty, const double* stored_pi = nullptr) {
   const double rx = i.x - j.x;
   const double ry = i.y - j.y;
   const double gx = factor * rx;
@@ -42,11 +44,16 @@ inline void pair_term(const Side& i, const Side& j, const Numerics& num, double 
   ty = k * (sxy * gx + syy * gy);
   const double vr = (i.vx - j.vx) * rx + (i.vy - j.vy) * ry;  // v_ij . x_ij
   if (vr < 0.0) {
-    const double h = num.h;
-    const double mu = h * vr / (rx * rx + ry * ry + 0.01 * h * h);
-    const double c = 0.5 * (i.sound + j.sound);
-    const double rho = 0.5 * (i.rho + j.rho);
-    const double pi = (-num.alpha_visc * c * mu + num.beta_visc * mu * mu) / rho;
+    double pi;
+    if (stored_pi != nullptr) {
+      pi = *stored_pi;
+    } else {
+      const double h = num.h;
+      const double mu = h * vr / (rx * rx + ry * ry + 0.01 * h * h);
+      const double c = 0.5 * (i.sound + j.sound);
+      const double rho = 0.5 * (i.rho + j.rho);
+      pi = (-num.alpha_visc * c * mu + num.beta_visc * mu * mu) / rho;
+    }
     tx -= pi * gx;
     ty -= pi * gy;
   }
@@ -272,6 +279,60 @@ void particle_quantities(const Particles& p, const Numerics& num, StepFields& f,
   }
 }
 
+void pair_terms(const Particles& p, const Numerics& num, NeighbourList& nl, const StepFields& f,
+                bool viscosity) {
+  const SweepRecord* rec = f.records.data();
+  const WendlandC2 kernel(num.h);
+  // The soil sweep's constants and operations (SoilSweep::rows), so that each number is the
+  // one the sweep would compute, in either of the pair's rows: x_j - x_i and v_j - v_i are the
+  // exact negatives of x_i - x_j and v_i - v_j, their products and squares the same numbers.
+  const double h = num.h, half_inv_h = kernel.half_inv_h(), scale = kernel.gradient_scale(),
+               eps2 = 0.01 * h * h;
+  const double alpha_visc = num.alpha_visc, two_beta_visc = 2.0 * num.beta_visc;
+  const std::uint32_t* index = nl.index.data();
+  const std::uint32_t* here = nl.here.data();
+  const std::uint32_t* there = nl.there.data();
+  double* factor = nl.factor.data();
+  double* visc = nl.visc.data();
+  const V zero{};
+  const auto cost = [&](std::size_t i) {
+    return static_cast<double>(nl.pair_offset[i]) + static_cast<double>(i);
+  };
+  parallel_rows(0, p.n_soil, num.threads, cost, [&](std::size_t i) {
+    const SweepRecord ri = rec[i];
+    const std::size_t end = nl.pair_offset[i + 1];
+    for (std::size_t u = nl.pair_offset[i]; u < end; u += kLanes) {
+      const std::size_t left = std::min(kLanes, end - u);
+      std::uint32_t j[kLanes];
+      for (std::size_t l = 0; l < kLanes; ++l)
+        j[l] = l < left ? index[here[u + l]] : static_cast<std::uint32_t>(i);
+      V x, y, vx, vy, sound, rho, vol, mass;
+      gather(rec, j, 0, x, y, vx, vy);
+      const V rx = ri.x - x, ry = ri.y - y;
+      const V r2 = rx * rx + ry * ry;
+      const V half_q = root(r2) * half_inv_h;
+      const V t = 1.0 - half_q;
+      const V fk = half_q < 1.0 ? scale * (t * t * t) : zero;
+      for (std::size_t l = 0; l < left; ++l) {
+        factor[here[u + l]] = fk[l];
+        factor[there[u + l]] = fk[l];
+      }
+      if (!viscosity) continue;
+      gather(rec, j, 8, sound, rho, vol, mass);
+      const V dvx = vx - ri.vx, dvy = vy - ri.vy;
+      const V vr = -(dvx * rx + dvy * ry);
+      const V mu = h * vr / (r2 + eps2);
+      const V pi = vr < 0.0
+                       ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho)
+                       : zero;
+      for (std::size_t l = 0; l < left; ++l) {
+        visc[here[u + l]] = pi[l];
+        visc[there[u + l]] = pi[l];
+      }
+    }
+  });
+}
+
 namespace {
 
 /// The soil sweep's constants, and its work for one row.
@@ -280,22 +341,30 @@ class SoilSweep {
   SoilSweep(NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t n_soil)
       : nl_(nl), num_(num), f_(f), n_soil_(n_soil) {}
   void rows(std::size_t first, std::size_t last, SweepPart part) const {
-    const bool repel = num_.repulsion > 0.0;
+    const bool repel = num_.repulsion > 0.0, paired = num_.pair_factors;
     switch (part) {
       case SweepPart::kAll:
-        return repel ? rows<SweepPart::kAll, true>(first, last) : rows<SweepPart::kAll, false>(first, last);
+        if (paired) {
+          return repel ? rows<SweepPart::kAll, true, true>(first, last)
+                       : rows<SweepPart::kAll, false, true>(first, last);
+        }
+        return repel ? rows<SweepPart::kAll, true, false>(first, last)
+                     : rows<SweepPart::kAll, false, false>(first, last);
       case SweepPart::kKinematics:
-        return rows<SweepPart::kKinematics, false>(first, last);
+        return paired ? rows<SweepPart::kKinematics, false, true>(first, last)
+                      : rows<SweepPart::kKinematics, false, false>(first, last);
       case SweepPart::kMomentum:
-        return repel ? rows<SweepPart::kMomentum, true>(first, last)
-                     : rows<SweepPart::kMomentum, false>(first, last);
+        return repel ? rows<SweepPart::kMomentum, true, false>(first, last)
+                     : rows<SweepPart::kMomentum, false, false>(first, last);
     }
   }
  private:
   /// kPart picks the sums (SweepPart); kRepel adds the boundary particles' repulsion
   /// (Numerics::repulsion) to the momentum sums; without it the sweep is the same code as
-  /// before the repulsion existed.
-  template <SweepPart kPart, bool kRepel>
+  /// before the repulsion existed. kPaired reads the factors F(r), and in the one-pass sweep the
+  /// viscosity Pi_ij, that pair_terms stored, rather than computing them (the momentum pass
+  /// always reads the kinematics pass's factors, and computes Pi_ij from the new density).
+  template <SweepPart kPart, bool kRepel, bool kPaired>
   void rows(std::size_t first, std::size_t last) const;
   NeighbourList& nl_;
   const Numerics& num_;
@@ -303,16 +372,20 @@ class SoilSweep {
   std::size_t n_soil_;
 };
 
-template <SweepPart kPart, bool kRepel>
+template <SweepPart kPart, bool kRepel, bool kPaired>
 void SoilSweep::rows(std::size_t first, std::size_t last) const {
   constexpr bool kKinematics = kPart != SweepPart::kMomentum;
   constexpr bool kMomentum = kPart != SweepPart::kKinematics;
+  constexpr bool kReadFactors = kPaired || !kKinematics;
+  constexpr bool kReadViscosity = kPaired && kPart == SweepPart::kAll;
+  static_assert(!kPaired || kKinematics, "the momentum pass computes Pi_ij from the new density");
   NeighbourList& nl = nl_;
   const Numerics& num = num_;
   StepFields& f = f_;
   const SweepRecord* rec = f.records.data();
   const std::uint32_t* index = nl.index.data();
   double* factor = nl.factor.data();
+  const double* visc = nl.visc.data();
   const WendlandC2 kernel(num.h);
   // F(r) in WendlandC2::gradient_factor's operations.
   const double h = num.h, half_inv_h = kernel.half_inv_h(), scale = kernel.gradient_scale(), eps2 = 0.01 * h * h;
@@ -347,7 +420,7 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
       const V rx = ri.x - x, ry = ri.y - y;  // x_i - x_j
       const V r2 = rx * rx + ry * ry;
       V fk;
-      if constexpr (kKinematics) {
+      if constexpr (!kReadFactors) {
         const V half_q = root(r2) * half_inv_h;
         const V t = 1.0 - half_q;
         const Mask live = (half_q < 1.0) & (lane < static_cast<std::int64_t>(left));
@@ -357,7 +430,7 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
         } else {
           for (std::size_t l = 0; l < left; ++l) factor[k + l] = fk[l];
         }
-      } else {  // the factors the kinematics pass stored, from these very positions
+      } else {  // the factors stored from these very positions (pair_factors, or the kinematics pass)
         if (left >= kLanes) {
           std::memcpy(&fk, factor + k, sizeof fk);
         } else {
@@ -390,10 +463,20 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
       if constexpr (kMomentum) {
         // Momentum: [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij 1] . grad_i W_ij, Pi_ij (Eq. A.9)
         // only where the pair approaches (v_ij . x_ij < 0), as a select rather than a branch.
-        const V vr = -(dvx * rx + dvy * ry);  // (v_i - v_j) . (x_i - x_j)
-        const V mu = h * vr / (r2 + eps2);
-        const V pi =
-            vr < 0.0 ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho) : zero;
+        V pi;
+        if constexpr (kReadViscosity) {  // pair_terms's, in these operations
+          if (left >= kLanes) {
+            std::memcpy(&pi, visc + k, sizeof pi);
+          } else {
+            pi = zero;
+            for (std::size_t l = 0; l < left; ++l) pi[l] = visc[k + l];
+          }
+        } else {
+          const V vr = -(dvx * rx + dvy * ry);  // (v_i - v_j) . (x_i - x_j)
+          const V mu = h * vr / (r2 + eps2);
+          pi = vr < 0.0 ? (-alpha_visc * (ri.sound + sound) * mu + two_beta_visc * mu * mu) / (ri.rho + rho)
+                        : zero;
+        }
         const V kk = ri.inv_rho * inv_rho;
         const V pxx = kk * (ri.sxx + sxx) - pi, pyy = kk * (ri.syy + syy) - pi, pxy = kk * (ri.sxy + sxy);
         ax += pxx * mgx + pxy * mgy;
@@ -457,7 +540,7 @@ void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepF
 }
 
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
-                     const Numerics& num, StepFields& f) {
+                     const Numerics& num, StepFields& f, bool stored_viscosity) {
   const std::size_t n = p.size();
   const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
   parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
@@ -466,7 +549,7 @@ void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Bo
     for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
       const std::size_t i = nl.index[k];  // a soil particle
       double tx, ty;
-      pair_term(side(f.records[i]), sb, num, nl.factor[k], tx, ty);
+      pair_term(side(f.records[i]), sb, num, nl.factor[k], tx, ty, stored_viscosity ? &nl.visc[k] : nullptr);
       const double mm = p.mass[i] * p.mass[b];
       fx -= mm * tx;
       fy -= mm * ty;

@@ -33,14 +33,26 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
 /// velocity_gradient and momentum in one sweep over the neighbours, eight pairs at a time: each
 /// sum is kept as eight lane sums, added as ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)) at the
 /// end, so the results differ from the one-pair-at-a-time gathers above by round-off only, and
-/// never depend on the thread count or the instruction set. It computes the soil rows' factors F(r) from the current
-/// positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the
-/// list; M is summed once for its two equal off-diagonal entries.
+/// never depend on the thread count or the instruction set. It computes the soil rows' factors F(r) from the
+/// current positions, as NeighbourSearch::update_factors would (the same bits), and stores them in the list
+/// (with Numerics::pair_factors it reads those, and the viscosity, that pair_terms stored); M is summed once
+/// for its two equal off-diagonal entries.
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f);
+/// Each pair's factor F(r) and, with `viscosity`, its artificial viscosity Pi_ij (Eq. A.9; 0
+/// where the pair does not approach), computed once from the particles' records in the soil
+/// sweep's operations and stored in both of the pair's entries (NeighbourList::factor and visc,
+/// through the pair index of NeighbourSearch::pair_up): the numbers each row's sweep would
+/// compute, to the bit, since both are symmetric in i and j. With Numerics::pair_factors the
+/// step calls this in place of NeighbourSearch::update_factors, once the boundary particles'
+/// records are filled, and the soil sweep and boundary_forces read them.
+void pair_terms(const Particles& p, const Numerics& num, NeighbourList& nl, const StepFields& f,
+                bool viscosity);
+
 /// Which of the soil sweep's sums a pass computes: all of them (the paper's step, one pass), or
 /// the kinematics and the momentum in two passes over the same positions (the symplectic step,
-/// Integrator::kSymplectic): kKinematics computes and stores the factors F(r) and fills d,
-/// omega and drho; kMomentum reads those factors back and fills a. Each part gives the same
+/// Integrator::kSymplectic): kKinematics computes and stores the factors F(r) (or, with
+/// Numerics::pair_factors, reads those of pair_factors) and fills d, omega and drho; kMomentum
+/// reads the factors back and fills a. Each part gives the same
 /// bits as kAll does for its outputs from the same records.
 enum class SweepPart { kAll, kKinematics, kMomentum };
 
@@ -52,8 +64,9 @@ void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepF
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy). It reads the
 /// particles' values from their records, as the soil sweep does.
+/// With `stored_viscosity` each pair's Pi_ij is read from the list (pair_terms).
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
-                     const Numerics& num, StepFields& f);
+                     const Numerics& num, StepFields& f, bool stored_viscosity = false);
 
 /// Inverse of the correction matrix M, or the identity where the correction is off or M is
 /// too close to singular (a particle with too few neighbours): then the plain gradient is used.

@@ -92,6 +92,8 @@ void Simulation::update_neighbours() {
     list_.built = true;
     ++list_.builds;
   }
+  if (numerics_.pair_factors && !neighbours_.paired)
+    NeighbourSearch::pair_up(p.n_soil, numerics_.threads, neighbours_);
 }
 
 void Simulation::step() {
@@ -103,10 +105,11 @@ void Simulation::step() {
   // (sph/parallel.hpp) ending in a barrier. Nothing in it throws.
 #pragma omp parallel num_threads(numerics_.threads)
   {
-    // The boundary rows' factors (the soil rows' come with the soil sweep), and the
-    // per-particle quantities: the soil's by the threads that own them, the boundary's in
-    // equal shares.
-    NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, ns);
+    // The boundary rows' factors (the soil rows' come with the soil sweep, or with
+    // pair_factors from pair_terms below), and the per-particle quantities: the soil's by the
+    // threads that own them, the boundary's in equal shares.
+    const bool paired = numerics_.pair_factors, paper = numerics_.integrator == Integrator::kPaper;
+    if (!paired) NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, ns);
     soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
       ops::particle_quantities(particles_, numerics_, fields_, first, last);
     });
@@ -114,10 +117,12 @@ void Simulation::step() {
       ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
     });
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    if (numerics_.integrator == Integrator::kPaper) {
+    // Each pair's factor, and for the paper's step its viscosity, once for both rows.
+    if (paired) ops::pair_terms(particles_, numerics_, neighbours_, fields_, /*viscosity=*/paper);
+    if (paper) {
       // The boundary forces need nothing from the soil sweep, so they come before it, and the
       // sweep and the integration then follow each other without a barrier.
-      ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_);
+      ops::boundary_forces(particles_, neighbours_, bodies_, numerics_, fields_, /*stored_viscosity=*/paired);
       // Each thread sweeps its block of soil rows and then integrates the same particles: the
       // integration of particle i needs only the rates of its own row, so no barrier comes
       // between, and the blocks follow the time the two took together. The plastic particles,

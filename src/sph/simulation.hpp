@@ -60,6 +60,11 @@ struct Numerics {
   double repulsion = 0.0;
   double repulsion_r0 = 0.0;  ///< its range (m)
   Integrator integrator = Integrator::kPaper;
+  /// Compute each pair's kernel factor F(r) once, in a pass over the pairs before the sweep,
+  /// and store it in both particles' rows (NeighbourList::here, there), rather than in each
+  /// row's sweep. F(r) is the same number both ways, so the results are the same bits; only the
+  /// cost differs (README, "Speed").
+  bool pair_factors = false;
 };
 
 /// What the neighbour list was built from: it is rebuilt (and the particles re-sorted, when a

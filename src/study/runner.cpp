@@ -42,6 +42,7 @@ sph::Numerics make_numerics(const ParamSet& params) {
   n.repulsion_r0 = 0.75 * params.real("scene.dx");
   n.integrator = params.text("numerics.integrator") == "symplectic" ? sph::Integrator::kSymplectic
                                                                      : sph::Integrator::kPaper;
+  n.pair_factors = params.text("numerics.factors") == "pairs";
   return n;
 }
 

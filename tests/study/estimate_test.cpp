@@ -32,7 +32,9 @@ TEST(CurveDifference, InterpolatesTheCoarseRunOntoTheFineOnesSamplesBothReach) {
 class SeriesCatalog : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "caldera_estimate_test";
+    // One directory per test: ctest runs the tests of this fixture in parallel processes.
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("caldera_estimate_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     path_ = (dir_ / "c.db").string();

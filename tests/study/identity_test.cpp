@@ -15,8 +15,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A study file of this test's own (ctest runs the tests of this file in parallel processes).
+fs::path study_path() {
+  return fs::path(::testing::TempDir()) /
+         (std::string("caldera_identity_") + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".toml");
+}
+
 std::string id_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
-  const fs::path path = fs::path(::testing::TempDir()) / "caldera_identity.toml";
+  const fs::path path = study_path();
   std::ofstream(path) << text;
   const std::string id = run_id(load_study(path.string(), overrides).params);
   fs::remove(path);
@@ -69,7 +75,7 @@ TEST(RunIdentity, NamesCadenceAndThreadsDoNot) {
 }
 
 TEST(RunIdentity, CanonicalTextIsSortedAndTyped) {
-  const fs::path path = fs::path(::testing::TempDir()) / "caldera_identity.toml";
+  const fs::path path = study_path();
   std::ofstream(path) << kBase;
   const std::string text = canonical_physics(load_study(path.string(), {}).params);
   fs::remove(path);
