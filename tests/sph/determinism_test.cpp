@@ -7,32 +7,13 @@
 #include <string>
 
 #include "study/runner.hpp"
+#include "support/trapdoor_box.hpp"
 
 namespace caldera {
 namespace {
 
 ParamSet box(int threads, bool plastic = false, const std::string& integrator = "paper") {
-  ParamSet p;
-  const ParamOrigin o{"test", 0};
-  if (plastic) {
-    // Soft, cohesionless and softening: the trapdoor below makes shear bands within the run.
-    p.set("material.model", std::string("drucker-prager"), o);
-    p.set("material.E", 2e5, o);
-    p.set("material.phi0", 35.0, o);
-    p.set("material.phir", 25.0, o);
-    p.set("material.psi0", 10.0, o);
-    p.set("material.softening", true, o);
-    p.set("material.eta_c", 0.02, o);
-  }
-  p.set("scene.L", 0.12, o);
-  p.set("scene.H", 0.06, o);
-  p.set("scene.B", 0.04, o);
-  p.set("scene.dx", 0.004, o);
-  p.set("numerics.threads", std::int64_t{threads}, o);
-  p.set("numerics.sort_every", std::int64_t{7}, o);
-  p.set("numerics.beta_visc", 0.3, o);
-  if (integrator != "paper") p.set("numerics.integrator", integrator, o);
-  return p;
+  return testing::trapdoor_box(threads, plastic, integrator);
 }
 
 template <class T>

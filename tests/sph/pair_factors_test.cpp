@@ -10,32 +10,18 @@
 
 #include "sph/neighbours.hpp"
 #include "study/runner.hpp"
+#include "support/trapdoor_box.hpp"
 
 namespace caldera {
 namespace {
 
-/// Soft, softening soil over a trapdoor, as in the determinism tests: shear bands, the Verlet
-/// list rebuilt and the particles re-sorted within a few hundred steps.
+/// The determinism tests' plastic box: shear bands, the Verlet list rebuilt and the particles
+/// re-sorted within a few hundred steps.
 ParamSet box(int threads, const std::string& factors, const std::string& integrator = "paper",
              double repulsion = 0.0) {
-  ParamSet p;
+  ParamSet p = testing::trapdoor_box(threads, /*plastic=*/true, integrator);
   const ParamOrigin o{"test", 0};
-  p.set("material.model", std::string("drucker-prager"), o);
-  p.set("material.E", 2e5, o);
-  p.set("material.phi0", 35.0, o);
-  p.set("material.phir", 25.0, o);
-  p.set("material.psi0", 10.0, o);
-  p.set("material.softening", true, o);
-  p.set("material.eta_c", 0.02, o);
-  p.set("scene.L", 0.12, o);
-  p.set("scene.H", 0.06, o);
-  p.set("scene.B", 0.04, o);
-  p.set("scene.dx", 0.004, o);
-  p.set("numerics.threads", std::int64_t{threads}, o);
-  p.set("numerics.sort_every", std::int64_t{7}, o);
-  p.set("numerics.beta_visc", 0.3, o);
   p.set("numerics.factors", factors, o);
-  p.set("numerics.integrator", integrator, o);
   if (repulsion > 0.0) p.set("numerics.wall_repulsion", repulsion, o);
   return p;
 }
