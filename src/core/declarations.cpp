@@ -173,7 +173,7 @@ std::vector<ParamSpec> make_declarations() {
       choice("numerics.factors", {"rows", "pairs"}, "rows",
              "where each pair's kernel factor and artificial viscosity are computed: 'rows' in each "
              "particle's sweep over its neighbours (twice per pair), 'pairs' once per pair in a pass of "
-             "its own, stored for both rows (about 250 bytes more per particle); the same results to "
+             "its own, stored for both rows (12 bytes more per neighbour); the same results to "
              "the bit, at another cost (README, \"Speed\")",
              /*physics=*/false));
   d.push_back(integer("numerics.threads", 0, 4096, 0,

@@ -126,10 +126,12 @@ void NeighbourSearch::build_pairs(const std::vector<double>& x, const std::vecto
       for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
       out.index.resize(out.offset[n]);
       out.factor.resize(out.offset[n]);
-      out.visc.clear();
-      out.pair_offset.clear();
-      out.here.clear();
-      out.there.clear();
+      // The pair index and the stored viscosities belong to the old list; freed, so that a run
+      // switched back to per-row factors does not keep them.
+      std::vector<double>().swap(out.visc);
+      std::vector<std::size_t>().swap(out.pair_offset);
+      std::vector<std::uint32_t>().swap(out.here);
+      std::vector<std::uint32_t>().swap(out.there);
       out.paired = false;
     }
     if (!idx.empty()) {
@@ -155,7 +157,6 @@ void NeighbourSearch::pair_up(std::size_t n_soil, int threads, NeighbourList& ou
     throw std::logic_error("neighbour list: " + std::to_string(out.pairs()) + " entries are not twice the " +
                            std::to_string(total) + " pairs of the soil rows");
   }
-  out.visc.assign(out.pairs(), 0.0);
   out.here.resize(total);
   out.there.resize(total);
   std::size_t unmatched = 0;

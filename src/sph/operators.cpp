@@ -1,6 +1,7 @@
 #include "sph/operators.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -48,11 +49,11 @@ inline void pair_term(const Side& i, const Side& j, const Numerics& num, double 
     if (stored_pi != nullptr) {
       pi = *stored_pi;
     } else {
+      // Eq. A.9 with the means c_ij and rho_ij taken as sums, in the lane sweep's operations
+      // (SoilSweep::rows), so that Pi_ij is pair_terms's number to the bit.
       const double h = num.h;
       const double mu = h * vr / (rx * rx + ry * ry + 0.01 * h * h);
-      const double c = 0.5 * (i.sound + j.sound);
-      const double rho = 0.5 * (i.rho + j.rho);
-      pi = (-num.alpha_visc * c * mu + num.beta_visc * mu * mu) / rho;
+      pi = (-num.alpha_visc * (i.sound + j.sound) * mu + 2.0 * num.beta_visc * mu * mu) / (i.rho + j.rho);
     }
     tx -= pi * gx;
     ty -= pi * gy;
@@ -281,6 +282,7 @@ void particle_quantities(const Particles& p, const Numerics& num, StepFields& f,
 
 void pair_terms(const Particles& p, const Numerics& num, NeighbourList& nl, const StepFields& f,
                 bool viscosity) {
+  assert(nl.paired && (!viscosity || nl.visc.size() == nl.pairs()));  // sized outside the parallel region
   const SweepRecord* rec = f.records.data();
   const WendlandC2 kernel(num.h);
   // The soil sweep's constants and operations (SoilSweep::rows), so that each number is the
@@ -528,6 +530,7 @@ void SoilSweep::rows(std::size_t first, std::size_t last) const {
 }  // namespace
 
 void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f) {
+  assert(!num.pair_factors || (nl.paired && nl.visc.size() == nl.pairs()));  // as in soil_rows
   const SoilSweep sweep(nl, num, f, p.n_soil);
   // Blocks of equal work: a row costs its pairs plus about four pairs' worth of set-up and sums.
   const auto cost = [&](std::size_t i) { return static_cast<double>(nl.offset[i]) + 4.0 * static_cast<double>(i); };
@@ -536,6 +539,8 @@ void soil_rates(const Particles& p, NeighbourList& nl, const Numerics& num, Step
 
 void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
                std::size_t last, SweepPart part) {
+  // With pair_factors the sweep reads what pair_terms stored for this very list.
+  assert(!num.pair_factors || (nl.paired && (part != SweepPart::kAll || nl.visc.size() == nl.pairs())));
   SoilSweep(nl, num, f, p.n_soil).rows(first, last, part);
 }
 

@@ -51,7 +51,7 @@ void pair_terms(const Particles& p, const Numerics& num, NeighbourList& nl, cons
 /// Which of the soil sweep's sums a pass computes: all of them (the paper's step, one pass), or
 /// the kinematics and the momentum in two passes over the same positions (the symplectic step,
 /// Integrator::kSymplectic): kKinematics computes and stores the factors F(r) (or, with
-/// Numerics::pair_factors, reads those of pair_factors) and fills d, omega and drho; kMomentum
+/// Numerics::pair_factors, reads those of pair_terms) and fills d, omega and drho; kMomentum
 /// reads the factors back and fills a. Each part gives the same
 /// bits as kAll does for its outputs from the same records.
 enum class SweepPart { kAll, kKinematics, kMomentum };

@@ -92,8 +92,13 @@ void Simulation::update_neighbours() {
     list_.built = true;
     ++list_.builds;
   }
-  if (numerics_.pair_factors && !neighbours_.paired)
-    NeighbourSearch::pair_up(p.n_soil, numerics_.threads, neighbours_);
+  if (numerics_.pair_factors) {
+    if (!neighbours_.paired) NeighbourSearch::pair_up(p.n_soil, numerics_.threads, neighbours_);
+    // Room for each entry's Pi_ij where pair_terms stores it (the paper's step), here rather than
+    // in the step's parallel region.
+    const std::size_t visc = numerics_.integrator == Integrator::kPaper ? neighbours_.pairs() : 0;
+    if (neighbours_.visc.size() != visc) neighbours_.visc.resize(visc);
+  }
 }
 
 void Simulation::step() {
@@ -117,7 +122,9 @@ void Simulation::step() {
       ops::particle_quantities(particles_, numerics_, fields_, b, b + 1);
     });
     extrapolate_boundary(particles_, neighbours_, bodies_, kernel_, numerics_, fields_);
-    // Each pair's factor, and for the paper's step its viscosity, once for both rows.
+    // Each pair's factor, and for the paper's step its viscosity, once for both rows: after the
+    // extrapolation, whose velocities (free-slip walls) enter Pi_ij, and ending in a barrier
+    // (parallel_rows), since the boundary forces and the sweep read entries of every row.
     if (paired) ops::pair_terms(particles_, numerics_, neighbours_, fields_, /*viscosity=*/paper);
     if (paper) {
       // The boundary forces need nothing from the soil sweep, so they come before it, and the

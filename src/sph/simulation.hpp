@@ -60,10 +60,10 @@ struct Numerics {
   double repulsion = 0.0;
   double repulsion_r0 = 0.0;  ///< its range (m)
   Integrator integrator = Integrator::kPaper;
-  /// Compute each pair's kernel factor F(r) once, in a pass over the pairs before the sweep,
-  /// and store it in both particles' rows (NeighbourList::here, there), rather than in each
-  /// row's sweep. F(r) is the same number both ways, so the results are the same bits; only the
-  /// cost differs (README, "Speed").
+  /// Compute each pair's kernel factor F(r) and viscosity Pi_ij once, in a pass over the pairs
+  /// before the sweep (ops::pair_terms), and store them in both particles' rows, rather than in
+  /// each row's sweep. Both are the same numbers either way round, so the results are the same
+  /// bits; only the cost differs (README, "Speed").
   bool pair_factors = false;
 };
 

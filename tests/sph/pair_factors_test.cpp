@@ -18,11 +18,14 @@ namespace {
 /// The determinism tests' plastic box: shear bands, the Verlet list rebuilt and the particles
 /// re-sorted within a few hundred steps.
 ParamSet box(int threads, const std::string& factors, const std::string& integrator = "paper",
-             double repulsion = 0.0) {
+             double repulsion = 0.0, const std::string& wall = "no-slip") {
   ParamSet p = testing::trapdoor_box(threads, /*plastic=*/true, integrator);
   const ParamOrigin o{"test", 0};
   p.set("numerics.factors", factors, o);
   if (repulsion > 0.0) p.set("numerics.wall_repulsion", repulsion, o);
+  // Free-slip walls give their dummy particles the soil's tangential velocity (the boundary
+  // extrapolation), which enters Pi_ij: pair_terms must come after it.
+  if (wall != "no-slip") p.set("scene.wall", wall, o);
   return p;
 }
 
@@ -51,10 +54,11 @@ void expect_same_run(Assembled& x, Assembled& y) {
   EXPECT_EQ(std::memcmp(&fx, &fy, sizeof fx), 0);
 }
 
-void expect_pairs_give_the_rows_bits(const std::string& integrator, double repulsion) {
-  Assembled rows = assemble(box(1, "rows", integrator, repulsion));
-  Assembled pairs = assemble(box(1, "pairs", integrator, repulsion));
-  Assembled pairs3 = assemble(box(3, "pairs", integrator, repulsion));
+void expect_pairs_give_the_rows_bits(const std::string& integrator, double repulsion,
+                                     const std::string& wall = "no-slip") {
+  Assembled rows = assemble(box(1, "rows", integrator, repulsion, wall));
+  Assembled pairs = assemble(box(1, "pairs", integrator, repulsion, wall));
+  Assembled pairs3 = assemble(box(3, "pairs", integrator, repulsion, wall));
   for (Assembled* a : {&rows, &pairs, &pairs3}) {
     // A bottom-row particle 0.6 dx from the dummy layer below it, inside the repulsion's range.
     if (repulsion > 0.0) a->sim->particles().y[4] -= 0.4 * 0.004;
@@ -79,6 +83,27 @@ TEST(PairFactors, GiveTheBitsOfEachRowsOwnWithTheWallsRepulsion) {
 
 TEST(PairFactors, GiveTheBitsOfEachRowsOwnWithTheSymplecticStep) {
   expect_pairs_give_the_rows_bits("symplectic", 0.0);
+}
+
+TEST(PairFactors, GiveTheBitsOfEachRowsOwnWithFreeSlipWalls) {
+  expect_pairs_give_the_rows_bits("paper", 0.0, "free-slip");
+  expect_pairs_give_the_rows_bits("symplectic", 0.0, "free-slip");
+}
+
+TEST(PairFactors, AResumedRunGivesTheBitsOfAStraightOne) {
+  // Simulation::restore with the saved list, as a checkpoint's resume does: the pair index is
+  // made again for the very list the run had.
+  Assembled straight = assemble(box(2, "pairs"));
+  Assembled first = assemble(box(2, "pairs"));
+  lower(straight, 300);
+  lower(first, 150);
+  Assembled resumed = assemble(box(1, "pairs"));
+  resumed.sim->bodies() = first.sim->bodies();
+  resumed.sim->restore(first.sim->particles(), first.sim->steps(), first.sim->time(),
+                       first.sim->neighbour_state());
+  EXPECT_FALSE(resumed.sim->neighbours().paired);  // until its first step
+  lower(resumed, 150);
+  expect_same_run(straight, resumed);
 }
 
 TEST(PairFactors, CanBeTurnedOnMidRun) {
