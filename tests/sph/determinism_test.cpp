@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <string>
 
 #include "study/runner.hpp"
@@ -16,11 +15,7 @@ ParamSet box(int threads, bool plastic = false, const std::string& integrator = 
   return testing::trapdoor_box(threads, plastic, integrator);
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  if (a.size() != b.size()) return false;
-  return a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
+using testing::same_bits;
 
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
   Assembled one = assemble(box(1));
@@ -31,21 +26,11 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
     a->sim->bodies()[a->scene.trapdoor].vy = -0.05;
     for (int s = 0; s < 400; ++s) a->sim->step();
   }
-  sph::Particles& p1 = one.sim->particles();
-  sph::Particles& p2 = two.sim->particles();
+  const sph::Particles& p1 = one.sim->particles();
   double moved = 0.0;
   for (std::size_t i = 0; i < p1.n_soil; ++i) moved = std::max(moved, std::abs(p1.vy[i]));
   EXPECT_GT(moved, 1e-3);
-  std::vector<std::vector<double>*> arrays2;
-  p2.for_each_array([&](const char*, std::vector<double>& a) { arrays2.push_back(&a); });
-  std::size_t k = 0;
-  p1.for_each_array(
-      [&](const char* name, std::vector<double>& a) { EXPECT_TRUE(same_bits(a, *arrays2[k++])) << name; });
-  EXPECT_TRUE(same_bits(p1.id, p2.id));
-  EXPECT_TRUE(same_bits(p1.state, p2.state));
-  const double f1 = one.sim->bodies()[one.scene.trapdoor].fy;
-  const double f2 = two.sim->bodies()[two.scene.trapdoor].fy;
-  EXPECT_EQ(std::memcmp(&f1, &f2, sizeof f1), 0);
+  testing::expect_same_run(one, two);
 }
 
 void expect_plastic_soil_identical_on_one_and_three_threads(const std::string& integrator) {

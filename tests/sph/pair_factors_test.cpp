@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -29,29 +28,11 @@ ParamSet box(int threads, const std::string& factors, const std::string& integra
   return p;
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
+using testing::expect_same_run;
 
 void lower(Assembled& a, int steps) {
   a.sim->bodies()[a.scene.trapdoor].vy = -0.05;
   for (int s = 0; s < steps; ++s) a.sim->step();
-}
-
-/// Every particle array, the state variables and the trapdoor's force agree bit for bit.
-void expect_same_run(Assembled& x, Assembled& y) {
-  sph::Particles& p = x.sim->particles();
-  sph::Particles& q = y.sim->particles();
-  std::vector<std::vector<double>*> arrays;
-  q.for_each_array([&](const char*, std::vector<double>& a) { arrays.push_back(&a); });
-  std::size_t k = 0;
-  p.for_each_array(
-      [&](const char* name, std::vector<double>& a) { EXPECT_TRUE(same_bits(a, *arrays[k++])) << name; });
-  EXPECT_TRUE(same_bits(p.id, q.id));
-  EXPECT_TRUE(same_bits(p.state, q.state));
-  const double fx = x.sim->bodies()[x.scene.trapdoor].fy, fy = y.sim->bodies()[y.scene.trapdoor].fy;
-  EXPECT_EQ(std::memcmp(&fx, &fy, sizeof fx), 0);
 }
 
 void expect_pairs_give_the_rows_bits(const std::string& integrator, double repulsion,
