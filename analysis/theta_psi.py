@@ -1,16 +1,18 @@
 #!/usr/bin/python3
 """theta against psi from the run catalogue (Mullet, Segall & Favero Neto 2023, Fig. 5): the
-top-20 fit (dots) and the 25 % extent fit (open squares), associative runs (phi = psi) and runs
-at fixed phi apart, beside the line theta = psi; with --fields, the paper's Fig. 4 too: each
-run's accumulated shear strain with both fitted angles and psi drawn from the trapdoor's edges.
+top-20 fit (dots) and the 25 % extent fit (open squares), and the kinematic band (triangles:
+where the soil moves at half the trapdoor's speed; runs that recorded theta_velocity), associative
+runs (phi = psi) and runs at fixed phi apart, beside the line theta = psi; with --fields, the
+paper's Fig. 4 too: each run's accumulated shear strain with the fitted angles and psi drawn from
+the trapdoor's edges.
 
     /usr/bin/python3 analysis/theta_psi.py CATALOG OUT.png [STUDY [DELTA]] [--fields FIELDS.png]
 
 STUDY defaults to paper_theta_psi (its runs are those workflows/STUDY.toml expands into, as
 `caldera run --dry-run` lists them; CALDERA names the binary, default build/caldera); DELTA (m) picks the
 snapshot nearest that displacement instead of the end of the run. Only runs that are done
-count. Prints one row per run (phi0, psi0, delta, theta, theta_extent and their differences
-from psi, wall time) and writes OUT.png.
+count. Prints one row per run (phi0, psi0, delta, theta, theta_extent, theta_velocity and their
+differences from psi, wall time) and writes OUT.png.
 
 The fields figure draws each fitted angle as a line from the trapdoor's edge: the fits give an
 angle and an intercept, and the catalogue keeps the angle only, so a line shows the angle, not
@@ -40,17 +42,25 @@ def nearest_snapshot(metrics, at):
     return min(snaps, key=lambda k: abs(metrics[f"snapshot_{k}.delta"] - at)) if snaps else None
 
 
+def nan_if_none(value):
+    """A metric's value, NaN where the run did not record it (runs older than the metric) or
+    recorded no value (the catalogue keeps NaN as NULL)."""
+    return float("nan") if value is None else float(value)
+
+
 def read(db, study, at):
     runs = []
     for rid, run in done_runs(db, study).items():
         p, m = run["params"], run["metrics"]
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"], "params": p, "snapshot": None,
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
+             "theta_velocity": nan_if_none(m.get("theta_velocity")),
              "wall_seconds": m.get("wall_seconds", float("nan"))}
         k = nearest_snapshot(m, at) if at is not None else None
         if k is not None:
             r.update(snapshot=k, delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
-                     theta_extent=m[f"snapshot_{k}.theta_extent"])
+                     theta_extent=m[f"snapshot_{k}.theta_extent"],
+                     theta_velocity=nan_if_none(m.get(f"snapshot_{k}.theta_velocity")))
         runs.append(r)
     return runs
 
@@ -86,19 +96,23 @@ def draw_fields(db, runs, out, study):
                         linewidths=0)
         for edge, inward in ((0.5 * (length - width), 1.0), (0.5 * (length + width), -1.0)):
             for angle, style, colour in ((r["psi0"], "--", "tab:cyan"), (r["theta"], "-", "tab:green"),
-                                         (r["theta_extent"], ":", "white")):
+                                         (r["theta_extent"], ":", "white"), (r["theta_velocity"], "-.", "tab:orange")):
+                if math.isnan(angle):
+                    continue
                 ax.plot([edge, edge + inward * height * math.tan(math.radians(angle))], [0.0, height], style,
                         color=colour, lw=1.2)
         ax.set_aspect("equal")
         ax.set_xlim(0.5 * length - width, 0.5 * length + width)
         ax.set_ylim(-3 * dx, height + 2 * dx)
         ax.tick_params(labelsize=6)
+        kinematic = "" if math.isnan(r["theta_velocity"]) else f", {r['theta_velocity']:.1f}° (velocity)"
         ax.set_title(f"φ = {r['phi0']:g}°, ψ = {r['psi0']:g}°: θ {r['theta']:.1f}° (top-20), "
-                     f"{r['theta_extent']:.1f}° (extent)", fontsize=8)
+                     f"{r['theta_extent']:.1f}° (extent){kinematic}", fontsize=8)
         markers.append((ax, sc, dx))
     delta = sorted({round(r["delta"], 4) for r in runs})
     fig.suptitle(f"{study}: shear strain at δ = {', '.join(f'{d * 100:g}' for d in delta)} cm (the paper's Fig. 4); "
-                 "lines from the trapdoor's edges: ψ (dashed), top-20 fit (solid), 25 % extent fit (dotted)",
+                 "lines from the trapdoor's edges: ψ (dashed), top-20 fit (solid), 25 % extent fit (dotted), "
+                 "kinematic band (dash-dot)",
                  fontsize=10)
     fig.tight_layout()
     for ax, sc, dx in markers:
@@ -123,10 +137,12 @@ def main():
     if not runs:
         sys.exit(f"{args.catalog}: no run of study {args.study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
-    print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} {'wall_s':>7}  run")
+    print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} "
+          f"{'velocity':>8} {'d_vel':>6} {'wall_s':>7}  run")
     for r in runs:
         print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['delta']:8.4f} {r['theta']:7.1f} {r['theta'] - r['psi0']:+7.1f} "
-              f"{r['theta_extent']:7.1f} {r['theta_extent'] - r['psi0']:+6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
+              f"{r['theta_extent']:7.1f} {r['theta_extent'] - r['psi0']:+6.1f} {r['theta_velocity']:8.1f} "
+              f"{r['theta_velocity'] - r['psi0']:+6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
     groups = [("associative, φ = ψ", [r for r in runs if r["phi0"] == r["psi0"]]),
               ("non-associative, fixed φ", [r for r in runs if r["phi0"] != r["psi0"]])]
@@ -137,6 +153,10 @@ def main():
                     label="top-20 fit")
             ax.plot([r["psi0"] for r in rs], [r["theta_extent"] for r in rs], "s", mfc="none",
                     color="k", label="25 % extent fit")
+            kin = [r for r in rs if not math.isnan(r["theta_velocity"])]
+            if kin:
+                ax.plot([r["psi0"] for r in kin], [r["theta_velocity"] for r in kin], "^", mfc="none",
+                        color="tab:orange", label="kinematic band (v = V/2)")
             phis = sorted({r["phi0"] for r in rs})
             if title.startswith("non") and len(phis) == 1:
                 title += f" = {phis[0]:g}°"

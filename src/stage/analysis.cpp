@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -23,25 +24,25 @@ std::vector<double> shear_strain(const sph::Particles& p) {
 
 namespace {
 
-/// The line x = a + b y through `members`; `left` says which side, for the sign of the angle.
-BandFit fit_line(const sph::Particles& p, const std::vector<std::size_t>& members, bool left) {
+/// The least-squares line x = a + b y through the points (x[k], y[k]); `left` says which side,
+/// for the sign of the angle. Sums run in the points' order, so the fit is bitwise reproducible
+/// for points given in a fixed order.
+BandFit fit_points(const std::vector<double>& x, const std::vector<double>& y, bool left) {
   BandFit f;
-  f.count = members.size();
-  if (members.empty()) return f;
-  // Sums in the fixed order of `members` (sorted by strain, then id), so the fit is bitwise
-  // reproducible whatever the particles' storage order.
+  f.count = x.size();
+  if (x.empty()) return f;
   double my = 0.0, mx = 0.0;
-  for (const std::size_t i : members) {
-    my += p.y[i];
-    mx += p.x[i];
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    my += y[k];
+    mx += x[k];
   }
-  const double n = static_cast<double>(members.size());
+  const double n = static_cast<double>(x.size());
   my /= n;
   mx /= n;
   double syy = 0.0, sxy = 0.0;
-  for (const std::size_t i : members) {
-    syy += (p.y[i] - my) * (p.y[i] - my);
-    sxy += (p.y[i] - my) * (p.x[i] - mx);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    syy += (y[k] - my) * (y[k] - my);
+    sxy += (y[k] - my) * (x[k] - mx);
   }
   const double deg = 180.0 / std::numbers::pi;
   if (syy <= 1e-24 * std::max(1.0, my * my)) {
@@ -55,6 +56,18 @@ BandFit fit_line(const sph::Particles& p, const std::vector<std::size_t>& member
   const double lean = left ? f.b : -f.b;
   f.angle = std::copysign(std::atan(std::abs(f.b)) * deg, lean);
   return f;
+}
+
+/// The line through the particles `members`, taken in their order (sorted by strain, then id).
+BandFit fit_line(const sph::Particles& p, const std::vector<std::size_t>& members, bool left) {
+  std::vector<double> x, y;
+  x.reserve(members.size());
+  y.reserve(members.size());
+  for (const std::size_t i : members) {
+    x.push_back(p.x[i]);
+    y.push_back(p.y[i]);
+  }
+  return fit_points(x, y, left);
 }
 
 }  // namespace
@@ -86,6 +99,49 @@ ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double
   return bands;
 }
 
+BandFit velocity_band(const sph::Particles& p, double centre, double door_speed, double dx, double base,
+                      bool left) {
+  BandFit none;
+  none.angle = std::numeric_limits<double>::quiet_NaN();
+  if (!(door_speed > 0.0) || !(dx > 0.0)) return none;
+  // The side's soil above the base, row by row (rows dx apart in the current positions), each
+  // row from the side wall inwards: farthest from the centre line first, ties by id.
+  std::vector<std::pair<long, std::size_t>> side;  // (row, particle)
+  for (std::size_t i = 0; i < p.n_soil; ++i) {
+    if ((p.x[i] < centre) == left && p.y[i] >= base)
+      side.emplace_back(static_cast<long>(std::floor((p.y[i] - base) / dx)), i);
+  }
+  std::sort(side.begin(), side.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    const double da = std::abs(p.x[a.second] - centre), db = std::abs(p.x[b.second] - centre);
+    if (da != db) return da > db;
+    return p.id[a.second] < p.id[b.second];
+  });
+  const double half = 0.5 * door_speed;
+  std::vector<double> x, y;
+  for (std::size_t k = 0; k < side.size();) {
+    std::size_t end = k;
+    while (end < side.size() && side[end].first == side[k].first) ++end;
+    // The first neighbours in the row, going in, whose downward speeds straddle half the
+    // trapdoor's; a row whose outermost particle already moves that fast has no band in it.
+    if (-p.vy[side[k].second] < half) {
+      for (std::size_t j = k; j + 1 < end; ++j) {
+        const std::size_t a = side[j].second, b = side[j + 1].second;
+        const double sa = -p.vy[a], sb = -p.vy[b];
+        if (sa < half && sb >= half) {
+          const double t = (half - sa) / (sb - sa);
+          x.push_back(p.x[a] + t * (p.x[b] - p.x[a]));
+          y.push_back(p.y[a] + t * (p.y[b] - p.y[a]));
+          break;
+        }
+      }
+    }
+    k = end;
+  }
+  if (x.size() < 2) return none;
+  return fit_points(x, y, left);
+}
+
 void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::string& prefix) {
   metrics.add(prefix + "theta_left", bands.left.angle, "degrees");
   metrics.add(prefix + "theta_right", bands.right.angle, "degrees");
@@ -93,6 +149,9 @@ void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::stri
   metrics.add(prefix + "theta_extent_left", bands.extent_left.angle, "degrees");
   metrics.add(prefix + "theta_extent_right", bands.extent_right.angle, "degrees");
   metrics.add(prefix + "theta_extent", bands.theta_extent(), "degrees");
+  metrics.add(prefix + "theta_velocity_left", bands.velocity_left.angle, "degrees");
+  metrics.add(prefix + "theta_velocity_right", bands.velocity_right.angle, "degrees");
+  metrics.add(prefix + "theta_velocity", bands.theta_velocity(), "degrees");
 }
 
 LoadCurveSummary summarise_load_curve(const LoadCurve& curve, double ramp) {
@@ -125,7 +184,9 @@ void Analysis::run(RunContext& ctx) {
   ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
   const sph::Particles& p = ctx.sim.particles();
   const std::vector<double> eps = shear_strain(p);
-  const ShearBands bands = run_shear_bands(ctx, eps);
+  // The lowering's ramp ends by delta_max (lowering_ramp is capped there), so the final state
+  // is that of the trapdoor moving at the lowering's speed.
+  const ShearBands bands = run_shear_bands(ctx, eps, ctx.params.real("stages.lowering.speed"));
   add_band_metrics(ctx.metrics, bands, "");
   // The elastoplastic regime number of Eq. 4, Lambda_ep = G delta / (rho g H^2 tan phi0), at the
   // final displacement, and the displacement where it reaches 3: below it elastic strains
@@ -166,10 +227,15 @@ double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_
   return norm > 0.0 ? std::sqrt(diff / norm) : std::numeric_limits<double>::quiet_NaN();
 }
 
-ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s) {
-  ShearBands bands = measure_shear_bands(ctx.sim.particles(), eps_s, ctx.scene.centre(),
+ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s, double door_speed) {
+  const sph::Particles& p = ctx.sim.particles();
+  ShearBands bands = measure_shear_bands(p, eps_s, ctx.scene.centre(),
                                          static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
                                          ctx.params.real("analysis.extent_fraction"), 0.0);
+  const double dx = ctx.params.real("scene.dx");
+  bands.velocity_left = velocity_band(p, ctx.scene.centre(), door_speed, dx, 0.0, true);
+  bands.velocity_right =
+      ctx.scene.half ? bands.velocity_left : velocity_band(p, ctx.scene.centre(), door_speed, dx, 0.0, false);
   if (ctx.scene.half) {
     bands.right = bands.left;
     bands.extent_right = bands.extent_left;

@@ -25,8 +25,10 @@ struct BandFit {
 struct ShearBands {
   BandFit left, right;                ///< top-`count` fits
   BandFit extent_left, extent_right;  ///< fits through every particle above the extent threshold
+  BandFit velocity_left, velocity_right;  ///< the kinematic bands (velocity_band)
   double theta() const { return 0.5 * (left.angle + right.angle); }
   double theta_extent() const { return 0.5 * (extent_left.angle + extent_right.angle); }
+  double theta_velocity() const { return 0.5 * (velocity_left.angle + velocity_right.angle); }
 };
 
 /// Fits the shear bands on both sides of the trapdoor's centre line x = `centre`: through the
@@ -39,6 +41,21 @@ struct ShearBands {
 ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, double centre,
                                std::size_t count, double extent_fraction, double base = 0.0);
 
+/// The kinematic band on one side of the centre line x = `centre` (`left` or right): where the
+/// soil's speed changes from the outer soil's rest to the trapdoor's `door_speed`. In each row of
+/// the soil above `base` (rows `dx` apart, in the current positions), going in from the side
+/// wall, the first pair of neighbours whose downward speeds straddle door_speed / 2 gives one
+/// point, interpolated linearly between them (the trapdoor scene lays its rows half a spacing
+/// off the base, in the middle of these rows, so a row of soil stays in its row as it moves); the band is the
+/// least-squares line through the points. It measures where the velocity jumps, as the kinematic argument for
+/// theta = psi (a block sliding down past its dilating band) has it, not where the accumulated strain is
+/// largest, which a wide, lopsided jump can put on its inner side. Rows whose outermost
+/// particle already moves at door_speed / 2, or in which no pair straddles it (above the apex
+/// where the two bands meet), give no point. The angle is NaN with fewer than two points, or
+/// when door_speed or dx is not positive.
+BandFit velocity_band(const sph::Particles& p, double centre, double door_speed, double dx, double base,
+                      bool left);
+
 /// How far a full box's solution is from mirror symmetry about its centre line: the RMS over
 /// soil particles of eps_s(p) - eps_s(p'), p' being the particle that started at p's mirror
 /// position, over the RMS of eps_s. The soil must have been built on a lattice of `columns`
@@ -47,12 +64,14 @@ ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double
 double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_s, std::size_t columns);
 
 /// The run's shear bands (analysis.theta_count, analysis.extent_fraction) about the scene's
-/// centre line, from the soil above the base. A half box (scene.symmetry = "half") has only the
-/// left band; the right one is its mirror image, so theta is the left band's angle.
-ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s);
+/// centre line, from the soil above the base, and its kinematic bands with the trapdoor moving
+/// at `door_speed`. A half box (scene.symmetry = "half") has only the left band; the right one is
+/// its mirror image, so theta is the left band's angle.
+ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s, double door_speed);
 
-/// Adds theta_left, theta_right, theta, theta_extent_left, theta_extent_right and theta_extent
-/// (degrees) to `metrics`, each name prefixed by `prefix`.
+/// Adds theta_left, theta_right, theta, theta_extent_left, theta_extent_right, theta_extent,
+/// theta_velocity_left, theta_velocity_right and theta_velocity (degrees) to `metrics`, each name
+/// prefixed by `prefix`.
 void add_band_metrics(Metrics& metrics, const ShearBands& bands, const std::string& prefix);
 
 /// The load-curve metrics over the samples recorded after the ramp (delta >= ramp): Fy_min,

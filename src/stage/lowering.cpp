@@ -63,6 +63,7 @@ void Lowering::run(RunContext& ctx) {
     snapshot_index = static_cast<int>(std::lround(r.get("snapshot_index")));
   }
 
+  double door_speed = 0.0;  // the trapdoor's speed in the step just taken
   const auto take_snapshot = [&]() {
     SnapshotInfo info;
     info.index = snapshot_index;
@@ -72,7 +73,7 @@ void Lowering::run(RunContext& ctx) {
     info.fy = trapdoor_load(ctx);
     const sph::Particles& p = sim.particles();
     const std::vector<double> eps = shear_strain(p);
-    const ShearBands bands = run_shear_bands(ctx, eps);
+    const ShearBands bands = run_shear_bands(ctx, eps, door_speed);
     Metrics m;
     add_band_metrics(m, bands, "");
     info.bands = m.all();
@@ -94,6 +95,7 @@ void Lowering::run(RunContext& ctx) {
       sim.bodies()[b].vy = -v;
     }
     sim.step();
+    door_speed = v;
     ++steps;
     ++interval_steps;
     const double fy = trapdoor_load(ctx);

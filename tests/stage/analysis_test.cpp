@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -120,6 +121,74 @@ TEST(ShearBands, AHorizontalRowIsNinetyDegrees) {
   const ShearBands b = measure_shear_bands(p, eps, 0.5, 20, 0.25);
   EXPECT_EQ(b.left.angle, 90.0);
   EXPECT_EQ(b.right.count, 0u);
+}
+
+/// A lattice (spacing 0.01, rows half a spacing off the base as the trapdoor scene lays them) of
+/// soil over 0 <= x < 1, 0 < y < 0.3, centre line x = 0.5, moving
+/// down at `speed` inside two lines from (0.3, 0) and (0.7, 0) that lean over the centre at the
+/// given angles, at rest outside them, and in between over a linear ramp 0.05 wide (horizontally)
+/// that is half way at each line.
+sph::Particles sliding_block(double theta_left_deg, double theta_right_deg, double speed) {
+  sph::Particles p;
+  const double bl = std::tan(theta_left_deg * kDeg), br = std::tan(theta_right_deg * kDeg);
+  for (int j = 0; j < 30; ++j) {
+    for (int i = 0; i < 100; ++i) {
+      const double x = 0.01 * i, y = 0.01 * (j + 0.5);
+      const double inward = x < 0.5 ? x - (0.3 + bl * y) : (0.7 - br * y) - x;  // from the line, inwards
+      const double share = std::clamp(0.5 + inward / 0.05, 0.0, 1.0);
+      p.add(x, y, 1.0, 1.0, sph::kSoil);
+      p.vy.back() = -speed * share;
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = static_cast<std::uint32_t>(i);
+  return p;
+}
+
+TEST(KinematicBand, FindsWhereTheSoilMovesAtHalfTheTrapdoorsSpeed) {
+  const sph::Particles p = sliding_block(20.0, 30.0, 0.05);
+  const BandFit left = velocity_band(p, 0.5, 0.05, 0.01, 0.0, true);
+  const BandFit right = velocity_band(p, 0.5, 0.05, 0.01, 0.0, false);
+  EXPECT_NEAR(left.angle, 20.0, 1e-9);
+  EXPECT_NEAR(right.angle, 30.0, 1e-9);
+  EXPECT_NEAR(left.a, 0.3, 1e-12);  // x = a + b y passes through the trapdoor's edge
+  EXPECT_NEAR(right.a, 0.7, 1e-12);
+  EXPECT_EQ(left.count, 30u);  // one point per row
+  // Another trapdoor speed is another contour: half of 0.08 is 0.8 of the block's 0.05, reached
+  // 0.015 inside the line.
+  EXPECT_NEAR(velocity_band(p, 0.5, 0.08, 0.01, 0.0, true).a, 0.3 + 0.015, 1e-12);
+}
+
+TEST(KinematicBand, LeaningAwayIsNegativeAndTheBaseCuts) {
+  const sph::Particles p = sliding_block(-10.0, 15.0, 0.05);
+  EXPECT_NEAR(velocity_band(p, 0.5, 0.05, 0.01, 0.0, true).angle, -10.0, 1e-9);
+  const BandFit above = velocity_band(p, 0.5, 0.05, 0.01, 0.1, false);
+  EXPECT_EQ(above.count, 20u);  // the rows at y = 0.105 ... 0.295
+  EXPECT_NEAR(above.angle, 15.0, 1e-9);
+}
+
+TEST(KinematicBand, NoBandIsNaN) {
+  sph::Particles p = sliding_block(20.0, 20.0, 0.05);
+  EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.0, 0.01, 0.0, true).angle));    // the trapdoor at rest
+  EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.05, 0.0, 0.0, true).angle));    // no row spacing
+  EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.05, 0.01, 0.29, true).angle));  // one row: one point
+  // All the soil moving with the trapdoor: every row's outermost particle is past half its speed.
+  std::fill(p.vy.begin(), p.vy.end(), -0.05);
+  EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.05, 0.01, 0.0, true).angle));
+  // All of it at rest: no row straddles half the speed.
+  std::fill(p.vy.begin(), p.vy.end(), 0.0);
+  EXPECT_EQ(velocity_band(p, 0.5, 0.05, 0.01, 0.0, false).count, 0u);
+}
+
+TEST(KinematicBand, DoesNotDependOnStorageOrder) {
+  sph::Particles p = sliding_block(12.0, 17.0, 0.05);
+  for (std::size_t i = 0; i < p.size(); ++i) p.y[i] += 1e-4 * std::sin(0.37 * static_cast<double>(i));
+  const BandFit a = velocity_band(p, 0.5, 0.05, 0.01, 0.0, true);
+  std::vector<std::uint32_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(order.size() - 1 - i);
+  p.permute(order);
+  const BandFit b = velocity_band(p, 0.5, 0.05, 0.01, 0.0, true);
+  EXPECT_EQ(a.angle, b.angle);
+  EXPECT_EQ(a.count, b.count);
 }
 
 LoadCurve curve_of(const std::vector<std::pair<double, double>>& points) {
