@@ -12,7 +12,14 @@ STUDY defaults to paper_theta_psi (its runs are those workflows/STUDY.toml expan
 `caldera run --dry-run` lists them; CALDERA names the binary, default build/caldera); DELTA (m) picks the
 snapshot nearest that displacement instead of the end of the run. Only runs that are done
 count. Prints one row per run (phi0, psi0, delta, theta, theta_extent, theta_velocity and their
-differences from psi, wall time) and writes OUT.png.
+differences from psi, the wedge angle of the final load, wall time) and writes OUT.png.
+
+The wedge angle is that of the rigid block, bounded by straight bands from the trapdoor's edges,
+whose weight is the run's final load Fy_final (Fy_final_ratio = 1 - (H/B) tan theta while the
+bands reach the surface, B / (4 H tan theta) once they meet below it). It is given for
+associative, cohesionless runs only: there the plastic work vanishes (sigma : dep = k_c dl = 0),
+so a quasi-static load is the power of gravity over the trapdoor's speed, which a rigid block
+at theta = psi would make its weight.
 
 The fields figure draws each fitted angle as a line from the trapdoor's edge: the fits give an
 angle and an intercept, and the catalogue keeps the angle only, so a line shows the angle, not
@@ -48,13 +55,27 @@ def nan_if_none(value):
     return float("nan") if value is None else float(value)
 
 
+def wedge_angle(params, metrics):
+    """The angle (degrees) of the rigid wedge whose weight is the final load, for associative
+    cohesionless runs (module docstring); NaN for any other run."""
+    if params["material.phi0"] != params["material.psi0"] or float(params.get("material.c", 0.0)) != 0.0:
+        return float("nan")
+    ratio, aspect = metrics.get("Fy_final_ratio"), float(params["scene.H"]) / float(params["scene.B"])
+    if ratio is None or not 0.0 < ratio < 1.0:
+        return float("nan")
+    # The bands meet at the surface when tan theta = B / (2 H), where the block's weight is half
+    # the column's: heavier blocks are trapezoids, lighter ones triangles.
+    tan = (1.0 - ratio) / aspect if ratio >= 0.5 else 1.0 / (4.0 * aspect * ratio)
+    return math.degrees(math.atan(tan))
+
+
 def read(db, study, at):
     runs = []
     for rid, run in done_runs(db, study).items():
         p, m = run["params"], run["metrics"]
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"], "params": p, "snapshot": None,
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
-             "theta_velocity": nan_if_none(m.get("theta_velocity")),
+             "theta_velocity": nan_if_none(m.get("theta_velocity")), "wedge": wedge_angle(p, m),
              "wall_seconds": m.get("wall_seconds", float("nan"))}
         k = nearest_snapshot(m, at) if at is not None else None
         if k is not None:
@@ -138,11 +159,11 @@ def main():
         sys.exit(f"{args.catalog}: no run of study {args.study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
     print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} "
-          f"{'velocity':>8} {'d_vel':>6} {'wall_s':>7}  run")
+          f"{'velocity':>8} {'d_vel':>6} {'wedge':>6} {'wall_s':>7}  run")
     for r in runs:
         print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['delta']:8.4f} {r['theta']:7.1f} {r['theta'] - r['psi0']:+7.1f} "
               f"{r['theta_extent']:7.1f} {r['theta_extent'] - r['psi0']:+6.1f} {r['theta_velocity']:8.1f} "
-              f"{r['theta_velocity'] - r['psi0']:+6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
+              f"{r['theta_velocity'] - r['psi0']:+6.1f} {r['wedge']:6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
     groups = [("associative, φ = ψ", [r for r in runs if r["phi0"] == r["psi0"]]),
               ("non-associative, fixed φ", [r for r in runs if r["phi0"] != r["psi0"]])]
