@@ -79,9 +79,10 @@ def read(db, study, at):
              "wall_seconds": m.get("wall_seconds", float("nan"))}
         k = nearest_snapshot(m, at) if at is not None else None
         if k is not None:
+            # The wedge angle is of the final load only: at a snapshot it is not given.
             r.update(snapshot=k, delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
                      theta_extent=m[f"snapshot_{k}.theta_extent"],
-                     theta_velocity=nan_if_none(m.get(f"snapshot_{k}.theta_velocity")))
+                     theta_velocity=nan_if_none(m.get(f"snapshot_{k}.theta_velocity")), wedge=float("nan"))
         runs.append(r)
     return runs
 

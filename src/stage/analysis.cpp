@@ -184,8 +184,8 @@ void Analysis::run(RunContext& ctx) {
   ctx.metrics.add("Fy_final_ratio", s.fy_final / f0);
   const sph::Particles& p = ctx.sim.particles();
   const std::vector<double> eps = shear_strain(p);
-  // The lowering's ramp ends by delta_max (lowering_ramp is capped there), so the final state
-  // is that of the trapdoor moving at the lowering's speed.
+  // The lowering caps its ramp at delta_max, and its last step comes after the ramp has ended:
+  // the final state is that of the trapdoor moving at the lowering's speed.
   const ShearBands bands = run_shear_bands(ctx, eps, ctx.params.real("stages.lowering.speed"));
   add_band_metrics(ctx.metrics, bands, "");
   // The elastoplastic regime number of Eq. 4, Lambda_ep = G delta / (rho g H^2 tan phi0), at the

@@ -42,17 +42,22 @@ ShearBands measure_shear_bands(const sph::Particles& p, const std::vector<double
                                std::size_t count, double extent_fraction, double base = 0.0);
 
 /// The kinematic band on one side of the centre line x = `centre` (`left` or right): where the
-/// soil's speed changes from the outer soil's rest to the trapdoor's `door_speed`. In each row of
-/// the soil above `base` (rows `dx` apart, in the current positions), going in from the side
-/// wall, the first pair of neighbours whose downward speeds straddle door_speed / 2 gives one
-/// point, interpolated linearly between them (the trapdoor scene lays its rows half a spacing
-/// off the base, in the middle of these rows, so a row of soil stays in its row as it moves); the band is the
-/// least-squares line through the points. It measures where the velocity jumps, as the kinematic argument for
-/// theta = psi (a block sliding down past its dilating band) has it, not where the accumulated strain is
-/// largest, which a wide, lopsided jump can put on its inner side. Rows whose outermost
-/// particle already moves at door_speed / 2, or in which no pair straddles it (above the apex
-/// where the two bands meet), give no point. The angle is NaN with fewer than two points, or
-/// when door_speed or dx is not positive.
+/// soil's speed changes from the outer soil's rest to the trapdoor's `door_speed`. The soil
+/// above `base` is cut into rows `dx` apart, by current position. In each row, going in from
+/// the side wall (farthest from the centre line first, ties by id), the first pair of
+/// neighbours whose downward speeds straddle door_speed / 2 gives one point, interpolated
+/// linearly between them. The band is the least-squares line through the points.
+///
+/// It measures where the velocity jumps, as the kinematic argument for theta = psi has it (a
+/// block sliding down past its dilating band), not where the accumulated strain is largest.
+/// A wide, lopsided jump can put the largest strain on its inner side.
+///
+/// A row gives no point when its outermost particle already moves at door_speed / 2, or when
+/// no pair in it straddles that speed (in the trapdoor runs, rows above the point where the
+/// two bands meet). The trapdoor scene lays its rows half a spacing off the base, in the middle
+/// of these rows. Soil that has moved down by more than half a spacing sits near a row's edge,
+/// so a row can hold particles of two lattice rows; it still gives one point. The angle is NaN
+/// with fewer than two points, or when door_speed or dx is not positive.
 BandFit velocity_band(const sph::Particles& p, double centre, double door_speed, double dx, double base,
                       bool left);
 

@@ -166,6 +166,39 @@ TEST(KinematicBand, LeaningAwayIsNegativeAndTheBaseCuts) {
   EXPECT_NEAR(above.angle, 15.0, 1e-9);
 }
 
+TEST(KinematicBand, InterpolatesInYTooOnATiltedLattice) {
+  // Rows tilted by 0.2 % (0.002 m over 1 m; less than a row's spacing across the band): the
+  // speed is linear along a row, so each point is still exactly on the line.
+  sph::Particles p = sliding_block(20.0, 30.0, 0.05);
+  const double bl = std::tan(20.0 * kDeg);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.y[i] += 0.002 * p.x[i];
+    const double inward = p.x[i] < 0.5 ? p.x[i] - (0.3 + bl * p.y[i]) : 1.0;
+    if (p.x[i] < 0.5) p.vy[i] = -0.05 * std::clamp(0.5 + inward / 0.05, 0.0, 1.0);
+  }
+  const BandFit left = velocity_band(p, 0.5, 0.05, 0.01, 0.0, true);
+  EXPECT_NEAR(left.angle, 20.0, 1e-9);
+  EXPECT_NEAR(left.a, 0.3, 1e-12);
+}
+
+TEST(KinematicBand, TakesTheFirstJumpFromTheSideWall) {
+  sph::Particles p = sliding_block(20.0, 20.0, 0.05);
+  // A patch of soil near the left wall moving at the trapdoor's speed: its outer edge (half
+  // way between x = 0.09 and 0.10) comes first going in, so every row's point is there.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.x[i] > 0.095 && p.x[i] < 0.145) p.vy[i] = -0.05;
+  }
+  const BandFit first = velocity_band(p, 0.5, 0.05, 0.01, 0.0, true);
+  EXPECT_NEAR(first.a, 0.095, 1e-12);
+  EXPECT_NEAR(first.angle, 0.0, 1e-9);  // a vertical line
+  // Soil against the wall moving that fast: the row's outermost particle is already past half
+  // the speed, so no row gives a point.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.x[i] < 0.015) p.vy[i] = -0.05;
+  }
+  EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.05, 0.01, 0.0, true).angle));
+}
+
 TEST(KinematicBand, NoBandIsNaN) {
   sph::Particles p = sliding_block(20.0, 20.0, 0.05);
   EXPECT_TRUE(std::isnan(velocity_band(p, 0.5, 0.0, 0.01, 0.0, true).angle));    // the trapdoor at rest
