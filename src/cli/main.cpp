@@ -2,15 +2,18 @@
 // into messages and exit codes (0 done, 1 the run failed, 2 bad input).
 
 #include <fcntl.h>
+#include <omp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -115,6 +118,12 @@ struct RunArgs {
 /// catalogue, so each claims different runs. Their reports go to /dev/null: the parent reports
 /// from the catalogue afterwards. A run that one copy fails is not taken again by another
 /// (--failed-since, the time the copies start). Returns false when a copy could not start.
+///
+/// The copies share the cores: unless OMP_NUM_THREADS is set, each gets OMP_NUM_THREADS =
+/// max(1, cores / jobs), which a run whose numerics.threads is 0 (every core) takes instead of
+/// every core. Without it, two copies of all cores each took 2.9 times as long for a study on
+/// two cores as one process did.
+/// An explicit numerics.threads still wins; the thread count never changes a run's bits.
 bool run_copies(int jobs, char** argv) {
   std::vector<std::string> words;
   for (char** a = argv; *a != nullptr; ++a) {
@@ -132,13 +141,22 @@ bool run_copies(int jobs, char** argv) {
   std::vector<char*> args;
   for (auto& w : words) args.push_back(w.data());
   args.push_back(nullptr);
+  // The copies' environment: this one's, with the cores shared out (built before forking).
+  std::vector<std::string> env_words;
+  for (char** e = environ; *e != nullptr; ++e) env_words.emplace_back(*e);
+  if (std::getenv("OMP_NUM_THREADS") == nullptr) {
+    env_words.push_back("OMP_NUM_THREADS=" + std::to_string(std::max(1, omp_get_num_procs() / jobs)));
+  }
+  std::vector<char*> env;
+  for (auto& w : env_words) env.push_back(w.data());
+  env.push_back(nullptr);
   std::vector<pid_t> children;
   for (int k = 0; k < jobs; ++k) {
     const pid_t pid = fork();
     if (pid == 0) {
       const int null = open("/dev/null", O_WRONLY);
       if (null >= 0) dup2(null, STDOUT_FILENO);
-      execv("/proc/self/exe", args.data());
+      execve("/proc/self/exe", args.data(), env.data());
       _exit(127);
     }
     if (pid < 0) return false;
@@ -610,7 +628,9 @@ int main(int argc, char** argv) {
                   "The run catalogue (SQLite; default ./caldera.db; 'none' keeps none)");
   run->add_flag("--dry-run", args.dry_run,
                 "List the runs the study expands into (id and swept values); run nothing");
-  run->add_option("--jobs,-j", args.jobs, "Run this many processes at once, sharing the catalogue")
+  run->add_option("--jobs,-j", args.jobs,
+                  "Run this many processes at once, sharing the catalogue and the cores (each gets cores / N "
+                  "threads unless OMP_NUM_THREADS or numerics.threads says otherwise)")
       ->check(CLI::Range(1, 4096));
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "Never show the progress line");

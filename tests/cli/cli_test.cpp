@@ -1,16 +1,19 @@
 // End-to-end tests of the `caldera` command: the real binary runs as a child process, with its
 // working directory set to a fresh temporary folder and stdout and stderr captured separately.
 
+#include "support/cli.hpp"
+
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -26,7 +29,6 @@
 #include "core/params.hpp"
 #include "io/checkpoint.hpp"
 #include "io/hdf5.hpp"
-#include "support/cli.hpp"
 #include "support/h5_datasets.hpp"
 
 namespace caldera {
@@ -559,6 +561,31 @@ TEST_F(CliCatalogTest, JobsRunsTheStudyInSeveralProcesses) {
   catalog::Statement q = db.prepare("SELECT count(DISTINCT pid) FROM runs");
   ASSERT_TRUE(q.step());
   EXPECT_GE(q.integer(0), 2) << "one process did everything";
+}
+
+// --jobs shares the cores: a run left at numerics.threads = 0 (every core) gets cores / jobs
+// threads in each worker, as the catalogue's provenance records; unless OMP_NUM_THREADS is set,
+// which the workers then keep.
+TEST_F(CliCatalogTest, JobsShareTheCoresAmongTheWorkers) {
+  write(std::string(kSmallBox) + R"([material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[sweep]
+material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
+)");
+  const Outcome o = run({"run", path_, "--jobs", "2"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const int expected = std::getenv("OMP_NUM_THREADS") != nullptr ? omp_get_max_threads()
+                                                                 : std::max(1, omp_get_num_procs() / 2);
+  catalog::Database db((dir_ / "caldera.db").string());
+  catalog::Statement q = db.prepare("SELECT threads FROM runs ORDER BY id");
+  int rows = 0;
+  while (q.step()) {
+    EXPECT_EQ(q.integer(0), expected);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
 }
 
 // The first run takes a few seconds; the other five fail within a few steps (the time step far
