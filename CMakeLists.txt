@@ -90,7 +90,8 @@ if(CALDERA_BUILD_TESTS)
   target_link_libraries(caldera_tests PRIVATE caldera_lib GTest::gtest GTest::gtest_main)
   target_include_directories(caldera_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(caldera_tests PRIVATE
-      CALDERA_BINARY="$<TARGET_FILE:caldera>" CALDERA_WORKFLOWS="${PROJECT_SOURCE_DIR}/workflows")
+      CALDERA_BINARY="$<TARGET_FILE:caldera>" CALDERA_WORKFLOWS="${PROJECT_SOURCE_DIR}/workflows"
+      CALDERA_TABLES="${PROJECT_SOURCE_DIR}/analysis/tables")
   add_dependencies(caldera_tests caldera)
   # Passive OpenMP waiting keeps a test fast even when another process holds a core.
   gtest_discover_tests(caldera_tests DISCOVERY_TIMEOUT 60

@@ -6,9 +6,9 @@
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
 # The stability maps', the speed-accuracy chart's, Fig. 9's (both series), Fig. 10's, Fig. 11's,
-# Eq. 36's, the load ringing's, the shallow, 2 mm and stiffer theta-psi and the dilatancy cut-off runs use
-# one thread each and run as many at once as there are cores (so their wall times are comparable);
-# the other paper-resolution runs use every core one at a time.
+# Eq. 36's, the load ringing's, the shallow, 2 mm, stiffer and viscosity theta-psi and the
+# dilatancy cut-off runs use one thread each and run as many at once as there are cores (so their
+# wall times are comparable); the other paper-resolution runs use every core one at a time.
 # Only the figures (not the runs) are redone with ONLY_FIGURES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,8 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
-      paper_theta_psi_e5 paper_theta_psi_e20 dilatancy_cutoff dilatancy_cutoff_kilauea; do
+      paper_theta_psi_e5 paper_theta_psi_e20 theta_psi_viscosity theta_psi_viscosity_dx2 dilatancy_cutoff \
+      dilatancy_cutoff_kilauea; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -32,7 +33,8 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
 fi
 mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
-for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_shallow theta_psi_dx2 load_depths half_box; do
+for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_shallow theta_psi_dx2 theta_psi_viscosity \
+    theta_psi_viscosity_dx2 load_depths half_box; do
   "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
 done
 for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_shallow paper_theta_psi_dx2; do
@@ -40,6 +42,8 @@ for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
     > "analysis/results/${name}_runs.txt"
 done
+/usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
+  theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
 /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png --fields docs/figures/load_ringing_fields.png \
   > analysis/results/load_ringing.txt

@@ -198,6 +198,14 @@ TableSpec load_table_spec(const std::string& path) {
 std::string render_table(Database& db, const TableSpec& spec, const std::string& format,
                          const std::vector<std::string>& declared) {
   const Vocabulary v = vocabulary_of(db, declared);
+  // The spec's names checked first, so that an error names the file and the key.
+  for (const std::string& name : spec.rows) resolve_name(name, v, spec.path + ": table.rows");
+  for (const std::string& name : spec.columns) resolve_name(name, v, spec.path + ": table.columns");
+  try {
+    if (!spec.runs.empty()) compile_query(spec.runs, v);
+  } catch (const InputError& e) {
+    throw InputError(spec.path + ": table.runs: " + e.what());
+  }
   std::string query = spec.runs;
   if (!spec.include_failed) query = query.empty() ? "status = done" : "(" + query + ") and status = done";
   std::vector<std::string> wanted = spec.rows;

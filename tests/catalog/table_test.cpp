@@ -123,5 +123,37 @@ TEST(TableSpec, BadSpecsAreRefused) {
   fs::remove(path);
 }
 
+TEST(TableSpec, AnUnknownNameIsReportedWithTheSpecAndItsKey) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_names";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    c.add_run({"a", "s", "s.toml", "runs/a", {{"material.phi0", 30.0, "real"}}});
+    Provenance me;
+    me.pid = getpid();
+    c.claim("a", me, 60);
+    c.finish("a", "", {{"theta", 1.0, "degrees"}}, {});
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"runs = \"phi9 = 1\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n",
+       ": table.runs: query: at column 1: unknown name 'phi9'"},
+      {"rows = [\"material.phi9\"]\ncolumns = [\"theta\"]\n", ": table.rows: unknown name 'material.phi9'"},
+      {"rows = [\"material.phi0\"]\ncolumns = [\"theta9\"]\n", ": table.columns: unknown name 'theta9'"},
+  };
+  Catalog c((dir / "c.db").string());
+  for (const auto& [body, message] : cases) {
+    const fs::path spec = dir / "spec.toml";
+    std::ofstream(spec) << "[table]\ntitle = \"t\"\n" << body;
+    try {
+      render_table(c.db(), load_table_spec(spec.string()), "csv", {});
+      ADD_FAILURE() << body << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(spec.string() + message, 0), 0u) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace caldera::catalog

@@ -338,6 +338,32 @@ TEST_F(CliRunTest, EveryShippedStudyValidatesAndExpands) {
   }
 }
 
+TEST_F(CliRunTest, EveryShippedTableSpecRenders) {
+  // A spec in analysis/tables/ whose query, rows or columns name a parameter or metric that no
+  // longer exists fails here. The names come from the catalogue, so it holds one short
+  // quickstart run, which records every parameter and the trapdoor's metrics.
+  const Outcome made = run({"run", quickstart(), "--output", "none", "--catalog", "c.db", "--no-progress",
+                            "--set", "stages.lowering.delta_max=0.001"});
+  ASSERT_EQ(made.status, 0) << made.err;
+  std::vector<fs::path> specs;
+  for (const auto& entry : fs::directory_iterator(CALDERA_TABLES))
+    if (entry.path().extension() == ".toml") specs.push_back(entry.path());
+  std::sort(specs.begin(), specs.end());
+  ASSERT_GE(specs.size(), 5u);
+  for (const fs::path& spec : specs) {
+    const Outcome o = run({"table", spec.string(), "--catalog", "c.db", "--format", "csv"});
+    EXPECT_EQ(o.status, 0) << spec << ": " << o.err;
+    EXPECT_EQ(o.err, "") << spec;
+  }
+  // The check can fail: a misspelt column is an error.
+  std::ofstream(dir_ / "bad.toml") << "[table]\ntitle = \"t\"\nruns = \"study = quickstart\"\n"
+                                      "rows = [\"material.phi0\"]\ncolumns = [\"theta_extnt\"]\n";
+  const Outcome bad = run({"table", "bad.toml", "--catalog", "c.db"});
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("bad.toml: table.columns: unknown name 'theta_extnt'"), std::string::npos)
+      << bad.err;
+}
+
 TEST_F(CliRunTest, DryRunTakesAnEmptyCatalogueFileForAnEmptyCatalogue) {
   write(kSmallBox);
   const fs::path empty = dir_ / "empty.db";
