@@ -323,13 +323,19 @@ material.psi0 = [0, 20]
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
 }
 
+/// The .toml files of a shipped folder (workflows/, analysis/tables/), sorted.
+std::vector<fs::path> toml_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 TEST_F(CliRunTest, EveryShippedStudyValidatesAndExpands) {
   // A study file in workflows/ that a change broke (a renamed key, a value out of range, two
   // keys that exclude each other) fails here rather than when a user runs it.
-  std::vector<fs::path> studies;
-  for (const auto& entry : fs::directory_iterator(CALDERA_WORKFLOWS))
-    if (entry.path().extension() == ".toml") studies.push_back(entry.path());
-  std::sort(studies.begin(), studies.end());
+  const std::vector<fs::path> studies = toml_files(CALDERA_WORKFLOWS);
   ASSERT_GE(studies.size(), 10u);
   for (const fs::path& study : studies) {
     const Outcome o = run({"run", study.string(), "--dry-run", "--catalog", "none"});
@@ -345,10 +351,7 @@ TEST_F(CliRunTest, EveryShippedTableSpecRenders) {
   const Outcome made = run({"run", quickstart(), "--output", "none", "--catalog", "c.db", "--no-progress",
                             "--set", "stages.lowering.delta_max=0.001"});
   ASSERT_EQ(made.status, 0) << made.err;
-  std::vector<fs::path> specs;
-  for (const auto& entry : fs::directory_iterator(CALDERA_TABLES))
-    if (entry.path().extension() == ".toml") specs.push_back(entry.path());
-  std::sort(specs.begin(), specs.end());
+  const std::vector<fs::path> specs = toml_files(CALDERA_TABLES);
   ASSERT_GE(specs.size(), 5u);
   for (const fs::path& spec : specs) {
     const Outcome o = run({"table", spec.string(), "--catalog", "c.db", "--format", "csv"});
