@@ -206,6 +206,33 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   } catch (const InputError& e) {
     throw InputError(spec.path + ": table.runs: " + e.what());
   }
+  // A reference formula is parsed and its names resolved here, without a run, and the column it
+  // is compared with found once.
+  const auto parameter_name = [&](const std::string& name) {
+    const Column c = resolve_name(name, v, "formula");
+    if (c.kind != Column::Kind::parameter) throw InputError("formula: '" + name + "' is not a parameter");
+    return c.name;
+  };
+  std::vector<std::size_t> compared(spec.references.size(), 0);  // 0: none
+  for (std::size_t k = 0; k < spec.references.size(); ++k) {
+    const Reference& r = spec.references[k];
+    try {
+      evaluate_formula(r.formula, [&](const std::string& name) {
+        parameter_name(name);
+        return 1.0;
+      });
+    } catch (const InputError& e) {
+      throw InputError(spec.path + ": table.reference.formula: " + e.what());
+    }
+    if (r.compare.empty()) continue;
+    const std::string wanted = resolve_name(r.compare, v, spec.path + ": table.reference.compare").name;
+    for (std::size_t c = 0; c < spec.columns.size(); ++c) {
+      if (resolve_name(spec.columns[c], v, "columns").name == wanted) compared[k] = c + 1;
+    }
+    if (compared[k] == 0)
+      throw InputError(spec.path + ": table.reference.compare: '" + r.compare +
+                       "' is not one of table.columns");
+  }
   std::string query = spec.runs;
   if (!spec.include_failed) query = query.empty() ? "status = done" : "(" + query + ") and status = done";
   std::vector<std::string> wanted = spec.rows;
@@ -214,10 +241,8 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
 
   // Every parameter of each run, for the reference formulas.
   const auto parameter = [&](const std::string& id, const std::string& name) -> double {
-    const Column c = resolve_name(name, v, "formula");
-    if (c.kind != Column::Kind::parameter) throw InputError("formula: '" + name + "' is not a parameter");
     Statement q = db.prepare("SELECT value FROM parameters WHERE run_id = ?1 AND key = ?2");
-    q.bind(1, id).bind(2, c.name);
+    q.bind(1, id).bind(2, parameter_name(name));
     if (!q.step() || q.is_null(0)) return std::nan("");
     return q.real(0);
   };
@@ -266,21 +291,11 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
     for (std::size_t c = first; c < row.size(); ++c) {
       line.push_back(c < first + n_rows ? display(row[c]) : number(key(row[c])));
     }
-    for (const Reference& r : spec.references) {
-      const double ref =
-          evaluate_formula(r.formula, [&](const std::string& name) { return parameter(id, name); });
+    for (std::size_t r = 0; r < spec.references.size(); ++r) {
+      const double ref = evaluate_formula(spec.references[r].formula,
+                                          [&](const std::string& name) { return parameter(id, name); });
       line.push_back(number(ref));
-      if (!r.compare.empty()) {
-        std::size_t at = 0;
-        for (std::size_t c = 0; c < spec.columns.size(); ++c) {
-          if (runs.header[first + n_rows + c] == resolve_name(r.compare, v, "compare").name)
-            at = first + n_rows + c;
-        }
-        if (at == 0)
-          throw InputError(spec.path + ": table.reference.compare: '" + r.compare +
-                           "' is not one of table.columns");
-        line.push_back(number(key(row[at]) - ref));
-      }
+      if (compared[r] != 0) line.push_back(number(key(row[first + n_rows + compared[r] - 1]) - ref));
     }
     line.push_back(id);
     cells.push_back(std::move(line));

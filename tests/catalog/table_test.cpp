@@ -140,6 +140,19 @@ TEST(TableSpec, AnUnknownNameIsReportedWithTheSpecAndItsKey) {
        ": table.runs: query: at column 1: unknown name 'phi9'"},
       {"rows = [\"material.phi9\"]\ncolumns = [\"theta\"]\n", ": table.rows: unknown name 'material.phi9'"},
       {"rows = [\"material.phi0\"]\ncolumns = [\"theta9\"]\n", ": table.columns: unknown name 'theta9'"},
+      // A reference is checked even when the query selects no run to evaluate it on.
+      {"runs = \"study = none\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n"
+       "[[table.reference]]\nname = \"r\"\nformula = \"tan(phi9)\"\n",
+       ": table.reference.formula: formula: unknown name 'phi9'"},
+      {"runs = \"study = none\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n"
+       "[[table.reference]]\nname = \"r\"\nformula = \"2 * (phi0\"\n",
+       ": table.reference.formula: formula '2 * (phi0': expected ')'"},
+      {"runs = \"study = none\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n"
+       "[[table.reference]]\nname = \"r\"\nformula = \"theta\"\n",
+       ": table.reference.formula: formula: 'theta' is not a parameter"},
+      {"runs = \"study = none\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n"
+       "[[table.reference]]\nname = \"r\"\nformula = \"phi0\"\ncompare = \"phi0\"\n",
+       ": table.reference.compare: 'phi0' is not one of table.columns"},
   };
   Catalog c((dir / "c.db").string());
   for (const auto& [body, message] : cases) {
