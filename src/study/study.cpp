@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "study/runner.hpp"
 
 namespace caldera {
 namespace {
@@ -318,10 +319,9 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
     // (r0/r)^14 inside it: keep omega dt <= 0.1 at r0, so that the explicit step stays stable
     // (omega dt < 2) wherever the repulsion stops a particle (r > 0.8 r0 against any push the
     // soil gives it). k = 1 gives 0.015-0.03 in the scenes of workflows/.
-    const double dx = params.real("scene.dx");
-    const double dt = params.real("numerics.cfl") * params.real("numerics.h_over_dx") * dx /
-                      std::sqrt(params.real("material.E") / params.real("material.rho"));
-    const double r0 = 0.75 * dx, gh = params.real("scene.g") * params.real("scene.H");
+    const sph::Numerics numerics = make_numerics(params);  // the step and the range the run will take
+    const double dt = numerics.dt, r0 = numerics.repulsion_r0;
+    const double gh = params.real("scene.g") * params.real("scene.H");
     const double k_max = (0.1 * r0 / dt) * (0.1 * r0 / dt) / (8.0 * gh);
     if (gh > 0.0 && k > k_max) {
       throw InputError(where("numerics.wall_repulsion") + ": numerics.wall_repulsion: expected at most " +
