@@ -96,6 +96,13 @@ if(CALDERA_BUILD_TESTS)
   # Passive OpenMP waiting keeps a test fast even when another process holds a core.
   gtest_discover_tests(caldera_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  # The theta-psi figure scripts (Debian's /usr/bin/python3 with h5py, numpy and matplotlib,
+  # which scripts/setup.sh installs) against a catalogue of one short run.
+  add_test(NAME AnalysisScripts.ThetaPsiAndSurfaceFlowReadARun
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/theta_scripts.sh $<TARGET_FILE:caldera>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(AnalysisScripts.ThetaPsiAndSurfaceFlowReadARun
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endif()
 
 if(CALDERA_BUILD_BENCH)

@@ -41,6 +41,7 @@ for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_
   name=${study#paper_}
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
     > "analysis/results/${name}_runs.txt"
+  /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
 done
 /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
   theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt

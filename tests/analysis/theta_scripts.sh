@@ -1,0 +1,59 @@
+#!/bin/bash
+# The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
+# figure and fields and prints the run's row, surface_flow.py prints the run's row with its
+# figures in range. Fails on a script that no longer reads what the runs write.
+#
+#   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
+set -euo pipefail
+caldera=$1
+source_dir=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+cat > study.toml <<'TOML'
+[study]
+name = "analysis_smoke"
+description = "one coarse associative run for the analysis scripts' test"
+
+[scene]
+L = 0.3
+H = 0.1
+B = 0.1
+dx = 0.005
+wall = "no-slip"
+
+[material]
+model = "drucker-prager"
+rho = 1800.0
+E = 1.0e6
+nu = 0.3
+phi0 = 20.0
+psi0 = 20.0
+
+[stages.geostatic]
+init = "k0"
+
+[stages.lowering]
+speed = 0.05
+delta_max = 0.004
+TOML
+fail() { echo "FAIL: $*" >&2; exit 1; }
+"$caldera" run study.toml --catalog c.db --output runs --no-progress > run.txt || fail "the run failed"
+id=$("$caldera" run study.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f]{16} " | tr -d " ")
+[[ -n $id ]] || fail "no run id in the dry run"
+export CALDERA=$caldera
+
+/usr/bin/python3 "$source_dir/analysis/theta_psi.py" c.db out.png study.toml --fields fields.png > theta.txt \
+  || fail "theta_psi.py failed"
+[[ -s out.png && -s fields.png ]] || fail "theta_psi.py wrote no figure"
+grep -q " $id\$" theta.txt || fail "theta_psi.py printed no row for $id: $(cat theta.txt)"
+
+/usr/bin/python3 "$source_dir/analysis/surface_flow.py" c.db study.toml > surface.txt || fail "surface_flow.py failed"
+row=$(grep " $id\$" surface.txt) || fail "surface_flow.py printed no row for $id: $(cat surface.txt)"
+# phi0 psi0 es/max n_ext n_left exx eyy dil/sh sin_psi vy_top vy_mid V vx_in run
+read -r phi psi ratio n_ext n_left _ _ _ sin_psi _ _ speed _ _ <<< "$row"
+[[ $phi == 20.0 && $psi == 20.0 && $sin_psi == 0.342 && $speed == 0.050 ]] \
+  || fail "surface_flow.py's row does not give the run's parameters: $row"
+awk -v r="$ratio" -v e="$n_ext" -v n="$n_left" 'BEGIN { exit !(r >= 0 && r <= 1 && e <= n && n > 0) }' \
+  || fail "surface_flow.py's shares are out of range: $row"
+echo "theta_psi.py and surface_flow.py read run $id"
