@@ -7,8 +7,8 @@ extent fit takes in there besides the two bands.
 
 The patch is the soil within 0.05 B of the trapdoor's centre line and 0.15 H of the surface
 (1 cm by 3 cm in the paper's box). One row per run:
-- es/max: the patch's mean accumulated shear strain over the largest on the left side, the
-  quantity the extent fit thresholds at 0.25;
+- es/max: the patch's mean accumulated shear strain over the largest on the left side above
+  the base (the side the fits take), the quantity the extent fit thresholds at 0.25;
 - n_ext: the patch's particles on the left side above that threshold (of n_left in the fit);
 - exx, eyy: the patch's mean accumulated strain (on the centre line exy vanishes by symmetry,
   so these are its principal strains);
@@ -45,7 +45,9 @@ def surface_flow(path, params):
     near_axis = np.abs(x - centre) < 0.05 * width
     patch = near_axis & (y > top - 0.15 * height)
     middle = near_axis & (np.abs(y - 0.5 * height) < 0.1 * height)
-    left = x < centre
+    # The fits' side: soil above the base y = 0 (below it, soil that followed the trapdoor into
+    # its slot shears along the slot walls, not in the band), as the analysis takes it.
+    left = (x < centre) & (y >= 0.0)
     threshold = float(params.get("analysis.extent_fraction", 0.25)) * es[left].max()
     mean_exx, mean_eyy = float(exx[patch].mean()), float(eyy[patch].mean())
     shallow = y > top - 0.05 * height

@@ -32,6 +32,7 @@
 #include "study/estimate.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
+#include "study/measure.hpp"
 #include "study/runner.hpp"
 #include "study/signals.hpp"
 #include "study/slurm.hpp"
@@ -568,6 +569,65 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
   return 0;
 }
 
+/// The results file `run` names: the file itself, or the results file of the catalogued run
+/// with that id (or prefix); a run that did not finish has none in the catalogue, but its run
+/// directory keeps the one it wrote.
+std::string results_path(const std::string& catalog, const std::string& run) {
+  if (std::filesystem::is_regular_file(run)) return run;
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  const std::string full = resolve_run(c, catalog, run);
+  const std::optional<caldera::catalog::RunRow> row = c.find(full);
+  std::filesystem::path path = row->results_file;
+  if (path.empty() && !row->run_dir.empty()) path = std::filesystem::path(row->run_dir) / "results.h5";
+  if (path.empty()) throw caldera::InputError(catalog + ": run " + full + " wrote no results file");
+  if (path.is_relative()) {
+    const std::filesystem::path beside = std::filesystem::absolute(catalog).parent_path() / path;
+    if (std::filesystem::exists(beside)) path = beside;
+  }
+  return path.string();
+}
+
+/// `caldera measure RUN`: the run's shear bands measured again from its snapshots
+/// (study/measure.hpp), one row per snapshot.
+int measure_command(const std::string& catalog, const std::string& run,
+                    const caldera::MeasureSettings& settings, const std::string& format) {
+  const std::string path = results_path(catalog, run);
+  const caldera::Measured m = caldera::measure_results(path, settings);
+  caldera::catalog::Table t;
+  t.header = {"snapshot",
+              "delta",
+              "door_speed",
+              "theta_left",
+              "theta_right",
+              "theta",
+              "n_extent_left",
+              "n_extent_right",
+              "theta_extent_left",
+              "theta_extent_right",
+              "theta_extent",
+              "theta_velocity_left",
+              "theta_velocity_right",
+              "theta_velocity"};
+  const auto number = [](double v) -> caldera::catalog::Value {
+    if (std::isnan(v)) return {};
+    return v;
+  };
+  for (const caldera::SnapshotBands& s : m.snapshots) {
+    const caldera::stage::ShearBands& b = s.bands;
+    t.rows.push_back({std::int64_t{s.index}, s.delta, number(s.door_speed), b.left.angle, b.right.angle,
+                      b.theta(), static_cast<std::int64_t>(b.extent_left.count),
+                      static_cast<std::int64_t>(b.extent_right.count), b.extent_left.angle,
+                      b.extent_right.angle, b.theta_extent(), number(b.velocity_left.angle),
+                      number(b.velocity_right.angle), number(b.theta_velocity())});
+  }
+  if (format == "table") {
+    std::printf("%s: theta_count %zu, extent_fraction %s\n\n", path.c_str(), m.settings.count,
+                caldera::format_value(m.settings.extent_fraction).c_str());
+  }
+  std::cout << caldera::catalog::format_table(t, format);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -603,6 +663,24 @@ int main(int argc, char** argv) {
   std::string show_id;
   show->add_option("run", show_id, "The run's id (or an unambiguous prefix)")->required();
   show->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
+
+  CLI::App* measure = app.add_subcommand(
+      "measure", "A run's shear bands measured again from its results file, with other fit settings");
+  std::string measure_run, measure_format = "table";
+  std::int64_t measure_count = 0;
+  double measure_fraction = 0.0;
+  measure->add_option("run", measure_run, "A results file (results.h5), or a catalogued run's id or prefix")
+      ->required();
+  CLI::Option* measure_count_opt =
+      measure->add_option("--theta-count", measure_count,
+                          "Particles a side for the top fit (default: the run's analysis.theta_count)");
+  CLI::Option* measure_fraction_opt =
+      measure->add_option("--extent-fraction", measure_fraction,
+                          "Share of a side's largest strain for the extent fit (default: the run's "
+                          "analysis.extent_fraction)");
+  measure->add_option("--format", measure_format, "table, csv, json or markdown")
+      ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
+  measure->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db), for a run id");
 
   CLI::App* estimate = app.add_subcommand(
       "estimate", "Each done run's dx error estimate, from the runs the same but for scene.dx");
@@ -700,6 +778,12 @@ int main(int argc, char** argv) {
     if (*task) return caldera::cli::task_command(task_dirs);
     if (*sync) return caldera::cli::sync_command(catalog_path, sync_study);
     if (*show) return show_command(catalog_path, show_id);
+    if (*measure) {
+      caldera::MeasureSettings settings;
+      if (*measure_count_opt) settings.theta_count = measure_count;
+      if (*measure_fraction_opt) settings.extent_fraction = measure_fraction;
+      return measure_command(catalog_path, measure_run, settings, measure_format);
+    }
     if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_thetas, estimate_format);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);

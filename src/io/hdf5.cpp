@@ -248,6 +248,8 @@ void write_attribute(hid_t obj, const std::string& name, const std::string& valu
   check(H5Awrite(a.get(), type.get(), &text), file, what);
 }
 
+bool has_attribute(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
+
 double read_double_attribute(hid_t obj, const std::string& name, const std::string& file) {
   const std::string what = "cannot read attribute '" + name + "'";
   const Handle a = check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, file, what);

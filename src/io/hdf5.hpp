@@ -72,6 +72,7 @@ void write_attribute(hid_t obj, const std::string& name, double value, const std
 void write_attribute(hid_t obj, const std::string& name, std::int64_t value, const std::string& file);
 void write_attribute(hid_t obj, const std::string& name, const std::string& value, const std::string& file);
 
+bool has_attribute(hid_t obj, const std::string& name);
 double read_double_attribute(hid_t obj, const std::string& name, const std::string& file);
 std::int64_t read_int64_attribute(hid_t obj, const std::string& name, const std::string& file);
 std::string read_string_attribute(hid_t obj, const std::string& name, const std::string& file);

@@ -1,5 +1,6 @@
 #include "io/results.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -83,6 +84,106 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
   }
   write_bytes_durably(path_, image.data(), image.size());
   std::filesystem::remove(xdmf_, ec);  // a sidecar of an earlier run would point at nothing
+}
+
+namespace {
+
+/// The file at `path` opened for reading, once it is known to be a caldera results file.
+Handle open_results(const std::string& path) {
+  quiet_hdf5_errors();
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such results file");
+  Handle file = open_file_read(path);
+  if (!has_attribute(file.get(), "format") ||
+      read_string_attribute(file.get(), "format", path) != "caldera-results")
+    throw InputError(path + ": not a caldera results file (its format attribute is not 'caldera-results')");
+  return file;
+}
+
+/// The names of an object's attributes, in name order.
+std::vector<std::string> attribute_names(hid_t obj, const std::string& file) {
+  std::vector<std::string> names;
+  const auto collect = [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  if (H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names) < 0)
+    throw RunError(file + ": cannot list attributes");
+  return names;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, ParamValue>> read_parameters(const std::string& path) {
+  const Handle file = open_results(path);
+  const Handle g = open_group(file.get(), "parameters", path);
+  std::vector<std::pair<std::string, ParamValue>> out;
+  for (const std::string& key : attribute_names(g.get(), path)) {
+    const ParamSpec* spec = find_parameter(key);
+    if (spec == nullptr) continue;
+    switch (spec->type) {
+      case ParamType::Real:
+        out.emplace_back(key, read_double_attribute(g.get(), key, path));
+        break;
+      case ParamType::Integer:
+        out.emplace_back(key, read_int64_attribute(g.get(), key, path));
+        break;
+      case ParamType::Boolean:
+        out.emplace_back(key, read_int64_attribute(g.get(), key, path) != 0);
+        break;
+      case ParamType::Text:
+      case ParamType::Choice:
+        out.emplace_back(key, read_string_attribute(g.get(), key, path));
+        break;
+      case ParamType::RealList:
+        break;
+    }
+  }
+  return out;
+}
+
+std::vector<SnapshotRead> read_snapshots(const std::string& path) {
+  const Handle file = open_results(path);
+  const Handle all = open_group(file.get(), "snapshots", path);
+  std::vector<SnapshotRead> out;
+  int index = 0;
+  for (const std::string& name : link_names(all.get(), path)) {
+    const Handle g = open_group(all.get(), name, path);
+    SnapshotRead r;
+    r.header.index = index++;
+    for (const std::string& a : attribute_names(g.get(), path)) {
+      if (a == "step") {
+        r.header.step = static_cast<long>(read_int64_attribute(g.get(), a, path));
+        continue;
+      }
+      const double v = read_double_attribute(g.get(), a, path);
+      if (a == "delta") {
+        r.header.delta = v;
+      } else if (a == "time") {
+        r.header.time = v;
+      } else if (a == "fy") {
+        r.header.fy = v;
+      } else {
+        r.header.attributes.push_back({a, v, ""});
+      }
+    }
+    sph::Particles& p = r.particles;
+    p.body = read_uint8s(g.get(), "kind", path);
+    p.id = read_uint32s(g.get(), "id", path);
+    const std::size_t n = p.body.size();
+    p.for_each_array([&](const char* field, std::vector<double>& values) {
+      values = has_link(g.get(), field) ? read_doubles(g.get(), field, path) : std::vector<double>(n, 0.0);
+      if (values.size() != n)
+        throw RunError(path + ": snapshot " + name + ": " + field + " has the wrong length");
+    });
+    if (p.id.size() != n) throw RunError(path + ": snapshot " + name + ": id has the wrong length");
+    p.n_soil = static_cast<std::size_t>(std::count(p.body.begin(), p.body.end(), sph::kSoil));
+    for (std::size_t i = 0; i < p.n_soil; ++i) {
+      if (p.body[i] != sph::kSoil)
+        throw RunError(path + ": snapshot " + name + ": its soil particles do not come first");
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p) {

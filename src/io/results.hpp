@@ -9,7 +9,8 @@
 //   /load_curve/<c>   one dataset per column of the F_y(delta) series, with units
 //   /metrics/<name>   one scalar-like dataset (length 1) per metric, with units; written only
 //                     when the run is done
-//   /snapshots/NNNN   one group per field snapshot: attributes delta, time, step, fy and the
+//   /snapshots/NNNN   one group per field snapshot: attributes delta, time, step, fy,
+//                     door_speed (the trapdoor's, m/s; files older than it lack it) and the
 //                     snapshot's theta metrics; datasets x, y, z (zeros, for ParaView), vx, vy,
 //                     sxx, syy, szz, sxy, rho, exx, eyy, exy, shear_strain, omega_xy, kind (0 soil,
 //                     else the boundary body), id, and every material state variable by name
@@ -49,6 +50,23 @@ struct SnapshotHeader {
   long step = 0;
   std::vector<NamedValue> attributes;  ///< theta metrics and the like
 };
+
+/// One snapshot read back from a results file: its header (every attribute but the four named
+/// ones lands in `attributes`) and its particles, with every field the snapshot holds (mass,
+/// which a snapshot does not keep, is zero; the material's state variables are not read).
+struct SnapshotRead {
+  SnapshotHeader header;
+  sph::Particles particles;
+};
+
+/// The parameters a results file records, typed by their declarations; a key no longer
+/// declared, and a list (kept as TOML text), are left out. Throws InputError when `path` is
+/// not a caldera results file, and RunError when it cannot be read.
+std::vector<std::pair<std::string, ParamValue>> read_parameters(const std::string& path);
+
+/// Every snapshot of a results file, in the order written. Throws as read_parameters does, and
+/// RunError when a snapshot's soil particles do not come first.
+std::vector<SnapshotRead> read_snapshots(const std::string& path);
 
 class ResultsWriter {
  public:

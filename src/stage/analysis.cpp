@@ -227,20 +227,34 @@ double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_
   return norm > 0.0 ? std::sqrt(diff / norm) : std::numeric_limits<double>::quiet_NaN();
 }
 
-ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s, double door_speed) {
-  const sph::Particles& p = ctx.sim.particles();
-  ShearBands bands = measure_shear_bands(p, eps_s, ctx.scene.centre(),
-                                         static_cast<std::size_t>(ctx.params.integer("analysis.theta_count")),
-                                         ctx.params.real("analysis.extent_fraction"), 0.0);
-  const double dx = ctx.params.real("scene.dx");
-  bands.velocity_left = velocity_band(p, ctx.scene.centre(), door_speed, dx, 0.0, true);
+ShearBands all_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, const BandSettings& s) {
+  ShearBands bands = measure_shear_bands(p, eps_s, s.centre, s.count, s.extent_fraction, 0.0);
+  bands.velocity_left = velocity_band(p, s.centre, s.door_speed, s.dx, 0.0, true);
   bands.velocity_right =
-      ctx.scene.half ? bands.velocity_left : velocity_band(p, ctx.scene.centre(), door_speed, dx, 0.0, false);
-  if (ctx.scene.half) {
+      s.half ? bands.velocity_left : velocity_band(p, s.centre, s.door_speed, s.dx, 0.0, false);
+  if (s.half) {
     bands.right = bands.left;
     bands.extent_right = bands.extent_left;
   }
   return bands;
+}
+
+BandSettings run_band_settings(const ParamSet& params, double door_speed) {
+  BandSettings s;
+  s.centre = 0.5 * params.real("scene.L");
+  s.count = static_cast<std::size_t>(params.integer("analysis.theta_count"));
+  s.extent_fraction = params.real("analysis.extent_fraction");
+  s.dx = params.real("scene.dx");
+  s.door_speed = door_speed;
+  s.half = params.text("scene.symmetry") == "half";
+  return s;
+}
+
+ShearBands run_shear_bands(const RunContext& ctx, const std::vector<double>& eps_s, double door_speed) {
+  BandSettings s = run_band_settings(ctx.params, door_speed);
+  s.centre = ctx.scene.centre();
+  s.half = ctx.scene.half;
+  return all_shear_bands(ctx.sim.particles(), eps_s, s);
 }
 
 }  // namespace caldera::stage

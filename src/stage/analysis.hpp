@@ -68,6 +68,26 @@ BandFit velocity_band(const sph::Particles& p, double centre, double door_speed,
 /// solution; NaN when no particle has strained.
 double mirror_asymmetry(const sph::Particles& p, const std::vector<double>& eps_s, std::size_t columns);
 
+/// What a run's shear bands are measured with.
+struct BandSettings {
+  double centre = 0.0;            ///< the trapdoor's centre line x = centre
+  std::size_t count = 20;         ///< analysis.theta_count
+  double extent_fraction = 0.25;  ///< analysis.extent_fraction
+  double dx = 0.0;                ///< scene.dx: the kinematic band's rows
+  double door_speed = 0.0;        ///< the trapdoor's speed (the kinematic band's reference)
+  bool half = false;              ///< a half box: the right bands mirror the left ones
+};
+
+/// The settings a run with `params` measures its bands with, the trapdoor moving at
+/// `door_speed`: centre L/2, scene.dx, analysis.theta_count and analysis.extent_fraction, a
+/// half box where scene.symmetry = "half".
+BandSettings run_band_settings(const ParamSet& params, double door_speed);
+
+/// The shear bands (measure_shear_bands) and kinematic bands (velocity_band) of `p`, from the
+/// soil above the base y = 0. A half box has only the left bands; the right ones are their
+/// mirror image, so theta is the left band's angle.
+ShearBands all_shear_bands(const sph::Particles& p, const std::vector<double>& eps_s, const BandSettings& s);
+
 /// The run's shear bands (analysis.theta_count, analysis.extent_fraction) about the scene's
 /// centre line, from the soil above the base, and its kinematic bands with the trapdoor moving
 /// at `door_speed`. A half box (scene.symmetry = "half") has only the left band; the right one is

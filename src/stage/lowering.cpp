@@ -71,6 +71,7 @@ void Lowering::run(RunContext& ctx) {
     info.time = sim.time();
     info.step = sim.steps();
     info.fy = trapdoor_load(ctx);
+    info.door_speed = door_speed;
     const sph::Particles& p = sim.particles();
     const std::vector<double> eps = shear_strain(p);
     const ShearBands bands = run_shear_bands(ctx, eps, door_speed);

@@ -69,6 +69,7 @@ struct SnapshotInfo {
   double time = 0.0;   ///< simulation time (s)
   long step = 0;
   double fy = 0.0;            ///< F_y in the last step (N/m)
+  double door_speed = 0.0;    ///< the trapdoor's speed in the last step (m/s)
   std::vector<Metric> bands;  ///< theta_left, ... of this state
 };
 

@@ -80,6 +80,7 @@ class ResultsSnapshots final : public stage::SnapshotSink {
   void snapshot(const stage::SnapshotInfo& info, const sph::Particles& particles,
                 const std::vector<double>& shear_strain, const std::vector<double>& spin) override {
     io::SnapshotHeader h{info.index, info.delta, info.time, info.fy, info.step, {}};
+    h.attributes.push_back({"door_speed", info.door_speed, "m/s"});
     for (const stage::Metric& m : info.bands) h.attributes.push_back({m.name, m.value, m.unit});
     writer_.write_snapshot(h, particles, shear_strain, spin);
   }

@@ -1,7 +1,7 @@
 #!/bin/bash
 # The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
-# figures in range. Fails on a script that no longer reads what the runs write.
+# figures in range and the extent region the fit itself took (caldera measure). Fails on a script that no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
 set -euo pipefail
@@ -56,4 +56,7 @@ read -r phi psi ratio n_ext n_left _ _ _ sin_psi _ _ speed _ _ <<< "$row"
   || fail "surface_flow.py's row does not give the run's parameters: $row"
 awk -v r="$ratio" -v e="$n_ext" -v n="$n_left" 'BEGIN { exit !(r >= 0 && r <= 1 && e <= n && n > 0) }' \
   || fail "surface_flow.py's shares are out of range: $row"
+# The script's side is the extent fit's own: as many particles above the threshold as the fit took.
+fit_n=$("$caldera" measure "$id" --catalog c.db --format csv | tail -1 | cut -d, -f7)
+[[ $n_left == "$fit_n" ]] || fail "surface_flow.py counts $n_left particles in the extent region, the fit took $fit_n"
 echo "theta_psi.py and surface_flow.py read run $id"

@@ -367,6 +367,52 @@ TEST_F(CliRunTest, EveryShippedTableSpecRenders) {
       << bad.err;
 }
 
+TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
+  const json doc = run_json(
+      {"--output", "runs", "--catalog", "c.db", "--no-progress", "--set", "stages.lowering.delta_max=0.002"});
+  const std::string id = doc.value("id", "");
+  ASSERT_EQ(id.size(), 16u);
+  const double theta_extent = metric(doc, "theta_extent");
+  const auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string catalogue = bytes(dir_ / "c.db");
+  const fs::path results = dir_ / doc.value("results_file", "");
+  ASSERT_TRUE(fs::is_regular_file(results)) << results;
+  const std::string before = bytes(results);
+
+  // By id, at the run's own settings: the final row gives the catalogued theta_extent exactly.
+  const Outcome own = run({"measure", id.substr(0, 8), "--catalog", "c.db", "--format", "csv"});
+  ASSERT_EQ(own.status, 0) << own.err;
+  std::istringstream lines(own.out);
+  std::string header, row, last;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("snapshot,delta,door_speed,theta_left,theta_right,theta,n_extent_left,", 0), 0u)
+      << header;
+  while (std::getline(lines, row)) last = row;
+  std::vector<std::string> cells;
+  std::istringstream cut(last);
+  for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 14u) << own.out;
+  EXPECT_EQ(std::stod(cells[10]), theta_extent) << own.out;
+
+  // By file, with another threshold: fewer particles in the extent fit.
+  const Outcome half = run({"measure", results.string(), "--extent-fraction", "0.5", "--format", "csv"});
+  ASSERT_EQ(half.status, 0) << half.err;
+  EXPECT_NE(half.out, own.out);
+  EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure wrote into the catalogue";
+  EXPECT_EQ(bytes(results), before) << "measure wrote into the results file";
+
+  const Outcome bad = run({"measure", "0123456789abcdef", "--catalog", "c.db"});
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("c.db: no run '0123456789abcdef'"), std::string::npos) << bad.err;
+  const Outcome range = run({"measure", id, "--catalog", "c.db", "--extent-fraction", "1.5"});
+  EXPECT_NE(range.status, 0);
+  EXPECT_NE(range.err.find("--extent-fraction: expected a share between 0 and 1"), std::string::npos)
+      << range.err;
+}
+
 TEST_F(CliRunTest, DryRunTakesAnEmptyCatalogueFileForAnEmptyCatalogue) {
   write(kSmallBox);
   const fs::path empty = dir_ / "empty.db";

@@ -1,0 +1,51 @@
+#include "study/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.hpp"
+#include "io/results.hpp"
+#include "stage/stage.hpp"
+
+namespace caldera {
+
+Measured measure_results(const std::string& path, const MeasureSettings& settings) {
+  if (settings.theta_count && *settings.theta_count < 2)
+    throw InputError("--theta-count: expected at least 2 particles a side, got " +
+                     std::to_string(*settings.theta_count));
+  if (settings.extent_fraction && !(*settings.extent_fraction > 0.0 && *settings.extent_fraction < 1.0))
+    throw InputError("--extent-fraction: expected a share between 0 and 1 (both excluded), got " +
+                     format_value(*settings.extent_fraction));
+  ParamSet params;
+  const ParamOrigin origin{path, 0};
+  for (auto& [key, value] : io::read_parameters(path)) params.set(key, std::move(value), origin);
+  if (params.text("scene.type") != "trapdoor")
+    throw InputError(path + ": scene.type is '" + params.text("scene.type") +
+                     "': only a trapdoor has shear bands to fit");
+
+  Measured out;
+  out.settings = stage::run_band_settings(params, 0.0);
+  if (settings.theta_count) out.settings.count = static_cast<std::size_t>(*settings.theta_count);
+  if (settings.extent_fraction) out.settings.extent_fraction = *settings.extent_fraction;
+  const bool lowered = params.boolean("stages.lowering.enabled");
+  const double speed = params.real("stages.lowering.speed");
+  const double ramp =
+      lowered ? std::min(stage::lowering_ramp(params), params.real("stages.lowering.delta_max")) : 0.0;
+  for (io::SnapshotRead& r : io::read_snapshots(path)) {
+    SnapshotBands s;
+    s.index = r.header.index;
+    s.delta = r.header.delta;
+    s.door_speed = r.header.delta >= ramp ? speed : std::numeric_limits<double>::quiet_NaN();
+    for (const io::NamedValue& a : r.header.attributes) {
+      if (a.name == "door_speed") s.door_speed = a.value;
+    }
+    stage::BandSettings here = out.settings;
+    here.door_speed = s.door_speed;
+    s.bands = stage::all_shear_bands(r.particles, stage::shear_strain(r.particles), here);
+    out.snapshots.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace caldera

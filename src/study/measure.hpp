@@ -1,0 +1,43 @@
+#pragma once
+// Measuring a run's shear bands again from its results file, with other settings than the run
+// had: another analysis.theta_count or analysis.extent_fraction, without running it again. The
+// snapshots keep every particle's position, velocity and accumulated strain, which is all the
+// fits read (stage/analysis.hpp), so with the run's own settings the angles come out as the run
+// recorded them, bit for bit. Nothing is written: not the results file, not the catalogue.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stage/analysis.hpp"
+
+namespace caldera {
+
+/// Settings that replace the run's own; unset ones keep the run's.
+struct MeasureSettings {
+  std::optional<std::int64_t> theta_count;
+  std::optional<double> extent_fraction;
+};
+
+struct SnapshotBands {
+  int index = 0;
+  double delta = 0.0;
+  /// The trapdoor's speed in the snapshot's step: as the results file records it, or for a
+  /// file older than that record the lowering's speed once past the ramp, and NaN within it
+  /// (the kinematic bands are then NaN).
+  double door_speed = 0.0;
+  stage::ShearBands bands;
+};
+
+struct Measured {
+  stage::BandSettings settings;  ///< door_speed aside, what every snapshot was measured with
+  std::vector<SnapshotBands> snapshots;
+};
+
+/// Every snapshot of the results file at `path`, measured with the run's settings but those
+/// `settings` replace. Throws InputError for a file that is not a caldera results file, or a
+/// setting out of its declared range (naming the option), and RunError for a damaged file.
+Measured measure_results(const std::string& path, const MeasureSettings& settings);
+
+}  // namespace caldera

@@ -1,0 +1,162 @@
+// Measuring a run's shear bands again from its results file (study/measure.hpp): with the run's
+// own settings every angle is the one the run recorded, bit for bit; other settings change what
+// they should and nothing else; bad settings and files are refused by name.
+
+#include "study/measure.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "study/runner.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+
+class MeasureTest : public ::testing::Test {
+ protected:
+  // One short associative run with a snapshot on the way and the final state, written once for
+  // the suite's tests in this process.
+  static void SetUpTestSuite() {
+    // Each test may run in a process of its own (ctest), all at once: a directory each.
+    dir_ =
+        new fs::path(fs::path(::testing::TempDir()) / ("caldera_measure_test_" + std::to_string(getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    Study s;
+    s.name = "measure";
+    s.path = "(test)";
+    const ParamOrigin o{"test", 0};
+    ParamSet& p = s.params;
+    p.set("scene.L", 0.3, o);
+    p.set("scene.H", 0.1, o);
+    p.set("scene.B", 0.1, o);
+    p.set("scene.dx", 0.005, o);
+    p.set("material.model", std::string("drucker-prager"), o);
+    p.set("material.E", 1e6, o);
+    p.set("material.phi0", 20.0, o);
+    p.set("material.psi0", 20.0, o);
+    p.set("stages.lowering.speed", 0.05, o);
+    p.set("stages.lowering.delta_max", 0.004, o);
+    p.set("output.snapshots", RealList{0.003}, o);  // past the ramp (2 mm at 5 cm/s)
+    RunOptions options;
+    options.results_dir = dir_->string();
+    result_ = new RunResult(run_study(s, options));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete result_;
+    delete dir_;
+  }
+  static fs::path* dir_;
+  static RunResult* result_;
+};
+
+fs::path* MeasureTest::dir_ = nullptr;
+RunResult* MeasureTest::result_ = nullptr;
+
+TEST_F(MeasureTest, TheRunsOwnSettingsGiveTheAnglesItRecordedBitForBit) {
+  const Measured m = measure_results(result_->results_file, {});
+  ASSERT_EQ(m.snapshots.size(), 2u);
+  EXPECT_EQ(m.settings.count, 20u);
+  EXPECT_EQ(m.settings.extent_fraction, 0.25);
+  const stage::Metrics& r = result_->metrics;
+  for (const SnapshotBands& s : m.snapshots) {
+    const std::string k = "snapshot_" + std::to_string(s.index) + ".";
+    EXPECT_EQ(s.delta, r.at(k + "delta"));
+    EXPECT_EQ(s.door_speed, 0.05);
+    EXPECT_EQ(s.bands.left.angle, r.at(k + "theta_left")) << k;
+    EXPECT_EQ(s.bands.right.angle, r.at(k + "theta_right")) << k;
+    EXPECT_EQ(s.bands.extent_left.angle, r.at(k + "theta_extent_left")) << k;
+    EXPECT_EQ(s.bands.extent_right.angle, r.at(k + "theta_extent_right")) << k;
+    EXPECT_EQ(s.bands.velocity_left.angle, r.at(k + "theta_velocity_left")) << k;
+    EXPECT_EQ(s.bands.velocity_right.angle, r.at(k + "theta_velocity_right")) << k;
+  }
+  // The last snapshot is the final state, which the analysis stage measured on its own.
+  const stage::ShearBands& last = m.snapshots.back().bands;
+  EXPECT_EQ(last.theta(), r.at("theta"));
+  EXPECT_EQ(last.theta_extent(), r.at("theta_extent"));
+  EXPECT_EQ(last.theta_velocity(), r.at("theta_velocity"));
+}
+
+TEST_F(MeasureTest, AFileWithoutTheDoorSpeedTakesTheLoweringsSpeedPastTheRamp) {
+  // Results files written before snapshots recorded the trapdoor's speed.
+  const fs::path old = *dir_ / "old.h5";
+  fs::copy_file(result_->results_file, old, fs::copy_options::overwrite_existing);
+  {
+    const hid_t f = H5Fopen(old.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    for (const char* g : {"snapshots/0000", "snapshots/0001"}) {
+      const hid_t group = H5Gopen2(f, g, H5P_DEFAULT);
+      ASSERT_GE(group, 0) << g;
+      EXPECT_GE(H5Adelete(group, "door_speed"), 0) << g;
+      H5Gclose(group);
+    }
+    H5Fclose(f);
+  }
+  const Measured own = measure_results(result_->results_file, {});
+  const Measured m = measure_results(old.string(), {});
+  ASSERT_EQ(m.snapshots.size(), own.snapshots.size());
+  for (std::size_t k = 0; k < m.snapshots.size(); ++k) {
+    EXPECT_EQ(m.snapshots[k].door_speed, 0.05);
+    EXPECT_EQ(m.snapshots[k].bands.theta_velocity(), own.snapshots[k].bands.theta_velocity()) << k;
+  }
+}
+
+TEST_F(MeasureTest, OtherSettingsChangeTheirOwnFitOnly) {
+  const Measured own = measure_results(result_->results_file, {});
+  MeasureSettings wider;
+  wider.extent_fraction = 0.5;
+  wider.theta_count = 40;
+  const Measured other = measure_results(result_->results_file, wider);
+  ASSERT_EQ(other.snapshots.size(), own.snapshots.size());
+  EXPECT_EQ(other.settings.count, 40u);
+  EXPECT_EQ(other.settings.extent_fraction, 0.5);
+  for (std::size_t k = 0; k < own.snapshots.size(); ++k) {
+    const stage::ShearBands &a = own.snapshots[k].bands, &b = other.snapshots[k].bands;
+    EXPECT_EQ(b.left.count, 40u);
+    // A higher threshold takes fewer particles into the extent fit, never more.
+    EXPECT_LT(b.extent_left.count, a.extent_left.count) << k;
+    EXPECT_LT(b.extent_right.count, a.extent_right.count) << k;
+    EXPECT_EQ(b.velocity_left.angle, a.velocity_left.angle) << k;
+  }
+}
+
+TEST_F(MeasureTest, ASettingOutOfRangeIsRefusedByItsOption) {
+  MeasureSettings s;
+  s.extent_fraction = 1.0;
+  try {
+    measure_results(result_->results_file, s);
+    FAIL() << "an extent fraction of 1 was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--extent-fraction: expected a share between 0 and 1"),
+              std::string::npos)
+        << e.what();
+  }
+  MeasureSettings few;
+  few.theta_count = 1;
+  EXPECT_THROW(measure_results(result_->results_file, few), InputError);
+}
+
+TEST_F(MeasureTest, AFileThatIsNotAResultsFileIsRefusedByName) {
+  const fs::path text = *dir_ / "notes.h5";
+  std::ofstream(text) << "not HDF5\n";
+  EXPECT_THROW(measure_results(text.string(), {}), std::exception);
+  try {
+    measure_results((*dir_ / "missing.h5").string(), {});
+    FAIL() << "a missing file was measured";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.h5: no such results file"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace caldera
