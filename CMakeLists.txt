@@ -98,10 +98,10 @@ if(CALDERA_BUILD_TESTS)
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   # The theta-psi figure scripts (Debian's /usr/bin/python3 with h5py, numpy and matplotlib,
   # which scripts/setup.sh installs) against a catalogue of one short run.
-  add_test(NAME AnalysisScripts.ThetaPsiAndSurfaceFlowReadARun
+  add_test(NAME AnalysisScripts.ThetaPsiScriptsReadARun
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/theta_scripts.sh $<TARGET_FILE:caldera>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(AnalysisScripts.ThetaPsiAndSurfaceFlowReadARun
+  set_tests_properties(AnalysisScripts.ThetaPsiScriptsReadARun
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endif()
 

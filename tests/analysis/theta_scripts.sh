@@ -1,7 +1,8 @@
 #!/bin/bash
 # The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
-# figures in range and the extent region the fit itself took (caldera measure). Fails on a script that no longer reads what the runs write.
+# figures in range and the extent region the fit itself took (caldera measure), and
+# theta_measures.py counts the run at every setting. Fails on a script that no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
 set -euo pipefail
@@ -59,4 +60,9 @@ awk -v r="$ratio" -v e="$n_ext" -v n="$n_left" 'BEGIN { exit !(r >= 0 && r <= 1 
 # The script's side is the extent fit's own: as many particles above the threshold as the fit took.
 fit_n=$("$caldera" measure "$id" --catalog c.db --format csv | tail -1 | cut -d, -f7)
 [[ $n_left == "$fit_n" ]] || fail "surface_flow.py counts $n_left particles in the extent region, the fit took $fit_n"
-echo "theta_psi.py and surface_flow.py read run $id"
+/usr/bin/python3 "$source_dir/analysis/theta_measures.py" c.db study.toml --runs measures.txt > measures.md \
+  || fail "theta_measures.py failed"
+grep -q "^| extent, 0.25 of the largest strain | [01] | 0 | [01] |\$" measures.md \
+  || fail "theta_measures.py printed no count for the target's fit: $(cat measures.md)"
+grep -q " $id\$" measures.txt || fail "theta_measures.py wrote no angles for $id"
+echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id"
