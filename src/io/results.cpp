@@ -92,6 +92,7 @@ namespace {
 Handle open_results(const std::string& path) {
   quiet_hdf5_errors();
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such results file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(path + ": not a caldera results file (not HDF5)");
   Handle file = open_file_read(path);
   if (!has_attribute(file.get(), "format") ||
       read_string_attribute(file.get(), "format", path) != "caldera-results")

@@ -149,7 +149,13 @@ TEST_F(MeasureTest, ASettingOutOfRangeIsRefusedByItsOption) {
 TEST_F(MeasureTest, AFileThatIsNotAResultsFileIsRefusedByName) {
   const fs::path text = *dir_ / "notes.h5";
   std::ofstream(text) << "not HDF5\n";
-  EXPECT_THROW(measure_results(text.string(), {}), std::exception);
+  try {
+    measure_results(text.string(), {});
+    FAIL() << "a text file was measured";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("notes.h5: not a caldera results file"), std::string::npos)
+        << e.what();
+  }
   try {
     measure_results((*dir_ / "missing.h5").string(), {});
     FAIL() << "a missing file was measured";
