@@ -13,6 +13,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD:-build}
+# The figure scripts find a study's runs with this binary (analysis/catalogue.py).
+export CALDERA=${CALDERA:-$(realpath "$build")/caldera}
 db=${1:-caldera.db}
 cores=$(nproc)
 if [[ -z ${ONLY_FIGURES:-} ]]; then
