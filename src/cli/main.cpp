@@ -572,19 +572,55 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
 /// The results file `run` names: the file itself, or the results file of the catalogued run
 /// with that id (or prefix); a run that did not finish has none in the catalogue, but its run
 /// directory keeps the one it wrote.
-std::string results_path(const std::string& catalog, const std::string& run) {
-  if (std::filesystem::is_regular_file(run)) return run;
-  caldera::catalog::Catalog c = open_catalog(catalog);
-  const std::string full = resolve_run(c, catalog, run);
+std::string results_path(caldera::catalog::Catalog& c, const std::string& catalog, const std::string& full) {
   const std::optional<caldera::catalog::RunRow> row = c.find(full);
   std::filesystem::path path = row->results_file;
   if (path.empty() && !row->run_dir.empty()) path = std::filesystem::path(row->run_dir) / "results.h5";
-  if (path.empty()) throw caldera::InputError(catalog + ": run " + full + " wrote no results file");
+  if (path.empty()) return "";
   if (path.is_relative()) {
     const std::filesystem::path beside = std::filesystem::absolute(catalog).parent_path() / path;
     if (std::filesystem::exists(beside)) path = beside;
   }
   return path.string();
+}
+
+std::string results_path(const std::string& catalog, const std::string& run) {
+  if (std::filesystem::is_regular_file(run)) return run;
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  const std::string full = resolve_run(c, catalog, run);
+  const std::string path = results_path(c, catalog, full);
+  if (path.empty()) throw caldera::InputError(catalog + ": run " + full + " wrote no results file");
+  return path;
+}
+
+/// `caldera measure --runs EXPR`: each selected run's final state measured again, one row a run.
+/// A run without a results file (pending, or run with --output none) keeps its row, empty.
+int measure_runs_command(const std::string& catalog, const std::string& expr,
+                         const caldera::MeasureSettings& settings, const std::string& format) {
+  caldera::catalog::Catalog c = open_catalog(catalog);
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, declared_keys());
+  caldera::catalog::Table t;
+  t.header = {"id", "study", "status", "delta", "theta", "n_extent_left", "theta_extent", "theta_velocity"};
+  const auto number = [](double v) -> caldera::catalog::Value {
+    if (std::isnan(v)) return {};
+    return v;
+  };
+  for (const auto& row : selected.rows) {
+    std::vector<caldera::catalog::Value> out = {row[0], row[1], row[2]};
+    const std::string path = results_path(c, catalog, std::get<std::string>(row[0]));
+    if (!path.empty() && std::filesystem::exists(path)) {
+      const caldera::Measured m = caldera::measure_results(path, settings);
+      if (!m.snapshots.empty()) {
+        const caldera::SnapshotBands& s = m.snapshots.back();
+        out.insert(out.end(), {s.delta, s.bands.theta(), static_cast<std::int64_t>(s.bands.extent_left.count),
+                               s.bands.theta_extent(), number(s.bands.theta_velocity())});
+      }
+    }
+    out.resize(t.header.size());
+    t.rows.push_back(std::move(out));
+  }
+  std::cout << caldera::catalog::format_table(t, format);
+  return 0;
 }
 
 /// `caldera measure RUN`: the run's shear bands measured again from its snapshots
@@ -669,8 +705,15 @@ int main(int argc, char** argv) {
   std::string measure_run, measure_format = "table";
   std::int64_t measure_count = 0;
   double measure_fraction = 0.0;
-  measure->add_option("run", measure_run, "A results file (results.h5), or a catalogued run's id or prefix")
-      ->required();
+  std::string measure_expr;
+  CLI::Option* measure_run_opt = measure->add_option(
+      "run", measure_run, "A results file (results.h5), or a catalogued run's id or prefix");
+  CLI::Option* measure_runs_opt = measure->add_option(
+      "--runs", measure_expr, "Instead of one run: every catalogued run this query selects, at its end");
+  measure_run_opt->excludes(measure_runs_opt);
+  measure->callback([&] {
+    if (!*measure_run_opt && !*measure_runs_opt) throw CLI::RequiredError("measure: give RUN or --runs EXPR");
+  });
   CLI::Option* measure_count_opt =
       measure->add_option("--theta-count", measure_count,
                           "Particles a side for the top fit (default: the run's analysis.theta_count)");
@@ -782,6 +825,8 @@ int main(int argc, char** argv) {
       caldera::MeasureSettings settings;
       if (*measure_count_opt) settings.theta_count = measure_count;
       if (*measure_fraction_opt) settings.extent_fraction = measure_fraction;
+      if (*measure_runs_opt)
+        return measure_runs_command(catalog_path, measure_expr, settings, measure_format);
       return measure_command(catalog_path, measure_run, settings, measure_format);
     }
     if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_thetas, estimate_format);

@@ -404,6 +404,18 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure wrote into the catalogue";
   EXPECT_EQ(bytes(results), before) << "measure wrote into the results file";
 
+  // By query: one row a run, its final state.
+  const Outcome by_query =
+      run({"measure", "--runs", "study = quickstart", "--catalog", "c.db", "--format", "csv"});
+  ASSERT_EQ(by_query.status, 0) << by_query.err;
+  std::istringstream query_lines(by_query.out);
+  std::getline(query_lines, header);
+  EXPECT_EQ(header, "id,study,status,delta,theta,n_extent_left,theta_extent,theta_velocity");
+  std::getline(query_lines, row);
+  EXPECT_EQ(row.substr(0, id.size() + 16), id + ",quickstart,done") << by_query.out;
+  EXPECT_FALSE(std::getline(query_lines, row)) << by_query.out;
+  EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure --runs wrote into the catalogue";
+
   const Outcome bad = run({"measure", "0123456789abcdef", "--catalog", "c.db"});
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.err.find("c.db: no run '0123456789abcdef'"), std::string::npos) << bad.err;
