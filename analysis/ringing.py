@@ -10,10 +10,10 @@ at its end, three runs to a row, which shows the mechanism each run has come to.
 
 In each window the load F/F0 is taken against time, a quadratic trend is subtracted, and the
 period is that of the largest peak of the remainder's spectrum (Hann window; "-" when the peak
-is in the lowest two bins, the trend's remainder), with the RMS of the remainder beside it. The quarter-wave period of a column of height H on a rigid base with a
-free top is 4H/c_p, c_p = sqrt(M/rho), M = E (1 - nu)/((1 + nu)(1 - 2 nu)) the constrained
-modulus. A window needs at least 32 samples: record the load finely
-(stages.lowering.record_every) for this.
+is in the lowest two bins, the trend's remainder), with the RMS of the remainder beside it.
+The quarter-wave period of a column of height H on a rigid base with a free top is 4H/c_p,
+c_p = sqrt(M/rho), M = E (1 - nu)/((1 + nu)(1 - 2 nu)) the constrained modulus. A window needs
+at least 32 samples: record the load finely (stages.lowering.record_every) for this.
 Needs Debian's python3-matplotlib and python3-numpy (hence /usr/bin/python3).
 """
 import argparse
