@@ -45,6 +45,7 @@ for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_
     > "analysis/results/${name}_runs.txt"
   /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
 done
+/usr/bin/python3 analysis/surface_flow.py "$db" paper_theta_psi --figure docs/figures/theta_psi_surface.png > /dev/null
 /usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_shallow --runs analysis/results/theta_measures_runs.txt \
   > analysis/results/theta_measures.md

@@ -49,7 +49,9 @@ export CALDERA=$caldera
 [[ -s out.png && -s fields.png ]] || fail "theta_psi.py wrote no figure"
 grep -q " $id\$" theta.txt || fail "theta_psi.py printed no row for $id: $(cat theta.txt)"
 
-/usr/bin/python3 "$source_dir/analysis/surface_flow.py" c.db study.toml > surface.txt || fail "surface_flow.py failed"
+/usr/bin/python3 "$source_dir/analysis/surface_flow.py" c.db study.toml --figure surface.png --psi 20 > surface.txt \
+  || fail "surface_flow.py failed"
+[[ -s surface.png ]] || fail "surface_flow.py wrote no figure"
 row=$(grep " $id\$" surface.txt) || fail "surface_flow.py printed no row for $id: $(cat surface.txt)"
 # phi0 psi0 es/max n_ext n_left exx eyy dil/sh sin_psi vy_top vy_mid V vx_in run
 read -r phi psi ratio n_ext n_left _ _ _ sin_psi _ _ speed _ _ <<< "$row"
