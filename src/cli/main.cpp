@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -593,10 +594,11 @@ std::string results_path(const std::string& catalog, const std::string& run) {
   return path;
 }
 
-/// `caldera measure --runs EXPR`: each selected run's final state measured again, one row a run.
-/// A run without a results file (pending, or run with --output none) keeps its row, empty.
+/// `caldera measure --runs EXPR`: each selected run measured again at its final state, or at the
+/// snapshot nearest `at` (m; the earlier of two as near) unless it is NaN, one row a run. A run without
+/// a results file (pending, or run with --output none) keeps its row, empty.
 int measure_runs_command(const std::string& catalog, const std::string& expr,
-                         const caldera::MeasureSettings& settings, const std::string& format) {
+                         const caldera::MeasureSettings& settings, double at, const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, declared_keys());
   caldera::catalog::Table t;
@@ -611,7 +613,15 @@ int measure_runs_command(const std::string& catalog, const std::string& expr,
     if (!path.empty() && std::filesystem::exists(path)) {
       const caldera::Measured m = caldera::measure_results(path, settings);
       if (!m.snapshots.empty()) {
-        const caldera::SnapshotBands& s = m.snapshots.back();
+        const caldera::SnapshotBands* chosen = &m.snapshots.back();
+        if (!std::isnan(at)) {
+          for (const caldera::SnapshotBands& s : m.snapshots) {
+            if (std::abs(s.delta - at) < std::abs(chosen->delta - at) ||
+                (std::abs(s.delta - at) == std::abs(chosen->delta - at) && s.index < chosen->index))
+              chosen = &s;
+          }
+        }
+        const caldera::SnapshotBands& s = *chosen;
         out.insert(out.end(), {s.delta, s.bands.theta(), static_cast<std::int64_t>(s.bands.extent_left.count),
                                s.bands.theta_extent(), number(s.bands.theta_velocity())});
       }
@@ -710,6 +720,10 @@ int main(int argc, char** argv) {
       "run", measure_run, "A results file (results.h5), or a catalogued run's id or prefix");
   CLI::Option* measure_runs_opt = measure->add_option(
       "--runs", measure_expr, "Instead of one run: every catalogued run this query selects, at its end");
+  double measure_at = 0.0;
+  CLI::Option* measure_at_opt = measure->add_option(
+      "--delta", measure_at, "With --runs: the snapshot nearest this displacement (m) instead of the end");
+  measure_at_opt->needs(measure_runs_opt);
   measure_run_opt->excludes(measure_runs_opt);
   measure->callback([&] {
     if (!*measure_run_opt && !*measure_runs_opt) throw CLI::RequiredError("measure: give RUN or --runs EXPR");
@@ -825,8 +839,10 @@ int main(int argc, char** argv) {
       caldera::MeasureSettings settings;
       if (*measure_count_opt) settings.theta_count = measure_count;
       if (*measure_fraction_opt) settings.extent_fraction = measure_fraction;
-      if (*measure_runs_opt)
-        return measure_runs_command(catalog_path, measure_expr, settings, measure_format);
+      if (*measure_runs_opt) {
+        const double at = *measure_at_opt ? measure_at : std::numeric_limits<double>::quiet_NaN();
+        return measure_runs_command(catalog_path, measure_expr, settings, at, measure_format);
+      }
       return measure_command(catalog_path, measure_run, settings, measure_format);
     }
     if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_thetas, estimate_format);

@@ -368,8 +368,8 @@ TEST_F(CliRunTest, EveryShippedTableSpecRenders) {
 }
 
 TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
-  const json doc = run_json(
-      {"--output", "runs", "--catalog", "c.db", "--no-progress", "--set", "stages.lowering.delta_max=0.002"});
+  const json doc = run_json({"--output", "runs", "--catalog", "c.db", "--no-progress", "--set",
+                             "stages.lowering.delta_max=0.002", "--set", "output.snapshots=[0.001]"});
   const std::string id = doc.value("id", "");
   ASSERT_EQ(id.size(), 16u);
   const double theta_extent = metric(doc, "theta_extent");
@@ -414,6 +414,17 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   std::getline(query_lines, row);
   EXPECT_EQ(row.substr(0, id.size() + 16), id + ",quickstart,done") << by_query.out;
   EXPECT_FALSE(std::getline(query_lines, row)) << by_query.out;
+  // --delta: the snapshot nearest it instead of the end.
+  const Outcome early = run({"measure", "--runs", "study = quickstart", "--delta", "0.0012", "--catalog",
+                             "c.db", "--format", "csv"});
+  ASSERT_EQ(early.status, 0) << early.err;
+  std::istringstream early_lines(early.out);
+  std::getline(early_lines, header);
+  std::getline(early_lines, row);
+  const std::size_t from = id.size() + std::string(",quickstart,done,").size();
+  const std::string delta_cell = row.substr(from, row.find(',', from) - from);
+  EXPECT_EQ(std::stod(delta_cell), metric(doc, "snapshot_0.delta")) << early.out;
+  EXPECT_NEAR(std::stod(delta_cell), 0.001, 1e-4) << early.out;
   EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure --runs wrote into the catalogue";
 
   const Outcome bad = run({"measure", "0123456789abcdef", "--catalog", "c.db"});
