@@ -24,6 +24,7 @@
 
 #include "io/hdf5.hpp"
 #include "study/runner.hpp"
+#include "support/study.hpp"
 
 namespace caldera {
 namespace {
@@ -71,21 +72,16 @@ void band_plastic_strain(const std::string& results, Lowered& out) {
 }
 
 Lowered lower_associative(double psi) {
-  Study s;
-  s.name = "theta";
-  s.path = "(test)";
-  const ParamOrigin o{"test", 0};
-  ParamSet& p = s.params;
-  p.set("scene.L", 0.4, o);
-  p.set("scene.H", 0.1, o);
-  p.set("scene.B", 0.2, o);
-  p.set("scene.dx", 0.004, o);
-  p.set("material.model", std::string("drucker-prager"), o);
-  p.set("material.E", 1e6, o);
-  p.set("material.phi0", psi, o);
-  p.set("material.psi0", psi, o);
-  p.set("stages.lowering.speed", 0.05, o);
-  p.set("stages.lowering.delta_max", 0.005, o);
+  const Study s = testing::make_study("theta", {{"scene.L", 0.4},
+                                                {"scene.H", 0.1},
+                                                {"scene.B", 0.2},
+                                                {"scene.dx", 0.004},
+                                                {"material.model", std::string("drucker-prager")},
+                                                {"material.E", 1e6},
+                                                {"material.phi0", psi},
+                                                {"material.psi0", psi},
+                                                {"stages.lowering.speed", 0.05},
+                                                {"stages.lowering.delta_max", 0.005}});
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const fs::path dir = fs::path(::testing::TempDir()) / (std::string("caldera_theta_") + info->name());
   fs::remove_all(dir);

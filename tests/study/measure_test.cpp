@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "study/runner.hpp"
+#include "support/study.hpp"
 
 namespace caldera {
 namespace {
@@ -31,22 +32,18 @@ class MeasureTest : public ::testing::Test {
         new fs::path(fs::path(::testing::TempDir()) / ("caldera_measure_test_" + std::to_string(getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
-    Study s;
-    s.name = "measure";
-    s.path = "(test)";
-    const ParamOrigin o{"test", 0};
-    ParamSet& p = s.params;
-    p.set("scene.L", 0.3, o);
-    p.set("scene.H", 0.1, o);
-    p.set("scene.B", 0.1, o);
-    p.set("scene.dx", 0.005, o);
-    p.set("material.model", std::string("drucker-prager"), o);
-    p.set("material.E", 1e6, o);
-    p.set("material.phi0", 20.0, o);
-    p.set("material.psi0", 20.0, o);
-    p.set("stages.lowering.speed", 0.05, o);
-    p.set("stages.lowering.delta_max", 0.004, o);
-    p.set("output.snapshots", RealList{0.003}, o);  // past the ramp (2 mm at 5 cm/s)
+    const Study s = testing::make_study(
+        "measure", {{"scene.L", 0.3},
+                    {"scene.H", 0.1},
+                    {"scene.B", 0.1},
+                    {"scene.dx", 0.005},
+                    {"material.model", std::string("drucker-prager")},
+                    {"material.E", 1e6},
+                    {"material.phi0", 20.0},
+                    {"material.psi0", 20.0},
+                    {"stages.lowering.speed", 0.05},
+                    {"stages.lowering.delta_max", 0.004},
+                    {"output.snapshots", RealList{0.003}}});  // past the ramp (2 mm at 5 cm/s)
     RunOptions options;
     options.results_dir = dir_->string();
     result_ = new RunResult(run_study(s, options));
