@@ -127,6 +127,32 @@ TEST_F(MeasureTest, OtherSettingsChangeTheirOwnFitOnly) {
   }
 }
 
+TEST_F(MeasureTest, AHalfBoxIsMeasuredAsItsRunMeasuredIt) {
+  // Only the left half is modelled; the right bands are the left ones' mirror image.
+  const Study s = testing::make_study("measure-half", {{"scene.L", 0.3},
+                                                       {"scene.H", 0.1},
+                                                       {"scene.B", 0.1},
+                                                       {"scene.dx", 0.005},
+                                                       {"scene.symmetry", std::string("half")},
+                                                       {"material.model", std::string("drucker-prager")},
+                                                       {"material.E", 1e6},
+                                                       {"material.phi0", 20.0},
+                                                       {"material.psi0", 20.0},
+                                                       {"stages.lowering.speed", 0.05},
+                                                       {"stages.lowering.delta_max", 0.003}});
+  RunOptions options;
+  options.results_dir = (*dir_ / "half").string();
+  const RunResult r = run_study(s, options);
+  const Measured m = measure_results(r.results_file, {});
+  ASSERT_EQ(m.snapshots.size(), 1u);
+  EXPECT_TRUE(m.settings.half);
+  const stage::ShearBands& b = m.snapshots.back().bands;
+  EXPECT_EQ(b.theta(), r.metrics.at("theta"));
+  EXPECT_EQ(b.theta_extent(), r.metrics.at("theta_extent"));
+  EXPECT_EQ(b.theta_velocity(), r.metrics.at("theta_velocity"));
+  EXPECT_EQ(b.left.angle, b.right.angle);
+}
+
 TEST_F(MeasureTest, ASettingOutOfRangeIsRefusedByItsOption) {
   MeasureSettings s;
   s.extent_fraction = 1.0;
