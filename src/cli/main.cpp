@@ -570,6 +570,12 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
   return 0;
 }
 
+/// A measured value for a table: empty where it is NaN (no kinematic band, say).
+caldera::catalog::Value measured(double v) {
+  if (std::isnan(v)) return {};
+  return v;
+}
+
 /// The results file `run` names: the file itself, or the results file of the catalogued run
 /// with that id (or prefix); a run that did not finish has none in the catalogue, but its run
 /// directory keeps the one it wrote.
@@ -603,10 +609,6 @@ int measure_runs_command(const std::string& catalog, const std::string& expr,
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, declared_keys());
   caldera::catalog::Table t;
   t.header = {"id", "study", "status", "delta", "theta", "n_extent_left", "theta_extent", "theta_velocity"};
-  const auto number = [](double v) -> caldera::catalog::Value {
-    if (std::isnan(v)) return {};
-    return v;
-  };
   for (const auto& row : selected.rows) {
     std::vector<caldera::catalog::Value> out = {row[0], row[1], row[2]};
     const std::string path = results_path(c, catalog, std::get<std::string>(row[0]));
@@ -623,7 +625,7 @@ int measure_runs_command(const std::string& catalog, const std::string& expr,
         }
         const caldera::SnapshotBands& s = *chosen;
         out.insert(out.end(), {s.delta, s.bands.theta(), static_cast<std::int64_t>(s.bands.extent_left.count),
-                               s.bands.theta_extent(), number(s.bands.theta_velocity())});
+                               s.bands.theta_extent(), measured(s.bands.theta_velocity())});
       }
     }
     out.resize(t.header.size());
@@ -654,17 +656,13 @@ int measure_command(const std::string& catalog, const std::string& run,
               "theta_velocity_left",
               "theta_velocity_right",
               "theta_velocity"};
-  const auto number = [](double v) -> caldera::catalog::Value {
-    if (std::isnan(v)) return {};
-    return v;
-  };
   for (const caldera::SnapshotBands& s : m.snapshots) {
     const caldera::stage::ShearBands& b = s.bands;
-    t.rows.push_back({std::int64_t{s.index}, s.delta, number(s.door_speed), b.left.angle, b.right.angle,
+    t.rows.push_back({std::int64_t{s.index}, s.delta, measured(s.door_speed), b.left.angle, b.right.angle,
                       b.theta(), static_cast<std::int64_t>(b.extent_left.count),
                       static_cast<std::int64_t>(b.extent_right.count), b.extent_left.angle,
-                      b.extent_right.angle, b.theta_extent(), number(b.velocity_left.angle),
-                      number(b.velocity_right.angle), number(b.theta_velocity())});
+                      b.extent_right.angle, b.theta_extent(), measured(b.velocity_left.angle),
+                      measured(b.velocity_right.angle), measured(b.theta_velocity())});
   }
   if (format == "table") {
     std::printf("%s: theta_count %zu, extent_fraction %s\n\n", path.c_str(), m.settings.count,
