@@ -2,13 +2,16 @@
 """How much of the theta-psi count is the measure's: each study's done runs measured again from
 their results files (`caldera measure`, nothing rerun) with other extent thresholds and other
 particle counts for the top fit, and for each setting the runs of psi0 = 5-35 degrees within
-3 degrees of theta = psi.
+3 degrees of theta = psi. The fits rank particles by eps_s, as the runs do; two more rows rank
+them by |eps_xy| instead, the other reading of the paper's undefined "shear strain"
+(`caldera measure --strain xy`).
 
     /usr/bin/python3 analysis/theta_measures.py CATALOG STUDY... [--runs RUNS.txt]
 
 Prints a markdown table per study: one row per setting (the extent fit at shares 0.25, which
 is the project's target, 0.35, 0.5 and 0.75 of a side's largest strain; the top fit through
-20, which is the paper's, 50 and 100 particles a side), with the count among the associative
+20, which is the paper's, 50 and 100 particles a side; then the extent fit at 0.25 and the top-20
+fit by |eps_xy|), with the count among the associative
 runs, among those at phi = 49 degrees, and in all. --runs writes every run's angles under every
 setting. The angles are those of each run's final snapshot. CALDERA names the binary (default
 build/caldera). Needs only the standard library beside the catalogue's runs.
@@ -28,9 +31,9 @@ TOP = (20, 50, 100)
 TARGET = 3.0  # degrees
 
 
-def final_angles(caldera, db, rid, option, value):
-    """(theta, theta_extent) of the run's final snapshot with one setting replaced."""
-    out = subprocess.run([caldera, "measure", rid, "--catalog", db, option, str(value), "--format", "csv"],
+def final_angles(caldera, db, rid, options):
+    """(theta, theta_extent) of the run's final snapshot with the settings `options` replaces."""
+    out = subprocess.run([caldera, "measure", rid, "--catalog", db, *options, "--format", "csv"],
                          check=True, capture_output=True, text=True).stdout
     last = list(csv.DictReader(io.StringIO(out)))[-1]
     return float(last["theta"]), float(last["theta_extent"])
@@ -43,7 +46,9 @@ def main():
     ap.add_argument("--runs", metavar="RUNS.txt", help="also write every run's angles under every setting")
     args = ap.parse_args()
     caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
-    settings = [("extent", f) for f in EXTENT] + [("top", n) for n in TOP]
+    # (kind, value, strain): kind "extent" or "top", value the share or the count.
+    settings = ([("extent", f, "equivalent") for f in EXTENT] + [("top", n, "equivalent") for n in TOP] +
+                [("extent", EXTENT[0], "xy"), ("top", TOP[0], "xy")])
     lines = []
     for study in args.studies:
         runs = done_runs(args.catalog, study)
@@ -54,10 +59,10 @@ def main():
             p = run["params"]
             phi, psi = float(p["material.phi0"]), float(p["material.psi0"])
             angles = {}
-            for kind, value in settings:
+            for kind, value, strain in settings:
                 option = "--extent-fraction" if kind == "extent" else "--theta-count"
-                top, extent = final_angles(caldera, args.catalog, rid, option, value)
-                angles[(kind, value)] = extent if kind == "extent" else top
+                top, extent = final_angles(caldera, args.catalog, rid, [option, str(value), "--strain", strain])
+                angles[(kind, value, strain)] = extent if kind == "extent" else top
             rows.append((phi != psi, psi, phi, rid, angles))
         rows.sort(key=lambda r: r[:3])
         target = [r for r in rows if 5.0 <= r[1] <= 35.0]
@@ -67,14 +72,17 @@ def main():
         print(f"Within {TARGET:g}° of θ = ψ, ψ0 = 5–35°, at each run's end:\n")
         print(f"| fit | associative (of {n_assoc}) | φ = 49° (of {n_fixed}) | all (of {len(target)}) |")
         print("|---|---|---|---|")
-        for kind, value in settings:
-            hits = [r for r in target if abs(r[4][(kind, value)] - r[1]) <= TARGET]
+        for kind, value, strain in settings:
+            hits = [r for r in target if abs(r[4][(kind, value, strain)] - r[1]) <= TARGET]
             assoc = sum(1 for r in hits if not r[0])
-            name = f"extent, {value:g} of the largest strain" if kind == "extent" else f"top {value}"
+            ranked = "strain" if strain == "equivalent" else "\\|ε_xy\\|"
+            name = f"extent, {value:g} of the largest {ranked}" if kind == "extent" else f"top {value}"
+            if kind == "top" and strain != "equivalent":
+                name += f" by {ranked}"
             print(f"| {name} | {assoc} | {len(hits) - assoc} | {len(hits)} |")
         print()
         lines.append(f"# {study}")
-        lines.append(f"{'phi0':>5} {'psi0':>5} " + " ".join(f"{k[0] + str(k[1]):>10}" for k in settings) + "  run")
+        lines.append(f"{'phi0':>5} {'psi0':>5} " + " ".join(f"{k[0] + str(k[1]) + ('' if k[2] == 'equivalent' else '_xy'):>10}" for k in settings) + "  run")
         for _, psi, phi, rid, angles in rows:
             lines.append(f"{phi:5.1f} {psi:5.1f} " + " ".join(f"{angles[k]:10.2f}" for k in settings) + f"  {rid}")
     if args.runs:

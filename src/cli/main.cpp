@@ -665,8 +665,9 @@ int measure_command(const std::string& catalog, const std::string& run,
                       measured(b.velocity_right.angle), measured(b.theta_velocity())});
   }
   if (format == "table") {
-    std::printf("%s: theta_count %zu, extent_fraction %s\n\n", path.c_str(), m.settings.count,
-                caldera::format_value(m.settings.extent_fraction).c_str());
+    std::printf("%s: theta_count %zu, extent_fraction %s, strain %s\n\n", path.c_str(), m.settings.count,
+                caldera::format_value(m.settings.extent_fraction).c_str(),
+                caldera::strain_measure_name(m.strain));
   }
   std::cout << caldera::catalog::format_table(t, format);
   return 0;
@@ -733,6 +734,12 @@ int main(int argc, char** argv) {
       measure->add_option("--extent-fraction", measure_fraction,
                           "Share of a side's largest strain for the extent fit (default: the run's "
                           "analysis.extent_fraction)");
+  std::string measure_strain = "equivalent";
+  measure
+      ->add_option(
+          "--strain", measure_strain,
+          "The strain both fits rank particles by: equivalent (eps_s, the run's own) or xy (|eps_xy|)")
+      ->check(CLI::IsMember({"equivalent", "xy"}));
   measure->add_option("--format", measure_format, "table, csv, json or markdown")
       ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
   measure->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db), for a run id");
@@ -837,6 +844,7 @@ int main(int argc, char** argv) {
       caldera::MeasureSettings settings;
       if (*measure_count_opt) settings.theta_count = measure_count;
       if (*measure_fraction_opt) settings.extent_fraction = measure_fraction;
+      if (measure_strain == "xy") settings.strain = caldera::StrainMeasure::xy;
       if (*measure_runs_opt) {
         const double at = *measure_at_opt ? measure_at : std::numeric_limits<double>::quiet_NaN();
         return measure_runs_command(catalog_path, measure_expr, settings, at, measure_format);

@@ -22,6 +22,12 @@ std::vector<double> shear_strain(const sph::Particles& p) {
   return eps;
 }
 
+std::vector<double> xy_shear_strain(const sph::Particles& p) {
+  std::vector<double> eps(p.n_soil);
+  for (std::size_t i = 0; i < p.n_soil; ++i) eps[i] = std::abs(p.exy[i]);
+  return eps;
+}
+
 namespace {
 
 /// The least-squares line x = a + b y through the points (x[k], y[k]); `left` says which side,

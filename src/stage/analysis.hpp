@@ -15,6 +15,12 @@ namespace caldera::stage {
 /// accumulated total strain (ezz = 0 in plane strain). Index i is particle i.
 std::vector<double> shear_strain(const sph::Particles& p);
 
+/// |eps_xy|, the shear component of each soil particle's accumulated total strain in the box's
+/// axes. The paper fits its bands to a "shear strain" it does not define; this is the other
+/// reading of it, beside eps_s. Unlike eps_s it is zero where the soil only stretches and
+/// shortens along x and y, as on the trapdoor's centre line, where exy vanishes by symmetry.
+std::vector<double> xy_shear_strain(const sph::Particles& p);
+
 /// A least-squares line x = a + b y through a set of particles on one side of the trapdoor.
 struct BandFit {
   double angle = 0.0;  ///< atan|b| in degrees, positive when the band leans over the trapdoor

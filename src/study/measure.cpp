@@ -10,6 +10,8 @@
 
 namespace caldera {
 
+const char* strain_measure_name(StrainMeasure m) { return m == StrainMeasure::xy ? "xy" : "equivalent"; }
+
 Measured measure_results(const std::string& path, const MeasureSettings& settings) {
   if (settings.theta_count && *settings.theta_count < 2)
     throw InputError("--theta-count: expected at least 2 particles a side, got " +
@@ -28,6 +30,7 @@ Measured measure_results(const std::string& path, const MeasureSettings& setting
   out.settings = stage::run_band_settings(params, 0.0);
   if (settings.theta_count) out.settings.count = static_cast<std::size_t>(*settings.theta_count);
   if (settings.extent_fraction) out.settings.extent_fraction = *settings.extent_fraction;
+  out.strain = settings.strain;
   const bool lowered = params.boolean("stages.lowering.enabled");
   const double speed = params.real("stages.lowering.speed");
   const double ramp =
@@ -42,7 +45,10 @@ Measured measure_results(const std::string& path, const MeasureSettings& setting
     }
     stage::BandSettings here = out.settings;
     here.door_speed = s.door_speed;
-    s.bands = stage::all_shear_bands(r.particles, stage::shear_strain(r.particles), here);
+    const std::vector<double> strain = settings.strain == StrainMeasure::xy
+                                           ? stage::xy_shear_strain(r.particles)
+                                           : stage::shear_strain(r.particles);
+    s.bands = stage::all_shear_bands(r.particles, strain, here);
     out.snapshots.push_back(std::move(s));
   }
   return out;

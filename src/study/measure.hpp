@@ -1,6 +1,7 @@
 #pragma once
 // Measuring a run's shear bands again from its results file, with other settings than the run
-// had: another analysis.theta_count or analysis.extent_fraction, without running it again. The
+// had: another analysis.theta_count or analysis.extent_fraction, or another strain to rank the
+// particles by, without running it again. The
 // snapshots keep every particle's position, velocity and accumulated strain, which is all the
 // fits read (stage/analysis.hpp), so with the run's own settings the angles come out as the run
 // recorded them, bit for bit. Nothing is written: not the results file, not the catalogue.
@@ -14,10 +15,21 @@
 
 namespace caldera {
 
+/// The strain the top and extent fits rank particles by. A run always fits eps_s; the other is
+/// for asking how much of theta is that choice (stage::xy_shear_strain).
+enum class StrainMeasure {
+  equivalent,  ///< eps_s = sqrt(2/3 e:e), the run's own (stage::shear_strain)
+  xy,          ///< |eps_xy| (stage::xy_shear_strain)
+};
+
+/// "equivalent" or "xy".
+const char* strain_measure_name(StrainMeasure m);
+
 /// Settings that replace the run's own; unset ones keep the run's.
 struct MeasureSettings {
   std::optional<std::int64_t> theta_count;
   std::optional<double> extent_fraction;
+  StrainMeasure strain = StrainMeasure::equivalent;
 };
 
 struct SnapshotBands {
@@ -32,6 +44,7 @@ struct SnapshotBands {
 
 struct Measured {
   stage::BandSettings settings;  ///< door_speed aside, what every snapshot was measured with
+  StrainMeasure strain = StrainMeasure::equivalent;
   std::vector<SnapshotBands> snapshots;
 };
 

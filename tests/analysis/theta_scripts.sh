@@ -66,5 +66,12 @@ fit_n=$("$caldera" measure "$id" --catalog c.db --format csv | tail -1 | cut -d,
   || fail "theta_measures.py failed"
 grep -q "^| extent, 0.25 of the largest strain | [01] | 0 | [01] |\$" measures.md \
   || fail "theta_measures.py printed no count for the target's fit: $(cat measures.md)"
+grep -q "^| extent, 0.25 of the largest \\\\|ε_xy\\\\| | [01] | 0 | [01] |\$" measures.md \
+  || fail "theta_measures.py printed no count for the |exy| extent fit: $(cat measures.md)"
 grep -q " $id\$" measures.txt || fail "theta_measures.py wrote no angles for $id"
+# The |exy| column is caldera measure --strain xy's extent angle at the run's end.
+xy=$("$caldera" measure "$id" --catalog c.db --strain xy --format csv | tail -1 | cut -d, -f11)
+col=$(awk -v id="$id" '$1 == "phi0" { for (i = 1; i <= NF; ++i) if ($i == "extent0.25_xy") c = i }
+                      $NF == id { printf "%.2f", $c }' measures.txt)
+[[ $col == "$(printf '%.2f' "$xy")" ]] || fail "theta_measures.py's |exy| extent angle is $col, caldera measure's $xy"
 echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id"

@@ -30,6 +30,21 @@ TEST(ShearStrain, SimpleShearAndUniaxialStrain) {
   EXPECT_NEAR(e[2], std::sqrt(2.0 / 3.0 * (2.0 * 0.02 * 0.02 / 9.0 + 0.04 * 0.04 / 9.0)), 1e-15);
 }
 
+TEST(ShearStrain, TheXyComponentIgnoresStretchAlongTheAxes) {
+  sph::Particles p;
+  p.add(0.0, 0.0, 1.0, 1.0, sph::kSoil);
+  p.add(1.0, 0.0, 1.0, 1.0, sph::kSoil);
+  p.add(2.0, 0.0, 1.0, 1.0, 1);  // a wall particle
+  p.exy[0] = -0.05;              // simple shear either way round
+  p.exx[1] = -0.06;              // shortening across and stretching up, as on the centre line
+  p.eyy[1] = 0.15;
+  const std::vector<double> xy = xy_shear_strain(p), es = shear_strain(p);
+  ASSERT_EQ(xy.size(), 2u);  // soil only
+  EXPECT_EQ(xy[0], 0.05);
+  EXPECT_EQ(xy[1], 0.0);
+  EXPECT_GT(es[1], 0.1);  // which eps_s counts as strongly sheared
+}
+
 /// Soil particles along x = x0 + b y on each side of the centre 0.5 (high strain), plus a cloud of
 /// low-strain particles that the top-20 fit must ignore.
 sph::Particles two_bands(double theta_left_deg, double theta_right_deg, std::vector<double>& eps) {

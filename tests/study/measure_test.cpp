@@ -8,12 +8,15 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "core/error.hpp"
+#include "io/results.hpp"
 #include "study/runner.hpp"
 #include "support/study.hpp"
 
@@ -125,6 +128,42 @@ TEST_F(MeasureTest, OtherSettingsChangeTheirOwnFitOnly) {
     EXPECT_LT(b.extent_right.count, a.extent_right.count) << k;
     EXPECT_EQ(b.velocity_left.angle, a.velocity_left.angle) << k;
   }
+}
+
+TEST_F(MeasureTest, TheXyStrainRanksParticlesByTheirShearComponent) {
+  const Measured own = measure_results(result_->results_file, {});
+  MeasureSettings xy;
+  xy.strain = StrainMeasure::xy;
+  const Measured m = measure_results(result_->results_file, xy);
+  EXPECT_EQ(m.strain, StrainMeasure::xy);
+  EXPECT_STREQ(strain_measure_name(m.strain), "xy");
+  const std::vector<io::SnapshotRead> snaps = io::read_snapshots(result_->results_file);
+  ASSERT_EQ(m.snapshots.size(), snaps.size());
+  bool moved = false;
+  for (std::size_t k = 0; k < snaps.size(); ++k) {
+    // The extent fit takes the soil above the base on each side whose |exy| passes a quarter of
+    // that side's largest: counted here from the snapshot's own exy.
+    const sph::Particles& p = snaps[k].particles;
+    const double centre = 0.15;
+    double largest[2] = {0.0, 0.0};
+    for (std::size_t i = 0; i < p.n_soil; ++i) {
+      if (p.y[i] >= 0.0)
+        largest[p.x[i] < centre ? 0 : 1] = std::max(largest[p.x[i] < centre ? 0 : 1], std::abs(p.exy[i]));
+    }
+    std::size_t above[2] = {0, 0};
+    for (std::size_t i = 0; i < p.n_soil; ++i) {
+      const int side = p.x[i] < centre ? 0 : 1;
+      if (p.y[i] >= 0.0 && std::abs(p.exy[i]) > 0.25 * largest[side]) ++above[side];
+    }
+    const stage::ShearBands &a = own.snapshots[k].bands, &b = m.snapshots[k].bands;
+    EXPECT_EQ(b.extent_left.count, above[0]) << k;
+    EXPECT_EQ(b.extent_right.count, above[1]) << k;
+    EXPECT_EQ(b.left.count, 20u);
+    moved = moved || b.theta() != a.theta() || b.theta_extent() != a.theta_extent();
+    // The kinematic band reads the velocity, not the strain.
+    EXPECT_EQ(b.theta_velocity(), a.theta_velocity()) << k;
+  }
+  EXPECT_TRUE(moved) << "ranking by |exy| gave every angle that eps_s gives";
 }
 
 TEST_F(MeasureTest, AHalfBoxIsMeasuredAsItsRunMeasuredIt) {
