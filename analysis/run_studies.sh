@@ -6,7 +6,7 @@
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
 # The stability maps', the speed-accuracy chart's, Fig. 9's (both series), Fig. 10's, Fig. 11's,
-# Eq. 36's, the load ringing's, the shallow, 2 mm, stiffer and viscosity theta-psi and the
+# Eq. 36's, the load ringing's, the shallow, 2 mm, 1 mm, stiffer and viscosity theta-psi and the
 # dilatancy cut-off runs use one thread each and run as many at once as there are cores (so their
 # wall times are comparable); the other paper-resolution runs use every core one at a time.
 # Only the figures (not the runs) are redone with ONLY_FIGURES=1.
@@ -23,7 +23,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
       paper_theta_psi_e5 paper_theta_psi_e20 theta_psi_viscosity theta_psi_viscosity_dx2 dilatancy_cutoff \
-      dilatancy_cutoff_kilauea; do
+      dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 paper_theta_psi_dx1_full; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -36,19 +36,25 @@ fi
 mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
 for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_shallow theta_psi_dx2 theta_psi_viscosity \
-    theta_psi_viscosity_dx2 load_depths half_box; do
+    theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full; do
   "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
 done
-for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_shallow paper_theta_psi_dx2; do
+for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_shallow paper_theta_psi_dx2 \
+    paper_theta_psi_dx1_full; do
   name=${study#paper_}
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
     > "analysis/results/${name}_runs.txt"
   /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
 done
+# The half boxes' checks: their rows beside the full boxes'.
+for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
+  /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study" \
+    > "analysis/results/${study#paper_}_runs.txt"
+done
 /usr/bin/python3 analysis/surface_flow.py "$db" paper_theta_psi --figure docs/figures/theta_psi_surface.png > /dev/null
 /usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
-  paper_theta_psi_dx2 paper_theta_psi_shallow --runs analysis/results/theta_measures_runs.txt \
-  > analysis/results/theta_measures.md
+  paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
+  --runs analysis/results/theta_measures_runs.txt > analysis/results/theta_measures.md
 /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
   theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt

@@ -23,7 +23,8 @@ at theta = psi would make its weight.
 
 The fields figure draws each fitted angle as a line from the trapdoor's edge: the fits give an
 angle and an intercept, and the catalogue keeps the angle only, so a line shows the angle, not
-where the fitted particles lie. Needs Debian's python3-h5py, python3-matplotlib and
+where the fitted particles lie. A half box (scene.symmetry = "half") is drawn whole, its right
+half the mirror image of the left. Needs Debian's python3-h5py, python3-matplotlib and
 python3-numpy (hence /usr/bin/python3).
 """
 import argparse
@@ -104,8 +105,6 @@ def draw_fields(db, runs, out, study):
     markers = []
     for ax, r in placed:
         p = r["params"]
-        if str(p.get("scene.symmetry", "full")) != "full":
-            sys.exit(f"{db}: run {r['id']} is a half box; --fields draws full boxes")
         length, width, height, dx = (float(p[k]) for k in ("scene.L", "scene.B", "scene.H", "scene.dx"))
         with h5py.File(results_file(db, r["id"]), "r") as f:
             keys = sorted(f["snapshots"].keys())
@@ -113,6 +112,9 @@ def draw_fields(db, runs, out, study):
             g = f["snapshots"][keys[r["snapshot"]] if r["snapshot"] is not None else keys[-1]]
             soil = np.asarray(g["kind"]) == 0
             x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
+        if str(p.get("scene.symmetry", "full")) == "half":
+            # A half box models the left half; the right is its mirror image about x = L/2.
+            x, y, e = np.concatenate([x, length - x]), np.concatenate([y, y]), np.concatenate([e, e])
         ax.set_axis_on()
         sc = ax.scatter(x, y, c=e, s=1, marker="s", cmap="magma", vmin=0, vmax=float(np.percentile(e, 99.5)),
                         linewidths=0)
