@@ -46,7 +46,7 @@ for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_
     > "analysis/results/${name}_runs.txt"
   /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
 done
-# The half boxes' checks: their rows beside the full boxes'.
+# The half boxes: their rows, to set beside the full boxes' (README, "The half box").
 for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study" \
     > "analysis/results/${study#paper_}_runs.txt"

@@ -739,7 +739,8 @@ int main(int argc, char** argv) {
       ->add_option(
           "--strain", measure_strain,
           "The strain both fits rank particles by: equivalent (eps_s, the run's own) or xy (|eps_xy|)")
-      ->check(CLI::IsMember({"equivalent", "xy"}));
+      ->check(CLI::IsMember(std::vector<std::string>(caldera::kStrainMeasureNames.begin(),
+                                                     caldera::kStrainMeasureNames.end())));
   measure->add_option("--format", measure_format, "table, csv, json or markdown")
       ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
   measure->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db), for a run id");
@@ -844,7 +845,7 @@ int main(int argc, char** argv) {
       caldera::MeasureSettings settings;
       if (*measure_count_opt) settings.theta_count = measure_count;
       if (*measure_fraction_opt) settings.extent_fraction = measure_fraction;
-      if (measure_strain == "xy") settings.strain = caldera::StrainMeasure::xy;
+      settings.strain = caldera::strain_measure(measure_strain);
       if (*measure_runs_opt) {
         const double at = *measure_at_opt ? measure_at : std::numeric_limits<double>::quiet_NaN();
         return measure_runs_command(catalog_path, measure_expr, settings, at, measure_format);

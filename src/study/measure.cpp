@@ -10,7 +10,16 @@
 
 namespace caldera {
 
-const char* strain_measure_name(StrainMeasure m) { return m == StrainMeasure::xy ? "xy" : "equivalent"; }
+const char* strain_measure_name(StrainMeasure m) { return kStrainMeasureNames[static_cast<std::size_t>(m)]; }
+
+StrainMeasure strain_measure(std::string_view name) {
+  std::string names;
+  for (std::size_t k = 0; k < kStrainMeasureNames.size(); ++k) {
+    if (name == kStrainMeasureNames[k]) return static_cast<StrainMeasure>(k);
+    names += (k == 0 ? "" : " or ") + std::string(kStrainMeasureNames[k]);
+  }
+  throw InputError("--strain: expected " + names + ", got '" + std::string(name) + "'");
+}
 
 Measured measure_results(const std::string& path, const MeasureSettings& settings) {
   if (settings.theta_count && *settings.theta_count < 2)

@@ -6,9 +6,11 @@
 // fits read (stage/analysis.hpp), so with the run's own settings the angles come out as the run
 // recorded them, bit for bit. Nothing is written: not the results file, not the catalogue.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "stage/analysis.hpp"
@@ -22,8 +24,15 @@ enum class StrainMeasure {
   xy,          ///< |eps_xy| (stage::xy_shear_strain)
 };
 
-/// "equivalent" or "xy".
+/// Each StrainMeasure's name, in the enum's order: what `caldera measure --strain` takes.
+inline constexpr std::array<const char*, 2> kStrainMeasureNames = {"equivalent", "xy"};
+
+/// The name of `m` in kStrainMeasureNames.
 const char* strain_measure_name(StrainMeasure m);
+
+/// The measure kStrainMeasureNames names `name`; throws InputError naming --strain and the names
+/// it takes for any other.
+StrainMeasure strain_measure(std::string_view name);
 
 /// Settings that replace the run's own; unset ones keep the run's.
 struct MeasureSettings {

@@ -69,9 +69,15 @@ grep -q "^| extent, 0.25 of the largest strain | [01] | 0 | [01] |\$" measures.m
 grep -q "^| extent, 0.25 of the largest \\\\|ε_xy\\\\| | [01] | 0 | [01] |\$" measures.md \
   || fail "theta_measures.py printed no count for the |exy| extent fit: $(cat measures.md)"
 grep -q " $id\$" measures.txt || fail "theta_measures.py wrote no angles for $id"
-# The |exy| column is caldera measure --strain xy's extent angle at the run's end.
-xy=$("$caldera" measure "$id" --catalog c.db --strain xy --format csv | tail -1 | cut -d, -f11)
-col=$(awk -v id="$id" '$1 == "phi0" { for (i = 1; i <= NF; ++i) if ($i == "extent0.25_xy") c = i }
-                      $NF == id { printf "%.2f", $c }' measures.txt)
-[[ $col == "$(printf '%.2f' "$xy")" ]] || fail "theta_measures.py's |exy| extent angle is $col, caldera measure's $xy"
+# The |exy| columns are caldera measure --strain xy's angles at the run's end: the extent fit's
+# (csv field 11, theta_extent) and the top-20 fit's (field 6, theta).
+last=$("$caldera" measure "$id" --catalog c.db --strain xy --format csv | tail -1)
+for pair in extent0.25_xy:11 top20_xy:6; do
+  name=${pair%:*}
+  xy=$(cut -d, -f"${pair#*:}" <<< "$last")
+  col=$(awk -v id="$id" -v name="$name" '$1 == "phi0" { for (i = 1; i <= NF; ++i) if ($i == name) c = i }
+                                          $NF == id && c { printf "%.2f", $c }' measures.txt)
+  [[ -n $col ]] || fail "theta_measures.py wrote no $name column: $(cat measures.txt)"
+  [[ $col == "$(printf '%.2f' "$xy")" ]] || fail "theta_measures.py's $name angle is $col, caldera measure's $xy"
+done
 echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id"

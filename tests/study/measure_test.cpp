@@ -166,6 +166,17 @@ TEST_F(MeasureTest, TheXyStrainRanksParticlesByTheirShearComponent) {
   EXPECT_TRUE(moved) << "ranking by |exy| gave every angle that eps_s gives";
 }
 
+TEST(StrainMeasureName, EachNameReadsBackAndAnyOtherIsRefusedByTheOption) {
+  for (StrainMeasure m : {StrainMeasure::equivalent, StrainMeasure::xy})
+    EXPECT_EQ(strain_measure(strain_measure_name(m)), m);
+  try {
+    strain_measure("principal");
+    FAIL() << "an unknown strain measure was taken";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--strain: expected equivalent or xy, got 'principal'");
+  }
+}
+
 TEST_F(MeasureTest, AHalfBoxIsMeasuredAsItsRunMeasuredIt) {
   // Only the left half is modelled; the right bands are the left ones' mirror image.
   const Study s = testing::make_study("measure-half", {{"scene.L", 0.3},
