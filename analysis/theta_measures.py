@@ -82,9 +82,10 @@ def main():
             print(f"| {name} | {assoc} | {len(hits) - assoc} | {len(hits)} |")
         print()
         lines.append(f"# {study}")
-        lines.append(f"{'phi0':>5} {'psi0':>5} " + " ".join(f"{k[0] + str(k[1]) + ('' if k[2] == 'equivalent' else '_xy'):>10}" for k in settings) + "  run")
+        names = [f"{kind}{value}" + ("" if strain == "equivalent" else "_xy") for kind, value, strain in settings]
+        lines.append(f"{'phi0':>5} {'psi0':>5} " + " ".join(f"{n:>13}" for n in names) + "  run")
         for _, psi, phi, rid, angles in rows:
-            lines.append(f"{phi:5.1f} {psi:5.1f} " + " ".join(f"{angles[k]:10.2f}" for k in settings) + f"  {rid}")
+            lines.append(f"{phi:5.1f} {psi:5.1f} " + " ".join(f"{angles[k]:13.2f}" for k in settings) + f"  {rid}")
     if args.runs:
         with open(args.runs, "w") as f:
             f.write("\n".join(lines) + "\n")

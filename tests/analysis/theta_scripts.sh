@@ -80,4 +80,15 @@ for pair in extent0.25_xy:11 top20_xy:6; do
   [[ -n $col ]] || fail "theta_measures.py wrote no $name column: $(cat measures.txt)"
   [[ $col == "$(printf '%.2f' "$xy")" ]] || fail "theta_measures.py's $name angle is $col, caldera measure's $xy"
 done
-echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id"
+
+# A half box's fields are drawn whole, its right half the mirror of its left.
+sed -e 's/^name = "analysis_smoke"/name = "analysis_smoke_half"/' -e 's/^dx = 0.005$/dx = 0.005\nsymmetry = "half"/' \
+  study.toml > half.toml
+grep -q '^symmetry = "half"$' half.toml || fail "the half box's study was not written"
+"$caldera" run half.toml --catalog c.db --output runs_half --no-progress > half.txt || fail "the half box's run failed"
+half_id=$("$caldera" run half.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f]{16} " | tr -d " ")
+/usr/bin/python3 "$source_dir/analysis/theta_psi.py" c.db half.png half.toml --fields half_fields.png > half_theta.txt \
+  || fail "theta_psi.py failed on a half box"
+[[ -s half_fields.png ]] || fail "theta_psi.py drew no half box's fields"
+grep -q " $half_id\$" half_theta.txt || fail "theta_psi.py printed no row for the half box $half_id: $(cat half_theta.txt)"
+echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id, theta_psi.py the half box $half_id"
