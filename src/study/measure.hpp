@@ -1,10 +1,10 @@
 #pragma once
 // Measuring a run's shear bands again from its results file, with other settings than the run
 // had: another analysis.theta_count or analysis.extent_fraction, or another strain to rank the
-// particles by, without running it again. The
-// snapshots keep every particle's position, velocity and accumulated strain, which is all the
-// fits read (stage/analysis.hpp), so with the run's own settings the angles come out as the run
-// recorded them, bit for bit. Nothing is written: not the results file, not the catalogue.
+// particles by, without running it again. The snapshots keep every particle's position,
+// velocity and accumulated strain, which is all the fits read (stage/analysis.hpp), so with the
+// run's own settings the angles come out as the run recorded them, bit for bit. Nothing is
+// written: not the results file, not the catalogue.
 
 #include <array>
 #include <cstdint>
