@@ -608,24 +608,22 @@ int measure_runs_command(const std::string& catalog, const std::string& expr,
   caldera::catalog::Catalog c = open_catalog(catalog);
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, declared_keys());
   caldera::catalog::Table t;
-  t.header = {"id", "study", "status", "delta", "theta", "n_extent_left", "theta_extent", "theta_velocity"};
+  t.header = {"id",           "study",          "status",      "delta",           "theta", "n_extent_left",
+              "theta_extent", "theta_velocity", "theta_count", "extent_fraction", "strain"};
+  caldera::SnapshotChoice choice;
+  choice.kind = std::isnan(at) ? caldera::SnapshotChoice::Kind::last : caldera::SnapshotChoice::Kind::nearest;
+  choice.delta = at;
   for (const auto& row : selected.rows) {
     std::vector<caldera::catalog::Value> out = {row[0], row[1], row[2]};
     const std::string path = results_path(c, catalog, std::get<std::string>(row[0]));
     if (!path.empty() && std::filesystem::exists(path)) {
-      const caldera::Measured m = caldera::measure_results(path, settings);
+      const caldera::Measured m = caldera::measure_results(path, settings, choice);
       if (!m.snapshots.empty()) {
-        const caldera::SnapshotBands* chosen = &m.snapshots.back();
-        if (!std::isnan(at)) {
-          for (const caldera::SnapshotBands& s : m.snapshots) {
-            if (std::abs(s.delta - at) < std::abs(chosen->delta - at) ||
-                (std::abs(s.delta - at) == std::abs(chosen->delta - at) && s.index < chosen->index))
-              chosen = &s;
-          }
-        }
-        const caldera::SnapshotBands& s = *chosen;
+        const caldera::SnapshotBands& s = m.snapshots.front();
         out.insert(out.end(), {s.delta, s.bands.theta(), static_cast<std::int64_t>(s.bands.extent_left.count),
-                               s.bands.theta_extent(), measured(s.bands.theta_velocity())});
+                               s.bands.theta_extent(), measured(s.bands.theta_velocity()),
+                               static_cast<std::int64_t>(m.settings.count), m.settings.extent_fraction,
+                               std::string(caldera::strain_measure_name(m.strain))});
       }
     }
     out.resize(t.header.size());
@@ -664,10 +662,18 @@ int measure_command(const std::string& catalog, const std::string& run,
                       b.extent_right.angle, b.theta_extent(), measured(b.velocity_left.angle),
                       measured(b.velocity_right.angle), measured(b.theta_velocity())});
   }
-  if (format == "table") {
+  // The settings the fits ran with: a line above a table for people, three columns of every
+  // row where the output is for programs, so a saved csv or json file still says them.
+  if (format == "table" || format == "markdown") {
     std::printf("%s: theta_count %zu, extent_fraction %s, strain %s\n\n", path.c_str(), m.settings.count,
                 caldera::format_value(m.settings.extent_fraction).c_str(),
                 caldera::strain_measure_name(m.strain));
+  } else {
+    t.header.insert(t.header.end(), {"theta_count", "extent_fraction", "strain"});
+    for (auto& row : t.rows) {
+      row.insert(row.end(), {static_cast<std::int64_t>(m.settings.count), m.settings.extent_fraction,
+                             std::string(caldera::strain_measure_name(m.strain))});
+    }
   }
   std::cout << caldera::catalog::format_table(t, format);
   return 0;

@@ -142,49 +142,89 @@ std::vector<std::pair<std::string, ParamValue>> read_parameters(const std::strin
   return out;
 }
 
-std::vector<SnapshotRead> read_snapshots(const std::string& path) {
+namespace {
+
+/// The header of the snapshot group `g`, the `index`-th of the file.
+SnapshotHeader read_header(hid_t g, int index, const std::string& path) {
+  SnapshotHeader h;
+  h.index = index;
+  for (const std::string& a : attribute_names(g, path)) {
+    if (a == "step") {
+      h.step = static_cast<long>(read_int64_attribute(g, a, path));
+      continue;
+    }
+    const double v = read_double_attribute(g, a, path);
+    if (a == "delta") {
+      h.delta = v;
+    } else if (a == "time") {
+      h.time = v;
+    } else if (a == "fy") {
+      h.fy = v;
+    } else {
+      h.attributes.push_back({a, v, ""});
+    }
+  }
+  return h;
+}
+
+/// The particles of the snapshot group `g`, named `name` in the file.
+sph::Particles read_particles(hid_t g, const std::string& name, const std::string& path) {
+  sph::Particles p;
+  p.body = read_uint8s(g, "kind", path);
+  p.id = read_uint32s(g, "id", path);
+  const std::size_t n = p.body.size();
+  p.for_each_array([&](const char* field, std::vector<double>& values) {
+    values = has_link(g, field) ? read_doubles(g, field, path) : std::vector<double>(n, 0.0);
+    if (values.size() != n)
+      throw RunError(path + ": snapshot " + name + ": " + field + " has the wrong length");
+  });
+  if (p.id.size() != n) throw RunError(path + ": snapshot " + name + ": id has the wrong length");
+  p.n_soil = static_cast<std::size_t>(std::count(p.body.begin(), p.body.end(), sph::kSoil));
+  for (std::size_t i = 0; i < p.n_soil; ++i) {
+    if (p.body[i] != sph::kSoil)
+      throw RunError(path + ": snapshot " + name + ": its soil particles do not come first");
+  }
+  return p;
+}
+
+/// The snapshots `want` accepts by index, in the order written; `headers_only` leaves their
+/// particles unread.
+template <typename Want>
+std::vector<SnapshotRead> read_some(const std::string& path, Want want, bool headers_only) {
   const Handle file = open_results(path);
   const Handle all = open_group(file.get(), "snapshots", path);
   std::vector<SnapshotRead> out;
   int index = 0;
   for (const std::string& name : link_names(all.get(), path)) {
+    const int here = index++;
+    if (!want(here)) continue;
     const Handle g = open_group(all.get(), name, path);
     SnapshotRead r;
-    r.header.index = index++;
-    for (const std::string& a : attribute_names(g.get(), path)) {
-      if (a == "step") {
-        r.header.step = static_cast<long>(read_int64_attribute(g.get(), a, path));
-        continue;
-      }
-      const double v = read_double_attribute(g.get(), a, path);
-      if (a == "delta") {
-        r.header.delta = v;
-      } else if (a == "time") {
-        r.header.time = v;
-      } else if (a == "fy") {
-        r.header.fy = v;
-      } else {
-        r.header.attributes.push_back({a, v, ""});
-      }
-    }
-    sph::Particles& p = r.particles;
-    p.body = read_uint8s(g.get(), "kind", path);
-    p.id = read_uint32s(g.get(), "id", path);
-    const std::size_t n = p.body.size();
-    p.for_each_array([&](const char* field, std::vector<double>& values) {
-      values = has_link(g.get(), field) ? read_doubles(g.get(), field, path) : std::vector<double>(n, 0.0);
-      if (values.size() != n)
-        throw RunError(path + ": snapshot " + name + ": " + field + " has the wrong length");
-    });
-    if (p.id.size() != n) throw RunError(path + ": snapshot " + name + ": id has the wrong length");
-    p.n_soil = static_cast<std::size_t>(std::count(p.body.begin(), p.body.end(), sph::kSoil));
-    for (std::size_t i = 0; i < p.n_soil; ++i) {
-      if (p.body[i] != sph::kSoil)
-        throw RunError(path + ": snapshot " + name + ": its soil particles do not come first");
-    }
+    r.header = read_header(g.get(), here, path);
+    if (!headers_only) r.particles = read_particles(g.get(), name, path);
     out.push_back(std::move(r));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<SnapshotHeader> read_snapshot_headers(const std::string& path) {
+  std::vector<SnapshotHeader> out;
+  for (SnapshotRead& r : read_some(
+           path, [](int) { return true; }, true))
+    out.push_back(std::move(r.header));
+  return out;
+}
+
+std::vector<SnapshotRead> read_snapshots(const std::string& path) {
+  return read_some(
+      path, [](int) { return true; }, false);
+}
+
+std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vector<int>& only) {
+  return read_some(
+      path, [&](int i) { return std::find(only.begin(), only.end(), i) != only.end(); }, false);
 }
 
 ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p) {

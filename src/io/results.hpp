@@ -64,9 +64,17 @@ struct SnapshotRead {
 /// not a caldera results file, and RunError when it cannot be read.
 std::vector<std::pair<std::string, ParamValue>> read_parameters(const std::string& path);
 
+/// The header of every snapshot of a results file, in the order written, without reading its
+/// particles. Throws as read_parameters does.
+std::vector<SnapshotHeader> read_snapshot_headers(const std::string& path);
+
 /// Every snapshot of a results file, in the order written. Throws as read_parameters does, and
 /// RunError when a snapshot's soil particles do not come first.
 std::vector<SnapshotRead> read_snapshots(const std::string& path);
+
+/// The snapshots of a results file whose indices (SnapshotHeader::index) `only` lists, in the
+/// order written; the others' particles are not read. An index past the last is ignored.
+std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vector<int>& only);
 
 class ResultsWriter {
  public:

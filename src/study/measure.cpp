@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "core/error.hpp"
-#include "io/results.hpp"
 #include "stage/stage.hpp"
 
 namespace caldera {
@@ -21,7 +20,31 @@ StrainMeasure strain_measure(std::string_view name) {
   throw InputError("--strain: expected " + names + ", got '" + std::string(name) + "'");
 }
 
-Measured measure_results(const std::string& path, const MeasureSettings& settings) {
+std::vector<int> chosen_snapshots(const std::vector<io::SnapshotHeader>& headers,
+                                  const SnapshotChoice& choice) {
+  std::vector<int> out;
+  if (headers.empty()) return out;
+  switch (choice.kind) {
+    case SnapshotChoice::Kind::all:
+      for (const io::SnapshotHeader& h : headers) out.push_back(h.index);
+      break;
+    case SnapshotChoice::Kind::last:
+      out.push_back(headers.back().index);
+      break;
+    case SnapshotChoice::Kind::nearest: {
+      const io::SnapshotHeader* best = &headers.front();
+      for (const io::SnapshotHeader& h : headers) {
+        if (std::abs(h.delta - choice.delta) < std::abs(best->delta - choice.delta)) best = &h;
+      }
+      out.push_back(best->index);
+      break;
+    }
+  }
+  return out;
+}
+
+Measured measure_results(const std::string& path, const MeasureSettings& settings,
+                         const SnapshotChoice& choice) {
   if (settings.theta_count && *settings.theta_count < 2)
     throw InputError("--theta-count: expected at least 2 particles a side, got " +
                      std::to_string(*settings.theta_count));
@@ -44,7 +67,11 @@ Measured measure_results(const std::string& path, const MeasureSettings& setting
   const double speed = params.real("stages.lowering.speed");
   const double ramp =
       lowered ? std::min(stage::lowering_ramp(params), params.real("stages.lowering.delta_max")) : 0.0;
-  for (io::SnapshotRead& r : io::read_snapshots(path)) {
+  const std::vector<io::SnapshotRead> chosen =
+      choice.kind == SnapshotChoice::Kind::all
+          ? io::read_snapshots(path)
+          : io::read_snapshots(path, chosen_snapshots(io::read_snapshot_headers(path), choice));
+  for (const io::SnapshotRead& r : chosen) {
     SnapshotBands s;
     s.index = r.header.index;
     s.delta = r.header.delta;

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "io/results.hpp"
 #include "stage/analysis.hpp"
 
 namespace caldera {
@@ -57,9 +58,26 @@ struct Measured {
   std::vector<SnapshotBands> snapshots;
 };
 
-/// Every snapshot of the results file at `path`, measured with the run's settings but those
-/// `settings` replace. Throws InputError for a file that is not a caldera results file, or a
-/// setting out of its declared range (naming the option), and RunError for a damaged file.
-Measured measure_results(const std::string& path, const MeasureSettings& settings);
+/// Which of a results file's snapshots measure_results measures.
+struct SnapshotChoice {
+  enum class Kind {
+    all,      ///< every snapshot
+    last,     ///< the last one written (the run's end, for a run that finished)
+    nearest,  ///< the one nearest `delta`; of two as near, the earlier
+  };
+  Kind kind = Kind::all;
+  double delta = 0.0;  ///< for Kind::nearest: the trapdoor's displacement (m)
+};
+
+/// The indices of the snapshots `choice` picks from `headers` (in the order written).
+std::vector<int> chosen_snapshots(const std::vector<io::SnapshotHeader>& headers,
+                                  const SnapshotChoice& choice);
+
+/// The snapshots of the results file at `path` that `choice` picks, measured with the run's
+/// settings but those `settings` replace; the others' particles are not read. Throws
+/// InputError for a file that is not a caldera results file, or a setting out of its declared
+/// range (naming the option), and RunError for a damaged file.
+Measured measure_results(const std::string& path, const MeasureSettings& settings,
+                         const SnapshotChoice& choice = {});
 
 }  // namespace caldera

@@ -394,13 +394,16 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   std::vector<std::string> cells;
   std::istringstream cut(last);
   for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(cell);
-  ASSERT_EQ(cells.size(), 14u) << own.out;
+  // Every row ends with the settings the fits ran with, so a saved csv file says them.
+  ASSERT_EQ(cells.size(), 17u) << own.out;
   EXPECT_EQ(std::stod(cells[10]), theta_extent) << own.out;
+  EXPECT_EQ(cells[14] + "," + cells[15] + "," + cells[16], "20,0.25,equivalent") << own.out;
 
   // By file, with another threshold: fewer particles in the extent fit.
   const Outcome half = run({"measure", results.string(), "--extent-fraction", "0.5", "--format", "csv"});
   ASSERT_EQ(half.status, 0) << half.err;
   EXPECT_NE(half.out, own.out);
+  EXPECT_NE(half.out.find(",20,0.5,equivalent\n"), std::string::npos) << half.out;
   EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure wrote into the catalogue";
   EXPECT_EQ(bytes(results), before) << "measure wrote into the results file";
 
@@ -410,9 +413,12 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   ASSERT_EQ(by_query.status, 0) << by_query.err;
   std::istringstream query_lines(by_query.out);
   std::getline(query_lines, header);
-  EXPECT_EQ(header, "id,study,status,delta,theta,n_extent_left,theta_extent,theta_velocity");
+  EXPECT_EQ(header,
+            "id,study,status,delta,theta,n_extent_left,theta_extent,theta_velocity,theta_count,"
+            "extent_fraction,strain");
   std::getline(query_lines, row);
   EXPECT_EQ(row.substr(0, id.size() + 16), id + ",quickstart,done") << by_query.out;
+  EXPECT_EQ(row.substr(row.size() - 19), ",20,0.25,equivalent") << by_query.out;
   EXPECT_FALSE(std::getline(query_lines, row)) << by_query.out;
   // --delta: the snapshot nearest it instead of the end.
   const Outcome early = run({"measure", "--runs", "study = quickstart", "--delta", "0.0012", "--catalog",

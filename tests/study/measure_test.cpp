@@ -87,6 +87,44 @@ TEST_F(MeasureTest, TheRunsOwnSettingsGiveTheAnglesItRecordedBitForBit) {
   EXPECT_EQ(last.theta_velocity(), r.at("theta_velocity"));
 }
 
+TEST_F(MeasureTest, AChosenSnapshotIsMeasuredAsItIsAmongAllOfThem) {
+  const Measured all = measure_results(result_->results_file, {});
+  ASSERT_EQ(all.snapshots.size(), 2u);
+  const auto same = [](const SnapshotBands& a, const SnapshotBands& b) {
+    EXPECT_EQ(a.index, b.index);
+    EXPECT_EQ(a.delta, b.delta);
+    EXPECT_EQ(a.bands.theta(), b.bands.theta());
+    EXPECT_EQ(a.bands.theta_extent(), b.bands.theta_extent());
+    EXPECT_EQ(a.bands.extent_left.count, b.bands.extent_left.count);
+    EXPECT_EQ(a.bands.theta_velocity(), b.bands.theta_velocity());
+  };
+  SnapshotChoice last;
+  last.kind = SnapshotChoice::Kind::last;
+  const Measured end = measure_results(result_->results_file, {}, last);
+  ASSERT_EQ(end.snapshots.size(), 1u);
+  same(end.snapshots[0], all.snapshots[1]);
+
+  // Nearest: the snapshot at 3 mm for 2.9 mm, the final one (4 mm) for 3.8 mm, and the earlier of
+  // two as near for the displacement half-way between them.
+  SnapshotChoice near;
+  near.kind = SnapshotChoice::Kind::nearest;
+  const double d0 = all.snapshots[0].delta, d1 = all.snapshots[1].delta;
+  ASSERT_NEAR(d0, 0.003, 2e-4);
+  ASSERT_NEAR(d1, 0.004, 2e-4);
+  for (const auto& [at, want] : {std::pair{0.0029, 0}, std::pair{0.0038, 1}, std::pair{0.5 * (d0 + d1), 0}}) {
+    near.delta = at;
+    const Measured m = measure_results(result_->results_file, {}, near);
+    ASSERT_EQ(m.snapshots.size(), 1u) << at;
+    same(m.snapshots[0], all.snapshots[want]);
+  }
+
+  const std::vector<io::SnapshotHeader> headers = io::read_snapshot_headers(result_->results_file);
+  ASSERT_EQ(headers.size(), 2u);
+  EXPECT_EQ(headers[1].delta, d1);
+  EXPECT_EQ(chosen_snapshots(headers, {}), (std::vector<int>{0, 1}));
+  EXPECT_TRUE(chosen_snapshots({}, last).empty());
+}
+
 TEST_F(MeasureTest, AFileWithoutTheDoorSpeedTakesTheLoweringsSpeedPastTheRamp) {
   // Results files written before snapshots recorded the trapdoor's speed.
   const fs::path old = *dir_ / "old.h5";
