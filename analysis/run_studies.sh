@@ -51,6 +51,10 @@ for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study" \
     > "analysis/results/${study#paper_}_runs.txt"
 done
+# How each theta-psi run ended: the failures' depths and checks, the full boxes' asymmetry.
+/usr/bin/python3 analysis/run_health.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
+  paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx2_half paper_theta_psi_dx1_full paper_theta_psi_dx1 \
+  > analysis/results/theta_psi_health.txt
 /usr/bin/python3 analysis/surface_flow.py "$db" paper_theta_psi --figure docs/figures/theta_psi_surface.png > /dev/null
 /usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \

@@ -2,7 +2,8 @@
 # The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
 # figures in range and the extent region the fit itself took (caldera measure), and
-# theta_measures.py counts the run at every setting. Fails on a script that no longer reads what the runs write.
+# theta_measures.py counts the run at every setting, and run_health.py says how each of three runs
+# ended. Fails on a script that no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
 set -euo pipefail
@@ -91,4 +92,25 @@ half_id=$("$caldera" run half.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f
   || fail "theta_psi.py failed on a half box"
 [[ -s half_fields.png ]] || fail "theta_psi.py drew no half box's fields"
 grep -q " $half_id\$" half_theta.txt || fail "theta_psi.py printed no row for the half box $half_id: $(cat half_theta.txt)"
-echo "theta_psi.py, surface_flow.py and theta_measures.py read run $id, theta_psi.py the half box $half_id"
+# run_health.py: the done full box with its asymmetry, the half box without one, and a run that
+# fails at once (a time step twenty times the stable one) with the check and place it failed.
+sed -e 's/^name = "analysis_smoke"/name = "analysis_smoke_fail"/' study.toml > fail.toml
+printf '\n[numerics]\ncfl = 2.0\n' >> fail.toml
+if "$caldera" run fail.toml --catalog c.db --output runs_fail --no-progress > fail.txt 2>&1; then
+  fail "the run with cfl = 2 did not fail"
+fi
+fail_id=$("$caldera" run fail.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f]{16} " | tr -d " ")
+/usr/bin/python3 "$source_dir/analysis/run_health.py" c.db study.toml half.toml fail.toml > health.txt \
+  || fail "run_health.py failed"
+asym=$("$caldera" query "id = '$id'" --columns asymmetry --catalog c.db --format csv | tail -1 | cut -d, -f4)
+grep -qE "^  20\.0   20\.0        done   0\.00400 +- +- +- +[-+0-9.e]+ +[0-9.]+  $id\$" health.txt \
+  || fail "run_health.py printed no done row with an asymmetry for $id: $(cat health.txt)"
+awk -v id="$id" -v a="$asym" '$NF == id { exit !(sprintf("%.2e", a) == $8) }' health.txt \
+  || fail "run_health.py's asymmetry for $id is not the catalogue's $asym: $(cat health.txt)"
+grep -qE "^  20\.0   20\.0        done   0\.00400 +- +- +- +- +-  $half_id\$" health.txt \
+  || fail "run_health.py gave the half box $half_id an asymmetry: $(cat health.txt)"
+grep -qE "^  20\.0   20\.0      failed   0\.00000 +speed +[0-9.]+ +[0-9.]+ +- +-  $fail_id\$" health.txt \
+  || fail "run_health.py printed no failed row with its check for $fail_id: $(cat health.txt)"
+grep -qx "1 failed" health.txt || fail "run_health.py did not count the failed run: $(cat health.txt)"
+
+echo "theta_psi.py, surface_flow.py, theta_measures.py and run_health.py read run $id, theta_psi.py the half box $half_id"
