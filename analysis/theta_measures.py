@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """How much of the theta-psi count is the measure's: each study's done runs measured again from
-their results files (`caldera measure`, nothing rerun) with other extent thresholds and other
+their results files (`caldera measure --runs`, one call a study and setting, nothing rerun) with other extent thresholds and other
 particle counts for the top fit, and for each setting the runs of psi0 = 5-35 degrees within
 3 degrees of theta = psi. The fits rank particles by eps_s, as the runs do; two more rows rank
 them by |eps_xy| instead, the other reading of the paper's undefined "shear strain"
@@ -31,12 +31,13 @@ TOP = (20, 50, 100)
 TARGET = 3.0  # degrees
 
 
-def final_angles(caldera, db, rid, options):
-    """(theta, theta_extent) of the run's final snapshot with the settings `options` replaces."""
-    out = subprocess.run([caldera, "measure", rid, "--catalog", db, *options, "--format", "csv"],
+def final_angles(caldera, db, ids, options):
+    """{id: (theta, theta_extent)} of each run's final snapshot with the settings `options`
+    replaces: one `caldera measure --runs` call for all the runs."""
+    query = " or ".join(f"id = '{rid}'" for rid in ids)
+    out = subprocess.run([caldera, "measure", "--runs", query, "--catalog", db, *options, "--format", "csv"],
                          check=True, capture_output=True, text=True).stdout
-    last = list(csv.DictReader(io.StringIO(out)))[-1]
-    return float(last["theta"]), float(last["theta_extent"])
+    return {r["id"]: (float(r["theta"]), float(r["theta_extent"])) for r in csv.DictReader(io.StringIO(out))}
 
 
 def main():
@@ -54,15 +55,16 @@ def main():
         runs = done_runs(args.catalog, study)
         if not runs:
             sys.exit(f"{args.catalog}: no done run of study {study}")
+        measured = {}
+        for kind, value, strain in settings:
+            option = "--extent-fraction" if kind == "extent" else "--theta-count"
+            measured[(kind, value, strain)] = final_angles(caldera, args.catalog, list(runs),
+                                                           [option, str(value), "--strain", strain])
         rows = []
         for rid, run in runs.items():
             p = run["params"]
             phi, psi = float(p["material.phi0"]), float(p["material.psi0"])
-            angles = {}
-            for kind, value, strain in settings:
-                option = "--extent-fraction" if kind == "extent" else "--theta-count"
-                top, extent = final_angles(caldera, args.catalog, rid, [option, str(value), "--strain", strain])
-                angles[(kind, value, strain)] = extent if kind == "extent" else top
+            angles = {k: m[rid][1] if k[0] == "extent" else m[rid][0] for k, m in measured.items()}
             rows.append((phi != psi, psi, phi, rid, angles))
         rows.sort(key=lambda r: r[:3])
         target = [r for r in rows if 5.0 <= r[1] <= 35.0]
