@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """How much of the theta-psi count is the measure's: each study's done runs measured again from
-their results files (`caldera measure --runs`, one call a study and setting, nothing rerun) with other extent thresholds and other
-particle counts for the top fit, and for each setting the runs of psi0 = 5-35 degrees within
-3 degrees of theta = psi. The fits rank particles by eps_s, as the runs do; two more rows rank
+their results files (`caldera measure --runs`, one call a study and setting, nothing rerun)
+with other extent thresholds and other particle counts for the top fit, and for each setting
+the runs of psi0 = 5-35 degrees within 3 degrees of theta = psi. The fits rank particles by eps_s, as the runs do; two more rows rank
 them by |eps_xy| instead, the other reading of the paper's undefined "shear strain"
 (`caldera measure --strain xy`).
 
