@@ -59,6 +59,9 @@ done
 /usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
   --runs analysis/results/theta_measures_runs.txt > analysis/results/theta_measures.md
+/usr/bin/python3 analysis/theta_readings.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
+  paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
+  --runs analysis/results/theta_readings_runs.txt > analysis/results/theta_readings.md
 /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
   theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt

@@ -2,8 +2,8 @@
 # The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
 # figures in range and the extent region the fit itself took (caldera measure), and
-# theta_measures.py counts the run at every setting, and run_health.py says how each of three runs
-# ended. Fails on a script that no longer reads what the runs write.
+# theta_measures.py counts the run at every setting, run_health.py says how each of three runs
+# ended, and theta_readings.py fits the run under each of its readings. Fails on a script that no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
 set -euo pipefail
@@ -113,4 +113,21 @@ grep -qE "^  20\.0   20\.0      failed   0\.00000 +speed +[0-9.]+ +[0-9.]+ +- +-
   || fail "run_health.py printed no failed row with its check for $fail_id: $(cat health.txt)"
 grep -qx "1 failed" health.txt || fail "run_health.py did not count the failed run: $(cat health.txt)"
 
-echo "theta_psi.py, surface_flow.py, theta_measures.py and run_health.py read run $id, theta_psi.py the half box $half_id"
+# theta_readings.py: its own reading is the run's theta, each reading gives a row, and a half box
+# (one side only) is refused.
+/usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db study.toml --runs readings.txt > readings.md \
+  || fail "theta_readings.py failed"
+for reading in eps_s plastic plastic_xy two_legs principal start; do
+  grep -qE "^\| $reading \| [01] \| 0 \| [01] \| [01] \| 0 \| [01] \|\$" readings.md \
+    || fail "theta_readings.py printed no $reading row: $(cat readings.md)"
+done
+theta=$("$caldera" query "id = '$id'" --columns theta --catalog c.db --format csv | tail -1 | cut -d, -f4)
+awk -v id="$id" -v t="$theta" '$NF == id { exit !(sprintf("%.2f", t) == $3) }' readings.txt \
+  || fail "theta_readings.py's own top-20 fit for $id is not the catalogue's theta $theta: $(cat readings.txt)"
+if /usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db half.toml > half_readings.md 2> half_readings.err; then
+  fail "theta_readings.py took a half box"
+fi
+grep -q "is a half box" half_readings.err || fail "theta_readings.py refused the half box without saying why"
+
+echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py and theta_readings.py read run $id," \
+  "theta_psi.py the half box $half_id"
