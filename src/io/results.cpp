@@ -187,17 +187,17 @@ sph::Particles read_particles(hid_t g, const std::string& name, const std::strin
   return p;
 }
 
-/// The snapshots `want` accepts by index, in the order written; `headers_only` leaves their
-/// particles unread.
-template <typename Want>
-std::vector<SnapshotRead> read_some(const std::string& path, Want want, bool headers_only) {
+/// The snapshots whose indices `only` lists, or all of them where it is null, in the order
+/// written; `headers_only` leaves their particles unread.
+std::vector<SnapshotRead> read_some(const std::string& path, const std::vector<int>* only,
+                                    bool headers_only) {
   const Handle file = open_results(path);
   const Handle all = open_group(file.get(), "snapshots", path);
   std::vector<SnapshotRead> out;
   int index = 0;
   for (const std::string& name : link_names(all.get(), path)) {
     const int here = index++;
-    if (!want(here)) continue;
+    if (only && std::find(only->begin(), only->end(), here) == only->end()) continue;
     const Handle g = open_group(all.get(), name, path);
     SnapshotRead r;
     r.header = read_header(g.get(), here, path);
@@ -211,20 +211,14 @@ std::vector<SnapshotRead> read_some(const std::string& path, Want want, bool hea
 
 std::vector<SnapshotHeader> read_snapshot_headers(const std::string& path) {
   std::vector<SnapshotHeader> out;
-  for (SnapshotRead& r : read_some(
-           path, [](int) { return true; }, true))
-    out.push_back(std::move(r.header));
+  for (SnapshotRead& r : read_some(path, nullptr, true)) out.push_back(std::move(r.header));
   return out;
 }
 
-std::vector<SnapshotRead> read_snapshots(const std::string& path) {
-  return read_some(
-      path, [](int) { return true; }, false);
-}
+std::vector<SnapshotRead> read_snapshots(const std::string& path) { return read_some(path, nullptr, false); }
 
 std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vector<int>& only) {
-  return read_some(
-      path, [&](int i) { return std::find(only.begin(), only.end(), i) != only.end(); }, false);
+  return read_some(path, &only, false);
 }
 
 ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p) {
