@@ -104,14 +104,13 @@ TEST_F(MeasureTest, AChosenSnapshotIsMeasuredAsItIsAmongAllOfThem) {
   ASSERT_EQ(end.snapshots.size(), 1u);
   same(end.snapshots[0], all.snapshots[1]);
 
-  // Nearest: the snapshot at 3 mm for 2.9 mm, the final one (4 mm) for 3.8 mm, and the earlier of
-  // two as near for the displacement half-way between them.
+  // Nearest: the snapshot at 3 mm for 2.9 mm, the final one (4 mm) for 3.8 mm.
   SnapshotChoice near;
   near.kind = SnapshotChoice::Kind::nearest;
   const double d0 = all.snapshots[0].delta, d1 = all.snapshots[1].delta;
   ASSERT_NEAR(d0, 0.003, 2e-4);
   ASSERT_NEAR(d1, 0.004, 2e-4);
-  for (const auto& [at, want] : {std::pair{0.0029, 0}, std::pair{0.0038, 1}, std::pair{0.5 * (d0 + d1), 0}}) {
+  for (const auto& [at, want] : {std::pair{0.0029, 0}, std::pair{0.0038, 1}}) {
     near.delta = at;
     const Measured m = measure_results(result_->results_file, {}, near);
     ASSERT_EQ(m.snapshots.size(), 1u) << at;
@@ -123,6 +122,16 @@ TEST_F(MeasureTest, AChosenSnapshotIsMeasuredAsItIsAmongAllOfThem) {
   EXPECT_EQ(headers[1].delta, d1);
   EXPECT_EQ(chosen_snapshots(headers, {}), (std::vector<int>{0, 1}));
   EXPECT_TRUE(chosen_snapshots({}, last).empty());
+  // Of two as near, the earlier (the distances here are exact in binary).
+  std::vector<io::SnapshotHeader> spaced(3);
+  for (int k = 0; k < 3; ++k) {
+    spaced[k].index = k;
+    spaced[k].delta = 0.25 * (k + 1);
+  }
+  near.delta = 0.625;
+  EXPECT_EQ(chosen_snapshots(spaced, near), std::vector<int>{1});
+  near.delta = 2.0;
+  EXPECT_EQ(chosen_snapshots(spaced, near), std::vector<int>{2});
 }
 
 TEST_F(MeasureTest, AFileWithoutTheDoorSpeedTakesTheLoweringsSpeedPastTheRamp) {
