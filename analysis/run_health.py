@@ -24,8 +24,8 @@ from catalogue import load_runs, study_ids  # noqa: E402
 
 # What a failed run's recorded error says (src/stage/stage.cpp): "step N, t = T s, delta = D m:
 # particle I at (X, Y) failed the 'CHECK' check: ...".
-FAILURE = re.compile(r"delta = (?P<delta>[-+0-9.eE]+) m: particle \d+ at \((?P<x>[-+0-9.eE]+), "
-                     r"(?P<y>[-+0-9.eE]+)\) failed the '(?P<check>[a-z ]+)' check")
+FAILURE = re.compile(r"delta = (?P<delta>[^ ]+) m: particle \d+ at \((?P<x>[^,]+), (?P<y>[^)]+)\) "
+                     r"failed the '(?P<check>[^']+)' check")
 
 
 def cell(value, form):
@@ -70,11 +70,11 @@ def main():
         if not rs:
             sys.exit(f"{db}: no run of study {study} is catalogued")
         print(f"{os.path.basename(study).removesuffix('.toml')}")
-        print(f"{'phi0':>6} {'psi0':>6} {'status':>11} {'delta_m':>9} {'check':>12} {'x_m':>8} {'y_m':>8} "
+        print(f"{'phi0':>6} {'psi0':>6} {'status':>11} {'delta_m':>9} {'check':>16} {'x_m':>8} {'y_m':>8} "
               f"{'asymmetry':>10} {'asym_theta':>10}  run")
         for r in rs:
             print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['status']:>11} {cell(r['delta'], '9.5f')} "
-                  f"{r['check'] or '-':>12} {cell(r['x'], '8.4f')} {cell(r['y'], '8.4f')} "
+                  f"{r['check'] or '-':>16} {cell(r['x'], '8.4f')} {cell(r['y'], '8.4f')} "
                   f"{cell(r['asymmetry'], '10.2e')} {cell(r['asymmetry_theta'], '10.3f')}  {r['id']}")
         counts = {}
         for r in rs:

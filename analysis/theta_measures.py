@@ -2,9 +2,9 @@
 """How much of the theta-psi count is the measure's: each study's done runs measured again from
 their results files (`caldera measure --runs`, one call a study and setting, nothing rerun)
 with other extent thresholds and other particle counts for the top fit, and for each setting
-the runs of psi0 = 5-35 degrees within 3 degrees of theta = psi. The fits rank particles by eps_s, as the runs do; two more rows rank
-them by |eps_xy| instead, the other reading of the paper's undefined "shear strain"
-(`caldera measure --strain xy`).
+the runs of psi0 = 5-35 degrees within 3 degrees of theta = psi. The fits rank particles by
+eps_s, as the runs do; two more rows rank them by |eps_xy| instead, the other reading of the
+paper's undefined "shear strain" (`caldera measure --strain xy`).
 
     /usr/bin/python3 analysis/theta_measures.py CATALOG STUDY... [--runs RUNS.txt]
 

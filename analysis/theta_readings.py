@@ -84,8 +84,8 @@ def soil(group):
     kind = group["kind"][:]
     keep = kind == 0
     order = np.argsort(group["id"][:][keep], kind="stable")
-    return {k: group[k][:][keep][order] for k in ("id", "x", "y", "exx", "eyy", "exy", "ep_xx", "ep_yy", "ep_zz",
-                                                   "ep_xy")}
+    fields = ("id", "x", "y", "exx", "eyy", "exy", "ep_xx", "ep_yy", "ep_zz", "ep_xy")
+    return {k: group[k][:][keep][order] for k in fields}
 
 
 def readings(path, params):
@@ -159,8 +159,8 @@ def main():
         lines.append(f"{'phi0':>5} {'psi0':>5} " + " ".join(f"{n + '_' + k:>15}" for n in READINGS
                                                            for k in ("top20", "extent")) + "  run")
         for _, psi, phi, rid, got in rows:
-            lines.append(f"{phi:5.1f} {psi:5.1f} " + " ".join(f"{got[n][k]:15.2f}" for n in READINGS for k in (0, 1))
-                         + f"  {rid}")
+            angles = " ".join(f"{got[n][k]:15.2f}" for n in READINGS for k in (0, 1))
+            lines.append(f"{phi:5.1f} {psi:5.1f} {angles}  {rid}")
     if args.runs:
         with open(args.runs, "w") as f:
             f.write("\n".join(lines) + "\n")

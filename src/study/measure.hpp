@@ -66,7 +66,7 @@ struct SnapshotChoice {
     nearest,  ///< the one nearest `delta`; of two as near, the earlier
   };
   Kind kind = Kind::all;
-  double delta = 0.0;  ///< for Kind::nearest: the trapdoor's displacement (m)
+  double delta = 0.0;  ///< for Kind::nearest: the trapdoor's displacement (m), not NaN
 };
 
 /// The indices of the snapshots `choice` picks from `headers` (in the order written).

@@ -3,7 +3,8 @@
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
 # figures in range and the extent region the fit itself took (caldera measure), and
 # theta_measures.py counts the run at every setting, run_health.py says how each of three runs
-# ended, and theta_readings.py fits the run under each of its readings. Fails on a script that no longer reads what the runs write.
+# ended, and theta_readings.py fits the run under each of its readings. Fails on a script that
+# no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
 set -euo pipefail
@@ -38,6 +39,9 @@ init = "k0"
 [stages.lowering]
 speed = 0.05
 delta_max = 0.004
+
+[output]
+snapshots = [0.002]
 TOML
 fail() { echo "FAIL: $*" >&2; exit 1; }
 "$caldera" run study.toml --catalog c.db --output runs --no-progress > run.txt || fail "the run failed"
@@ -105,7 +109,8 @@ fail_id=$("$caldera" run fail.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f
 asym=$("$caldera" query "id = '$id'" --columns asymmetry --catalog c.db --format csv | tail -1 | cut -d, -f4)
 grep -qE "^  20\.0   20\.0        done   0\.00400 +- +- +- +[-+0-9.e]+ +[0-9.]+  $id\$" health.txt \
   || fail "run_health.py printed no done row with an asymmetry for $id: $(cat health.txt)"
-awk -v id="$id" -v a="$asym" '$NF == id { exit !(sprintf("%.2e", a) == $8) }' health.txt \
+awk -v id="$id" -v a="$asym" '$NF == id { found = 1; same = sprintf("%.2e", a) == $8 } END { exit !(found && same) }' \
+  health.txt \
   || fail "run_health.py's asymmetry for $id is not the catalogue's $asym: $(cat health.txt)"
 grep -qE "^  20\.0   20\.0        done   0\.00400 +- +- +- +- +-  $half_id\$" health.txt \
   || fail "run_health.py gave the half box $half_id an asymmetry: $(cat health.txt)"
@@ -117,14 +122,20 @@ grep -qx "1 failed" health.txt || fail "run_health.py did not count the failed r
 # (one side only) is refused.
 /usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db study.toml --runs readings.txt > readings.md \
   || fail "theta_readings.py failed"
+# The one run is associative: each count of all the runs is the associative one.
 for reading in eps_s plastic plastic_xy two_legs principal start; do
-  grep -qE "^\| $reading \| [01] \| 0 \| [01] \| [01] \| 0 \| [01] \|\$" readings.md \
+  grep -qE "^\| $reading \| ([01]) \| 0 \| \1 \| ([01]) \| 0 \| \2 \|\$" readings.md \
     || fail "theta_readings.py printed no $reading row: $(cat readings.md)"
 done
+# Every reading gives an angle: two_legs needs the snapshot at 2 mm as well as the final one.
+awk -v id="$id" '$NF == id { found = 1; for (k = 3; k < NF; ++k) if ($k !~ /^-?[0-9]+\.[0-9]+$/) bad = 1 }
+                 END { exit !(found && !bad) }' readings.txt \
+  || fail "theta_readings.py gave $id a reading without an angle: $(cat readings.txt)"
 theta=$("$caldera" query "id = '$id'" --columns theta --catalog c.db --format csv | tail -1 | cut -d, -f4)
-awk -v id="$id" -v t="$theta" '$NF == id { exit !(sprintf("%.2f", t) == $3) }' readings.txt \
-  || fail "theta_readings.py's own top-20 fit for $id is not the catalogue's theta $theta: $(cat readings.txt)"
-if /usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db half.toml > half_readings.md 2> half_readings.err; then
+awk -v id="$id" -v t="$theta" '$NF == id { found = 1; same = sprintf("%.2f", t) == $3 } END { exit !(found && same) }' \
+  readings.txt || fail "theta_readings.py's own top-20 fit for $id is not the catalogue's theta $theta: $(cat readings.txt)"
+if /usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db half.toml > half_readings.md \
+  2> half_readings.err; then
   fail "theta_readings.py took a half box"
 fi
 grep -q "is a half box" half_readings.err || fail "theta_readings.py refused the half box without saying why"

@@ -385,15 +385,22 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   // By id, at the run's own settings: the final row gives the catalogued theta_extent exactly.
   const Outcome own = run({"measure", id.substr(0, 8), "--catalog", "c.db", "--format", "csv"});
   ASSERT_EQ(own.status, 0) << own.err;
+  // The cells of an output's last line.
+  const auto last_cells = [](const std::string& out) {
+    std::istringstream lines(out);
+    std::string line, last;
+    while (std::getline(lines, line)) last = line;
+    std::vector<std::string> cells;
+    std::istringstream cut(last);
+    for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  std::string header, row;
   std::istringstream lines(own.out);
-  std::string header, row, last;
   std::getline(lines, header);
   EXPECT_EQ(header.rfind("snapshot,delta,door_speed,theta_left,theta_right,theta,n_extent_left,", 0), 0u)
       << header;
-  while (std::getline(lines, row)) last = row;
-  std::vector<std::string> cells;
-  std::istringstream cut(last);
-  for (std::string cell; std::getline(cut, cell, ',');) cells.push_back(cell);
+  const std::vector<std::string> cells = last_cells(own.out);
   // Every row ends with the settings the fits ran with, so a saved csv file says them.
   ASSERT_EQ(cells.size(), 17u) << own.out;
   EXPECT_EQ(std::stod(cells[10]), theta_extent) << own.out;
@@ -402,8 +409,10 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   // By file, with another threshold: fewer particles in the extent fit.
   const Outcome half = run({"measure", results.string(), "--extent-fraction", "0.5", "--format", "csv"});
   ASSERT_EQ(half.status, 0) << half.err;
-  EXPECT_NE(half.out, own.out);
-  EXPECT_NE(half.out.find(",20,0.5,equivalent\n"), std::string::npos) << half.out;
+  const std::vector<std::string> half_cells = last_cells(half.out);
+  ASSERT_EQ(half_cells.size(), 17u) << half.out;
+  EXPECT_LT(std::stoll(half_cells[6]), std::stoll(cells[6])) << half.out << own.out;  // n_extent_left
+  EXPECT_EQ(half_cells[14] + "," + half_cells[15] + "," + half_cells[16], "20,0.5,equivalent") << half.out;
   EXPECT_EQ(bytes(dir_ / "c.db"), catalogue) << "measure wrote into the catalogue";
   EXPECT_EQ(bytes(results), before) << "measure wrote into the results file";
 
