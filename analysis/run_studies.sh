@@ -6,9 +6,10 @@
 #   bash analysis/run_studies.sh [CATALOG]      (default caldera.db; BUILD=build-dir, default build)
 #
 # The stability maps', the speed-accuracy chart's, Fig. 9's (both series), Fig. 10's, Fig. 11's,
-# Eq. 36's, the load ringing's, the shallow, 2 mm, 1 mm, stiffer and viscosity theta-psi and the
-# dilatancy cut-off runs use one thread each and run as many at once as there are cores (so their
-# wall times are comparable); the other paper-resolution runs use every core one at a time.
+# Eq. 36's, the load ringing's, the shallow, 2 mm, 1 mm, stiffer, viscosity and off-lattice
+# theta-psi and the dilatancy cut-off runs use one thread each and run as many at once as there
+# are cores (so their wall times are comparable); the other paper-resolution runs use every core
+# one at a time.
 # Only the figures (not the runs) are redone with ONLY_FIGURES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +24,8 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
       paper_theta_psi_e5 paper_theta_psi_e20 theta_psi_viscosity theta_psi_viscosity_dx2 dilatancy_cutoff \
-      dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 paper_theta_psi_dx1_full; do
+      dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 paper_theta_psi_dx1_full \
+      theta_psi_jitter theta_psi_jitter_small; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -62,6 +64,11 @@ done
 /usr/bin/python3 analysis/theta_readings.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
   --runs analysis/results/theta_readings_runs.txt > analysis/results/theta_readings.md
+# theta from off-lattice starts beside the lattice's (README, "Where the particles started").
+/usr/bin/python3 analysis/theta_jitter.py "$db" --figure docs/figures/theta_psi_jitter.png \
+  > analysis/results/theta_psi_jitter.md
+/usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_small \
+  --figure docs/figures/theta_psi_jitter_small.png > analysis/results/theta_psi_jitter_small.md
 /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
   theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt

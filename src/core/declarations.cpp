@@ -97,6 +97,14 @@ std::vector<ParamSpec> make_declarations() {
                    "how far the side walls rise above the soil's surface (0: they end at it, and at "
                    "H >= 0.3 m the free surface's corner particle can climb over a wall's top)"));
   d.back().identity_when_set = true;
+  d.push_back(real("scene.jitter", "dx", closed(0), open(0.5), 0.0,
+                   "how far each soil particle starts off its square-lattice site, at most, as a "
+                   "fraction of dx (a fixed, mirror-symmetric pattern; 0: on the lattice)"));
+  d.back().identity_when_set = true;
+  d.push_back(integer("scene.jitter_seed", 0, 1000000000, 1,
+                      "which fixed pattern scene.jitter draws (runs that differ only in it measure how "
+                      "much an answer owes to where the particles started)"));
+  d.back().identity_when_set = true;
   d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
                      "condition of the two slot walls that continue the base down beside a lowered "
                      "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));

@@ -22,6 +22,8 @@ Scene trapdoor_from_params(const ParamSet& params) {
   if (params.boolean("stages.lowering.enabled")) g.slot_depth = params.real("stages.lowering.delta_max");
   g.half = params.text("scene.symmetry") == "half";
   g.wall_above = params.real("scene.wall_above");
+  g.jitter = params.real("scene.jitter");
+  g.jitter_seed = static_cast<std::uint64_t>(params.integer("scene.jitter_seed"));
   return build_trapdoor(g);
 }
 

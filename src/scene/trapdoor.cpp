@@ -1,6 +1,7 @@
 #include "scene/trapdoor.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace caldera::scene {
@@ -9,6 +10,22 @@ namespace {
 constexpr sph::BodyId kLeft = 1, kRight = 2, kBase = 3, kTrapdoor = 4, kSlotLeft = 5, kSlotRight = 6;
 
 long cells(double length, double dx) { return std::lround(length / dx); }
+
+// SplitMix64's finaliser (Steele, Lea & Flood 2014): a fixed, well-mixed hash.
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// A number in [-1, 1) from the hash of (seed, a, b, which).
+double unit(std::uint64_t seed, long a, long b, int which) {
+  std::uint64_t z = mix(seed + 0x9e3779b97f4a7c15ULL);
+  z = mix(z ^ static_cast<std::uint64_t>(a));
+  z = mix(z ^ static_cast<std::uint64_t>(b));
+  z = mix(z ^ static_cast<std::uint64_t>(which));
+  return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+}
 
 }  // namespace
 
@@ -49,8 +66,19 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   const auto at = [&](long k) { return (static_cast<double>(k) + 0.5) * g.dx; };
   sph::Particles& p = s.particles;
   const long ns = g.half ? nx / 2 : nx;  // soil columns
+  if (g.jitter < 0.0 || g.jitter >= 0.5)
+    throw std::invalid_argument("build_trapdoor: jitter must be in [0, 0.5)");
   for (long j = 0; j < ny; ++j) {
-    for (long i = 0; i < ns; ++i) p.add(at(i), at(j), m, g.rho, sph::kSoil);
+    for (long i = 0; i < ns; ++i) {
+      double x = at(i), y = at(j);
+      if (g.jitter > 0.0) {
+        const long from_centre = std::min(i, nx - 1 - i);  // a column and its mirror image share it
+        const double side = 2 * i + 1 < nx ? 1.0 : (2 * i + 1 > nx ? -1.0 : 0.0);
+        x += side * g.jitter * g.dx * unit(g.jitter_seed, from_centre, j, 0);
+        y += g.jitter * g.dx * unit(g.jitter_seed, from_centre, j, 1);
+      }
+      p.add(x, y, m, g.rho, sph::kSoil);
+    }
   }
   const long layers = s.boundary_layers;
   const long i0 = (nx - nb) / 2, i1 = g.half ? ns : i0 + nb;  // trapdoor columns [i0, i1)

@@ -1,6 +1,8 @@
 #pragma once
 // The trapdoor box (Fig. 2 of Mullet, Segall & Favero Neto 2023).
 
+#include <cstdint>
+
 #include "scene/scene.hpp"
 
 namespace caldera::scene {
@@ -14,6 +16,8 @@ struct TrapdoorGeometry {
   double slot_depth = 0.0;  ///< how far the trapdoor will go down: the slot walls' extra depth
   bool half = false;        ///< only x <= L/2, with a mirror wall on the centre line
   double wall_above = 0.0;  ///< how far the side walls rise above the soil
+  double jitter = 0.0;      ///< soil particles moved off the lattice by up to this many dx
+  std::uint64_t jitter_seed = 1;  ///< which of the fixed patterns
 };
 
 /// Soil particles on a square lattice of spacing dx at ((i + 1/2) dx, (j + 1/2) dx), mass
@@ -24,6 +28,12 @@ struct TrapdoorGeometry {
 /// the walls of the slot the trapdoor slides down in: `layers` columns beside each trapdoor
 /// edge continuing the base downward by slot_depth, so that soil following the trapdoor meets
 /// a wall instead of flowing under the fixed base.
+///
+/// With `jitter` a > 0, each soil particle moves off its lattice site by (u, v) a dx, u and v in
+/// [-1, 1) drawn from a fixed hash of jitter_seed, of its row and of its column's distance from the centre
+/// line, u negated right of the centre line: the same box every time, mirror-symmetric about
+/// the centre line (a half box is the full box's left half), and a lattice with no preferred
+/// directions for a shear band to follow.
 ///
 /// With `half`, only the soil left of the centre line x = L/2 is built (L/dx and B/dx must be
 /// even). The trapdoor is its left half and the `layers` columns right of the centre line below

@@ -3,7 +3,8 @@
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
 # figures in range and the extent region the fit itself took (caldera measure), and
 # theta_measures.py counts the run at every setting, run_health.py says how each of three runs
-# ended, and theta_readings.py fits the run under each of its readings. Fails on a script that
+# ended, theta_readings.py fits the run under each of its readings, and theta_jitter.py sets
+# the run beside the same run from two off-lattice starts. Fails on a script that
 # no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
@@ -140,5 +141,30 @@ if /usr/bin/python3 "$source_dir/analysis/theta_readings.py" c.db half.toml > ha
 fi
 grep -q "is a half box" half_readings.err || fail "theta_readings.py refused the half box without saying why"
 
-echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py and theta_readings.py read run $id," \
+# theta_jitter.py: the run from two off-lattice starts beside the run on the lattice; each
+# column is the catalogue's angle, the mean and spread are theirs.
+sed -e 's/^name = "analysis_smoke"/name = "analysis_smoke_jitter"/' -e 's/^dx = 0.005$/dx = 0.005\njitter = 0.1/' \
+  study.toml > jitter.toml
+printf '\n[sweep]\nscene.jitter_seed = [1, 2]\n' >> jitter.toml
+grep -q '^jitter = 0.1$' jitter.toml || fail "the off-lattice study was not written"
+"$caldera" run jitter.toml --catalog c.db --output runs_jitter --no-progress > jitter.txt || fail "the jittered runs failed"
+mapfile -t jitter_ids < <("$caldera" run jitter.toml --dry-run --catalog c.db | grep -oE "^[0-9a-f]{16} " | tr -d " ")
+(( ${#jitter_ids[@]} == 2 )) || fail "the off-lattice study has ${#jitter_ids[@]} runs, not 2"
+/usr/bin/python3 "$source_dir/analysis/theta_jitter.py" c.db --jitter jitter.toml --lattice study.toml \
+  --figure jitter.png > jitter.md || fail "theta_jitter.py failed"
+[[ -s jitter.png ]] || fail "theta_jitter.py wrote no figure"
+angle() { "$caldera" query "id = '$1'" --columns "$2" --catalog c.db --format csv | tail -1 | cut -d, -f4; }
+for metric in theta theta_extent; do
+  base=$(angle "$id" "$metric")
+  a=$(angle "${jitter_ids[0]}" "$metric")
+  b=$(angle "${jitter_ids[1]}" "$metric")
+  want=$(awk -v l="$base" -v a="$a" -v b="$b" 'function abs(x) { return x < 0 ? -x : x }
+    BEGIN { printf "| 20 | 20 | %.1f | %.1f | %.1f | %.1f | %.1f |", l, a, b, (a + b) / 2, abs(a - b) }')
+  awk -v m="(\`$metric\`," -v w="$want" 'index($0, m) { on = 1; next } on && /^\| 20 \| 20 \|/ { found = ($0 == w); exit }
+    END { exit !found }' jitter.md || fail "theta_jitter.py's $metric row is not $want: $(cat jitter.md)"
+done
+awk -v a="$(angle "${jitter_ids[0]}" theta)" -v l="$(angle "$id" theta)" 'BEGIN { exit !(a != l) }' \
+  || fail "the off-lattice start gave the lattice's top-20 angle exactly"
+
+echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py and theta_jitter.py read run $id," \
   "theta_psi.py the half box $half_id"

@@ -116,6 +116,55 @@ TEST(TrapdoorScene, SideWallsRiseAboveTheSoilWhenAsked) {
   EXPECT_NEAR(top_right, 0.2 + 0.012 - 0.002, 1e-12);
 }
 
+TEST(TrapdoorScene, AJitteredStartIsBoundedMirroredAndFixedBySeed) {
+  TrapdoorGeometry g{.L = 0.6, .H = 0.2, .B = 0.2, .dx = 0.004, .h = 0.006, .rho = 1800.0};
+  const Scene lattice = build_trapdoor(g);
+  g.jitter = 0.1;
+  const Scene a = build_trapdoor(g), again = build_trapdoor(g);
+  g.jitter_seed = 2;
+  const Scene other = build_trapdoor(g);
+  const sph::Particles &p = a.particles, &q = lattice.particles;
+  ASSERT_EQ(p.size(), q.size());
+  const std::size_t columns = 150, rows = 50;
+  double largest = 0.0, moved_by_seed = 0.0, sum_u = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(p.x[i], again.particles.x[i]);
+    EXPECT_EQ(p.y[i], again.particles.y[i]);
+    if (!p.is_soil(i)) {  // the walls stay on the lattice
+      EXPECT_EQ(p.x[i], q.x[i]);
+      EXPECT_EQ(p.y[i], q.y[i]);
+      continue;
+    }
+    const double u = p.x[i] - q.x[i], v = p.y[i] - q.y[i];
+    EXPECT_LE(std::abs(u), 0.1 * g.dx);
+    EXPECT_LE(std::abs(v), 0.1 * g.dx);
+    largest = std::max({largest, std::abs(u), std::abs(v)});
+    sum_u += u;
+    moved_by_seed = std::max(moved_by_seed, std::abs(other.particles.x[i] - p.x[i]));
+    // The particle that started at the mirror site sits at the mirror position.
+    const std::size_t row = i / columns, col = i % columns, mirror = row * columns + (columns - 1 - col);
+    EXPECT_NEAR(p.x[mirror], g.L - p.x[i], 1e-14);
+    EXPECT_EQ(p.y[mirror], p.y[i]);
+  }
+  EXPECT_GT(largest, 0.09 * g.dx);  // the pattern uses its range
+  EXPECT_GT(moved_by_seed, 0.05 * g.dx);
+  EXPECT_EQ(p.n_soil, columns * rows);
+  EXPECT_NEAR(sum_u, 0.0, 1e-12);  // mirrored, so no net shift
+
+  // A half box is the full box's left half.
+  g.jitter_seed = 1;
+  g.half = true;
+  const Scene half = build_trapdoor(g);
+  ASSERT_EQ(half.particles.n_soil, columns / 2 * rows);
+  for (std::size_t k = 0; k < half.particles.n_soil; ++k) {
+    const std::size_t row = k / (columns / 2), col = k % (columns / 2);
+    EXPECT_EQ(half.particles.x[k], p.x[row * columns + col]);
+    EXPECT_EQ(half.particles.y[k], p.y[row * columns + col]);
+  }
+  g.jitter = 0.5;
+  EXPECT_THROW(build_trapdoor(g), std::invalid_argument);
+}
+
 TEST(TrapdoorScene, RefusesInconsistentGeometry) {
   EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.1, .dx = 0.005}), std::invalid_argument);
   EXPECT_THROW(build_trapdoor({.L = 0.1, .H = 0.05, .B = 0.025, .dx = 0.005}), std::invalid_argument);
