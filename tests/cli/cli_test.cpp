@@ -406,6 +406,32 @@ TEST_F(CliRunTest, MeasureReadsARunsResultsFileAndWritesNothing) {
   EXPECT_EQ(std::stod(cells[10]), theta_extent) << own.out;
   EXPECT_EQ(cells[14] + "," + cells[15] + "," + cells[16], "20,0.25,equivalent") << own.out;
 
+  // json rows carry the same three settings; table and markdown say them once, above the table.
+  const Outcome as_json = run({"measure", id, "--catalog", "c.db", "--format", "json"});
+  ASSERT_EQ(as_json.status, 0) << as_json.err;
+  const json rows = json::parse(as_json.out);
+  ASSERT_TRUE(rows.is_array() && !rows.empty()) << as_json.out;
+  for (const json& r : rows) {
+    EXPECT_EQ(r.value("theta_count", -1), 20) << r.dump();
+    EXPECT_EQ(r.value("extent_fraction", -1.0), 0.25) << r.dump();
+    EXPECT_EQ(r.value("strain", ""), "equivalent") << r.dump();
+  }
+  EXPECT_EQ(rows.back().value("theta_extent", 0.0), theta_extent) << as_json.out;
+  for (const std::string format : {"table", "markdown"}) {
+    const Outcome people = run({"measure", id, "--catalog", "c.db", "--format", format});
+    ASSERT_EQ(people.status, 0) << people.err;
+    std::istringstream people_lines(people.out);
+    std::string first, table_header;
+    std::getline(people_lines, first);
+    EXPECT_EQ(first, results.string() + ": theta_count 20, extent_fraction 0.25, strain equivalent")
+        << format << ":\n"
+        << people.out;
+    std::getline(people_lines, table_header);  // the blank line
+    std::getline(people_lines, table_header);
+    EXPECT_NE(table_header.find("theta_extent"), std::string::npos) << format << ":\n" << people.out;
+    EXPECT_EQ(table_header.find("theta_count"), std::string::npos) << format << ":\n" << people.out;
+  }
+
   // By file, with another threshold: fewer particles in the extent fit.
   const Outcome half = run({"measure", results.string(), "--extent-fraction", "0.5", "--format", "csv"});
   ASSERT_EQ(half.status, 0) << half.err;
