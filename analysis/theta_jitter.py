@@ -15,7 +15,9 @@ of psi0: on the lattice, from each seed, with the seeds' mean, from every seed a
 and the spreads' median, largest, and how many are wider than 3 degrees.
 With --figure, a PNG: theta against psi, each material's seeds as a bar from the smallest to the
 largest angle with its mean, the lattice run beside it. Needs Debian's python3-matplotlib (hence
-/usr/bin/python3) only for --figure.
+/usr/bin/python3) only for --figure. Refuses an off-lattice study with more than one
+scene.jitter, and a lattice run that differs from its material's off-lattice runs in more than
+where it started; says which materials lack a seed or a lattice run.
 """
 import argparse
 import math
@@ -26,7 +28,8 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs  # noqa: E402
 
-MEASURES = [("theta", "top-20 fit"), ("theta_extent", "25 % extent fit"), ("theta_velocity", "kinematic band")]
+MEASURES = [("theta", "top-20 fit"), ("theta_extent", "25 % extent fit"),
+            ("theta_velocity", "kinematic band")]
 TARGET = 3.0  # degrees: the theta-psi target's tolerance
 
 
@@ -35,20 +38,48 @@ def material(run):
     return float(p["material.phi0"]), float(p["material.psi0"])
 
 
+# What may differ between an off-lattice run and its lattice run: the start, the study's own
+# words, the thread count and the output.* keys (not part of the physics).
+ALLOWED = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
+
+
 def collect(db, jitter_study, lattice_study):
-    """({material: {seed: metrics}}, {material: metrics}, {scene.jitter values}), the lattice
-    ones for the off-lattice study's materials only; materials sorted associative first, then by
-    phi0 and psi0."""
-    seeds, jitter = {}, set()
-    for run in done_runs(db, jitter_study).values():
-        jitter.add(float(run["params"].get("scene.jitter", 0.0)))
-        seed = int(run["params"].get("scene.jitter_seed", 1))  # the default when a study leaves it
-        seeds.setdefault(material(run), {})[seed] = run["metrics"]
+    """({material: {seed: metrics}}, {material: metrics}, scene.jitter, seeds), the lattice runs
+    for the off-lattice study's materials only; materials sorted associative first, then by phi0
+    and psi0. Exits where the off-lattice study has more than one scene.jitter or two runs of
+    one material and seed, or where a lattice run differs from its material's off-lattice runs in
+    more than the start."""
+    seeds, jitter, params = {}, set(), {}
+    for rid, run in done_runs(db, jitter_study).items():
+        p = run["params"]
+        jitter.add(float(p.get("scene.jitter", 0.0)))
+        seed = int(p.get("scene.jitter_seed", 1))  # the default when a study leaves it
+        per = seeds.setdefault(material(run), {})
+        if seed in per:
+            sys.exit(f"{db}: {jitter_study} has two done runs of phi0, psi0 = {material(run)} "
+                     f"with seed {seed}")
+        per[seed] = run["metrics"]
+        params[material(run)] = p
     if not seeds:
         sys.exit(f"{db}: no run of study {jitter_study} is done")
-    lattice = {material(r): r["metrics"] for r in done_runs(db, lattice_study).values() if material(r) in seeds}
+    if len(jitter) != 1:
+        sys.exit(f"{db}: {jitter_study} starts its runs at more than one scene.jitter "
+                 f"({', '.join(f'{a:g}' for a in sorted(jitter))}); give one study a size")
+    lattice = {}
+    for rid, run in done_runs(db, lattice_study).items():
+        m = material(run)
+        if m not in seeds:
+            continue
+        a, b = run["params"], params[m]
+        differ = sorted(k for k in set(a) | set(b)
+                        if k not in ALLOWED and not k.startswith("output.") and a.get(k) != b.get(k))
+        if differ:
+            sys.exit(f"{db}: the {lattice_study} run {rid} differs from {jitter_study}'s runs of "
+                     f"phi0, psi0 = {m} in {', '.join(differ)}, not only in where it started")
+        lattice[m] = run["metrics"]
     order = sorted(seeds, key=lambda m: (m[0] != m[1], m[0], m[1]))
-    return {m: seeds[m] for m in order}, lattice, jitter
+    all_seeds = sorted({s for per in seeds.values() for s in per})
+    return {m: seeds[m] for m in order}, lattice, jitter.pop(), all_seeds
 
 
 def within(value, psi):
@@ -59,9 +90,16 @@ def cell(value):
     return "–" if value is None or math.isnan(value) else f"{value:.1f}"
 
 
-def report(seeds, lattice):
-    all_seeds = sorted({s for per in seeds.values() for s in per})
+def report(seeds, lattice, all_seeds):
     lines = []
+    missing = [f"{phi:g}, {psi:g} (seed {', '.join(str(k) for k in all_seeds if k not in per)})"
+               for (phi, psi), per in seeds.items() if len(per) < len(all_seeds)]
+    no_lattice = [f"{phi:g}, {psi:g}" for (phi, psi) in seeds if (phi, psi) not in lattice]
+    if missing:
+        lines += [f"Not done, so counted as misses, and left out of the means and spreads: φ0, ψ0 = "
+                  f"{'; '.join(missing)}.", ""]
+    if no_lattice:
+        lines += [f"No done lattice run for φ0, ψ0 = {'; '.join(no_lattice)}.", ""]
     for metric, label in MEASURES:
         lines += [f"**{label}** (`{metric}`, degrees)", ""]
         head = ["φ0", "ψ0", "lattice"] + [f"seed {s}" for s in all_seeds] + ["mean", "spread"]
@@ -90,17 +128,17 @@ def report(seeds, lattice):
         spread_text = (f" Median spread {statistics.median(spreads):.1f}°, largest {max(spreads):.1f}°; "
                        f"wider than {TARGET:g}° for {wide}." if spreads else "")
         lines += [f"Within {TARGET:g}° of ψ0, of {len(seeds)}: on the lattice {counts['lattice']}; "
-                  f"seeds {seed_counts}; the seeds' mean {counts['mean']}; every seed {counts['every seed']}; "
+                  f"seeds {seed_counts}; the seeds' mean {counts['mean']}; "
+                  f"every seed {counts['every seed']}; "
                   f"any seed {counts['any seed']}.{spread_text}", ""]
     return "\n".join(lines)
 
 
-def figure(seeds, lattice, jitter, out):
+def figure(seeds, lattice, jitter, all_seeds, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    title_jitter = " and ".join(f"{a:g}" for a in sorted(jitter))
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.4), sharey=True)
     series = [("associative, φ = ψ", lambda m: m[0] == m[1]), ("φ = 49°", lambda m: m[0] != m[1])]
     styles = [("theta", "o", "tab:red", -0.6), ("theta_extent", "s", "tab:blue", 0.0),
@@ -132,8 +170,8 @@ def figure(seeds, lattice, jitter, out):
     axes[0].set_ylabel("θ (°)")
     handles, labels = axes[1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
-    n = max(len(v) for v in seeds.values())
-    fig.suptitle(f"θ from {n} starts up to {title_jitter} dx off the lattice against the lattice start")
+    fig.suptitle(f"θ from {len(all_seeds)} starts up to {jitter:g} dx off the lattice "
+                 "against the lattice start")
     fig.tight_layout(rect=(0, 0.11, 1, 1))
     fig.savefig(out, dpi=120)
 
@@ -145,10 +183,10 @@ def main():
     ap.add_argument("--lattice", default="paper_theta_psi")
     ap.add_argument("--figure")
     a = ap.parse_args()
-    seeds, lattice, jitter = collect(a.catalog, a.jitter, a.lattice)
-    print(report(seeds, lattice))
+    seeds, lattice, jitter, all_seeds = collect(a.catalog, a.jitter, a.lattice)
+    print(report(seeds, lattice, all_seeds))
     if a.figure:
-        figure(seeds, lattice, jitter, a.figure)
+        figure(seeds, lattice, jitter, all_seeds, a.figure)
 
 
 if __name__ == "__main__":

@@ -66,7 +66,7 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
   const auto at = [&](long k) { return (static_cast<double>(k) + 0.5) * g.dx; };
   sph::Particles& p = s.particles;
   const long ns = g.half ? nx / 2 : nx;  // soil columns
-  if (g.jitter < 0.0 || g.jitter >= 0.5)
+  if (!(g.jitter >= 0.0 && g.jitter < 0.5))
     throw std::invalid_argument("build_trapdoor: jitter must be in [0, 0.5)");
   for (long j = 0; j < ny; ++j) {
     for (long i = 0; i < ns; ++i) {

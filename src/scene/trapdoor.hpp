@@ -30,10 +30,11 @@ struct TrapdoorGeometry {
 /// a wall instead of flowing under the fixed base.
 ///
 /// With `jitter` a > 0, each soil particle moves off its lattice site by (u, v) a dx, u and v in
-/// [-1, 1) drawn from a fixed hash of jitter_seed, of its row and of its column's distance from the centre
-/// line, u negated right of the centre line: the same box every time, mirror-symmetric about
-/// the centre line (a half box is the full box's left half), and a lattice with no preferred
-/// directions for a shear band to follow.
+/// [-1, 1) drawn from a fixed hash of jitter_seed, of its row and of its column's distance from
+/// the centre line, u negated right of the centre line: the same box every time, mirror-symmetric
+/// about the centre line (a half box is the full box's left half). It perturbs the start, to
+/// measure how much an answer owes to it; a shift under half a spacing keeps the lattice's
+/// directions on average.
 ///
 /// With `half`, only the soil left of the centre line x = L/2 is built (L/dx and B/dx must be
 /// even). The trapdoor is its left half and the `layers` columns right of the centre line below

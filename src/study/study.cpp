@@ -329,6 +329,14 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                        " s; a stiffer repulsion would make the explicit step unstable), got " + fv(k));
     }
   }
+  if (params.is_set("scene.jitter_seed") && params.integer("scene.jitter_seed") != 1 &&
+      params.real("scene.jitter") == 0.0) {
+    // The seed picks a pattern only for a start off the lattice; without one it would give the
+    // same box a new run id.
+    throw InputError(where("scene.jitter_seed") +
+                     ": scene.jitter_seed: expected scene.jitter > 0 (the seed picks the off-lattice "
+                     "pattern; on the lattice it changes nothing), got scene.jitter = 0");
+  }
   if (params.is_set("material.ell") && params.is_set("material.eta_c")) {
     throw InputError(where("material.ell") +
                      ": material.ell: expected either material.eta_c or material.ell "

@@ -163,8 +163,10 @@ for metric in theta theta_extent; do
   awk -v m="(\`$metric\`," -v w="$want" 'index($0, m) { on = 1; next } on && /^\| 20 \| 20 \|/ { found = ($0 == w); exit }
     END { exit !found }' jitter.md || fail "theta_jitter.py's $metric row is not $want: $(cat jitter.md)"
 done
-awk -v a="$(angle "${jitter_ids[0]}" theta)" -v l="$(angle "$id" theta)" 'BEGIN { exit !(a != l) }' \
-  || fail "the off-lattice start gave the lattice's top-20 angle exactly"
+# The start and the seed both reach the box: each run's angle is its own.
+awk -v a="$(angle "${jitter_ids[0]}" theta)" -v b="$(angle "${jitter_ids[1]}" theta)" -v l="$(angle "$id" theta)" \
+  'BEGIN { exit !(a != l && b != l && a != b) }' \
+  || fail "the lattice run and the two seeds do not give three top-20 angles"
 
 echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py and theta_jitter.py read run $id," \
   "theta_psi.py the half box $half_id"

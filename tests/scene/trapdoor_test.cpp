@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <set>
 #include <string>
 
 namespace caldera::scene {
@@ -126,7 +128,9 @@ TEST(TrapdoorScene, AJitteredStartIsBoundedMirroredAndFixedBySeed) {
   const sph::Particles &p = a.particles, &q = lattice.particles;
   ASSERT_EQ(p.size(), q.size());
   const std::size_t columns = 150, rows = 50;
-  double largest = 0.0, moved_by_seed = 0.0, sum_u = 0.0;
+  double largest = 0.0, moved_by_seed = 0.0;
+  std::set<double> shifts_x;
+  std::size_t same_shift = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     EXPECT_EQ(p.x[i], again.particles.x[i]);
     EXPECT_EQ(p.y[i], again.particles.y[i]);
@@ -139,7 +143,8 @@ TEST(TrapdoorScene, AJitteredStartIsBoundedMirroredAndFixedBySeed) {
     EXPECT_LE(std::abs(u), 0.1 * g.dx);
     EXPECT_LE(std::abs(v), 0.1 * g.dx);
     largest = std::max({largest, std::abs(u), std::abs(v)});
-    sum_u += u;
+    shifts_x.insert(u);
+    same_shift += u == v;
     moved_by_seed = std::max(moved_by_seed, std::abs(other.particles.x[i] - p.x[i]));
     // The particle that started at the mirror site sits at the mirror position.
     const std::size_t row = i / columns, col = i % columns, mirror = row * columns + (columns - 1 - col);
@@ -149,7 +154,9 @@ TEST(TrapdoorScene, AJitteredStartIsBoundedMirroredAndFixedBySeed) {
   EXPECT_GT(largest, 0.09 * g.dx);  // the pattern uses its range
   EXPECT_GT(moved_by_seed, 0.05 * g.dx);
   EXPECT_EQ(p.n_soil, columns * rows);
-  EXPECT_NEAR(sum_u, 0.0, 1e-12);  // mirrored, so no net shift
+  // Each particle draws its own shift (not one shift for the whole soil), x apart from y.
+  EXPECT_GT(shifts_x.size(), p.n_soil / 4) << "distinct x shifts";
+  EXPECT_LT(same_shift, p.n_soil / 100) << "particles shifted equally in x and y";
 
   // A half box is the full box's left half.
   g.jitter_seed = 1;
@@ -162,6 +169,8 @@ TEST(TrapdoorScene, AJitteredStartIsBoundedMirroredAndFixedBySeed) {
     EXPECT_EQ(half.particles.y[k], p.y[row * columns + col]);
   }
   g.jitter = 0.5;
+  EXPECT_THROW(build_trapdoor(g), std::invalid_argument);
+  g.jitter = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(build_trapdoor(g), std::invalid_argument);
 }
 

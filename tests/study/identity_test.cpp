@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/error.hpp"
 #include "study/study.hpp"
 
 namespace caldera {
@@ -72,6 +73,25 @@ TEST(RunIdentity, NamesCadenceAndThreadsDoNot) {
   EXPECT_EQ(id_of(kBase, {"output.snapshots=[0.01, 0.02]"}), id);
   EXPECT_EQ(id_of(kBase, {"output.guard_every=5"}), id);
   EXPECT_EQ(id_of(std::string("[study]\nname = \"other\"\ndescription = \"x\"\n") + kBase), id);
+}
+
+TEST(RunIdentity, AnOffLatticeStartCountsOnlyWhereItIsSet) {
+  const std::string id = id_of(kBase);  // the runs made before scene.jitter keep their ids
+  EXPECT_EQ(id_of(kBase, {"scene.jitter=0"}), id);
+  EXPECT_EQ(id_of(kBase, {"scene.jitter_seed=1"}), id);
+  const std::string off = id_of(kBase, {"scene.jitter=0.1"});
+  EXPECT_NE(off, id);
+  EXPECT_EQ(id_of(kBase, {"scene.jitter=0.1", "scene.jitter_seed=1"}), off);
+  EXPECT_NE(id_of(kBase, {"scene.jitter=0.1", "scene.jitter_seed=2"}), off);
+  EXPECT_NE(id_of(kBase, {"scene.jitter=0.02"}), off);
+  // A seed without a start off the lattice would be the same box under a new id.
+  try {
+    id_of(kBase, {"scene.jitter_seed=2"});
+    ADD_FAILURE() << "a seed without scene.jitter was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.jitter_seed: expected scene.jitter > 0"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(RunIdentity, CanonicalTextIsSortedAndTyped) {
