@@ -44,11 +44,11 @@ ALLOWED = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description
 
 
 def collect(db, jitter_study, lattice_study):
-    """({material: {seed: metrics}}, {material: metrics}, scene.jitter, seeds), the lattice runs
-    for the off-lattice study's materials only; materials sorted associative first, then by phi0
-    and psi0. Exits where the off-lattice study has more than one scene.jitter or two runs of
-    one material and seed, or where a lattice run differs from its material's off-lattice runs in
-    more than the start."""
+    """({material: {seed: metrics}}, {material: metrics}, scene.jitter, seeds, scene.dx), the
+    lattice runs for the off-lattice study's materials only; materials sorted associative first,
+    then by phi0 and psi0. Exits where the off-lattice study has more than one scene.jitter or two
+    runs of one material and seed, or where a lattice run differs from its material's off-lattice
+    runs in more than the start."""
     seeds, jitter, params = {}, set(), {}
     for rid, run in done_runs(db, jitter_study).items():
         p = run["params"]
@@ -79,7 +79,8 @@ def collect(db, jitter_study, lattice_study):
         lattice[m] = run["metrics"]
     order = sorted(seeds, key=lambda m: (m[0] != m[1], m[0], m[1]))
     all_seeds = sorted({s for per in seeds.values() for s in per})
-    return {m: seeds[m] for m in order}, lattice, jitter.pop(), all_seeds
+    dx = float(next(iter(params.values()))["scene.dx"])
+    return {m: seeds[m] for m in order}, lattice, jitter.pop(), all_seeds, dx
 
 
 def within(value, psi):
@@ -134,7 +135,7 @@ def report(seeds, lattice, all_seeds):
     return "\n".join(lines)
 
 
-def figure(seeds, lattice, jitter, all_seeds, out):
+def figure(seeds, lattice, jitter, all_seeds, dx, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -170,8 +171,8 @@ def figure(seeds, lattice, jitter, all_seeds, out):
     axes[0].set_ylabel("θ (°)")
     handles, labels = axes[1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(f"θ from {len(all_seeds)} starts up to {jitter:g} dx off the lattice "
-                 "against the lattice start")
+    fig.suptitle(f"θ from {len(all_seeds)} starts up to {jitter:g} dx off the lattice against the lattice "
+                 f"start (dx = {dx * 1000:g} mm)")
     fig.tight_layout(rect=(0, 0.11, 1, 1))
     fig.savefig(out, dpi=120)
 
@@ -183,10 +184,10 @@ def main():
     ap.add_argument("--lattice", default="paper_theta_psi")
     ap.add_argument("--figure")
     a = ap.parse_args()
-    seeds, lattice, jitter, all_seeds = collect(a.catalog, a.jitter, a.lattice)
+    seeds, lattice, jitter, all_seeds, dx = collect(a.catalog, a.jitter, a.lattice)
     print(report(seeds, lattice, all_seeds))
     if a.figure:
-        figure(seeds, lattice, jitter, all_seeds, a.figure)
+        figure(seeds, lattice, jitter, all_seeds, dx, a.figure)
 
 
 if __name__ == "__main__":
