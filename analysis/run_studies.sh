@@ -25,7 +25,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
       paper_theta_psi_e5 paper_theta_psi_e20 theta_psi_viscosity theta_psi_viscosity_dx2 dilatancy_cutoff \
       dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 paper_theta_psi_dx1_full \
-      theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2; do
+      theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2 speed_accuracy_cs_starts; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -71,6 +71,10 @@ done
   --figure docs/figures/theta_psi_jitter_small.png > analysis/results/theta_psi_jitter_small.md
 /usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_dx2 --lattice paper_theta_psi_dx2 \
   --figure docs/figures/theta_psi_jitter_dx2.png > analysis/results/theta_psi_jitter_dx2.md
+# The speed-accuracy chart's 4 mm run from off-lattice starts (README, "The speed-accuracy chart").
+/usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts --theta-at 1 \
+  > analysis/results/speed_accuracy_cs_starts.md
+/usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts > analysis/results/speed_accuracy_cs_starts_final.md
 /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
   theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
 /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt

@@ -3,8 +3,8 @@
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
 # figures in range and the extent region the fit itself took (caldera measure), and
 # theta_measures.py counts the run at every setting, run_health.py says how each of three runs
-# ended, theta_readings.py fits the run under each of its readings, and theta_jitter.py sets
-# the run beside the same run from two off-lattice starts. Fails on a script that
+# ended, theta_readings.py fits the run under each of its readings, and theta_jitter.py and
+# start_spread.py set the run beside the same run from off-lattice starts. Fails on a script that
 # no longer reads what the runs write.
 #
 #   tests/analysis/theta_scripts.sh CALDERA SOURCE_DIR
@@ -168,5 +168,21 @@ awk -v a="$(angle "${jitter_ids[0]}" theta)" -v b="$(angle "${jitter_ids[1]}" th
   'BEGIN { exit !(a != l && b != l && a != b) }' \
   || fail "the lattice run and the two seeds do not give three top-20 angles"
 
-echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py and theta_jitter.py read run $id," \
+# start_spread.py: the lattice run and one off-lattice start in one study (both cache hits of
+# the runs above); each row's angles and differences are the catalogue's.
+sed -e 's/^name = "analysis_smoke"/name = "analysis_smoke_starts"/' study.toml > starts.toml
+printf '\n[[sweep.zip]]\nscene.jitter = [0.0, 0.1]\nscene.jitter_seed = [1, 1]\n' >> starts.toml
+"$caldera" run starts.toml --dry-run --catalog c.db | grep -q "^2 runs of .*, 0 to execute$" \
+  || fail "the starts study's runs are not the runs above: $("$caldera" run starts.toml --dry-run --catalog c.db)"
+/usr/bin/python3 "$source_dir/analysis/start_spread.py" c.db starts.toml > starts.md || fail "start_spread.py failed"
+ext=$(angle "$id" theta_extent)
+top=$(angle "$id" theta)
+want=$(awk -v e="$ext" -v t="$top" -v id="$id" 'BEGIN { printf "| %s | 0 | – | %.2f | +0.00 | %.2f | +0.00 | 0.00 %% |", id, e, t }')
+grep -qF "$want" starts.md || fail "start_spread.py's lattice row does not begin $want: $(cat starts.md)"
+ja=$(angle "${jitter_ids[0]}" theta_extent)
+want=$(awk -v e="$ja" -v l="$ext" -v id="${jitter_ids[0]}" 'BEGIN { printf "| %s | 0.1 | 1 | %.2f | %+.2f |", id, e, e - l }')
+grep -qF "$want" starts.md || fail "start_spread.py's off-lattice row does not begin $want: $(cat starts.md)"
+grep -q "^Over the 1 off-lattice runs: " starts.md || fail "start_spread.py printed no spread: $(cat starts.md)"
+
+echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py, theta_jitter.py and start_spread.py read run $id," \
   "theta_psi.py the half box $half_id"
