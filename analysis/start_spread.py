@@ -12,9 +12,11 @@ with its start, both theta fits (`theta_extent`, `theta`) at the final displacem
 distance from the lattice run's, the RMS of its F/F0 curve's difference from the lattice run's
 (the speed-accuracy chart's measure, analysis/speed_accuracy.py: each curve over its own F0, this
 run's interpolated onto the lattice run's samples, over the displacements both reach) and its
-final F/F0; then each measure's spread over the off-lattice runs and the largest distance of
-one from the lattice run. Exits where the study has no done run on the lattice, or where two
-runs differ in more than the start. Needs Debian's python3-numpy (hence /usr/bin/python3).
+final F/F0; then, over the off-lattice runs, each theta fit's spread and largest distance from
+the lattice run's, the largest F/F0 RMS difference and the final F/F0's spread. Exits where the
+study has no done run on the lattice, where two runs differ in more than the start, where a run
+lacks a metric the table needs, or (with --theta-at) where snapshot N is not at the same delta
+in every run. Needs Debian's python3-numpy (hence /usr/bin/python3).
 """
 import argparse
 import math
@@ -56,8 +58,16 @@ def spread(rows, key):
 
 
 def largest(rows, key):
-    """The largest |value| of the rows' `key`."""
-    return max(abs(r[key]) for r in rows)
+    """The largest |value| of the rows' `key`, NaN left out."""
+    values = [abs(r[key]) for r in rows if not math.isnan(r[key])]
+    return max(values) if values else math.nan
+
+
+def metric(db, rid, run, name):
+    """The run's metric `name`; exits, naming it, where the run did not record it."""
+    if name not in run["metrics"]:
+        sys.exit(f"{db}: run {rid} recorded no metric {name}")
+    return run["metrics"][name]
 
 
 def main():
@@ -80,6 +90,11 @@ def main():
         if differ:
             sys.exit(f"{db}: run {rid} differs from the lattice run {lattice[0]} in "
                      f"{', '.join(differ)}, not only in where it started")
+        # output.snapshots is not part of a run's id: a run found in the catalogue may have
+        # taken its snapshots elsewhere.
+        if args.theta_at is not None and (metric(db, rid, run, prefix + "delta")
+                                          != metric(db, lattice[0], ref, prefix + "delta")):
+            sys.exit(f"{db}: run {rid}'s snapshot {args.theta_at} is not at the lattice run's displacement")
     at = "the final displacement" if args.theta_at is None else \
         f"δ = {ref['metrics'][prefix + 'delta'] * 100:.2f} cm (snapshot {args.theta_at})"
     print(f"**{study}**: each run against the lattice run {lattice[0]}; θ at {at}")
@@ -89,6 +104,8 @@ def main():
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     off = []
     for rid, run in sorted(runs.items(), key=lambda kv: start(kv[1])):
+        for name in ("F0", "Fy_final_ratio", prefix + "theta_extent", prefix + "theta"):
+            metric(db, rid, run, name)
         m = run["metrics"]
         row = {"extent": m[prefix + "theta_extent"], "top20": m[prefix + "theta"],
                "rms": rms_difference(run, ref), "final": m["Fy_final_ratio"]}
@@ -102,11 +119,14 @@ def main():
               f"{100 * row['rms']:.2f} % | {row['final']:.4f} |")
     print()
     if off:
-        print(f"Over the {len(off)} off-lattice runs: θ extent spreads {spread(off, 'extent'):.2f}° and "
+        runs_word = "run" if len(off) == 1 else "runs"
+        print(f"Over the {len(off)} off-lattice {runs_word}: θ extent spreads "
+              f"{spread(off, 'extent'):.2f}° and "
               f"lies at most {largest(off, 'd_extent'):.2f}° from the lattice run's; θ top-20 spreads "
               f"{spread(off, 'top20'):.2f}° and lies at most {largest(off, 'd_top20'):.2f}° from it; "
               f"the F/F0 curve differs from the lattice run's by at most {100 * largest(off, 'rms'):.2f} % "
               f"RMS; the final F/F0 spreads {spread(off, 'final'):.4f}.")
+
 
 if __name__ == "__main__":
     main()

@@ -174,15 +174,45 @@ sed -e 's/^name = "analysis_smoke"/name = "analysis_smoke_starts"/' study.toml >
 printf '\n[[sweep.zip]]\nscene.jitter = [0.0, 0.1]\nscene.jitter_seed = [1, 1]\n' >> starts.toml
 "$caldera" run starts.toml --dry-run --catalog c.db | grep -q "^2 runs of .*, 0 to execute$" \
   || fail "the starts study's runs are not the runs above: $("$caldera" run starts.toml --dry-run --catalog c.db)"
-/usr/bin/python3 "$source_dir/analysis/start_spread.py" c.db starts.toml > starts.md || fail "start_spread.py failed"
-ext=$(angle "$id" theta_extent)
-top=$(angle "$id" theta)
-want=$(awk -v e="$ext" -v t="$top" -v id="$id" 'BEGIN { printf "| %s | 0 | – | %.2f | +0.00 | %.2f | +0.00 | 0.00 %% |", id, e, t }')
-grep -qF "$want" starts.md || fail "start_spread.py's lattice row does not begin $want: $(cat starts.md)"
-ja=$(angle "${jitter_ids[0]}" theta_extent)
-want=$(awk -v e="$ja" -v l="$ext" -v id="${jitter_ids[0]}" 'BEGIN { printf "| %s | 0.1 | 1 | %.2f | %+.2f |", id, e, e - l }')
-grep -qF "$want" starts.md || fail "start_spread.py's off-lattice row does not begin $want: $(cat starts.md)"
-grep -q "^Over the 1 off-lattice runs: " starts.md || fail "start_spread.py printed no spread: $(cat starts.md)"
+# The F/F0 curves' RMS difference, computed here on its own from the catalogue's load curves:
+# each over its own F0, the off-lattice curve interpolated onto the lattice run's samples.
+rms=$(python3 - c.db "$id" "${jitter_ids[0]}" <<'PY'
+import math, sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+def curve(rid):
+    f0 = con.execute("SELECT value FROM metrics WHERE run_id = ? AND name = 'F0'", (rid,)).fetchone()[0]
+    return [(d, f / f0) for d, f in con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,))]
+ref, run = curve(sys.argv[2]), curve(sys.argv[3])
+def at(d):
+    for (d0, f0), (d1, f1) in zip(run, run[1:]):
+        if d0 <= d <= d1:
+            return f0 + (f1 - f0) * (d - d0) / (d1 - d0) if d1 > d0 else f0
+    return run[0][1] if d < run[0][0] else run[-1][1]
+reach = min(ref[-1][0], run[-1][0])
+diffs = [(at(d) - f) ** 2 for d, f in ref if d <= reach]
+print(f"{100 * math.sqrt(sum(diffs) / len(diffs)):.2f}")
+PY
+) || fail "could not compute the F/F0 difference"
+awk -v r="$rms" 'BEGIN { exit !(r > 0) }' || fail "the off-lattice run's F/F0 curve is the lattice run's ($rms %)"
+# At the end and at the snapshot (2 mm): every cell of both rows, and the summary's distances.
+for at in final 0; do
+  if [[ $at == final ]]; then prefix=""; args=(); else prefix="snapshot_0."; args=(--theta-at 0); fi
+  /usr/bin/python3 "$source_dir/analysis/start_spread.py" c.db starts.toml "${args[@]}" > starts.md \
+    || fail "start_spread.py ${args[*]} failed"
+  e=$(angle "$id" "${prefix}theta_extent"); t=$(angle "$id" "${prefix}theta"); f=$(angle "$id" Fy_final_ratio)
+  je=$(angle "${jitter_ids[0]}" "${prefix}theta_extent"); jt=$(angle "${jitter_ids[0]}" "${prefix}theta")
+  jf=$(angle "${jitter_ids[0]}" Fy_final_ratio)
+  want=$(awk -v e="$e" -v t="$t" -v f="$f" -v id="$id" \
+    'BEGIN { printf "| %s | 0 | – | %.2f | +0.00 | %.2f | +0.00 | 0.00 %% | %.4f |", id, e, t, f }')
+  grep -qxF "$want" starts.md || fail "start_spread.py's lattice row ($at) is not $want: $(cat starts.md)"
+  want=$(awk -v e="$je" -v t="$jt" -v f="$jf" -v le="$e" -v lt="$t" -v r="$rms" -v id="${jitter_ids[0]}" \
+    'BEGIN { printf "| %s | 0.1 | 1 | %.2f | %+.2f | %.2f | %+.2f | %s %% | %.4f |", id, e, e - le, t, t - lt, r, f }')
+  grep -qxF "$want" starts.md || fail "start_spread.py's off-lattice row ($at) is not $want: $(cat starts.md)"
+  want=$(awk -v je="$je" -v e="$je" -v le="$e" -v jt="$jt" -v lt="$t" -v r="$rms" 'function abs(x) { return x < 0 ? -x : x }
+    BEGIN { printf "lies at most %.2f° from the lattice run\x27s; θ top-20 spreads 0.00° and lies at most %.2f° from it; the F/F0 curve differs from the lattice run\x27s by at most %s %% RMS", abs(je - le), abs(jt - lt), r }')
+  grep -q "^Over the 1 off-lattice run: " starts.md && grep -qF "$want" starts.md \
+    || fail "start_spread.py's summary ($at) does not say: $want: $(cat starts.md)"
+done
 
 echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py, theta_jitter.py and start_spread.py read run $id," \
   "theta_psi.py the half box $half_id"
