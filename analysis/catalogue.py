@@ -54,3 +54,15 @@ def load_runs(db, ids):
 def done_runs(db, study):
     """The study's runs that are done, as load_runs gives them."""
     return {k: r for k, r in load_runs(db, study_ids(db, study)).items() if r["status"] == "done"}
+
+
+# What two runs of one configuration may differ in when only their start differs: where the
+# particles started, the study a run was first catalogued under, the thread count and the
+# output.* keys (none of them physics but the start).
+START_KEYS = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
+
+
+def differences_beyond_start(a, b):
+    """The parameters, sorted, in which two runs' parameter dicts differ other than the start."""
+    return sorted(k for k in set(a) | set(b)
+                  if k not in START_KEYS and not k.startswith("output.") and a.get(k) != b.get(k))

@@ -26,11 +26,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
-
-# What the runs may differ in: the start, and what is not physics (the study a run was first
-# catalogued under, threads, output).
-ALLOWED = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
+from catalogue import differences_beyond_start, done_runs  # noqa: E402
 
 
 def start(run):
@@ -85,8 +81,7 @@ def main():
     ref = runs[lattice[0]]
     for rid, run in runs.items():
         a, b = run["params"], ref["params"]
-        differ = sorted(k for k in set(a) | set(b)
-                        if k not in ALLOWED and not k.startswith("output.") and a.get(k) != b.get(k))
+        differ = differences_beyond_start(a, b)
         if differ:
             sys.exit(f"{db}: run {rid} differs from the lattice run {lattice[0]} in "
                      f"{', '.join(differ)}, not only in where it started")

@@ -26,7 +26,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import differences_beyond_start, done_runs  # noqa: E402
 
 MEASURES = [("theta", "top-20 fit"), ("theta_extent", "25 % extent fit"),
             ("theta_velocity", "kinematic band")]
@@ -36,11 +36,6 @@ TARGET = 3.0  # degrees: the theta-psi target's tolerance
 def material(run):
     p = run["params"]
     return float(p["material.phi0"]), float(p["material.psi0"])
-
-
-# What may differ between an off-lattice run and its lattice run: the start, the study's own
-# words, the thread count and the output.* keys (not part of the physics).
-ALLOWED = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
 
 
 def collect(db, jitter_study, lattice_study):
@@ -71,8 +66,7 @@ def collect(db, jitter_study, lattice_study):
         if m not in seeds:
             continue
         a, b = run["params"], params[m]
-        differ = sorted(k for k in set(a) | set(b)
-                        if k not in ALLOWED and not k.startswith("output.") and a.get(k) != b.get(k))
+        differ = differences_beyond_start(a, b)
         if differ:
             sys.exit(f"{db}: the {lattice_study} run {rid} differs from {jitter_study}'s runs of "
                      f"phi0, psi0 = {m} in {', '.join(differ)}, not only in where it started")
