@@ -523,18 +523,28 @@ int show_command(const std::string& catalog, const std::string& id) {
                   format_number(m.vs_finest).c_str(), format_number(m.finest_error).c_str());
     };
     line("F/F0 curve (RMS over delta)", e->load);
-    for (const auto& [name, m] : e->thetas) line(name + " (degrees)", m);
+    for (const caldera::DxEstimate::Metric& m : e->metrics)
+      line(m.name + (m.unit.empty() ? "" : " (" + m.unit + ")"), m.estimate);
   }
   return 0;
 }
 
 /// `caldera estimate [EXPR]`: each selected done run's dx error estimate (study/estimate.hpp),
-/// for the F/F0 curve and the theta metrics named in `thetas`.
-int estimate_command(const std::string& catalog, const std::string& expr, const std::string& thetas,
+/// for the F/F0 curve and the metrics named in `metrics`. A name that no catalogued run has as
+/// a metric is refused: its column would be empty for a misspelling.
+int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
                      const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   caldera::cli::sync_quietly(c);
-  const std::vector<std::string> names = split_list(thetas);
+  const std::vector<std::string> names = split_list(metrics);
+  if (const std::vector<std::string> unknown = caldera::unknown_metrics(c, names); !unknown.empty()) {
+    std::string list;
+    for (const std::string& n : unknown) list += (list.empty() ? "'" : ", '") + n + "'";
+    throw caldera::InputError(
+        catalog + ": estimate --metrics: no run has a metric " + list +
+        "; expected metric names as `caldera show RUN` lists them (theta, theta_extent, "
+        "theta_velocity, snapshot_1.theta, Fy_final_ratio, ...)");
+  }
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, declared_keys());
   const caldera::SeriesIndex index(c, "scene.dx");
   caldera::catalog::Table t;
@@ -548,7 +558,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
     const std::string id = std::get<std::string>(row[0]);
     if (std::get<std::string>(row[2]) != "done") continue;
     std::vector<caldera::catalog::Value> out = {id, row[1], row[3]};
-    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, index, id);
+    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, index, id, names);
     if (!e) {
       out.emplace_back(std::string("none"));
       out.resize(t.header.size());
@@ -560,8 +570,8 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
     out.insert(out.end(), {dxs, e->series[e->partner].dx, number(e->load.error()), number(e->load.vs_finest)});
     for (const std::string& n : names) {
       caldera::catalog::Value v;
-      for (const auto& [name, m] : e->thetas)
-        if (name == n) v = number(m.error());
+      for (const caldera::DxEstimate::Metric& m : e->metrics)
+        if (m.name == n) v = number(m.estimate.error());
       out.push_back(v);
     }
     t.rows.push_back(std::move(out));
@@ -753,11 +763,12 @@ int main(int argc, char** argv) {
 
   CLI::App* estimate = app.add_subcommand(
       "estimate", "Each done run's dx error estimate, from the runs the same but for scene.dx");
-  std::string estimate_expr, estimate_format = "table", estimate_thetas = "theta,theta_extent";
+  std::string estimate_expr, estimate_format = "table", estimate_metrics = "theta,theta_extent";
   estimate->add_option("expr", estimate_expr, "Which runs, as for query (empty: every done run)");
-  estimate->add_option("--thetas", estimate_thetas,
-                       "The theta metrics to estimate besides F/F0 (comma-separated; default theta,theta_extent; "
-                       "e.g. snapshot_1.theta)");
+  estimate->add_option(
+      "--metrics,--thetas", estimate_metrics,
+      "The metrics to estimate besides the F/F0 curve (comma-separated; default theta,theta_extent; "
+      "e.g. snapshot_1.theta, theta_velocity, Fy_final_ratio), each in its own unit");
   estimate->add_option("--format", estimate_format, "table, csv, json or markdown")
       ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
   estimate->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
@@ -858,7 +869,7 @@ int main(int argc, char** argv) {
       }
       return measure_command(catalog_path, measure_run, settings, measure_format);
     }
-    if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_thetas, estimate_format);
+    if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_metrics, estimate_format);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
       caldera::catalog::Catalog c = open_catalog(catalog_path);

@@ -30,7 +30,10 @@ double metric_or_nan(catalog::Catalog& c, const std::string& id, const std::stri
   return q.step() && !q.is_null(0) ? q.real(0) : kNaN;
 }
 
-SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx) {
+/// A run's load curve, and its metrics named in `names` (every metric in degrees when `names`
+/// is empty), with their units in `units`.
+SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
+                          const std::vector<std::string>& names, std::map<std::string, std::string>& units) {
   SeriesRun r;
   r.id = id;
   r.dx = dx;
@@ -42,10 +45,17 @@ SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx)
     r.load.push_back(q.real(1) / f0);
   }
   catalog::Statement m = c.db().prepare(
-      "SELECT name, value FROM metrics WHERE run_id = ?1 AND value IS NOT NULL AND (name = 'theta' OR "
-      "name = 'theta_extent' OR name LIKE '%.theta' OR name LIKE '%.theta_extent') ORDER BY name");
+      "SELECT name, value, unit FROM metrics WHERE run_id = ?1 AND value IS NOT NULL ORDER BY name");
   m.bind(1, id);
-  while (m.step()) r.thetas.emplace_back(m.text(0), m.real(1));
+  while (m.step()) {
+    const std::string name = m.text(0);
+    const std::string unit = m.text(2);
+    const bool wanted =
+        names.empty() ? unit == "degrees" : std::find(names.begin(), names.end(), name) != names.end();
+    if (!wanted) continue;
+    r.metrics.emplace_back(name, m.real(1));
+    units.emplace(name, unit);
+  }
   return r;
 }
 
@@ -137,18 +147,33 @@ std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, 
   return SeriesIndex(c, key).companions(id);
 }
 
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const std::string& id) {
-  return estimate_dx(c, SeriesIndex(c, "scene.dx"), id);
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const std::string& id,
+                                      const std::vector<std::string>& names) {
+  return estimate_dx(c, SeriesIndex(c, "scene.dx"), id, names);
 }
 
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& index, const std::string& id) {
+std::vector<std::string> unknown_metrics(catalog::Catalog& c, const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  catalog::Statement q = c.db().prepare("SELECT 1 FROM metrics WHERE name = ?1 LIMIT 1");
+  for (const std::string& name : names) {
+    q.reset();
+    q.bind(1, name);
+    if (!q.step()) out.push_back(name);
+  }
+  return out;
+}
+
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& index, const std::string& id,
+                                      const std::vector<std::string>& names) {
   const std::vector<std::string> others = index.companions(id);  // empty unless the run is done
   if (others.empty()) return std::nullopt;
   DxEstimate e;
   e.id = id;
   e.dx = index.value(id);
-  e.series.push_back(load_series_run(c, id, e.dx));
-  for (const std::string& other : others) e.series.push_back(load_series_run(c, other, index.value(other)));
+  std::map<std::string, std::string> units;
+  e.series.push_back(load_series_run(c, id, e.dx, names, units));
+  for (const std::string& other : others)
+    e.series.push_back(load_series_run(c, other, index.value(other), names, units));
   // Finest first, then by id. No companion shares this run's dx, so only other runs can share
   // one; the first by id of those stays.
   std::sort(e.series.begin(), e.series.end(), [](const SeriesRun& a, const SeriesRun& b) {
@@ -172,15 +197,17 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
   const SeriesRun& run = e.series[self];
   e.load.vs_finest = self == 0 ? 0.0 : curve_difference(e.series[0], run);
   e.load.finest_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
-  const auto theta_of = [](const SeriesRun& r, const std::string& name) -> std::optional<double> {
-    for (const auto& [n, v] : r.thetas)
+  const auto metric_of = [](const SeriesRun& r, const std::string& name) -> std::optional<double> {
+    for (const auto& [n, v] : r.metrics)
       if (n == name) return v;
     return std::nullopt;
   };
-  for (const auto& [name, value] : run.thetas) {
-    const std::optional<double> first = theta_of(e.series[0], name), partner = theta_of(e.series[e.partner], name);
+  for (const auto& [name, value] : run.metrics) {
+    const std::optional<double> first = metric_of(e.series[0], name),
+                                partner = metric_of(e.series[e.partner], name);
     if (!first || !partner) continue;
-    e.thetas.push_back({name, {std::abs(value - *first), std::abs(*first - *partner) * factor}});
+    e.metrics.push_back(
+        {name, units.at(name), {std::abs(value - *first), std::abs(*first - *partner) * factor}});
   }
   return e;
 }

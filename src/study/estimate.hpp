@@ -5,7 +5,8 @@
 //
 //   e_k = |X_k - X_1| + |X_1 - X_p| / (dx_p / dx_1 - 1)
 //
-// for a measure X (the F/F0 curve, as an RMS over delta, or a theta): its measured difference
+// for a measure X (the F/F0 curve, as an RMS over delta, or a scalar metric such as a theta):
+// its measured difference
 // from the series' finest run 1, plus that run's own error by Richardson's extrapolation with
 // order 1 against a partner p, the run whose dx is nearest to twice the finest's.
 //
@@ -32,8 +33,8 @@ struct SeriesRun {
   std::string id;
   double dx = 0.0;
   std::vector<double> delta, load;  ///< the load curve, load = F_y / F0
-  /// The run's theta metrics: theta, theta_extent and their snapshot_k. forms.
-  std::vector<std::pair<std::string, double>> thetas;
+  /// The run's metrics that the estimate measures (estimate_dx's `names`), by name.
+  std::vector<std::pair<std::string, double>> metrics;
 };
 
 /// The estimate for one measure of one run.
@@ -55,8 +56,13 @@ struct DxEstimate {
   std::vector<SeriesRun> series;  ///< done runs, finest first, this run among them
   std::size_t partner = 1;        ///< the series' index of the finest run's partner
   MeasureEstimate load;           ///< the F/F0 curve (RMS over delta)
-  /// Each theta metric of the run that the finest run and the partner have too, in degrees.
-  std::vector<std::pair<std::string, MeasureEstimate>> thetas;
+  /// A metric's estimate, in the metric's unit.
+  struct Metric {
+    std::string name, unit;
+    MeasureEstimate estimate;
+  };
+  /// Each measured metric of the run that the finest run and the partner have too, by name.
+  std::vector<Metric> metrics;
 };
 
 /// The catalogue's done runs grouped by their physics parameters but one key, read in one pass
@@ -85,8 +91,16 @@ class SeriesIndex {
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
 /// The estimate for a done run, or nothing when the run is not done or has no companion in
-/// scene.dx. Of other runs at one dx (catalogued by different builds) the first by id counts. The second form takes an index of scene.dx built once.
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id);
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index, const std::string& id);
+/// scene.dx. Of other runs at one dx (catalogued by different builds) the first by id counts.
+/// Besides the F/F0 curve it measures the metrics named in `names`, or, with `names` empty,
+/// every metric in degrees (the thetas and their snapshot_k. forms). The second form takes an
+/// index of scene.dx built once.
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id,
+                                      const std::vector<std::string>& names = {});
+std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index,
+                                      const std::string& id, const std::vector<std::string>& names = {});
+
+/// The names in `names` that no run of the catalogue has as a metric, in their order.
+std::vector<std::string> unknown_metrics(catalog::Catalog& catalog, const std::vector<std::string>& names);
 
 }  // namespace caldera

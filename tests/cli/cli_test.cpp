@@ -638,6 +638,17 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   // theta: the finest's error is its difference to the partner, the coarser run's twice that.
   const double t = std::stod(fine[7]);
   EXPECT_NEAR(std::stod(coarse[7]), 2.0 * t, 2e-3 * std::max(t, 1e-3));
+  // Any metric by name, in its own unit; a name no run has is refused, naming it.
+  const Outcome named =
+      run({"estimate", "study = lowering", "--metrics", "Fy_final_ratio", "--format", "csv"});
+  ASSERT_EQ(named.status, 0) << named.err;
+  EXPECT_EQ(named.out.substr(0, named.out.find('\n')),
+            "id,study,dx,series_dx,partner_dx,F_error,F_vs_finest,Fy_final_ratio_error");
+  const Outcome bad = run({"estimate", "study = lowering", "--thetas", "theta,theta_extnt"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.out, "");
+  EXPECT_NE(bad.err.find("estimate --metrics: no run has a metric 'theta_extnt'"), std::string::npos)
+      << bad.err;
   const Outcome s = run({"show", fine[0]});
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("dx error estimate"), std::string::npos) << s.out;

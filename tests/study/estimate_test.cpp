@@ -43,7 +43,8 @@ class SeriesCatalog : public ::testing::Test {
 
   /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (its numerics.threads, not physics, differs
   /// from run to run and must not split a series) (an error of order 1.5 whose difference
-  /// to another run is exact in closed form), and theta = 30 + 100 dx (an error of order 1).
+  /// to another run is exact in closed form), theta = 30 + 100 dx (an error of order 1) and
+  /// Fy_final_ratio = 0.5 + 10 dx (a metric without a unit).
   void add(catalog::Catalog& c, const std::string& id, const std::string& study, double dx, double e, bool done,
            const std::string& integrator = "") {
     std::vector<catalog::ParameterRow> params = {{"scene.dx", dx, "real"},
@@ -66,7 +67,11 @@ class SeriesCatalog : public ::testing::Test {
       r.fy = 100.0 * (1.0 + 2.0 * std::pow(dx, 1.5) * (r.delta / 0.02));
       curve.push_back(r);
     }
-    c.finish(id, "", {{"F0", 100.0, "N/m"}, {"theta", 30.0 + 100.0 * dx, "degrees"}, {"snapshot_1.theta", 20.0, "degrees"}},
+    c.finish(id, "",
+             {{"F0", 100.0, "N/m"},
+              {"theta", 30.0 + 100.0 * dx, "degrees"},
+              {"snapshot_1.theta", 20.0, "degrees"},
+              {"Fy_final_ratio", 0.5 + 10.0 * dx, ""}},
              curve);
   }
 
@@ -107,19 +112,19 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_GT(e->load.error(), truth);
   EXPECT_LT(e->load.error(), 2.0 * truth);
   // theta = 30 + 100 dx, order 1: the estimate is exact, 100 dx.
-  ASSERT_EQ(e->thetas.size(), 2u);
-  EXPECT_EQ(e->thetas[0].first, "snapshot_1.theta");
-  EXPECT_EQ(e->thetas[0].second.error(), 0.0);  // the same at every dx
-  EXPECT_EQ(e->thetas[1].first, "theta");
-  EXPECT_NEAR(e->thetas[1].second.vs_finest, 0.2, 1e-12);
-  EXPECT_NEAR(e->thetas[1].second.error(), 0.4, 1e-12);
+  ASSERT_EQ(e->metrics.size(), 2u);
+  EXPECT_EQ(e->metrics[0].name, "snapshot_1.theta");
+  EXPECT_EQ(e->metrics[0].estimate.error(), 0.0);  // the same at every dx
+  EXPECT_EQ(e->metrics[1].name, "theta");
+  EXPECT_NEAR(e->metrics[1].estimate.vs_finest, 0.2, 1e-12);
+  EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
   const std::optional<DxEstimate> coarse = estimate_dx(c, "c8");
   ASSERT_TRUE(coarse.has_value());
-  EXPECT_NEAR(coarse->thetas[1].second.error(), 0.8, 1e-12);
+  EXPECT_NEAR(coarse->metrics[1].estimate.error(), 0.8, 1e-12);
   const std::optional<DxEstimate> fine = estimate_dx(c, "b2");
   ASSERT_TRUE(fine.has_value());
-  EXPECT_EQ(fine->thetas[1].second.vs_finest, 0.0);
-  EXPECT_NEAR(fine->thetas[1].second.error(), 0.2, 1e-12);
+  EXPECT_EQ(fine->metrics[1].estimate.vs_finest, 0.0);
+  EXPECT_NEAR(fine->metrics[1].estimate.error(), 0.2, 1e-12);
 
   EXPECT_FALSE(estimate_dx(c, "e4").has_value());  // no companion
   EXPECT_FALSE(estimate_dx(c, "d1").has_value());  // not done
@@ -141,6 +146,29 @@ TEST_F(SeriesCatalog, AParameterARunLacksIsTakenAtItsDefaultBothWays) {
   EXPECT_EQ(companions(c, "c8", "scene.dx"), std::vector<std::string>{});
 }
 
+TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFound) {
+  catalog::Catalog c(path_);
+  add(c, "a4", "s", 0.004, 5e6, true);
+  add(c, "b2", "s", 0.002, 5e6, true);
+  // By default the angles only: Fy_final_ratio is left out.
+  const std::optional<DxEstimate> angles = estimate_dx(c, "a4");
+  ASSERT_TRUE(angles.has_value());
+  ASSERT_EQ(angles->metrics.size(), 2u);
+  EXPECT_EQ(angles->metrics[1].unit, "degrees");
+  // Named: those and no others, whatever their unit; a name the runs lack gives nothing.
+  const std::optional<DxEstimate> e = estimate_dx(c, "a4", {"Fy_final_ratio", "theta", "no_such_metric"});
+  ASSERT_TRUE(e.has_value());
+  ASSERT_EQ(e->metrics.size(), 2u);
+  EXPECT_EQ(e->metrics[0].name, "Fy_final_ratio");
+  EXPECT_EQ(e->metrics[0].unit, "");
+  EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.02, 1e-12);  // 10 (4 - 2) mm
+  EXPECT_NEAR(e->metrics[0].estimate.error(), 0.04, 1e-12);
+  EXPECT_EQ(e->metrics[1].name, "theta");
+  EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
+  EXPECT_EQ(unknown_metrics(c, {"theta", "no_such_metric", "Fy_final_ratio", "thetaa"}),
+            (std::vector<std::string>{"no_such_metric", "thetaa"}));
+}
+
 TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
   catalog::Catalog c(path_);
   for (const double dx : {0.002, 0.0025, 0.005, 0.01}) add(c, "r" + std::to_string(dx), "s", dx, 5e6, true);
@@ -149,7 +177,7 @@ TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
   ASSERT_EQ(e->series.size(), 4u);
   EXPECT_EQ(e->series[e->partner].dx, 0.005);  // 2.5 times against 1.25 and 5 times
   // theta's error of order 1 still comes out exact: 100 dx.
-  EXPECT_NEAR(e->thetas[1].second.error(), 0.25, 1e-12);
+  EXPECT_NEAR(e->metrics[1].estimate.error(), 0.25, 1e-12);
 }
 
 }  // namespace
