@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "study/runner.hpp"
+#include "support/small_box.hpp"
 
 namespace caldera {
 namespace {
@@ -22,13 +23,7 @@ Study short_study() {
   s.name = "short";
   s.path = "(test)";
   const ParamOrigin o{"test", 0};
-  s.params.set("scene.L", 0.1, o);
-  s.params.set("scene.H", 0.05, o);
-  s.params.set("scene.B", 0.04, o);
-  s.params.set("scene.dx", 0.005, o);
-  s.params.set("material.model", std::string("drucker-prager"), o);
-  s.params.set("material.E", 1e6, o);
-  s.params.set("stages.lowering.speed", 0.02, o);
+  testing::set_small_box(s.params);
   s.params.set("stages.lowering.delta_max", 0.001, o);
   s.params.set("output.snapshots", RealList{0.0005}, o);
   return s;

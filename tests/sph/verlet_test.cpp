@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "study/runner.hpp"
+#include "support/small_box.hpp"
 
 namespace caldera {
 namespace {
@@ -16,13 +17,7 @@ namespace {
 ParamSet tiny_trapdoor(double skin) {
   ParamSet p;
   const ParamOrigin o{"test", 0};
-  p.set("scene.L", 0.1, o);
-  p.set("scene.H", 0.05, o);
-  p.set("scene.B", 0.04, o);
-  p.set("scene.dx", 0.005, o);
-  p.set("material.model", std::string("drucker-prager"), o);
-  p.set("material.E", 1e6, o);
-  p.set("stages.lowering.speed", 0.02, o);
+  testing::set_small_box(p);
   p.set("stages.lowering.delta_max", 0.001, o);
   p.set("numerics.skin", skin, o);
   p.set("numerics.threads", std::int64_t{1}, o);

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "stage/geostatic.hpp"
 #include "study/runner.hpp"
+#include "support/small_box.hpp"
 
 namespace caldera {
 namespace {
@@ -19,13 +20,7 @@ namespace {
 ParamSet small_box() {
   ParamSet p;
   const ParamOrigin o{"test", 0};
-  p.set("scene.L", 0.1, o);
-  p.set("scene.H", 0.05, o);
-  p.set("scene.B", 0.04, o);
-  p.set("scene.dx", 0.005, o);
-  p.set("material.model", std::string("drucker-prager"), o);
-  p.set("material.E", 1e6, o);
-  p.set("stages.lowering.speed", 0.02, o);
+  testing::set_small_box(p);
   p.set("stages.lowering.delta_max", 0.002, o);
   p.set("stages.lowering.ramp", 0.0003, o);
   p.set("stages.lowering.record_every", 0.0001, o);

@@ -12,6 +12,7 @@
 #include "io/files.hpp"
 #include "study/runner.hpp"
 #include "support/h5_datasets.hpp"
+#include "support/small_box.hpp"
 
 namespace caldera {
 namespace {
@@ -24,17 +25,11 @@ Study tiny_study(int threads = 1, const std::string& integrator = "paper") {
   s.name = "tiny";
   s.path = "(test)";
   const ParamOrigin o{"test", 0};
-  s.params.set("scene.L", 0.1, o);
-  s.params.set("scene.H", 0.05, o);
-  s.params.set("scene.B", 0.04, o);
-  s.params.set("scene.dx", 0.005, o);
-  s.params.set("material.model", std::string("drucker-prager"), o);
-  s.params.set("material.E", 1e6, o);
+  testing::set_small_box(s.params);
   s.params.set("material.phi0", 40.0, o);
   s.params.set("material.psi0", 10.0, o);
   s.params.set("material.softening", true, o);
   s.params.set("material.phir", 30.0, o);
-  s.params.set("stages.lowering.speed", 0.02, o);
   s.params.set("stages.lowering.delta_max", 0.0015, o);
   s.params.set("output.snapshots", RealList{0.0005, 0.001}, o);
   s.params.set("output.checkpoint_steps", std::int64_t{150}, o);
