@@ -79,17 +79,20 @@ void time_steps(benchmark::State& state, caldera::sph::Simulation& sim) {
   state.counters["peak_bytes_per_particle"] = peak_rss_bytes() / n;
 }
 
-/// Arguments: threads, and 1 to compute each pair's kernel factor once for both particles
-/// (numerics.factors = "pairs") or 0 to compute it in each particle's row (the default).
-void BM_ElasticBoxStep(benchmark::State& state) {
+/// An elastic box L x H at spacing dx in its lithostatic state, on state.range(0) threads with
+/// the kernel factors per pair when state.range(1) is 1: `warmup` steps, then the timed ones.
+void time_elastic_box(benchmark::State& state, double L, double H, double dx, int warmup) {
   const int threads = static_cast<int>(state.range(0));
-  const caldera::ParamSet params = elastic_box(0.8, 0.2, 0.004, threads);
-  caldera::Assembled a = caldera::assemble(params);
+  caldera::Assembled a = caldera::assemble(elastic_box(L, H, dx, threads));
   a.sim->numerics().pair_factors = state.range(1) != 0;
-  caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 0.2, 0.3 / 0.7);
-  for (int k = 0; k < 20; ++k) a.sim->step();
+  caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, H, 0.3 / 0.7);
+  for (int k = 0; k < warmup; ++k) a.sim->step();
   time_steps(state, *a.sim);
 }
+
+/// Arguments: threads, and 1 to compute each pair's kernel factor once for both particles
+/// (numerics.factors = "pairs") or 0 to compute it in each particle's row (the default).
+void BM_ElasticBoxStep(benchmark::State& state) { time_elastic_box(state, 0.8, 0.2, 0.004, 20); }
 BENCHMARK(BM_ElasticBoxStep)
     ->Args({1, 0})
     ->Args({1, 1})
@@ -226,15 +229,7 @@ BENCHMARK(BM_CriticalStateLoweringSymplectic)
 
 /// Arguments: threads, and the kernel factors per row (0) or per pair (1), as above; one per
 /// invocation, since the peak is the process's.
-void BM_MillionParticles(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(0));
-  const caldera::ParamSet params = elastic_box(4.0, 1.0, 0.002, threads);
-  caldera::Assembled a = caldera::assemble(params);
-  a.sim->numerics().pair_factors = state.range(1) != 0;
-  caldera::stage::set_lithostatic_stress(a.sim->particles(), 1800.0, 9.81, 1.0, 0.3 / 0.7);
-  a.sim->step();
-  time_steps(state, *a.sim);
-}
+void BM_MillionParticles(benchmark::State& state) { time_elastic_box(state, 4.0, 1.0, 0.002, 1); }
 BENCHMARK(BM_MillionParticles)
     ->Args({2, 0})
     ->Args({2, 1})
