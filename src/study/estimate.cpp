@@ -30,8 +30,16 @@ double metric_or_nan(catalog::Catalog& c, const std::string& id, const std::stri
   return q.step() && !q.is_null(0) ? q.real(0) : kNaN;
 }
 
-/// A run's load curve, and its metrics named in `names` (every metric in degrees when `names`
-/// is empty), with their units in `units`.
+/// Whether a metric is one of the angles estimated by default: theta, theta_extent,
+/// theta_velocity and their snapshot_k. forms.
+bool default_measure(const std::string& name) {
+  const std::size_t dot = name.rfind('.');
+  const std::string base = dot == std::string::npos ? name : name.substr(dot + 1);
+  return base == "theta" || base == "theta_extent" || base == "theta_velocity";
+}
+
+/// A run's load curve, and its metrics named in `names` (the default angles when `names` is
+/// empty), with their units in `units`.
 SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
                           const std::vector<std::string>& names, std::map<std::string, std::string>& units) {
   SeriesRun r;
@@ -51,7 +59,7 @@ SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
     const std::string name = m.text(0);
     const std::string unit = m.text(2);
     const bool wanted =
-        names.empty() ? unit == "degrees" : std::find(names.begin(), names.end(), name) != names.end();
+        names.empty() ? default_measure(name) : std::find(names.begin(), names.end(), name) != names.end();
     if (!wanted) continue;
     r.metrics.emplace_back(name, m.real(1));
     units.emplace(name, unit);

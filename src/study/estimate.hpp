@@ -6,9 +6,9 @@
 //   e_k = |X_k - X_1| + |X_1 - X_p| / (dx_p / dx_1 - 1)
 //
 // for a measure X (the F/F0 curve, as an RMS over delta, or a scalar metric such as a theta):
-// its measured difference
-// from the series' finest run 1, plus that run's own error by Richardson's extrapolation with
-// order 1 against a partner p, the run whose dx is nearest to twice the finest's.
+// its measured difference from the series' finest run 1, plus that run's own error by
+// Richardson's extrapolation with order 1 against a partner p, the run whose dx is nearest to
+// twice the finest's.
 //
 // Why order 1 and not the order the runs would give: in the speed-accuracy charts the F/F0
 // curves of two neighbouring resolutions differ by about 1 % however close they are (2 against
@@ -93,7 +93,7 @@ std::vector<std::string> companions(catalog::Catalog& catalog, const std::string
 /// The estimate for a done run, or nothing when the run is not done or has no companion in
 /// scene.dx. Of other runs at one dx (catalogued by different builds) the first by id counts.
 /// Besides the F/F0 curve it measures the metrics named in `names`, or, with `names` empty,
-/// every metric in degrees (the thetas and their snapshot_k. forms). The second form takes an
+/// theta, theta_extent, theta_velocity and their snapshot_k. forms. The second form takes an
 /// index of scene.dx built once.
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id,
                                       const std::vector<std::string>& names = {});

@@ -43,8 +43,8 @@ class SeriesCatalog : public ::testing::Test {
 
   /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (its numerics.threads, not physics, differs
   /// from run to run and must not split a series) (an error of order 1.5 whose difference
-  /// to another run is exact in closed form), theta = 30 + 100 dx (an error of order 1) and
-  /// Fy_final_ratio = 0.5 + 10 dx (a metric without a unit).
+  /// to another run is exact in closed form), theta and theta_left = 30 + 100 dx (an error of
+  /// order 1) and Fy_final_ratio = 0.5 + 10 dx (a metric without a unit).
   void add(catalog::Catalog& c, const std::string& id, const std::string& study, double dx, double e, bool done,
            const std::string& integrator = "") {
     std::vector<catalog::ParameterRow> params = {{"scene.dx", dx, "real"},
@@ -71,6 +71,7 @@ class SeriesCatalog : public ::testing::Test {
              {{"F0", 100.0, "N/m"},
               {"theta", 30.0 + 100.0 * dx, "degrees"},
               {"snapshot_1.theta", 20.0, "degrees"},
+              {"theta_left", 30.0 + 100.0 * dx, "degrees"},
               {"Fy_final_ratio", 0.5 + 10.0 * dx, ""}},
              curve);
   }
@@ -150,21 +151,27 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
   catalog::Catalog c(path_);
   add(c, "a4", "s", 0.004, 5e6, true);
   add(c, "b2", "s", 0.002, 5e6, true);
-  // By default the angles only: Fy_final_ratio is left out.
+  // By default the run's thetas only: theta_left and Fy_final_ratio are left out.
   const std::optional<DxEstimate> angles = estimate_dx(c, "a4");
   ASSERT_TRUE(angles.has_value());
   ASSERT_EQ(angles->metrics.size(), 2u);
+  EXPECT_EQ(angles->metrics[0].name, "snapshot_1.theta");
+  EXPECT_EQ(angles->metrics[1].name, "theta");
   EXPECT_EQ(angles->metrics[1].unit, "degrees");
-  // Named: those and no others, whatever their unit; a name the runs lack gives nothing.
-  const std::optional<DxEstimate> e = estimate_dx(c, "a4", {"Fy_final_ratio", "theta", "no_such_metric"});
+  // Named: those and no others, whatever their unit, by name; a name the runs lack gives nothing.
+  const std::optional<DxEstimate> e =
+      estimate_dx(c, "a4", {"theta_left", "Fy_final_ratio", "theta", "no_such_metric"});
   ASSERT_TRUE(e.has_value());
-  ASSERT_EQ(e->metrics.size(), 2u);
+  ASSERT_EQ(e->metrics.size(), 3u);
   EXPECT_EQ(e->metrics[0].name, "Fy_final_ratio");
   EXPECT_EQ(e->metrics[0].unit, "");
   EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.02, 1e-12);  // 10 (4 - 2) mm
   EXPECT_NEAR(e->metrics[0].estimate.error(), 0.04, 1e-12);
   EXPECT_EQ(e->metrics[1].name, "theta");
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
+  EXPECT_EQ(e->metrics[2].name, "theta_left");
+  EXPECT_EQ(e->metrics[2].unit, "degrees");
+  EXPECT_NEAR(e->metrics[2].estimate.error(), 0.4, 1e-12);
   EXPECT_EQ(unknown_metrics(c, {"theta", "no_such_metric", "Fy_final_ratio", "thetaa"}),
             (std::vector<std::string>{"no_such_metric", "thetaa"}));
 }
