@@ -81,6 +81,24 @@ void BM_QueryTwoParameters(benchmark::State& state) {
 }
 BENCHMARK(BM_QueryTwoParameters)->Unit(benchmark::kMillisecond);
 
+/// The same query with both parameters declared with a default, as the command line declares
+/// them: scene.H's default 0.2 meets "H = 0.2", so each run without the row would match too
+/// (every run here has it), and the query checks for such runs.
+void BM_QueryTwoParametersWithDefaults(benchmark::State& state) {
+  Catalog& c = synthetic();
+  caldera::catalog::Declared declared;
+  declared.keys = {"material.psi0", "scene.H"};
+  declared.defaults = {{"material.psi0", 0.0}, {"scene.H", 0.2}};
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    const auto t = caldera::catalog::select_runs(c.db(), "psi0 = 30 and H = 0.2", {"theta"}, declared);
+    rows = t.rows.size();
+    benchmark::DoNotOptimize(rows);
+  }
+  state.counters["rows"] = static_cast<double>(rows);  // 2500, as above
+}
+BENCHMARK(BM_QueryTwoParametersWithDefaults)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

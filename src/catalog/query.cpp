@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cstdlib>
 #include <set>
+#include <string>
+#include <variant>
 
 #include "core/error.hpp"
 
@@ -77,6 +79,40 @@ std::vector<Token> tokenize(const std::string& e) {
   end.at = e.size();
   out.push_back(end);
   return out;
+}
+
+/// SQLite's order of two values without affinity: NULL, then numbers by value, then text by its
+/// bytes. -1, 0 or 1; NULL against anything is left to the caller (it matches nothing).
+int sql_order(const Value& a, const Value& b) {
+  const auto rank = [](const Value& v) { return std::holds_alternative<std::string>(v) ? 2 : 1; };
+  if (rank(a) != rank(b)) return rank(a) < rank(b) ? -1 : 1;
+  if (rank(a) == 2) {
+    const int c = std::get<std::string>(a).compare(std::get<std::string>(b));
+    return (c > 0) - (c < 0);
+  }
+  const auto number = [](const Value& v) {
+    return std::holds_alternative<double>(v) ? std::get<double>(v)
+                                             : static_cast<double>(std::get<std::int64_t>(v));
+  };
+  const double x = number(a), y = number(b);
+  return (x > y) - (x < y);
+}
+
+/// Whether `value` meets the comparison `op` (an SQL operator, or IN) with `values`, as SQLite
+/// would find it; a NULL (empty) value meets none.
+bool satisfies(const Value& value, const std::string& op, const std::vector<Value>& values) {
+  if (std::holds_alternative<std::monostate>(value)) return false;
+  if (op == "IN") {
+    return std::any_of(values.begin(), values.end(),
+                       [&](const Value& v) { return sql_order(value, v) == 0; });
+  }
+  const int c = sql_order(value, values.front());
+  if (op == "=" || op == "==") return c == 0;
+  if (op == "<>") return c != 0;
+  if (op == "<") return c < 0;
+  if (op == "<=") return c <= 0;
+  if (op == ">") return c > 0;
+  return c >= 0;  // ">="
 }
 
 bool is_keyword(const Token& t, const char* word) {
@@ -210,7 +246,14 @@ class Parser {
     q.values.push_back(column.name);
     const std::string key = "?" + std::to_string(q.values.size());
     if (column.kind == Column::Kind::parameter) {
-      return "(r.id IN (SELECT run_id FROM parameters WHERE key = " + key + " AND value " + rhs + "))";
+      const std::string stored =
+          "(r.id IN (SELECT run_id FROM parameters WHERE key = " + key + " AND value " + rhs + "))";
+      // A run without the row compares as the default (the header's note): where the default
+      // meets the comparison, such a run matches too. Otherwise the stored rows alone decide,
+      // and the condition keeps to the index.
+      if (!satisfies(column.fallback, op, values)) return stored;
+      return "(" + stored + " OR NOT EXISTS (SELECT 1 FROM parameters WHERE run_id = r.id AND key = " + key +
+             "))";
     }
     return "(r.id IN (SELECT run_id FROM metrics WHERE name = " + key + " AND value " + rhs + "))";
   }
@@ -239,8 +282,14 @@ Column resolve_name(const std::string& name, const Vocabulary& v, const std::str
   };
   scan(v.parameters, Column::Kind::parameter);
   scan(v.metrics, Column::Kind::metric);
-  const std::vector<Column>& pick = exact.empty() ? suffix : exact;
-  if (pick.size() == 1) return pick.front();
+  std::vector<Column>& pick = exact.empty() ? suffix : exact;
+  if (pick.size() == 1) {
+    Column& c = pick.front();
+    if (c.kind == Column::Kind::parameter) {
+      if (const auto d = v.defaults.find(c.name); d != v.defaults.end()) c.fallback = d->second;
+    }
+    return c;
+  }
   if (pick.empty())
     throw InputError(where + ": unknown name '" + name + "' (not a parameter, metric, status, study or id)");
   std::string list;
@@ -257,19 +306,23 @@ std::string column_sql(const Column& column, std::vector<Value>& values) {
   values.push_back(column.name);
   const std::string key = "?" + std::to_string(values.size());
   if (column.kind == Column::Kind::parameter) {
-    return "(SELECT value FROM parameters WHERE run_id = r.id AND key = " + key + ")";
+    const std::string stored = "(SELECT value FROM parameters WHERE run_id = r.id AND key = " + key + ")";
+    if (std::holds_alternative<std::monostate>(column.fallback)) return stored;
+    values.push_back(column.fallback);
+    return "COALESCE(" + stored + ", ?" + std::to_string(values.size()) + ")";
   }
   return "(SELECT value FROM metrics WHERE run_id = r.id AND name = " + key + ")";
 }
 
-Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared) {
-  std::set<std::string> params(declared.begin(), declared.end());
+Vocabulary vocabulary_of(Database& db, const Declared& declared) {
+  std::set<std::string> params(declared.keys.begin(), declared.keys.end());
   Statement p = db.prepare("SELECT name FROM names WHERE what = 'parameter'");
   while (p.step()) params.insert(p.text(0));
   Vocabulary v;
   v.parameters.assign(params.begin(), params.end());
   Statement m = db.prepare("SELECT name FROM names WHERE what = 'metric' ORDER BY name");
   while (m.step()) v.metrics.push_back(m.text(0));
+  v.defaults = declared.defaults;
   return v;
 }
 
@@ -281,7 +334,7 @@ Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared)
 namespace caldera::catalog {
 
 Table select_runs(Database& db, const std::string& query, const std::vector<std::string>& columns,
-                  const std::vector<std::string>& declared) {
+                  const Declared& declared) {
   const Vocabulary v = vocabulary_of(db, declared);
   CompiledQuery q;
   if (!query.empty()) q = compile_query(query, v);

@@ -10,7 +10,13 @@
 // (psi0); an exact full name wins over a last part. Values are numbers, quoted strings, bare
 // words (taken as strings: status = done), true or false. The expression compiles to SQL whose
 // every value is a bound parameter: user text never becomes SQL.
+//
+// A run catalogued before a parameter existed has no row for it. It ran as the parameter's
+// default says (a new parameter's default is the behaviour from before it), so where the
+// program declares a plain default, a run without the row compares and shows as that default:
+// `scene.jitter = 0` finds the runs from before the jitter existed too.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,16 +24,25 @@
 
 namespace caldera::catalog {
 
+/// The parameters the program declares: every key, so that a query may name one no run has yet,
+/// and the plain default of those that have one (a derived default has none here).
+struct Declared {
+  std::vector<std::string> keys;
+  std::map<std::string, Value> defaults;
+};
+
 /// The names a query may use, by where they live.
 struct Vocabulary {
   std::vector<std::string> parameters;  ///< full keys
   std::vector<std::string> metrics;
+  std::map<std::string, Value> defaults;  ///< a declared parameter's plain default
 };
 
 /// A resolved column: a parameter, a metric, or a column of the runs table.
 struct Column {
   enum class Kind { parameter, metric, run } kind = Kind::run;
   std::string name;  ///< full key, metric name, or runs column
+  Value fallback;    ///< a parameter's declared default, for a run without its row; else empty
 };
 
 /// Resolves `name` (full or last part) against the vocabulary; throws InputError naming the
@@ -46,12 +61,12 @@ struct CompiledQuery {
 ///            ^
 CompiledQuery compile_query(const std::string& expr, const Vocabulary& vocabulary);
 
-/// The SQL expression that yields `column`'s value for run r.id, with `?N` placeholders bound
-/// from `values` (appended to).
+/// The SQL expression that yields `column`'s value for run r.id (its fallback where the run has
+/// no row for a parameter), with `?N` placeholders bound from `values` (appended to).
 std::string column_sql(const Column& column, std::vector<Value>& values);
 
-/// Every parameter key and metric name in the catalogue, plus `declared` keys.
-Vocabulary vocabulary_of(Database& db, const std::vector<std::string>& declared);
+/// Every parameter key and metric name in the catalogue, plus the declared keys and defaults.
+Vocabulary vocabulary_of(Database& db, const Declared& declared);
 
 }  // namespace caldera::catalog
 
@@ -67,7 +82,7 @@ struct Table {
 /// columns named in `columns` (full or last-part names), or by default the names the query
 /// mentions. Ordered by study, creation and id.
 Table select_runs(Database& db, const std::string& query, const std::vector<std::string>& columns,
-                  const std::vector<std::string>& declared);
+                  const Declared& declared);
 
 /// Formats a value for display: integers as integers, reals in the shortest form that reads
 /// back exactly, NULL as "".

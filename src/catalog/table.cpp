@@ -196,7 +196,7 @@ TableSpec load_table_spec(const std::string& path) {
 }
 
 std::string render_table(Database& db, const TableSpec& spec, const std::string& format,
-                         const std::vector<std::string>& declared) {
+                         const Declared& declared) {
   const Vocabulary v = vocabulary_of(db, declared);
   // The spec's names checked first, so that an error names the file and the key.
   for (const std::string& name : spec.rows) resolve_name(name, v, spec.path + ": table.rows");
@@ -208,17 +208,17 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   }
   // A reference formula is parsed and its names resolved here, without a run, and the column it
   // is compared with found once.
-  const auto parameter_name = [&](const std::string& name) {
+  const auto parameter_column = [&](const std::string& name) {
     const Column c = resolve_name(name, v, "formula");
     if (c.kind != Column::Kind::parameter) throw InputError("formula: '" + name + "' is not a parameter");
-    return c.name;
+    return c;
   };
   std::vector<std::size_t> compared(spec.references.size(), 0);  // 0: none
   for (std::size_t k = 0; k < spec.references.size(); ++k) {
     const Reference& r = spec.references[k];
     try {
       evaluate_formula(r.formula, [&](const std::string& name) {
-        parameter_name(name);
+        parameter_column(name);
         return 1.0;
       });
     } catch (const InputError& e) {
@@ -239,12 +239,16 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   wanted.insert(wanted.end(), spec.columns.begin(), spec.columns.end());
   Table runs = select_runs(db, query, wanted, declared);
 
-  // Every parameter of each run, for the reference formulas.
+  // Every parameter of each run, for the reference formulas; a run without the row takes the
+  // declared default, as in a query.
   const auto parameter = [&](const std::string& id, const std::string& name) -> double {
+    const Column c = parameter_column(name);
     Statement q = db.prepare("SELECT value FROM parameters WHERE run_id = ?1 AND key = ?2");
-    q.bind(1, id).bind(2, parameter_name(name));
-    if (!q.step() || q.is_null(0)) return std::nan("");
-    return q.real(0);
+    q.bind(1, id).bind(2, c.name);
+    if (q.step()) return q.is_null(0) ? std::nan("") : q.real(0);
+    if (const auto* d = std::get_if<double>(&c.fallback)) return *d;
+    if (const auto* i = std::get_if<std::int64_t>(&c.fallback)) return static_cast<double>(*i);
+    return std::nan("");
   };
 
   // Rows ordered by their row parameters (numerically), then by id: the same bytes every time.

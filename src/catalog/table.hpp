@@ -42,6 +42,6 @@ double evaluate_formula(const std::string& formula,
 /// Renders the spec's table from the catalogue as "markdown", "csv" or "latex". The same
 /// catalogue gives the same bytes.
 std::string render_table(Database& db, const TableSpec& spec, const std::string& format,
-                         const std::vector<std::string>& declared);
+                         const Declared& declared);
 
 }  // namespace caldera::catalog

@@ -320,10 +320,15 @@ int run_command(const RunArgs& args, char** argv) {
   return 0;
 }
 
-std::vector<std::string> declared_keys() {
-  std::vector<std::string> keys;
-  for (const caldera::ParamSpec& spec : caldera::declared_parameters()) keys.push_back(spec.key);
-  return keys;
+/// The declared parameters for the catalogue's queries: every key, and the plain default of each
+/// that has one, as the catalogue stores a value.
+caldera::catalog::Declared query_declarations() {
+  caldera::catalog::Declared d;
+  for (const caldera::ParamSpec& spec : caldera::declared_parameters()) {
+    d.keys.push_back(spec.key);
+    if (spec.fallback) d.defaults.emplace(spec.key, caldera::parameter_row(spec.key, *spec.fallback).value);
+  }
+  return d;
 }
 
 /// Opens an existing catalogue (commands that only read never create one).
@@ -352,7 +357,7 @@ int query_command(const std::string& catalog, const std::string& expr, const std
                   const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   caldera::cli::sync_quietly(c);
-  const auto table = caldera::catalog::select_runs(c.db(), expr, split_list(columns), declared_keys());
+  const auto table = caldera::catalog::select_runs(c.db(), expr, split_list(columns), query_declarations());
   std::cout << caldera::catalog::format_table(table, format);
   return 0;
 }
@@ -545,7 +550,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
         "; expected metric names as `caldera show RUN` lists them (theta, theta_extent, "
         "theta_velocity, snapshot_1.theta, Fy_final_ratio, ...)");
   }
-  const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, declared_keys());
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, query_declarations());
   const caldera::SeriesIndex index(c, "scene.dx");
   caldera::catalog::Table t;
   t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
@@ -616,7 +621,7 @@ std::string results_path(const std::string& catalog, const std::string& run) {
 int measure_runs_command(const std::string& catalog, const std::string& expr,
                          const caldera::MeasureSettings& settings, double at, const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
-  const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, declared_keys());
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, query_declarations());
   caldera::catalog::Table t;
   t.header = {"id",           "study",          "status",      "delta",           "theta", "n_extent_left",
               "theta_extent", "theta_velocity", "theta_count", "extent_fraction", "strain"};
@@ -874,7 +879,7 @@ int main(int argc, char** argv) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
       caldera::catalog::Catalog c = open_catalog(catalog_path);
       caldera::cli::sync_quietly(c);
-      std::cout << caldera::catalog::render_table(c.db(), spec, table_format, declared_keys());
+      std::cout << caldera::catalog::render_table(c.db(), spec, table_format, query_declarations());
       return 0;
     }
     if (*params) {

@@ -107,6 +107,52 @@ TEST_F(QueryTest, TheMentionedNamesBecomeColumns) {
             "id,study,status,material.psi0,scene.H\nr0,a,done,0.0,0.1\n");
 }
 
+TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault) {
+  // r6, catalogued before scene.jitter and scene.wall existed, has no rows for them; the runs
+  // since hold their values. material.phir has a derived default: no fallback.
+  catalog_->add_run({"r6", "c", "s.toml", "runs/r6", {{"material.psi0", 10.0, "real"}}});
+  for (const std::string id : {"r0", "r1"}) {
+    catalog_->db().exec("INSERT INTO parameters (run_id, key, value, kind) VALUES ('" + id +
+                        "', 'scene.jitter', " + (id == "r0" ? "0.0" : "0.1") + ", 'real'), ('" + id +
+                        "', 'scene.wall', 'no-slip', 'text')");
+  }
+  catalog_->db().exec(
+      "INSERT OR IGNORE INTO names (what, name) VALUES ('parameter', 'scene.jitter'), ('parameter', "
+      "'scene.wall')");
+  Declared declared;
+  declared.keys = {"scene.jitter", "scene.wall", "material.phir", "material.psi0", "scene.H"};
+  declared.defaults = {{"scene.jitter", 0.0}, {"scene.wall", std::string("no-slip")}};
+  const auto select = [&](const std::string& expr) {
+    std::vector<std::string> out;
+    for (const auto& row : select_runs(catalog_->db(), expr, {}, declared).rows)
+      out.push_back(std::get<std::string>(row[0]));
+    return out;
+  };
+  // The default meets the comparison: every run without the row matches, r1 (0.1) does not.
+  EXPECT_EQ(select("jitter = 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
+  EXPECT_EQ(select("jitter <= 0.05 and psi0 = 10"), (Ids{"r2", "r3", "r6"}));
+  EXPECT_EQ(select("jitter in (0, 0.5)"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
+  EXPECT_EQ(select("wall = 'no-slip' and psi0 = 0"), (Ids{"r0", "r1"}));
+  EXPECT_EQ(select("not jitter > 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
+  // It does not: the stored rows alone decide.
+  EXPECT_EQ(select("jitter > 0"), (Ids{"r1"}));
+  EXPECT_EQ(select("jitter != 0"), (Ids{"r1"}));
+  EXPECT_EQ(select("wall = free-slip"), (Ids{}));
+  EXPECT_EQ(select("wall < 'a'"), (Ids{}));  // numbers sort before text; 'no-slip' > 'a'
+  // No plain default: a run without the row matches no comparison, and shows empty.
+  EXPECT_EQ(select("phir >= 0"), (Ids{}));
+  // A shown column takes the default where the row is missing.
+  const Table t =
+      select_runs(catalog_->db(), "psi0 = 10 and H = 0.2", {"jitter", "wall", "phir", "H"}, declared);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(format_table(t, "csv"),
+            "id,study,status,scene.jitter,scene.wall,material.phir,scene.H\nr3,b,done,0.0,no-slip,,0.2\n");
+  const Table old = select_runs(catalog_->db(), "study = c", {"jitter", "H"}, declared);
+  EXPECT_EQ(format_table(old, "csv"), "id,study,status,scene.jitter,scene.H\nr6,c,pending,0.0,\n");
+  // Without declared defaults a missing row is just missing.
+  EXPECT_EQ(ids("jitter = 0"), (Ids{"r0"}));
+}
+
 TEST_F(QueryTest, AmbiguousAndUnknownNamesAreRefused) {
   EXPECT_EQ(error_of("K0 = 0.5"),
             "query: at column 1: ambiguous name 'K0': it could be stages.geostatic.K0, geostatic.K0");
