@@ -268,15 +268,15 @@ class Parser {
 
 Column resolve_name(const std::string& name, const Vocabulary& v, const std::string& where) {
   for (const char* c : kRunColumns) {
-    if (name == c) return {Column::Kind::run, name};
+    if (name == c) return {Column::Kind::run, name, {}};
   }
   std::vector<Column> exact, suffix;
   const auto scan = [&](const std::vector<std::string>& names, Column::Kind kind) {
     for (const std::string& n : names) {
-      if (n == name) exact.push_back({kind, n});
+      if (n == name) exact.push_back({kind, n, {}});
       if (n.size() > name.size() && n.compare(n.size() - name.size(), name.size(), name) == 0 &&
           n[n.size() - name.size() - 1] == '.') {
-        suffix.push_back({kind, n});
+        suffix.push_back({kind, n, {}});
       }
     }
   };
@@ -308,8 +308,10 @@ std::string column_sql(const Column& column, std::vector<Value>& values) {
   if (column.kind == Column::Kind::parameter) {
     const std::string stored = "(SELECT value FROM parameters WHERE run_id = r.id AND key = " + key + ")";
     if (std::holds_alternative<std::monostate>(column.fallback)) return stored;
+    // The default where the row is missing, not where it holds NULL, as the conditions take it.
     values.push_back(column.fallback);
-    return "COALESCE(" + stored + ", ?" + std::to_string(values.size()) + ")";
+    return "(CASE WHEN EXISTS (SELECT 1 FROM parameters WHERE run_id = r.id AND key = " + key + ") THEN " +
+           stored + " ELSE ?" + std::to_string(values.size()) + " END)";
   }
   return "(SELECT value FROM metrics WHERE run_id = r.id AND name = " + key + ")";
 }

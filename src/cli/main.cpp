@@ -321,12 +321,16 @@ int run_command(const RunArgs& args, char** argv) {
 }
 
 /// The declared parameters for the catalogue's queries: every key, and the plain default of each
-/// that has one, as the catalogue stores a value.
+/// physics parameter that has one, as the catalogue stores a value. A run lacks a physics
+/// parameter's row only when it was catalogued before the parameter existed, and such a
+/// parameter's default is the behaviour from before it (it enters the ids only when set, and
+/// its default never changes: ParamSpec::identity_when_set). A non-physics default (threads,
+/// output, analysis) may have changed since, so a run without that row shows none.
 caldera::catalog::Declared query_declarations() {
   caldera::catalog::Declared d;
   for (const caldera::ParamSpec& spec : caldera::declared_parameters()) {
     d.keys.push_back(spec.key);
-    if (spec.fallback) d.defaults.emplace(spec.key, caldera::parameter_row(spec.key, *spec.fallback).value);
+    if (spec.physics && spec.fallback) d.defaults.emplace(spec.key, caldera::stored_default(spec));
   }
   return d;
 }
@@ -535,14 +539,17 @@ int show_command(const std::string& catalog, const std::string& id) {
 }
 
 /// `caldera estimate [EXPR]`: each selected done run's dx error estimate (study/estimate.hpp),
-/// for the F/F0 curve and the metrics named in `metrics`. A name that no catalogued run has as
-/// a metric is refused: its column would be empty for a misspelling.
+/// for the F/F0 curve and the metrics named in `metrics`. A name given (`named`) that no
+/// catalogued run has as a metric is refused: its column would be empty for a misspelling. The
+/// default names are not checked, so that a catalogue without a theta yet gives empty columns.
 int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
-                     const std::string& format) {
+                     bool named, const std::string& format) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   caldera::cli::sync_quietly(c);
   const std::vector<std::string> names = split_list(metrics);
-  if (const std::vector<std::string> unknown = caldera::unknown_metrics(c, names); !unknown.empty()) {
+  if (const std::vector<std::string> unknown =
+          named ? caldera::unknown_metrics(c, names) : std::vector<std::string>{};
+      !unknown.empty()) {
     std::string list;
     for (const std::string& n : unknown) list += (list.empty() ? "'" : ", '") + n + "'";
     throw caldera::InputError(
@@ -770,7 +777,7 @@ int main(int argc, char** argv) {
       "estimate", "Each done run's dx error estimate, from the runs the same but for scene.dx");
   std::string estimate_expr, estimate_format = "table", estimate_metrics = "theta,theta_extent";
   estimate->add_option("expr", estimate_expr, "Which runs, as for query (empty: every done run)");
-  estimate->add_option(
+  CLI::Option* estimate_metrics_opt = estimate->add_option(
       "--metrics,--thetas", estimate_metrics,
       "The metrics to estimate besides the F/F0 curve (comma-separated; default theta,theta_extent; "
       "e.g. snapshot_1.theta, theta_velocity, Fy_final_ratio), each in its own unit");
@@ -874,7 +881,9 @@ int main(int argc, char** argv) {
       }
       return measure_command(catalog_path, measure_run, settings, measure_format);
     }
-    if (*estimate) return estimate_command(catalog_path, estimate_expr, estimate_metrics, estimate_format);
+    if (*estimate)
+      return estimate_command(catalog_path, estimate_expr, estimate_metrics,
+                              estimate_metrics_opt->count() > 0, estimate_format);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
       caldera::catalog::Catalog c = open_catalog(catalog_path);

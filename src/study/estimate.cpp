@@ -20,8 +20,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 catalog::Value value_or_default(const std::map<std::string, catalog::Value>& params, const std::string& key) {
   if (const auto it = params.find(key); it != params.end()) return it->second;
   const ParamSpec* spec = find_parameter(key);
-  if (spec == nullptr || !spec->fallback) return {};
-  return parameter_row(key, *spec->fallback).value;
+  return spec == nullptr ? catalog::Value{} : stored_default(*spec);
 }
 
 double metric_or_nan(catalog::Catalog& c, const std::string& id, const std::string& name) {
@@ -39,9 +38,9 @@ bool default_measure(const std::string& name) {
 }
 
 /// A run's load curve, and its metrics named in `names` (the default angles when `names` is
-/// empty), with their units in `units`.
+/// empty).
 SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
-                          const std::vector<std::string>& names, std::map<std::string, std::string>& units) {
+                          const std::vector<std::string>& names) {
   SeriesRun r;
   r.id = id;
   r.dx = dx;
@@ -61,8 +60,7 @@ SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
     const bool wanted =
         names.empty() ? default_measure(name) : std::find(names.begin(), names.end(), name) != names.end();
     if (!wanted) continue;
-    r.metrics.emplace_back(name, m.real(1));
-    units.emplace(name, unit);
+    r.metrics.push_back({name, unit, m.real(1)});
   }
   return r;
 }
@@ -178,10 +176,9 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
   DxEstimate e;
   e.id = id;
   e.dx = index.value(id);
-  std::map<std::string, std::string> units;
-  e.series.push_back(load_series_run(c, id, e.dx, names, units));
+  e.series.push_back(load_series_run(c, id, e.dx, names));
   for (const std::string& other : others)
-    e.series.push_back(load_series_run(c, other, index.value(other), names, units));
+    e.series.push_back(load_series_run(c, other, index.value(other), names));
   // Finest first, then by id. No companion shares this run's dx, so only other runs can share
   // one; the first by id of those stays.
   std::sort(e.series.begin(), e.series.end(), [](const SeriesRun& a, const SeriesRun& b) {
@@ -206,16 +203,15 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
   e.load.vs_finest = self == 0 ? 0.0 : curve_difference(e.series[0], run);
   e.load.finest_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
   const auto metric_of = [](const SeriesRun& r, const std::string& name) -> std::optional<double> {
-    for (const auto& [n, v] : r.metrics)
-      if (n == name) return v;
+    for (const SeriesRun::Metric& m : r.metrics)
+      if (m.name == name) return m.value;
     return std::nullopt;
   };
-  for (const auto& [name, value] : run.metrics) {
-    const std::optional<double> first = metric_of(e.series[0], name),
-                                partner = metric_of(e.series[e.partner], name);
+  for (const SeriesRun::Metric& m : run.metrics) {
+    const std::optional<double> first = metric_of(e.series[0], m.name),
+                                partner = metric_of(e.series[e.partner], m.name);
     if (!first || !partner) continue;
-    e.metrics.push_back(
-        {name, units.at(name), {std::abs(value - *first), std::abs(*first - *partner) * factor}});
+    e.metrics.push_back({m.name, m.unit, {std::abs(m.value - *first), std::abs(*first - *partner) * factor}});
   }
   return e;
 }

@@ -33,8 +33,13 @@ struct SeriesRun {
   std::string id;
   double dx = 0.0;
   std::vector<double> delta, load;  ///< the load curve, load = F_y / F0
+  /// A catalogued metric of the run.
+  struct Metric {
+    std::string name, unit;
+    double value = 0.0;
+  };
   /// The run's metrics that the estimate measures (estimate_dx's `names`), by name.
-  std::vector<std::pair<std::string, double>> metrics;
+  std::vector<Metric> metrics;
 };
 
 /// The estimate for one measure of one run.

@@ -72,6 +72,11 @@ catalog::ParameterRow parameter_row(const std::string& key, const ParamValue& va
   return r;
 }
 
+catalog::Value stored_default(const ParamSpec& spec) {
+  if (!spec.fallback) return {};
+  return parameter_row(spec.key, *spec.fallback).value;
+}
+
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params) {
   std::vector<catalog::ParameterRow> rows;
   for (const auto& [key, value] : params.resolved()) rows.push_back(parameter_row(key, value));

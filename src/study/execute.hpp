@@ -21,6 +21,10 @@ catalog::Provenance build_provenance();
 /// The typed catalogue row of one parameter's value (a boolean as 0 or 1, a list as its TOML).
 catalog::ParameterRow parameter_row(const std::string& key, const ParamValue& value);
 
+/// A declared parameter's plain default as the catalogue stores it; empty (monostate) for a
+/// derived default.
+catalog::Value stored_default(const ParamSpec& spec);
+
 /// The typed catalogue rows of a run's resolved parameters.
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params);
 

@@ -108,14 +108,18 @@ TEST_F(QueryTest, TheMentionedNamesBecomeColumns) {
 }
 
 TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault) {
-  // r6, catalogued before scene.jitter and scene.wall existed, has no rows for them; the runs
-  // since hold their values. material.phir has a derived default: no fallback.
+  // r2-r6, catalogued before scene.jitter and scene.wall existed, have no rows for them; r0 and
+  // r1 hold their values (r0 the defaults, r1 others). material.phir has a derived default: no
+  // fallback.
   catalog_->add_run({"r6", "c", "s.toml", "runs/r6", {{"material.psi0", 10.0, "real"}}});
   for (const std::string id : {"r0", "r1"}) {
     catalog_->db().exec("INSERT INTO parameters (run_id, key, value, kind) VALUES ('" + id +
                         "', 'scene.jitter', " + (id == "r0" ? "0.0" : "0.1") + ", 'real'), ('" + id +
-                        "', 'scene.wall', 'no-slip', 'text')");
+                        "', 'scene.wall', '" + (id == "r0" ? "no-slip" : "free-slip") + "', 'text')");
   }
+  // r6 holds a NULL for scene.wall: a value, if none the catalogue writes, not a missing row.
+  catalog_->db().exec(
+      "INSERT INTO parameters (run_id, key, value, kind) VALUES ('r6', 'scene.wall', NULL, 'text')");
   catalog_->db().exec(
       "INSERT OR IGNORE INTO names (what, name) VALUES ('parameter', 'scene.jitter'), ('parameter', "
       "'scene.wall')");
@@ -132,13 +136,17 @@ TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault)
   EXPECT_EQ(select("jitter = 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
   EXPECT_EQ(select("jitter <= 0.05 and psi0 = 10"), (Ids{"r2", "r3", "r6"}));
   EXPECT_EQ(select("jitter in (0, 0.5)"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
-  EXPECT_EQ(select("wall = 'no-slip' and psi0 = 0"), (Ids{"r0", "r1"}));
+  EXPECT_EQ(select("wall = 'no-slip'"), (Ids{"r0", "r2", "r3", "r4", "r5"}));
+  EXPECT_EQ(select("wall in (no-slip, x) and psi0 = 0"), (Ids{"r0"}));
+  EXPECT_EQ(select("jitter < 'a'"), (Ids{"r0", "r1", "r2", "r3", "r4", "r5", "r6"}));  // numbers before text
   EXPECT_EQ(select("not jitter > 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
+  EXPECT_EQ(select("not jitter = 0"), (Ids{"r1"}));
+  EXPECT_EQ(select("not (jitter = 0 and wall = no-slip)"), (Ids{"r1", "r6"}));
   // It does not: the stored rows alone decide.
   EXPECT_EQ(select("jitter > 0"), (Ids{"r1"}));
   EXPECT_EQ(select("jitter != 0"), (Ids{"r1"}));
-  EXPECT_EQ(select("wall = free-slip"), (Ids{}));
-  EXPECT_EQ(select("wall < 'a'"), (Ids{}));  // numbers sort before text; 'no-slip' > 'a'
+  EXPECT_EQ(select("wall = free-slip"), (Ids{"r1"}));
+  EXPECT_EQ(select("wall < 'n'"), (Ids{"r1"}));  // 'free-slip' < 'n' < 'no-slip'
   // No plain default: a run without the row matches no comparison, and shows empty.
   EXPECT_EQ(select("phir >= 0"), (Ids{}));
   // A shown column takes the default where the row is missing.
@@ -147,8 +155,9 @@ TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault)
   ASSERT_EQ(t.rows.size(), 1u);
   EXPECT_EQ(format_table(t, "csv"),
             "id,study,status,scene.jitter,scene.wall,material.phir,scene.H\nr3,b,done,0.0,no-slip,,0.2\n");
-  const Table old = select_runs(catalog_->db(), "study = c", {"jitter", "H"}, declared);
-  EXPECT_EQ(format_table(old, "csv"), "id,study,status,scene.jitter,scene.H\nr6,c,pending,0.0,\n");
+  const Table old = select_runs(catalog_->db(), "study = c", {"jitter", "wall", "H"}, declared);
+  EXPECT_EQ(format_table(old, "csv"),
+            "id,study,status,scene.jitter,scene.wall,scene.H\nr6,c,pending,0.0,,\n");
   // Without declared defaults a missing row is just missing.
   EXPECT_EQ(ids("jitter = 0"), (Ids{"r0"}));
 }

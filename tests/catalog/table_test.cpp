@@ -111,6 +111,42 @@ TEST(TableSpec, RowsSortByTextParametersToo) {
   fs::remove_all(dir);
 }
 
+TEST(TableSpec, ARunWithoutARowTakesTheDeclaredDefaultInRowsAndFormulas) {
+  // "old" was catalogued before material.c existed; "new" holds it. The formula and the row
+  // take old's c at its declared default, 2.
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_defaults";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    const std::vector<std::pair<std::string, std::vector<ParameterRow>>> runs = {
+        {"old", {{"material.phi0", 30.0, "real"}}},
+        {"new", {{"material.phi0", 40.0, "real"}, {"material.c", 5.0, "real"}}},
+    };
+    for (const auto& [id, params] : runs) {
+      c.add_run({id, "s", "s.toml", "runs/" + id, params});
+      Provenance me;
+      me.pid = getpid();
+      c.claim(id, me, 60);
+      c.finish(id, "", {{"F0", 1.0, "N/m"}}, {});
+    }
+  }
+  std::ofstream(dir / "spec.toml")
+      << "[table]\ntitle = \"t\"\nrows = [\"material.phi0\", \"material.c\"]\n"
+         "columns = [\"F0\"]\n[[table.reference]]\nname = \"r\"\nformula = \"10 * c\"\n";
+  Catalog c((dir / "c.db").string());
+  Declared declared;
+  declared.keys = {"material.c", "material.phi0"};
+  declared.defaults = {{"material.c", 2.0}};
+  const TableSpec spec = load_table_spec((dir / "spec.toml").string());
+  EXPECT_EQ(render_table(c.db(), spec, "csv", declared),
+            "material.phi0,material.c,F0,r,run\n30.0,2.0,1,20,old\n40.0,5.0,1,50,new\n");
+  // Without the declaration the row is empty and the formula has nothing to take.
+  EXPECT_EQ(render_table(c.db(), spec, "csv", {}),
+            "material.phi0,material.c,F0,r,run\n30.0,,1,,old\n40.0,5.0,1,50,new\n");
+  fs::remove_all(dir);
+}
+
 TEST(TableSpec, BadSpecsAreRefused) {
   const fs::path path = fs::path(::testing::TempDir()) / "caldera_bad_spec.toml";
   std::ofstream(path) << "[table]\ncolumns = [\"theta\"]\n";

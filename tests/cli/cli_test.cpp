@@ -644,6 +644,31 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   ASSERT_EQ(named.status, 0) << named.err;
   EXPECT_EQ(named.out.substr(0, named.out.find('\n')),
             "id,study,dx,series_dx,partner_dx,F_error,F_vs_finest,Fy_final_ratio_error");
+  // The finest run's error is its difference to the other run, the coarser one's twice that.
+  const Outcome ratios =
+      run({"query", "study = lowering", "--columns", "dx,Fy_final_ratio", "--format", "csv"});
+  ASSERT_EQ(ratios.status, 0) << ratios.err;
+  std::map<std::string, double> ratio_at, error_at;
+  const auto last_cells = [](const std::string& text, std::map<std::string, double>& out) {
+    std::istringstream rows(text);
+    std::string row;
+    std::getline(rows, row);  // the header
+    while (std::getline(rows, row)) {
+      std::vector<std::string> cells;
+      std::istringstream in(row);
+      for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+      ASSERT_GE(cells.size(), 5u) << row;
+      out[cells[cells[2] == "done" ? 3 : 2]] = std::stod(cells.back());  // by dx (query: after status)
+    }
+  };
+  last_cells(ratios.out, ratio_at);
+  last_cells(named.out, error_at);
+  ASSERT_EQ(ratio_at.size(), 2u) << ratios.out;
+  ASSERT_EQ(error_at.size(), 2u) << named.out;
+  const double step = std::abs(ratio_at.at("0.0025") - ratio_at.at("0.005"));
+  EXPECT_GT(step, 0.0);
+  EXPECT_NEAR(error_at.at("0.0025"), step, 1e-3 * step);  // printed to four digits
+  EXPECT_NEAR(error_at.at("0.005"), 2.0 * step, 2e-3 * step);
   const Outcome bad = run({"estimate", "study = lowering", "--thetas", "theta,theta_extnt"});
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.out, "");
@@ -655,6 +680,33 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   EXPECT_NE(s.out.find("F/F0 curve (RMS over delta)"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("theta (degrees)"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("snapshot_0.theta (degrees)"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("theta_velocity (degrees)"), std::string::npos) << s.out;
+  EXPECT_EQ(s.out.find("theta_left (degrees)"), std::string::npos) << s.out;
+}
+
+TEST_F(CliCatalogTest, AQueryTakesARunWithoutAParametersRowAtItsDefaultAndEstimateChecksOnlyNamesGiven) {
+  // One run that stops after the geostatic stage: no theta in the catalogue.
+  write(std::string(kSmallBox) + "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n");
+  const Outcome r = run({"run", path_, "--no-progress"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  // The default thetas are not checked: the run is listed without an estimate.
+  const Outcome e = run({"estimate", "--format", "csv"});
+  ASSERT_EQ(e.status, 0) << e.err;
+  EXPECT_NE(e.out.find(",none,"), std::string::npos) << e.out;
+  const Outcome given = run({"estimate", "--metrics", "theta"});
+  EXPECT_EQ(given.status, 2);
+  EXPECT_NE(given.err.find("no run has a metric 'theta'"), std::string::npos) << given.err;
+  // The run as if catalogued before scene.jitter existed: it compares and shows as the default
+  // 0, and only where the default meets the condition.
+  catalog::Database db((dir_ / "caldera.db").string());
+  db.exec("DELETE FROM parameters WHERE key = 'scene.jitter'");
+  const Outcome found = run({"query", "jitter = 0", "--columns", "jitter", "--format", "csv"});
+  ASSERT_EQ(found.status, 0) << found.err;
+  const std::string row = found.out.substr(found.out.find('\n') + 1);
+  EXPECT_EQ(row.substr(row.find(",done,")), ",done,0.0\n") << found.out;
+  const Outcome none = run({"query", "jitter > 0", "--format", "csv"});
+  ASSERT_EQ(none.status, 0) << none.err;
+  EXPECT_EQ(none.out, "id,study,status,scene.jitter\n");
 }
 
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {

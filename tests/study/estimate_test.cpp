@@ -44,7 +44,7 @@ class SeriesCatalog : public ::testing::Test {
   /// A done run whose F/F0 is 1 + 2 dx^1.5 delta/0.02 (its numerics.threads, not physics, differs
   /// from run to run and must not split a series) (an error of order 1.5 whose difference
   /// to another run is exact in closed form), theta and theta_left = 30 + 100 dx (an error of
-  /// order 1) and Fy_final_ratio = 0.5 + 10 dx (a metric without a unit).
+  /// order 1), theta_velocity = 25 and Fy_final_ratio = 0.5 + 10 dx (a metric without a unit).
   void add(catalog::Catalog& c, const std::string& id, const std::string& study, double dx, double e, bool done,
            const std::string& integrator = "") {
     std::vector<catalog::ParameterRow> params = {{"scene.dx", dx, "real"},
@@ -72,6 +72,7 @@ class SeriesCatalog : public ::testing::Test {
               {"theta", 30.0 + 100.0 * dx, "degrees"},
               {"snapshot_1.theta", 20.0, "degrees"},
               {"theta_left", 30.0 + 100.0 * dx, "degrees"},
+              {"theta_velocity", 25.0, "degrees"},
               {"Fy_final_ratio", 0.5 + 10.0 * dx, ""}},
              curve);
   }
@@ -113,7 +114,7 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_GT(e->load.error(), truth);
   EXPECT_LT(e->load.error(), 2.0 * truth);
   // theta = 30 + 100 dx, order 1: the estimate is exact, 100 dx.
-  ASSERT_EQ(e->metrics.size(), 2u);
+  ASSERT_EQ(e->metrics.size(), 3u);
   EXPECT_EQ(e->metrics[0].name, "snapshot_1.theta");
   EXPECT_EQ(e->metrics[0].estimate.error(), 0.0);  // the same at every dx
   EXPECT_EQ(e->metrics[1].name, "theta");
@@ -151,13 +152,16 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
   catalog::Catalog c(path_);
   add(c, "a4", "s", 0.004, 5e6, true);
   add(c, "b2", "s", 0.002, 5e6, true);
-  // By default the run's thetas only: theta_left and Fy_final_ratio are left out.
+  // By default the run's thetas only (theta, theta_extent, theta_velocity and their snapshot
+  // forms): theta_left and Fy_final_ratio are left out.
   const std::optional<DxEstimate> angles = estimate_dx(c, "a4");
   ASSERT_TRUE(angles.has_value());
-  ASSERT_EQ(angles->metrics.size(), 2u);
+  ASSERT_EQ(angles->metrics.size(), 3u);
   EXPECT_EQ(angles->metrics[0].name, "snapshot_1.theta");
   EXPECT_EQ(angles->metrics[1].name, "theta");
   EXPECT_EQ(angles->metrics[1].unit, "degrees");
+  EXPECT_EQ(angles->metrics[2].name, "theta_velocity");
+  EXPECT_EQ(angles->metrics[2].estimate.error(), 0.0);
   // Named: those and no others, whatever their unit, by name; a name the runs lack gives nothing.
   const std::optional<DxEstimate> e =
       estimate_dx(c, "a4", {"theta_left", "Fy_final_ratio", "theta", "no_such_metric"});

@@ -1,6 +1,6 @@
 #pragma once
-// Test helper: the small trapdoor box that the stage, results and resume tests lower by a few
-// millimetres: 0.1 m x 0.05 m with a 0.04 m trapdoor, dx = 5 mm (200 soil particles), a
+// Test helper: the small trapdoor box that the lowering, Verlet, results and resume tests lower
+// by a few millimetres: 0.1 m x 0.05 m with a 0.04 m trapdoor, dx = 5 mm (200 soil particles), a
 // Drucker-Prager sand of E = 1 MPa and otherwise default parameters, lowered at 2 cm/s. Each
 // test sets its own stages.lowering.delta_max and whatever else it needs.
 
