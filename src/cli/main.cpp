@@ -325,7 +325,7 @@ int run_command(const RunArgs& args, char** argv) {
 /// parameter's row only when it was catalogued before the parameter existed, and such a
 /// parameter's default is the behaviour from before it (it enters the ids only when set, and
 /// its default never changes: ParamSpec::identity_when_set). A non-physics default (threads,
-/// output, analysis) may have changed since, so a run without that row shows none.
+/// output.*) may have changed since, so a run without that row shows none.
 caldera::catalog::Declared query_declarations() {
   caldera::catalog::Declared d;
   for (const caldera::ParamSpec& spec : caldera::declared_parameters()) {
