@@ -5,6 +5,8 @@ H = 0.2 m critical-state run of paper_load_depths is also paper_critical_state_b
 study's runs are found by id: the ids `caldera run STUDY --dry-run` lists. CALDERA names the
 binary (default build/caldera beside this folder).
 """
+import functools
+import json
 import os
 import re
 import sqlite3
@@ -13,12 +15,16 @@ import subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def caldera_binary():
+    """The caldera binary: $CALDERA, or build/caldera beside this folder."""
+    return os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
+
+
 def study_ids(db, study):
     """The run ids of a study: a study file's path, or a name in workflows/ (without .toml)."""
     path = study if study.endswith(".toml") else os.path.join(ROOT, "workflows", study + ".toml")
-    caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
-    out = subprocess.run([caldera, "run", path, "--dry-run", "--catalog", db], check=True, capture_output=True,
-                         text=True).stdout
+    out = subprocess.run([caldera_binary(), "run", path, "--dry-run", "--catalog", db], check=True,
+                         capture_output=True, text=True).stdout
     return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
 
 
@@ -62,7 +68,21 @@ def done_runs(db, study):
 START_KEYS = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
 
 
+@functools.lru_cache(maxsize=None)
+def physics_defaults():
+    """{key: default as the catalogue stores it} for the physics parameters with a plain default
+    (`caldera params --format json`). A run catalogued before such a parameter existed has no row
+    for it and ran as its default says, as `caldera query` takes it."""
+    out = subprocess.run([caldera_binary(), "params", "--format", "json"], check=True, capture_output=True,
+                         text=True).stdout
+    return {p["key"]: p["stored_default"] for p in json.loads(out)
+            if p["physics"] and p["stored_default"] is not None}
+
+
 def differences_beyond_start(a, b):
-    """The parameters, sorted, in which two runs' parameter dicts differ other than the start."""
+    """The parameters, sorted, in which two runs' parameter dicts differ other than the start; a
+    physics parameter a run has no row for counts at its default."""
+    defaults = physics_defaults()
     return sorted(k for k in set(a) | set(b)
-                  if k not in START_KEYS and not k.startswith("output.") and a.get(k) != b.get(k))
+                  if k not in START_KEYS and not k.startswith("output.")
+                  and a.get(k, defaults.get(k)) != b.get(k, defaults.get(k)))

@@ -21,6 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "catalog/catalog.hpp"
@@ -45,6 +47,37 @@ using caldera::ParamValue;
 
 nlohmann::json to_json(const ParamValue& v) {
   return std::visit([](const auto& x) { return nlohmann::json(x); }, v);
+}
+
+/// `caldera params --format json`: every declared parameter for scripts, in listing order. `default`
+/// is the value as a study writes it and `stored_default` as the catalogue stores it (a boolean
+/// as 0 or 1, a list as its TOML), both null for a derived default, which `derived_default`
+/// describes.
+std::string parameter_listing_json() {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const caldera::ParamSpec& spec : caldera::declared_parameters()) {
+    nlohmann::ordered_json p;
+    p["key"] = spec.key;
+    p["expected"] = caldera::describe_expected(spec);
+    p["unit"] = spec.unit;
+    p["default"] = spec.fallback ? to_json(*spec.fallback) : nlohmann::json();
+    const caldera::catalog::Value stored = caldera::stored_default(spec);
+    p["stored_default"] = std::visit(
+        [](const auto& x) -> nlohmann::json {
+          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) {
+            return nullptr;
+          } else {
+            return x;
+          }
+        },
+        stored);
+    p["derived_default"] = spec.derived_default;
+    p["physics"] = spec.physics;
+    p["identity_when_set"] = spec.identity_when_set;
+    p["description"] = spec.description;
+    out.push_back(p);
+  }
+  return out.dump(2) + "\n";
 }
 
 nlohmann::ordered_json report_json(const std::string& id, const caldera::RunResult& r) {
@@ -709,6 +742,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("caldera ") + CALDERA_VERSION);
 
   CLI::App* params = app.add_subcommand("params", "List every parameter a study may set");
+  std::string params_format = "text";
+  params->add_option("--format", params_format, "text, or json for scripts")
+      ->check(CLI::IsMember({"text", "json"}));
 
   std::string catalog_path = "caldera.db";
   CLI::App* query = app.add_subcommand("query", "List the catalogued runs an expression selects");
@@ -892,7 +928,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*params) {
-      std::cout << caldera::format_parameter_listing();
+      std::cout << (params_format == "json" ? parameter_listing_json() : caldera::format_parameter_listing());
       return 0;
     }
     if (*run) {

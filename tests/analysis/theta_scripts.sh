@@ -214,5 +214,31 @@ for at in final 0; do
     || fail "start_spread.py's summary ($at) does not say: $want: $(cat starts.md)"
 done
 
+# A lattice run catalogued before scene.wall existed has no row for it and counts at its default
+# (caldera params --format json): theta_jitter.py gives the same table. A parameter that really
+# differs is refused, by name.
+cp c.db old.db
+python3 - old.db "$id" <<'PY'
+import sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+assert con.execute("DELETE FROM parameters WHERE run_id = ? AND key = 'scene.wall'", (sys.argv[2],)).rowcount == 1
+con.commit()
+PY
+/usr/bin/python3 "$source_dir/analysis/theta_jitter.py" old.db --jitter jitter.toml --lattice study.toml > old.md \
+  || fail "theta_jitter.py refused a lattice run without the scene.wall row"
+cmp -s jitter.md old.md || fail "theta_jitter.py's table changed without the row: $(diff jitter.md old.md)"
+python3 - old.db "$id" <<'PY'
+import sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+con.execute("INSERT INTO parameters (run_id, key, value, kind) VALUES (?, 'scene.wall', 'free-slip', 'text')", (sys.argv[2],))
+con.commit()
+PY
+if /usr/bin/python3 "$source_dir/analysis/theta_jitter.py" old.db --jitter jitter.toml --lattice study.toml \
+  > old.md 2> old.err; then
+  fail "theta_jitter.py took a lattice run with other walls"
+fi
+grep -q "differs from .* in scene.wall, not only in where it started" old.err \
+  || fail "theta_jitter.py refused the run without naming scene.wall: $(cat old.err)"
+
 echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py, theta_jitter.py and start_spread.py read run $id," \
   "theta_psi.py the half box $half_id"

@@ -183,6 +183,30 @@ TEST_F(CliParamsTest, ListsEveryDeclaredKeyWithItsDescription) {
   }
 }
 
+TEST_F(CliParamsTest, JsonListsEveryKeyWithItsDefaultAsAStudyWritesItAndAsTheCatalogueStoresIt) {
+  const Outcome o = run({"params", "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json all = json::parse(o.out);
+  ASSERT_EQ(all.size(), declared_parameters().size());
+  std::map<std::string, json> by_key;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    EXPECT_EQ(all[k]["key"], declared_parameters()[k].key);  // in listing order
+    EXPECT_EQ(all[k]["physics"], declared_parameters()[k].physics);
+    by_key[all[k]["key"]] = all[k];
+  }
+  EXPECT_EQ(by_key.at("scene.wall")["default"], "no-slip");
+  EXPECT_EQ(by_key.at("scene.wall")["stored_default"], "no-slip");
+  EXPECT_EQ(by_key.at("material.softening")["default"], false);
+  EXPECT_EQ(by_key.at("material.softening")["stored_default"], 0);  // a boolean as 0 or 1
+  EXPECT_EQ(by_key.at("scene.H")["stored_default"], 0.2);
+  EXPECT_EQ(by_key.at("output.snapshots")["stored_default"], "[]");  // a list as its TOML
+  EXPECT_EQ(by_key.at("scene.jitter")["identity_when_set"], true);
+  EXPECT_TRUE(by_key.at("material.phir")["default"].is_null());  // derived
+  EXPECT_TRUE(by_key.at("material.phir")["stored_default"].is_null());
+  EXPECT_NE(by_key.at("material.phir")["derived_default"].get<std::string>(), "");
+  EXPECT_EQ(run({"params", "--format", "yaml"}).status, 2);
+}
+
 // --- caldera run, JSON ------------------------------------------------------------------------
 
 class CliRunTest : public CliTest {
