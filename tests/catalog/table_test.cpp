@@ -81,6 +81,17 @@ compare = "theta"
   fs::remove_all(dir);
 }
 
+/// Catalogues each (id, parameters) as a done run of study "s" with F0 = 1.
+void add_done_runs(Catalog& c, const std::vector<std::pair<std::string, std::vector<ParameterRow>>>& runs) {
+  for (const auto& [id, params] : runs) {
+    c.add_run({id, "s", "s.toml", "runs/" + id, params});
+    Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    c.finish(id, "", {{"F0", 1.0, "N/m"}}, {});
+  }
+}
+
 TEST(TableSpec, RowsSortByTextParametersToo) {
   // Numbers by value, text by text, and a run that lacks the parameter last.
   const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_text_test";
@@ -94,13 +105,7 @@ TEST(TableSpec, RowsSortByTextParametersToo) {
         {"c", {{"scene.symmetry", std::string("full"), "text"}, {"numerics.integrator", std::string("symplectic"), "text"}}},
         {"d", {{"scene.symmetry", std::string("half"), "text"}, {"numerics.integrator", std::string("symplectic"), "text"}}},
     };
-    for (const auto& [id, params] : runs) {
-      c.add_run({id, "s", "s.toml", "runs/" + id, params});
-      Provenance me;
-      me.pid = getpid();
-      c.claim(id, me, 60);
-      c.finish(id, "", {{"F0", 1.0, "N/m"}}, {});
-    }
+    add_done_runs(c, runs);
   }
   std::ofstream(dir / "spec.toml") << "[table]\ntitle = \"t\"\nrows = [\"numerics.integrator\", \"scene.symmetry\"]\n"
                                       "columns = [\"F0\"]\n";
@@ -123,13 +128,7 @@ TEST(TableSpec, ARunWithoutARowTakesTheDeclaredDefaultInRowsAndFormulas) {
         {"old", {{"material.phi0", 30.0, "real"}}},
         {"new", {{"material.phi0", 40.0, "real"}, {"material.c", 5.0, "real"}}},
     };
-    for (const auto& [id, params] : runs) {
-      c.add_run({id, "s", "s.toml", "runs/" + id, params});
-      Provenance me;
-      me.pid = getpid();
-      c.claim(id, me, 60);
-      c.finish(id, "", {{"F0", 1.0, "N/m"}}, {});
-    }
+    add_done_runs(c, runs);
   }
   std::ofstream(dir / "spec.toml")
       << "[table]\ntitle = \"t\"\nrows = [\"material.phi0\", \"material.c\"]\n"
