@@ -49,10 +49,10 @@ def softening_modulus(p, g, unit_dev, alpha_psi, i1):
     """h (Pa) of each selected particle: the cone's change per unit plastic multiplier, negative
     where it shrinks. It can be positive: eps_acc is the norm of the plastic strain tensor, which
     shrinks where the flow turns against the strain accumulated before, and phi then recovers."""
-    if not int(p.get("material.softening", 0)):
+    if not int(p["material.softening"]):
         return np.zeros(len(i1))
     phi = g["phi"]
-    phir, eta, c = float(p["material.phir"]), float(p["material.eta_c"]), float(p.get("material.c", 0.0))
+    phir, eta, c = float(p["material.phir"]), float(p["material.eta_c"]), float(p["material.c"])
     t = np.tan(np.radians(phi))
     root = np.sqrt(9.0 + 12.0 * t * t)
     dt_r3 = (1.0 + t * t) * (math.pi / 180.0) / root ** 3  # d tan(phi)/d phi / root^3, per degree

@@ -33,10 +33,24 @@ def number(value):
     return float("nan") if value is None else float(value)
 
 
+@functools.lru_cache(maxsize=None)
+def physics_defaults():
+    """{key: default as the catalogue stores it} for the physics parameters with a plain default
+    (`caldera params --format json`). A run catalogued before such a parameter existed has no row
+    for it and ran as its default says, as `caldera query` takes it."""
+    out = subprocess.run([caldera_binary(), "params", "--format", "json"], check=True, capture_output=True,
+                         text=True).stdout
+    return {p["key"]: p["stored_default"] for p in json.loads(out)
+            if p["physics"] and p["stored_default"] is not None}
+
+
 def load_runs(db, ids):
     """{id: {"status", "error", "params": {key: value}, "metrics": {name: value},
     "curve": [(delta, fy)], "time": [t of each sample]}} for the ids the catalogue holds, in the
-    order given."""
+    order given. A physics parameter with a plain default that a run has no row for (a run
+    catalogued before the parameter existed) is in "params" at that default, as `caldera query`
+    takes it; a stored NULL stays None."""
+    defaults = physics_defaults()
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     runs = {}
     for rid in ids:
@@ -45,7 +59,8 @@ def load_runs(db, ids):
             continue
         runs[rid] = {
             "status": row[0], "error": row[1] or "",
-            "params": dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,))),
+            "params": {**defaults,
+                       **dict(con.execute("SELECT key, value FROM parameters WHERE run_id = ?", (rid,)))},
             "metrics": {k: number(v) for k, v in con.execute("SELECT name, value FROM metrics WHERE run_id = ?",
                                                               (rid,))},
             "curve": con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample",
@@ -68,21 +83,8 @@ def done_runs(db, study):
 START_KEYS = {"scene.jitter", "scene.jitter_seed", "study.name", "study.description", "numerics.threads"}
 
 
-@functools.lru_cache(maxsize=None)
-def physics_defaults():
-    """{key: default as the catalogue stores it} for the physics parameters with a plain default
-    (`caldera params --format json`). A run catalogued before such a parameter existed has no row
-    for it and ran as its default says, as `caldera query` takes it."""
-    out = subprocess.run([caldera_binary(), "params", "--format", "json"], check=True, capture_output=True,
-                         text=True).stdout
-    return {p["key"]: p["stored_default"] for p in json.loads(out)
-            if p["physics"] and p["stored_default"] is not None}
-
-
 def differences_beyond_start(a, b):
-    """The parameters, sorted, in which two runs' parameter dicts differ other than the start; a
-    physics parameter a run has no row for counts at its default."""
-    defaults = physics_defaults()
+    """The parameters, sorted, in which two runs' parameter dicts (as load_runs gives them, a
+    missing physics row already at its default) differ other than the start."""
     return sorted(k for k in set(a) | set(b)
-                  if k not in START_KEYS and not k.startswith("output.")
-                  and a.get(k, defaults.get(k)) != b.get(k, defaults.get(k)))
+                  if k not in START_KEYS and not k.startswith("output.") and a.get(k) != b.get(k))

@@ -65,7 +65,7 @@ def main():
     args = ap.parse_args()
     runs = done_runs(args.catalog, args.study)
     if args.symmetry:
-        runs = {k: r for k, r in runs.items() if r["params"].get("scene.symmetry", "full") == args.symmetry}
+        runs = {k: r for k, r in runs.items() if r["params"]["scene.symmetry"] == args.symmetry}
     if len(runs) != 1:
         sys.exit(f"{args.catalog}: study {args.study} has {len(runs)} done runs; this figure needs exactly one")
     rid = next(iter(runs))

@@ -86,11 +86,11 @@ def main():
     runs = {k: r for k, r in runs.items() if r["status"] == "done" or (args.include_failed and r["status"] == "failed")}
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs (see --include-failed)")
-    order = sorted(runs, key=lambda k: (runs[k]["params"].get("material.softening", 0), float(runs[k]["params"]["material.psi0"])))
+    order = sorted(runs, key=lambda k: (runs[k]["params"]["material.softening"], float(runs[k]["params"]["material.psi0"])))
 
     def describe(r):
         p = r["params"]
-        kind = "critical state" if int(p.get("material.softening", 0)) else "constant parameters"
+        kind = "critical state" if int(p["material.softening"]) else "constant parameters"
         return f"{kind}, ψ0 = {float(p['material.psi0']):g}°"
 
     found = draw_strain_panels(args.catalog, runs, order, args.out, f"{args.study}: Fig. 11 (Kīlauea 2018, caldera scale)",

@@ -45,8 +45,8 @@ VARIED = (("scene.H", "H", "m", 1.0), ("scene.dx", "dx", "mm", 1e3), ("stages.lo
 def describe(p, usual=None):
     """A run's settings; `usual` ({key: value}, from usual_settings) adds the depth, dx and the
     trapdoor's speed where the run's differ from the most common among the runs shown."""
-    text = (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p.get('numerics.alpha_visc', 0.4)):g}, "
-            f"repulsion {float(p.get('numerics.wall_repulsion', 0.0)):g}, φr = {float(p['material.phir']):g}°, "
+    text = (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p['numerics.alpha_visc']):g}, "
+            f"repulsion {float(p['numerics.wall_repulsion']):g}, φr = {float(p['material.phir']):g}°, "
             f"ψ0 = {float(p['material.psi0']):g}°" + softening(p))
     for key, name, unit, scale in VARIED:
         if usual and key in p and float(p[key]) != usual.get(key):
@@ -68,11 +68,11 @@ def usual_settings(runs):
 
 def softening(p):
     """How the run softens, where it is not load_ringing's usual eta_c = 0.1."""
-    if not int(p.get("material.softening", 0)):
+    if not int(p["material.softening"]):
         return ", no softening"
     if "material.ell" in p:
         return f", η_c = ℓ/h, ℓ = {float(p['material.ell']) * 1e3:g} mm"
-    eta = float(p.get("material.eta_c", 0.1))
+    eta = float(p["material.eta_c"])
     return "" if eta == 0.1 else f", η_c = {eta:g}"
 
 

@@ -47,7 +47,7 @@ def rows(db, study):
              "asymmetry": None, "asymmetry_theta": None}
         if run["status"] == "done":
             r["delta"] = float(p["stages.lowering.delta_max"])
-            if p.get("scene.symmetry", "full") == "full":
+            if p["scene.symmetry"] == "full":
                 r["asymmetry"] = m.get("asymmetry")
                 r["asymmetry_theta"] = m.get("asymmetry_theta")
         else:

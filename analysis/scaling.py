@@ -43,7 +43,7 @@ def main():
         p = r["params"]
         H, rho, E, nu, phi = (float(p[k]) for k in ("scene.H", "material.rho", "material.E", "material.nu",
                                                    "material.phi0"))
-        g = float(p.get("scene.g", 9.81))
+        g = float(p["scene.g"])
         c = np.asarray(r["curve"], dtype=float)
         G = E / (2.0 * (1.0 + nu))
         # The modulus in units of rho g H: equal for a caldera run and its scaled sandbox run.

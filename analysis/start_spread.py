@@ -31,7 +31,7 @@ from catalogue import differences_beyond_start, done_runs  # noqa: E402
 
 def start(run):
     p = run["params"]
-    return float(p.get("scene.jitter", 0.0)), int(p.get("scene.jitter_seed", 1))
+    return float(p["scene.jitter"]), int(p["scene.jitter_seed"])
 
 
 def f_over_f0(run):

@@ -52,7 +52,7 @@ def surface_flow(path, params):
     # The fits' side: soil above the base y = 0 (below it, soil that followed the trapdoor into
     # its slot shears along the slot walls, not in the band), as the analysis takes it.
     left = (x < centre) & (y >= 0.0)
-    threshold = float(params.get("analysis.extent_fraction", 0.25)) * es[left].max()
+    threshold = float(params["analysis.extent_fraction"]) * es[left].max()
     mean_exx, mean_eyy = float(exx[patch].mean()), float(eyy[patch].mean())
     shallow = y > top - 0.05 * height
     inward = np.where(x < centre, vx, -vx)[shallow]
@@ -88,7 +88,7 @@ def draw(db, chosen, out):
             x, y, es, vx, vy = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain", "vx", "vy"))
         centre, edge = 0.5 * length, 0.5 * (length - width)
         left = (x < centre) & (y >= 0.0)
-        extent = left & (es > float(p.get("analysis.extent_fraction", 0.25)) * es[left].max())
+        extent = left & (es > float(p["analysis.extent_fraction"]) * es[left].max())
         shown = (x > edge - 0.25 * width) & (x < centre + dx) & (y > -2 * dx)
         sc = ax.scatter(x[shown], y[shown], c=es[shown], s=1, marker="s", cmap="magma",
                         vmin=0.0, vmax=float(np.percentile(es[left], 99.5)), linewidths=0)

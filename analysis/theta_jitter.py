@@ -47,8 +47,8 @@ def collect(db, jitter_study, lattice_study):
     seeds, jitter, params = {}, set(), {}
     for rid, run in done_runs(db, jitter_study).items():
         p = run["params"]
-        jitter.add(float(p.get("scene.jitter", 0.0)))
-        seed = int(p.get("scene.jitter_seed", 1))  # the default when a study leaves it
+        jitter.add(float(p["scene.jitter"]))
+        seed = int(p["scene.jitter_seed"])
         per = seeds.setdefault(material(run), {})
         if seed in per:
             sys.exit(f"{db}: {jitter_study} has two done runs of phi0, psi0 = {material(run)} "

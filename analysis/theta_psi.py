@@ -59,7 +59,7 @@ def nan_if_none(value):
 def wedge_angle(params, metrics):
     """The angle (degrees) of the rigid wedge whose weight is the final load, for associative
     cohesionless runs (module docstring); NaN for any other run."""
-    if params["material.phi0"] != params["material.psi0"] or float(params.get("material.c", 0.0)) != 0.0:
+    if params["material.phi0"] != params["material.psi0"] or float(params["material.c"]) != 0.0:
         return float("nan")
     ratio, aspect = metrics.get("Fy_final_ratio"), float(params["scene.H"]) / float(params["scene.B"])
     if ratio is None or not 0.0 < ratio < 1.0:
@@ -112,7 +112,7 @@ def draw_fields(db, runs, out, study):
             g = f["snapshots"][keys[r["snapshot"]] if r["snapshot"] is not None else keys[-1]]
             soil = np.asarray(g["kind"]) == 0
             x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
-        if str(p.get("scene.symmetry", "full")) == "half":
+        if str(p["scene.symmetry"]) == "half":
             # A half box models the left half; the right is its mirror image about x = L/2.
             x, y, e = np.concatenate([x, length - x]), np.concatenate([y, y]), np.concatenate([e, e])
         ax.set_axis_on()

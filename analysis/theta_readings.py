@@ -130,7 +130,7 @@ def main():
         rows = []
         for rid, run in runs.items():
             p, m = run["params"], run["metrics"]
-            if p.get("scene.symmetry", "full") == "half":
+            if p["scene.symmetry"] == "half":
                 sys.exit(f"{study}: run {rid} is a half box; the readings fit both sides of full boxes only")
             got = readings(results_file(args.catalog, rid), p)
             own = got["eps_s"]

@@ -240,5 +240,28 @@ fi
 grep -q "differs from .* in scene.wall, not only in where it started" old.err \
   || fail "theta_jitter.py refused the run without naming scene.wall: $(cat old.err)"
 
+# Every script reads a run's parameters through load_runs, which takes a missing physics row at
+# its default: without the rows of three parameters the scripts index (scene.symmetry,
+# material.c, analysis.extent_fraction) theta_psi.py, surface_flow.py and run_health.py print
+# what they printed with them.
+cp c.db bare.db
+python3 - bare.db "$id" <<'PY'
+import sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+for key in ("scene.symmetry", "material.c", "analysis.extent_fraction"):
+    assert con.execute("DELETE FROM parameters WHERE run_id = ? AND key = ?", (sys.argv[2], key)).rowcount == 1
+con.commit()
+PY
+/usr/bin/python3 "$source_dir/analysis/theta_psi.py" bare.db out.png study.toml --fields fields.png > bare_theta.txt \
+  || fail "theta_psi.py failed on a run without three parameters' rows"
+cmp -s theta.txt bare_theta.txt || fail "theta_psi.py's output changed without the rows: $(diff theta.txt bare_theta.txt)"
+/usr/bin/python3 "$source_dir/analysis/surface_flow.py" bare.db study.toml --psi 20 > bare_surface.txt \
+  || fail "surface_flow.py failed on a run without three parameters' rows"
+cmp -s <(grep " $id\$" surface.txt) <(grep " $id\$" bare_surface.txt) \
+  || fail "surface_flow.py's row changed without the rows: $(diff surface.txt bare_surface.txt)"
+/usr/bin/python3 "$source_dir/analysis/run_health.py" bare.db study.toml half.toml fail.toml > bare_health.txt \
+  || fail "run_health.py failed on a run without three parameters' rows"
+cmp -s health.txt bare_health.txt || fail "run_health.py's output changed without the rows: $(diff health.txt bare_health.txt)"
+
 echo "theta_psi.py, surface_flow.py, theta_measures.py, run_health.py, theta_readings.py, theta_jitter.py and start_spread.py read run $id," \
   "theta_psi.py the half box $half_id"
