@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -200,25 +201,29 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   const Vocabulary v = vocabulary_of(db, declared);
   // The spec's names checked first, so that an error names the file and the key.
   for (const std::string& name : spec.rows) resolve_name(name, v, spec.path + ": table.rows");
-  for (const std::string& name : spec.columns) resolve_name(name, v, spec.path + ": table.columns");
+  std::vector<std::string> column_names;  // each of table.columns in full
+  for (const std::string& name : spec.columns) {
+    column_names.push_back(resolve_name(name, v, spec.path + ": table.columns").name);
+  }
   try {
     if (!spec.runs.empty()) compile_query(spec.runs, v);
   } catch (const InputError& e) {
     throw InputError(spec.path + ": table.runs: " + e.what());
   }
-  // A reference formula is parsed and its names resolved here, without a run, and the column it
-  // is compared with found once.
-  const auto parameter_column = [&](const std::string& name) {
-    const Column c = resolve_name(name, v, "formula");
-    if (c.kind != Column::Kind::parameter) throw InputError("formula: '" + name + "' is not a parameter");
-    return c;
-  };
+  // A reference formula is parsed and its names resolved here, once, without a run, and the
+  // column it is compared with found once.
+  std::map<std::string, Column> formula_columns;                 // a formula's name -> its parameter
   std::vector<std::size_t> compared(spec.references.size(), 0);  // 0: none
   for (std::size_t k = 0; k < spec.references.size(); ++k) {
     const Reference& r = spec.references[k];
     try {
       evaluate_formula(r.formula, [&](const std::string& name) {
-        parameter_column(name);
+        if (formula_columns.count(name) == 0) {
+          Column c = resolve_name(name, v, "formula");
+          if (c.kind != Column::Kind::parameter)
+            throw InputError("formula: '" + name + "' is not a parameter");
+          formula_columns.emplace(name, std::move(c));
+        }
         return 1.0;
       });
     } catch (const InputError& e) {
@@ -226,8 +231,8 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
     }
     if (r.compare.empty()) continue;
     const std::string wanted = resolve_name(r.compare, v, spec.path + ": table.reference.compare").name;
-    for (std::size_t c = 0; c < spec.columns.size(); ++c) {
-      if (resolve_name(spec.columns[c], v, "columns").name == wanted) compared[k] = c + 1;
+    for (std::size_t c = 0; c < column_names.size(); ++c) {
+      if (column_names[c] == wanted) compared[k] = c + 1;
     }
     if (compared[k] == 0)
       throw InputError(spec.path + ": table.reference.compare: '" + r.compare +
@@ -241,9 +246,10 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
 
   // Every parameter of each run, for the reference formulas; a run without the row takes the
   // declared default, as in a query.
+  Statement q = db.prepare("SELECT value FROM parameters WHERE run_id = ?1 AND key = ?2");
   const auto parameter = [&](const std::string& id, const std::string& name) -> double {
-    const Column c = parameter_column(name);
-    Statement q = db.prepare("SELECT value FROM parameters WHERE run_id = ?1 AND key = ?2");
+    const Column& c = formula_columns.at(name);
+    q.reset();
     q.bind(1, id).bind(2, c.name);
     if (q.step()) return q.is_null(0) ? std::nan("") : q.real(0);
     if (const auto* d = std::get_if<double>(&c.fallback)) return *d;
