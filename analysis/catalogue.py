@@ -1,8 +1,9 @@
 """Reading a study's runs from the run catalogue, for the figure scripts in this folder.
 
-A run is catalogued under the first study that ran it, and two studies may share a run (the
-H = 0.2 m critical-state run of paper_load_depths is also paper_critical_state_box's), so a
-study's runs are found by id: the ids `caldera run STUDY --dry-run` lists. CALDERA names the
+Two studies may share a run (the H = 0.2 m critical-state run of paper_load_depths is also
+paper_critical_state_box's). The catalogue's study_runs table records every study that planned a
+run, but a catalogue from before that table kept only the first, so a study's runs are found by
+id: the ids `caldera run STUDY --dry-run` lists, whatever the catalogue's age. CALDERA names the
 binary (default build/caldera beside this folder).
 """
 import functools

@@ -147,6 +147,9 @@ bool Catalog::add_run(const NewRun& run) {
     ins.bind(1, run.id).bind(2, run.study).bind(3, run.study_file).bind(4, run.run_dir).bind(5, utc_now());
     ins.run();
     added = db_.changes() > 0;
+    // The study is one of the run's, whether it catalogued the run or another study did first.
+    Statement member = db_.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
+    member.bind(1, run.study).bind(2, run.id).run();
     if (!added) return;
     Statement p = db_.prepare("INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, ?4)");
     Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('parameter', ?1)");
@@ -392,11 +395,20 @@ std::optional<RunRow> Catalog::find(const std::string& id) {
 
 std::vector<RunRow> Catalog::runs_of(const std::string& study) {
   Statement q = db_.prepare(std::string("SELECT ") + kRunColumns +
-                            " FROM runs WHERE study = ?1 ORDER BY created_at, id");
+                            " FROM runs WHERE id IN (SELECT run_id FROM study_runs WHERE study = ?1)"
+                            " ORDER BY created_at, id");
   q.bind(1, study);
   std::vector<RunRow> rows;
   while (q.step()) rows.push_back(read_run(q));
   return rows;
+}
+
+std::vector<std::string> Catalog::studies_of(const std::string& id) {
+  Statement q = db_.prepare("SELECT study FROM study_runs WHERE run_id = ?1 ORDER BY study");
+  q.bind(1, id);
+  std::vector<std::string> names;
+  while (q.step()) names.push_back(q.text(0));
+  return names;
 }
 
 std::vector<MetricRow> Catalog::metrics_of(const std::string& id) {

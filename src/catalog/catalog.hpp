@@ -105,7 +105,8 @@ class Catalog {
   int schema_version();
   Database& db() { return db_; }
 
-  /// Records a run as pending unless it is already catalogued; true when it was new.
+  /// Records a run as pending unless it is already catalogued, and its study as one of the
+  /// run's either way (study_runs); true when the run was new.
   bool add_run(const NewRun& run);
   /// Takes the run for this process unless it is done or another live process runs it. A run
   /// marked running whose heartbeat is older than `stale_seconds`, or whose pid is gone on this
@@ -139,7 +140,10 @@ class Catalog {
   void set_slurm(const std::string& id, const std::string& job, std::int64_t task, const std::string& run_dir);
 
   std::optional<RunRow> find(const std::string& id);
+  /// Every run the study planned, whichever study catalogued it first.
   std::vector<RunRow> runs_of(const std::string& study);
+  /// The studies that planned the run, by name (the first to catalogue it among them).
+  std::vector<std::string> studies_of(const std::string& id);
   std::vector<MetricRow> metrics_of(const std::string& id);
 
  private:

@@ -242,6 +242,15 @@ class Parser {
       q.values.push_back(values[0]);
       rhs = op + " ?" + std::to_string(q.values.size());
     }
+    if (column.kind == Column::Kind::run && column.name == "study") {
+      // A run belongs to every study that planned it (study_runs): `study = X` asks whether X is
+      // one of them, and `study != X` whether X is none of them, as `not (study = X)` does.
+      if (op == "<>") {
+        return "(NOT EXISTS (SELECT 1 FROM study_runs WHERE run_id = r.id AND study = ?" +
+               std::to_string(q.values.size()) + "))";
+      }
+      return "(EXISTS (SELECT 1 FROM study_runs WHERE run_id = r.id AND study " + rhs + "))";
+    }
     if (column.kind == Column::Kind::run) return "(r." + column.name + " " + rhs + ")";
     q.values.push_back(column.name);
     const std::string key = "?" + std::to_string(q.values.size());

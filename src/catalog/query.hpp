@@ -15,6 +15,10 @@
 // default says (a new parameter's default is the behaviour from before it), so where the
 // program declares a plain default, a run without the row compares and shows as that default:
 // `scene.jitter = 0` finds the runs from before the jitter existed too.
+//
+// Two studies that plan the same physics share one run. `study = X` selects every run study X
+// planned, including those another study ran first; `study != X` the runs X did not plan. The
+// `study` column shows the study that catalogued the run first.
 
 #include <map>
 #include <string>

@@ -406,7 +406,8 @@ int status_command(const std::string& catalog, const std::string& study) {
   std::vector<std::string> jobs;
   {
     caldera::catalog::Statement j = c.db().prepare(
-        "SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL AND (?1 = '' OR study = ?1)");
+        "SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL AND (?1 = '' OR id IN "
+        "(SELECT run_id FROM study_runs WHERE study = ?1))");
     j.bind(1, study);
     while (j.step()) jobs.push_back(j.text(0));
   }
@@ -415,7 +416,8 @@ int status_command(const std::string& catalog, const std::string& study) {
   if (!slurm_error.empty()) std::cerr << "caldera: status: Slurm does not answer, so its column is empty: " << slurm_error << '\n';
   caldera::catalog::Statement q = c.db().prepare(
       "SELECT id, study, status, attempts, stage, delta, fraction, heartbeat_at, started_at, ended_at, host, "
-      "pid, error, slurm_job, slurm_task, slurm_restarts FROM runs WHERE ?1 = '' OR study = ?1 "
+      "pid, error, slurm_job, slurm_task, slurm_restarts FROM runs "
+      "WHERE ?1 = '' OR id IN (SELECT run_id FROM study_runs WHERE study = ?1) "
       "ORDER BY study, created_at, id");
   q.bind(1, study);
   caldera::catalog::Table t;
@@ -536,6 +538,10 @@ int show_command(const std::string& catalog, const std::string& id) {
     if (r.is_null(k)) continue;
     std::printf("  %-14s %s\n", r.name(k).c_str(), caldera::catalog::display(r.value(k)).c_str());
   }
+  // Every study that planned the run; `study` above is the first to catalogue it.
+  std::string studies;
+  for (const std::string& s : c.studies_of(full)) studies += (studies.empty() ? "" : ", ") + s;
+  std::printf("  %-14s %s\n", "studies", studies.c_str());
   std::printf("\nparameters\n");
   caldera::catalog::Statement p =
       c.db().prepare("SELECT key, value FROM parameters WHERE run_id = ?1 ORDER BY key");

@@ -48,7 +48,8 @@ SyncReport sync_catalog(catalog::Catalog& catalog, const std::string& study) {
   std::vector<catalog::RunRow> rows;
   {
     catalog::Statement q = catalog.db().prepare(
-        "SELECT id FROM runs WHERE status != 'done' AND run_dir != '' AND (?1 = '' OR study = ?1) ORDER BY id");
+        "SELECT id FROM runs WHERE status != 'done' AND run_dir != '' AND "
+        "(?1 = '' OR id IN (SELECT run_id FROM study_runs WHERE study = ?1)) ORDER BY id");
     q.bind(1, study);
     while (q.step()) rows.push_back(*catalog.find(q.text(0)));
   }

@@ -116,6 +116,33 @@ TEST_F(CatalogTest, AnOlderCatalogueIsUpgradedInPlaceWithItsRowsKept) {
   Statement q = c.db().prepare("SELECT slurm_job FROM runs WHERE id = 'old'");  // the new column
   ASSERT_TRUE(q.step());
   EXPECT_TRUE(q.is_null(0));
+  // The run belongs to the study that catalogued it (version 7), and to a study that plans it now.
+  EXPECT_EQ(c.studies_of("old"), (std::vector<std::string>{"s"}));
+  EXPECT_FALSE(c.add_run({"old", "t", "t.toml", "runs/old", {}}));
+  EXPECT_EQ(c.studies_of("old"), (std::vector<std::string>{"s", "t"}));
+  EXPECT_EQ(c.find("old")->study, "s");
+}
+
+TEST_F(CatalogTest, ARunPlannedByTwoStudiesIsEachStudysAndCataloguedOnce) {
+  Catalog c(path_);
+  NewRun first = a_run("shared");
+  first.study = "first";
+  NewRun second = a_run("shared");
+  second.study = "second";
+  EXPECT_TRUE(c.add_run(first));
+  EXPECT_FALSE(c.add_run(second));
+  EXPECT_FALSE(c.add_run(second));  // once a study
+  EXPECT_EQ(c.studies_of("shared"), (std::vector<std::string>{"first", "second"}));
+  for (const char* study : {"first", "second"}) {
+    const auto rows = c.runs_of(study);
+    ASSERT_EQ(rows.size(), 1u) << study;
+    EXPECT_EQ(rows[0].id, "shared");
+    EXPECT_EQ(rows[0].study, "first");  // the row itself is the first study's
+  }
+  Statement n = c.db().prepare("SELECT count(*) FROM parameters WHERE run_id = 'shared'");
+  ASSERT_TRUE(n.step());
+  EXPECT_EQ(n.integer(0), static_cast<std::int64_t>(first.parameters.size()));
+  EXPECT_TRUE(c.runs_of("neither").empty());
 }
 
 TEST_F(CatalogTest, ANewerCatalogueIsRefused) {

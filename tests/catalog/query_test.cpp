@@ -94,6 +94,25 @@ TEST_F(QueryTest, InNotOrParenthesesStatusAndStudy) {
   EXPECT_EQ(ids(""), (Ids{"r0", "r1", "r2", "r3", "r4", "r5"}));
 }
 
+TEST_F(QueryTest, AStudySelectsEveryRunItPlannedThoughAnotherStudyRanItFirst) {
+  // Study c plans r1 (study a's) and r4 (study b's) again: the same physics, one run each.
+  for (const char* id : {"r1", "r4"}) {
+    EXPECT_FALSE(catalog_->add_run({id, "c", "c.toml", std::string("runs/") + id, {}}));
+  }
+  EXPECT_EQ(ids("study = c"), (Ids{"r1", "r4"}));
+  EXPECT_EQ(ids("study = a"), (Ids{"r0", "r1"}));  // still a's
+  EXPECT_EQ(ids("study != c"), (Ids{"r0", "r2", "r3", "r5"}));
+  EXPECT_EQ(ids("not study = c"), ids("study != c"));
+  EXPECT_EQ(ids("study in (c, nothing) and psi0 = 30"), (Ids{"r4"}));
+  EXPECT_EQ(ids("study = a and study = c"), (Ids{"r1"}));
+  EXPECT_EQ(ids("study = nothing"), (Ids{}));
+  // The column shows the study that catalogued the run first.
+  const Table t = select_runs(catalog_->db(), "study = c", {"study"}, {});
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(std::get<std::string>(t.rows[0][1]), "a");
+  EXPECT_EQ(std::get<std::string>(t.rows[1][1]), "b");
+}
+
 TEST_F(QueryTest, TheMentionedNamesBecomeColumns) {
   const Table t = select_runs(catalog_->db(), "psi0 = 30 and theta > 0", {}, {});
   EXPECT_EQ(t.header, (std::vector<std::string>{"id", "study", "status", "material.psi0", "theta"}));

@@ -733,6 +733,54 @@ TEST_F(CliCatalogTest, AQueryTakesARunWithoutAParametersRowAtItsDefaultAndEstima
   EXPECT_EQ(none.out, "id,study,status,scene.jitter\n");
 }
 
+TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst) {
+  // Two studies of the small box share the run at nu = 0.25: the second finds it done.
+  const std::string body = std::string(kSmallBox) +
+                           "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n[sweep]\n";
+  const std::string first = (dir_ / "first.toml").string(), second = (dir_ / "second.toml").string();
+  std::ofstream(first) << "[study]\nname = \"first\"\n" << body << "material.nu = [0.2, 0.25]\n";
+  std::ofstream(second) << "[study]\nname = \"second\"\n" << body << "material.nu = [0.25, 0.3]\n";
+  for (const std::string& f : {first, second}) {
+    const Outcome r = run({"run", f, "--no-progress"});
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const auto nus = [&](const std::string& expr) {
+    const Outcome q = run({"query", expr, "--columns", "nu", "--format", "csv"});
+    EXPECT_EQ(q.status, 0) << q.err;
+    std::vector<std::string> values;
+    std::istringstream lines(q.out);
+    std::string line;
+    std::getline(lines, line);  // the header
+    while (std::getline(lines, line)) values.push_back(line.substr(line.find(",done,") + 6));
+    std::sort(values.begin(), values.end());
+    return values;
+  };
+  EXPECT_EQ(nus("study = second"), (std::vector<std::string>{"0.25", "0.3"}));
+  EXPECT_EQ(nus("study = first"), (std::vector<std::string>{"0.2", "0.25"}));
+  EXPECT_EQ(nus("study != second"), (std::vector<std::string>{"0.2"}));
+  const Outcome all = run({"query", "", "--format", "csv"});
+  EXPECT_EQ(std::count(all.out.begin(), all.out.end(), '\n'), 4) << all.out;  // three runs, one each
+  // A table of the second study has both its rows.
+  const std::string spec = (dir_ / "second_table.toml").string();
+  std::ofstream(spec) << "[table]\ntitle = \"second\"\nruns = \"study = second\"\nrows = [\"material.nu\"]\n"
+                         "columns = [\"F0\"]\n";
+  const Outcome t = run({"table", spec, "--format", "csv"});
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_EQ(std::count(t.out.begin(), t.out.end(), '\n'), 3) << t.out;
+  EXPECT_NE(t.out.find("\n0.25,"), std::string::npos) << t.out;
+  // caldera status of the second study lists the shared run; show names both studies.
+  const Outcome st = run({"status", "second"});
+  ASSERT_EQ(st.status, 0) << st.err;
+  const Outcome shared = run({"query", "nu = 0.25", "--format", "csv"});
+  const std::string shared_line = shared.out.substr(shared.out.find('\n') + 1);
+  const std::string shared_id = shared_line.substr(0, shared_line.find(','));
+  ASSERT_EQ(shared_id.size(), 16u) << shared.out;
+  EXPECT_NE(st.out.find(shared_id), std::string::npos) << st.out;
+  const Outcome sh = run({"show", shared_id});
+  ASSERT_EQ(sh.status, 0) << sh.err;
+  EXPECT_NE(sh.out.find("studies        first, second\n"), std::string::npos) << sh.out;
+}
+
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {
   write_sweep();
   const std::vector<std::string> tags = {"p0", "p1", "p2", "p3"};
