@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "core/error.hpp"
@@ -110,7 +112,31 @@ std::string this_host() {
   return buf;
 }
 
-Catalog::Catalog(const std::string& path) : db_(path) { migrate(); }
+void check_catalogue_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw InputError("--catalog: expected the catalogue's file, got an empty path");
+  std::error_code ec;
+  const fs::path file(path);
+  if (fs::is_directory(file, ec)) {
+    throw InputError(path + ": is a folder; --catalog expects the catalogue's file (such as " +
+                     (file / "caldera.db").string() + ")");
+  }
+  const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, ec)) {
+    throw InputError(path + ": the folder " + folder.string() + " does not exist; create it first");
+  }
+  if (fs::exists(file, ec) && fs::file_size(file, ec) > 0) {
+    // Every SQLite database begins with this 16-byte header (sqlite.org, "Database File Format").
+    char header[16] = {};
+    std::ifstream in(file, std::ios::binary);
+    in.read(header, sizeof header);
+    if (!in || std::string(header, sizeof header) != std::string("SQLite format 3\0", 16)) {
+      throw InputError(path + ": not a catalogue (not an SQLite database)");
+    }
+  }
+}
+
+Catalog::Catalog(const std::string& path) : db_((check_catalogue_path(path), path)) { migrate(); }
 
 int Catalog::schema_version() {
   Statement q = db_.prepare("PRAGMA user_version");

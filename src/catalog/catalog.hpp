@@ -96,6 +96,11 @@ enum class Claim {
   failed_since        ///< it failed at or after the time the claim names: not retried
 };
 
+/// Refuses, as bad input, a catalogue path that cannot be one: empty, a folder, in a folder that
+/// does not exist, or a file that is not an SQLite database. A missing file in an existing
+/// folder is fine: it becomes a new catalogue.
+void check_catalogue_path(const std::string& path);
+
 class Catalog {
  public:
   /// Opens (creating) the catalogue and applies the migrations it lacks, each in its own

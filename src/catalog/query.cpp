@@ -141,38 +141,80 @@ class Parser {
   const Token& peek() const { return tokens_[pos_]; }
   const Token& next() { return tokens_[pos_++]; }
 
+  // A chain of terms joined by one operator is one flat list in the SQL, "(a OR b OR c)", so
+  // that its length does not nest SQLite's parser; only parentheses and `not` nest, and those
+  // are bounded (kMaxDepth), as is the number of comparisons (kMaxComparisons), with a message
+  // instead of SQLite's "parser stack overflow" or a stack overflow here.
+  static constexpr int kMaxDepth = 32;
+  static constexpr int kMaxComparisons = 250;
+
   std::string disjunction(CompiledQuery& q) {
     std::string s = conjunction(q);
+    bool chained = false;
     while (is_keyword(peek(), "or")) {
       next();
-      s = "(" + s + " OR " + conjunction(q) + ")";
+      s += " OR " + conjunction(q);
+      chained = true;
     }
-    return s;
+    return chained ? "(" + s + ")" : s;
   }
   std::string conjunction(CompiledQuery& q) {
     std::string s = negation(q);
+    bool chained = false;
     while (is_keyword(peek(), "and")) {
       next();
-      s = "(" + s + " AND " + negation(q) + ")";
+      s += " AND " + negation(q);
+      chained = true;
     }
-    return s;
+    return chained ? "(" + s + ")" : s;
   }
   std::string negation(CompiledQuery& q) {
     if (is_keyword(peek(), "not")) {
-      next();
-      return "(NOT " + negation(q) + ")";
+      const Token& t = next();
+      deeper(t);
+      std::string s = "(NOT " + negation(q) + ")";
+      --depth_;
+      return s;
     }
     return primary(q);
   }
   std::string primary(CompiledQuery& q) {
     if (peek().kind == Token::Kind::lparen) {
-      next();
+      const Token& t = next();
+      deeper(t);
       std::string s = disjunction(q);
       if (peek().kind != Token::Kind::rparen) syntax_error(expr_, peek().at, "expected ')'");
       next();
+      --depth_;
       return s;
     }
+    if (++comparisons_ > kMaxComparisons) {
+      syntax_error(
+          expr_, peek().at,
+          "more than " + std::to_string(kMaxComparisons) + " comparisons; use 'in (...)' for a list");
+    }
     return comparison(q);
+  }
+  // A status is one of the catalogue's five (db/001_initial.sql): a misspelt one would match no
+  // run without a word.
+  void check_status(const Token& name, const std::string& op, const std::vector<Value>& values) {
+    static const std::vector<std::string> kStatuses = {"pending", "running", "interrupted", "failed", "done"};
+    if (op != "=" && op != "<>" && op != "IN") {
+      syntax_error(expr_, name.at, "status compares with =, != or 'in', not '" + op + "'");
+    }
+    for (const Value& v : values) {
+      const auto* text = std::get_if<std::string>(&v);
+      if (text == nullptr || std::find(kStatuses.begin(), kStatuses.end(), *text) == kStatuses.end()) {
+        syntax_error(expr_, name.at,
+                     "status is pending, running, interrupted, failed or done, not '" + display(v) + "'");
+      }
+    }
+  }
+  void deeper(const Token& at) {
+    if (++depth_ > kMaxDepth) {
+      syntax_error(expr_, at.at,
+                   "parentheses and 'not' nested more than " + std::to_string(kMaxDepth) + " deep");
+    }
   }
 
   Value literal(const std::string& after) {
@@ -229,6 +271,7 @@ class Parser {
       if (op == "!=") op = "<>";
       values.push_back(literal(op == "<>" ? "!=" : op));
     }
+    if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
     // The comparison, every value bound.
     std::string rhs;
     if (op == "IN") {
@@ -270,6 +313,7 @@ class Parser {
   std::string expr_;
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
+  int depth_ = 0, comparisons_ = 0;
   const Vocabulary& vocabulary_;
 };
 

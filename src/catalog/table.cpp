@@ -2,10 +2,12 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <numbers>
@@ -26,6 +28,26 @@ std::vector<std::string> string_list(const toml::table& t, const char* key, cons
     out.push_back(item.as_string()->get());
   }
   return out;
+}
+
+/// Refuses a key of `t` (at `where`, such as "table") that is not one of `known`, naming them.
+void only_known_keys(const toml::table& t, const std::vector<std::string>& known, const std::string& path,
+                     const std::string& where) {
+  for (const auto& [key, node] : t) {
+    if (std::find(known.begin(), known.end(), std::string(key.str())) != known.end()) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(path + ": " + where + std::string(key.str()) + ": unknown key; expected " + list);
+  }
+}
+
+/// The string at `key`, "" where it is absent; any other type is refused.
+std::string optional_string(const toml::table& t, const char* key, const std::string& path,
+                            const std::string& where, const char* what) {
+  const toml::node* n = t.get(key);
+  if (n == nullptr) return "";
+  if (!n->is_string()) throw InputError(path + ": " + where + key + ": expected " + what + " in quotes");
+  return n->as_string()->get();
 }
 
 /// A recursive-descent evaluator: sum := product (('+'|'-') product)*, product := unary
@@ -81,9 +103,14 @@ class Formula {
       }
     }
   }
+  // Every nesting (a parenthesis, a function's argument, a sign, an exponent) passes through
+  // here, so this bounds the recursion: a formula nested deeper is refused, not a stack overflow.
   double unary() {
-    if (eat('-')) return -unary();
-    return power();
+    static constexpr int kMaxDepth = 64;
+    if (++depth_ > kMaxDepth) fail("nested more than " + std::to_string(kMaxDepth) + " deep");
+    const double v = eat('-') ? -unary() : power();
+    --depth_;
+    return v;
   }
   double power() {
     const double base = atom();
@@ -132,6 +159,7 @@ class Formula {
 
   std::string s_;
   std::size_t i_ = 0;
+  int depth_ = 0;
   const std::function<double(const std::string&)>& value_of_;
 };
 
@@ -161,6 +189,9 @@ double evaluate_formula(const std::string& formula,
 TableSpec load_table_spec(const std::string& path) {
   TableSpec spec;
   spec.path = path;
+  if (std::filesystem::is_directory(path))
+    throw InputError(path + ": is a folder; expected a table spec (TOML)");
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such table spec");
   toml::table doc;
   try {
     doc = toml::parse_file(path);
@@ -168,14 +199,20 @@ TableSpec load_table_spec(const std::string& path) {
     throw InputError(path + ":" + std::to_string(e.source().begin.line) +
                      ": invalid TOML: " + std::string(e.description()));
   }
+  only_known_keys(doc, {"table"}, path, "");
   const toml::table* t = doc["table"].as_table();
-  if (t == nullptr) throw InputError(path + ": expected a [table]");
-  spec.title = t->get_as<std::string>("title") ? t->get_as<std::string>("title")->get() : "";
-  spec.runs = t->get_as<std::string>("runs") ? t->get_as<std::string>("runs")->get() : "";
+  if (t == nullptr) throw InputError(path + ": expected a [table] with its rows and columns");
+  only_known_keys(*t, {"title", "runs", "rows", "columns", "include_failed", "reference"}, path, "table.");
+  spec.title = optional_string(*t, "title", path, "table.", "a title");
+  // Without `runs` the table takes every done run of the catalogue.
+  spec.runs = optional_string(*t, "runs", path, "table.", "a query");
   spec.rows = string_list(*t, "rows", path);
   spec.columns = string_list(*t, "columns", path);
   if (spec.rows.empty()) throw InputError(path + ": table.rows: expected at least one parameter");
-  if (const auto* b = t->get_as<bool>("include_failed")) spec.include_failed = b->get();
+  if (const toml::node* b = t->get("include_failed")) {
+    if (!b->is_boolean()) throw InputError(path + ": table.include_failed: expected true or false");
+    spec.include_failed = b->as_boolean()->get();
+  }
   if (const toml::node* refs = t->get("reference")) {
     const toml::array* a = refs->as_array();
     if (a == nullptr || !a->is_array_of_tables()) {
@@ -183,13 +220,14 @@ TableSpec load_table_spec(const std::string& path) {
     }
     for (const toml::node& r : *a) {
       const toml::table& rt = *r.as_table();
+      only_known_keys(rt, {"name", "formula", "compare"}, path, "table.reference.");
       Reference ref;
-      if (!rt.get_as<std::string>("name") || !rt.get_as<std::string>("formula")) {
+      ref.name = optional_string(rt, "name", path, "table.reference.", "a column name");
+      ref.formula = optional_string(rt, "formula", path, "table.reference.", "a formula");
+      if (ref.name.empty() || ref.formula.empty()) {
         throw InputError(path + ": table.reference: expected a name and a formula");
       }
-      ref.name = rt.get_as<std::string>("name")->get();
-      ref.formula = rt.get_as<std::string>("formula")->get();
-      if (const auto* c = rt.get_as<std::string>("compare")) ref.compare = c->get();
+      ref.compare = optional_string(rt, "compare", path, "table.reference.", "one of table.columns");
       spec.references.push_back(ref);
     }
   }

@@ -198,6 +198,39 @@ TEST_F(QueryTest, SyntaxErrorsPointAtTheirPosition) {
             "query: expected 'and', 'or' or the end, got 'H' at column 11\n  psi0 = 30 H = 1\n            ^");
 }
 
+TEST_F(QueryTest, LongAndDeepQueriesAreBoundedAndAStatusMustBeOneOfTheFive) {
+  // A long chain stays flat in the SQL: 250 comparisons run; the 251st is refused by name.
+  std::string chain = "psi0 = 30";
+  for (int k = 1; k < 250; ++k) chain += " or psi0 = 30";
+  EXPECT_EQ(ids(chain), (Ids{"r4", "r5"}));
+  EXPECT_NE(
+      error_of(chain + " or psi0 = 30").find("query: more than 250 comparisons; use 'in (...)' for a list"),
+      std::string::npos);
+  std::string both = "psi0 >= 0";
+  for (int k = 1; k < 200; ++k) both += k % 2 ? " and H > 0" : " and psi0 < 100";
+  EXPECT_EQ(ids(both).size(), 6u);
+  // Parentheses and `not` nest 32 deep; deeper is an error, not a stack overflow.
+  const auto nested = [](int n) { return std::string(n, '(') + "psi0 = 30" + std::string(n, ')'); };
+  EXPECT_EQ(ids(nested(32)), (Ids{"r4", "r5"}));
+  for (const int n : {33, 20000}) {
+    EXPECT_NE(error_of(nested(n)).find("query: parentheses and 'not' nested more than 32 deep at column 33"),
+              std::string::npos)
+        << n;
+  }
+  std::string nots;
+  for (int k = 0; k < 32; ++k) nots += "not ";
+  EXPECT_EQ(ids(nots + "psi0 = 30"), (Ids{"r4", "r5"}));  // an even number of them
+  EXPECT_NE(error_of("not " + nots + "psi0 = 30").find("nested more than 32 deep"), std::string::npos);
+  // A misspelt status would match no run in silence.
+  EXPECT_EQ(error_of("status = donee"),
+            "query: status is pending, running, interrupted, failed or done, not 'donee' at column 1\n"
+            "  status = donee\n  ^");
+  EXPECT_NE(error_of("status < 3").find("status compares with =, != or 'in', not '<'"), std::string::npos);
+  EXPECT_NE(error_of("status in (done, 3)").find("not '3.0'"), std::string::npos);
+  EXPECT_EQ(ids("status in (failed, pending)"), (Ids{"r5"}));
+  EXPECT_EQ(ids("status != done"), (Ids{"r5"}));
+}
+
 TEST_F(QueryTest, AnInjectionAttemptIsJustAnErrorAndTheCatalogueIsIntact) {
   EXPECT_EQ(error_of("psi0 = 1; DROP TABLE runs"),
             "query: unexpected character ';' at column 9\n  psi0 = 1; DROP TABLE runs\n          ^");

@@ -32,6 +32,19 @@ TEST(Formula, ArithmeticFunctionsAndNames) {
   EXPECT_NEAR(evaluate_formula("(1 - exp(-2 * H)) / (2 * H)", names), (1 - std::exp(-0.4)) / 0.4, 1e-15);
   EXPECT_THROW(evaluate_formula("psi0 +", names), InputError);
   EXPECT_THROW(evaluate_formula("phi0", names), InputError);
+  // Nesting is bounded: deep enough for any formula, and past it an error, not a stack overflow.
+  const auto nested = [](int n) { return std::string(n, '(') + "psi0" + std::string(n, ')'); };
+  EXPECT_DOUBLE_EQ(evaluate_formula(nested(60), names), 30.0);
+  for (const int n : {70, 30000}) {
+    try {
+      evaluate_formula(nested(n), names);
+      ADD_FAILURE() << n << " levels: no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(": nested more than 64 deep at column 65"), std::string::npos)
+          << n;
+    }
+  }
+  EXPECT_THROW(evaluate_formula(std::string(100000, '-') + "1", names), InputError);
 }
 
 TEST(TableSpec, RendersTheSameBytesAndLeavesFailedRunsOut) {
@@ -148,14 +161,49 @@ TEST(TableSpec, ARunWithoutARowTakesTheDeclaredDefaultInRowsAndFormulas) {
 
 TEST(TableSpec, BadSpecsAreRefused) {
   const fs::path path = fs::path(::testing::TempDir()) / "caldera_bad_spec.toml";
-  std::ofstream(path) << "[table]\ncolumns = [\"theta\"]\n";
-  try {
-    load_table_spec(path.string());
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), path.string() + ": table.rows: expected at least one parameter");
-  }
+  const auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      load_table_spec(path.string());
+    } catch (const InputError& e) {
+      return std::string(e.what()).substr(path.string().size());
+    }
+    return std::string("(no error)");
+  };
+  const std::string rows = "rows = [\"psi0\"]\n";
+  EXPECT_EQ(error_of("[table]\ncolumns = [\"theta\"]\n"), ": table.rows: expected at least one parameter");
+  // Every key is known and of its type: a misspelt or mistyped one is not dropped in silence.
+  EXPECT_EQ(error_of("[table]\ntitel = \"x\"\n" + rows),
+            ": table.titel: unknown key; expected title, runs, rows, columns, include_failed, reference");
+  EXPECT_EQ(error_of("[foo]\n[table]\n" + rows), ": foo: unknown key; expected table");
+  EXPECT_EQ(error_of("[table]\nruns = 5\n" + rows), ": table.runs: expected a query in quotes");
+  EXPECT_EQ(error_of("[table]\ntitle = 5\n" + rows), ": table.title: expected a title in quotes");
+  EXPECT_EQ(error_of("[table]\ninclude_failed = \"yes\"\n" + rows),
+            ": table.include_failed: expected true or false");
+  EXPECT_EQ(error_of("[table]\n" + rows +
+                     "[[table.reference]]\nname = \"a\"\nformula = \"psi0\"\nunits = \"deg\"\n"),
+            ": table.reference.units: unknown key; expected name, formula, compare");
+  EXPECT_EQ(error_of("[table]\n" + rows + "[[table.reference]]\nname = \"a\"\nformula = 3\n"),
+            ": table.reference.formula: expected a formula in quotes");
+  EXPECT_EQ(error_of("[table]\n" + rows + "[[table.reference]]\nname = \"a\"\n"),
+            ": table.reference: expected a name and a formula");
+  EXPECT_EQ(error_of("[table]\ntitle = \"t\"\nruns = \"psi0 = 1\"\ninclude_failed = true\n" + rows +
+                     "columns = [\"theta\"]\n[[table.reference]]\nname = \"a\"\nformula = \"psi0\"\n"
+                     "compare = \"theta\"\n"),
+            "(no error)");
+  EXPECT_EQ(error_of(""), ": expected a [table] with its rows and columns");
   fs::remove(path);
+  for (const fs::path& wrong :
+       {fs::path(::testing::TempDir()) / "caldera_no_such_spec.toml", fs::path(::testing::TempDir())}) {
+    try {
+      load_table_spec(wrong.string());
+      ADD_FAILURE() << wrong << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                wrong.string() + (fs::is_directory(wrong) ? ": is a folder; expected a table spec (TOML)"
+                                                          : ": no such table spec"));
+    }
+  }
 }
 
 TEST(TableSpec, AnUnknownNameIsReportedWithTheSpecAndItsKey) {
