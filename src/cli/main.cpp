@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -253,6 +255,12 @@ int run_command(const RunArgs& args, char** argv) {
                               ": expected a UTC time such as 2026-12-14T02:00:00.000Z");
   }
   const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
+  if (args.catalog != "none") caldera::catalog::check_catalogue_path(args.catalog);
+  // --output names a folder (a run's, or a sweep's parent of them): a file there cannot be one.
+  if (args.output != "none" && !args.output.empty() && std::filesystem::exists(args.output) &&
+      !std::filesystem::is_directory(args.output)) {
+    throw caldera::InputError("--output " + args.output + ": is a file; expected a folder for the results");
+  }
   if (args.jobs > 1 && !args.dry_run) {
     if (args.catalog == "none")
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
@@ -370,6 +378,7 @@ caldera::catalog::Declared query_declarations() {
 
 /// Opens an existing catalogue (commands that only read never create one).
 caldera::catalog::Catalog open_catalog(const std::string& path) {
+  caldera::catalog::check_catalogue_path(path);
   if (!std::filesystem::exists(path)) {
     throw caldera::InputError(path + ": no catalogue here (run a study first, or give --catalog PATH)");
   }
@@ -492,8 +501,16 @@ int status_command(const std::string& catalog, const std::string& study) {
 
 /// The full id of the run `id` names (the id or an unambiguous prefix of it).
 std::string resolve_run(caldera::catalog::Catalog& c, const std::string& catalog, const std::string& id) {
-  caldera::catalog::Statement r = c.db().prepare("SELECT id FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
-  r.bind(1, id).bind(2, id);
+  // A run id is 16 hex digits; any leading part of one names the runs it begins.
+  const bool hex = !id.empty() && id.size() <= 16 && std::all_of(id.begin(), id.end(), [](char ch) {
+    return std::isxdigit(static_cast<unsigned char>(ch));
+  });
+  if (!hex) throw caldera::InputError("'" + id + "': expected a run id, or its first hex digits");
+  std::string prefix = id;
+  std::transform(prefix.begin(), prefix.end(), prefix.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
+  caldera::catalog::Statement r = c.db().prepare("SELECT id FROM runs WHERE substr(id, 1, length(?1)) = ?1");
+  r.bind(1, prefix);
   if (!r.step()) throw caldera::InputError(catalog + ": no run '" + id + "'");
   const std::string full = r.text(0);
   if (r.step()) throw caldera::InputError(catalog + ": '" + id + "' names several runs; give more of the id");
@@ -503,10 +520,10 @@ std::string resolve_run(caldera::catalog::Catalog& c, const std::string& catalog
 /// `caldera resume RUN`: the run's own study file (run.toml in its directory), resumed from its
 /// newest usable checkpoint.
 int resume_command(RunArgs args, const std::string& id, char** argv) {
-  std::string dir;
+  std::string dir, full;
   {
     caldera::catalog::Catalog c = open_catalog(args.catalog);
-    const std::string full = resolve_run(c, args.catalog, id);
+    full = resolve_run(c, args.catalog, id);
     const std::optional<caldera::catalog::RunRow> row = c.find(full);
     if (row->status == "done") throw caldera::InputError(args.catalog + ": run " + full + " is done; nothing to resume");
     dir = row->run_dir;
@@ -515,6 +532,14 @@ int resume_command(RunArgs args, const std::string& id, char** argv) {
   args.path = (std::filesystem::path(dir) / "run.toml").string();
   if (!std::filesystem::exists(args.path))
     throw caldera::InputError(args.path + ": missing: the run directory holds no study file to resume from");
+  // The study file must still be the run's: an edited one would start another run.
+  const std::string now = caldera::run_id(caldera::load_study(args.path, args.overrides).params);
+  if (now != full) {
+    throw caldera::InputError(args.path + ": its parameters are now those of run " + now + ", not of run " +
+                              full +
+                              " (the file was changed after the run began); restore it, or run the changed "
+                              "study as a new run");
+  }
   args.output = dir;
   args.resume_any = true;
   return run_command(args, argv);
@@ -530,8 +555,8 @@ std::string format_number(double v) {
 int show_command(const std::string& catalog, const std::string& id) {
   caldera::catalog::Catalog c = open_catalog(catalog);
   const std::string full = resolve_run(c, catalog, id);
-  caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1 OR id LIKE ?2 || '%'");
-  r.bind(1, full).bind(2, full);
+  caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1");
+  r.bind(1, full);
   r.step();
   std::printf("run %s\n\n", full.c_str());
   for (int k = 0; k < r.columns(); ++k) {
@@ -654,6 +679,10 @@ std::string results_path(caldera::catalog::Catalog& c, const std::string& catalo
 
 std::string results_path(const std::string& catalog, const std::string& run) {
   if (std::filesystem::is_regular_file(run)) return run;
+  // Not a run id: a results file's path that names no file.
+  if (run.find('/') != std::string::npos || run.find('.') != std::string::npos) {
+    throw caldera::InputError(run + ": no such results file (expected a results.h5 or a run id)");
+  }
   caldera::catalog::Catalog c = open_catalog(catalog);
   const std::string full = resolve_run(c, catalog, run);
   const std::string path = results_path(c, catalog, full);
@@ -792,18 +821,36 @@ int main(int argc, char** argv) {
   double measure_at = 0.0;
   CLI::Option* measure_at_opt = measure->add_option(
       "--delta", measure_at, "With --runs: the snapshot nearest this displacement (m) instead of the end");
+  // The ranges a study's analysis.* keys take (core/declarations.cpp), for the options that stand in for
+  // them.
+  const auto within = [](double lo, double hi, bool open_lo, bool open_hi, const std::string& what) {
+    return CLI::Validator(
+        [=](std::string& text) -> std::string {
+          double x = 0.0;
+          const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+          const bool ok = ec == std::errc() && end == text.data() + text.size() && std::isfinite(x) &&
+                          (open_lo ? x > lo : x >= lo) && (open_hi ? x < hi : x <= hi);
+          return ok ? std::string() : "expected " + what + ", got '" + text + "'";
+        },
+        what);
+  };
+  measure_at_opt->check(within(0.0, 1e300, false, false, "a displacement (m) of 0 or more"));
   measure_at_opt->needs(measure_runs_opt);
   measure_run_opt->excludes(measure_runs_opt);
   measure->callback([&] {
     if (!*measure_run_opt && !*measure_runs_opt) throw CLI::RequiredError("measure: give RUN or --runs EXPR");
   });
   CLI::Option* measure_count_opt =
-      measure->add_option("--theta-count", measure_count,
-                          "Particles a side for the top fit (default: the run's analysis.theta_count)");
+      measure
+          ->add_option("--theta-count", measure_count,
+                       "Particles a side for the top fit (default: the run's analysis.theta_count)")
+          ->check(CLI::Range(std::int64_t{2}, std::int64_t{100000}));
   CLI::Option* measure_fraction_opt =
-      measure->add_option("--extent-fraction", measure_fraction,
-                          "Share of a side's largest strain for the extent fit (default: the run's "
-                          "analysis.extent_fraction)");
+      measure
+          ->add_option("--extent-fraction", measure_fraction,
+                       "Share of a side's largest strain for the extent fit (default: the run's "
+                       "analysis.extent_fraction)")
+          ->check(within(0.0, 1.0, true, true, "a share between 0 and 1, both excluded"));
   std::string measure_strain = "equivalent";
   measure
       ->add_option(
@@ -954,7 +1001,14 @@ int main(int argc, char** argv) {
     std::cerr << "caldera: error: " << e.what() << '\n';
     return 2;
   } catch (const caldera::RunError& e) {
-    std::cerr << "caldera: run failed: " << e.what() << '\n';
+    // Only a command that runs runs has a run that failed; the others say what failed.
+    std::cerr << "caldera: "
+              << (*run || *resume || *task || *submit ? "run" : app.get_subcommands().front()->get_name())
+              << " failed: " << e.what() << '\n';
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "caldera: " << (*run || *resume || *task ? "run" : app.get_subcommands().front()->get_name())
+              << " failed: out of memory\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "caldera: internal error: " << e.what() << '\n';

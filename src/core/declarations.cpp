@@ -108,14 +108,13 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
                      "condition of the two slot walls that continue the base down beside a lowered "
                      "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));
-  d.push_back(
-      real("scene.g", "m/s^2", closed(0), closed(100), 9.81, "gravitational acceleration (downward)"));
+  d.push_back(real("scene.g", "m/s^2", open(0), closed(100), 9.81, "gravitational acceleration (downward)"));
 
   // --- material ---
   d.push_back(choice("material.model", {"elastic", "drucker-prager"}, "elastic",
                      "constitutive model: linear isotropic elasticity, or non-associative "
                      "Drucker-Prager plasticity (Eqs. 29-32)"));
-  d.push_back(real("material.rho", "kg/m^3", open(0), closed(1e5), 1800.0, "initial mass density"));
+  d.push_back(real("material.rho", "kg/m^3", closed(1), closed(1e5), 1800.0, "initial mass density"));
   d.push_back(real("material.E", "Pa", open(0), closed(1e13), 1.0e7, "Young's modulus"));
   d.push_back(real("material.nu", "", closed(0), open(0.5), 0.3, "Poisson's ratio"));
   d.push_back(real("material.c", "Pa", closed(0), closed(1e10), 0.0, "cohesion (Drucker-Prager, Eq. 30)"));
@@ -237,9 +236,11 @@ std::vector<ParamSpec> make_declarations() {
 
   // --- output (not physics) ---
   {
-    ParamSpec s = real("output.snapshots", "m", closed(0), closed(1e5), std::nullopt,
-                       "trapdoor displacements at which field snapshots are written (the final state always is)",
-                       false);
+    ParamSpec s =
+        real("output.snapshots", "m", closed(0), closed(1e5), std::nullopt,
+             "trapdoor displacements at which field snapshots are written (the final state always is; "
+             "one at or past stages.lowering.delta_max is left out)",
+             false);
     s.type = ParamType::RealList;
     s.fallback = ParamValue{RealList{}};
     d.push_back(std::move(s));

@@ -17,6 +17,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "stage/stage.hpp"
+#include "study/identity.hpp"
 #include "study/runner.hpp"
 
 namespace caldera {
@@ -196,10 +198,19 @@ std::string read_text(const std::string& path) {
   if (file == nullptr) {
     throw InputError(path + ": cannot read the study file (" + std::strerror(errno) + ")");
   }
+  // A study is a few kilobytes of TOML; a bound keeps a wrong path (/dev/zero, a results file)
+  // from being read without end.
+  constexpr std::size_t kMaxStudyBytes = std::size_t{4} << 20;
   std::string text;
   char buf[4096];
   std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, file)) > 0) text.append(buf, n);
+  while ((n = std::fread(buf, 1, sizeof buf, file)) > 0) {
+    text.append(buf, n);
+    if (text.size() > kMaxStudyBytes) {
+      std::fclose(file);
+      throw InputError(path + ": expected a study file (TOML) of at most 4 MiB; this one is longer");
+    }
+  }
   const bool failed = std::ferror(file) != 0;
   const int error = errno;
   std::fclose(file);
@@ -282,6 +293,9 @@ Assignment split_assignment(const std::string& text) {
 // --- cross-checks -----------------------------------------------------------------------------
 
 /// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
+/// The most particles, soil and dummy, a study's box may hold.
+constexpr double kMaxParticles = 1e8;
+
 bool is_multiple(double value, double dx) {
   const double ratio = value / dx;
   const double n = std::nearbyint(ratio);
@@ -351,6 +365,19 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
     throw InputError(where("scene.B") + ": scene.B: expected less than scene.L = " + fv(L) + " " + m +
                      ", got " + fv(B));
   }
+  // The box in particles, soil and dummy: a bound that turns a mistyped dx into an error
+  // instead of a process that asks for terabytes (772 bytes a particle, "Speed" in README.md).
+  // `layers` is the boundary's, as scene/trapdoor.cpp builds it.
+  const double H = params.real("scene.H");
+  const double layers = std::max(3.0, std::ceil(2.0 * params.real("numerics.h_over_dx") - 1e-9));
+  const double columns = L / dx;
+  const double particles =
+      columns * (H / dx) + layers * (2.0 * ((H + params.real("scene.wall_above")) / dx + layers) + columns);
+  if (!(particles <= kMaxParticles)) {
+    throw InputError(where("scene.dx") + ": scene.dx: expected a spacing that gives at most " +
+                     approx(kMaxParticles) + " particles, got " + fv(dx) + " " + m + ", which gives about " +
+                     approx(particles) + " for L = " + fv(L) + " " + m + " and H = " + fv(H) + " " + m);
+  }
   for (const char* key : {"scene.H", "scene.B", "scene.L"}) {
     const double v = params.real(key);
     if (!is_multiple(v, dx)) {
@@ -367,7 +394,6 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   if (params.text("scene.symmetry") == "half") {
     // The trapdoor's right half is carried by dummy columns beside the centre line below the
     // base: as many as the boundary has layers, so the half trapdoor must be at least that wide.
-    const double layers = std::max(3.0, std::ceil(2.0 * params.real("numerics.h_over_dx") - 1e-9));
     if (B / dx / 2.0 < layers - 1e-9) {
       throw InputError(where("scene.symmetry") + ": scene.symmetry: \"half\" expects scene.B to be at least " +
                        approx(2.0 * layers) + " dx (twice the boundary's " + approx(layers) +
@@ -380,6 +406,54 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                      ": scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) +
                      " " + m + " so the trapdoor's edges fall between particles, got (L - B)/2 = " +
                      approx(half) + " " + m + " (" + approx(half / dx) + " dx)");
+  }
+  // The geostatic stage checks its stress on the soil farther than 2h from every wall and the
+  // surface (stage/geostatic.cpp): a box with no such lattice site cannot pass it. The sites are
+  // at (k + 1/2) dx; the first past 2h from the base (or the left wall) must also lie 2h inside
+  // the surface (the right wall; a half box's soil ends at L/2).
+  const double margin = 2.0 * params.real("numerics.h_over_dx") * dx;
+  const double first = (std::floor(margin / dx - 0.5 + 1e-9) + 1.0 + 0.5) * dx;
+  const double soil_width = params.text("scene.symmetry") == "half" ? L / 2 : L;
+  if (!(first < H - margin)) {
+    throw InputError(where("scene.H") + ": scene.H: expected more than " + approx(first + margin) + " " + m +
+                     " (the geostatic check needs soil farther than 2h = " + approx(margin) + " " + m +
+                     " from the base and the surface), got " + fv(H));
+  }
+  if (!(first < std::min(L - margin, soil_width))) {
+    throw InputError(where("scene.L") + ": scene.L: expected more than " + approx(first + margin) + " " + m +
+                     " (the geostatic check needs soil farther than 2h = " + approx(margin) + " " + m +
+                     " from both side walls), got " + fv(L));
+  }
+
+  // The lowering's ramp and samples within its displacement.
+  if (params.boolean("stages.lowering.enabled")) {
+    const double delta_max = params.real("stages.lowering.delta_max");
+    const std::string& unit = find_parameter("stages.lowering.delta_max")->unit;
+    const double ramp = stage::lowering_ramp(params);
+    if (!(ramp < delta_max)) {
+      // The analysis reads the load after the ramp (stage/analysis.cpp).
+      if (params.has("stages.lowering.ramp")) {
+        throw InputError(
+            where("stages.lowering.ramp") +
+            ": stages.lowering.ramp: expected less than stages.lowering.delta_max = " + fv(delta_max) + " " +
+            unit + " (the analysis reads the load after the ramp), got " + fv(ramp));
+      }
+      throw InputError(
+          where("stages.lowering.delta_max") +
+          ": stages.lowering.delta_max: expected more than the ramp the speed needs, " + approx(ramp) + " " +
+          unit + " (pi V^2 / (0.4 g) at stages.lowering.speed = " + fv(params.real("stages.lowering.speed")) +
+          " m/s; the analysis reads the load after it), got " + fv(delta_max) +
+          "; lower the speed or set stages.lowering.ramp");
+    }
+    if (params.has("stages.lowering.record_every") &&
+        params.real("stages.lowering.record_every") > delta_max) {
+      throw InputError(
+          where("stages.lowering.record_every") +
+          ": stages.lowering.record_every: expected at most stages.lowering.delta_max = " + fv(delta_max) +
+          " " + unit + ", got " + fv(params.real("stages.lowering.record_every")));
+    }
+    // A snapshot past delta_max is left out, not refused, so that `--set stages.lowering.delta_max`
+    // can shorten a study's runs without rewriting its snapshots (output.snapshots says so).
   }
 }
 
@@ -548,6 +622,7 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
 
   // The Cartesian product of the axes, the last axis varying fastest.
   std::vector<Study> runs;
+  std::map<std::string, std::size_t> ids;  // run id -> its point
   std::vector<std::size_t> index(axes.size(), 0);
   while (true) {
     Study run = base;
@@ -558,6 +633,20 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
       }
     }
     finish_run(run, path, texts);
+    // Two points of the sweep with the same physics are one run: the second would be a silent
+    // cache hit of the first (a sweep over a key that is not physics, such as study.name or
+    // numerics.threads, or the same values twice).
+    const std::string id = run_id(run.params);
+    if (const auto seen = ids.find(id); seen != ids.end()) {
+      std::string a, b;
+      for (const auto& [key, value] : runs[seen->second].swept)
+        a += (a.empty() ? "" : ", ") + key + " = " + format_value(value);
+      for (const auto& [key, value] : run.swept)
+        b += (b.empty() ? "" : ", ") + key + " = " + format_value(value);
+      throw InputError(path + ": sweep: the points (" + a + ") and (" + b + ") are the same run " + id +
+                       " (they differ in no physics parameter); expected each point to be a run of its own");
+    }
+    ids.emplace(id, runs.size());
     runs.push_back(std::move(run));
     std::size_t a = axes.size();
     while (a > 0) {

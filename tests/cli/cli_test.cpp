@@ -106,6 +106,102 @@ TEST_F(CliBadInputTest, TrapdoorNotNarrowerThanTheBox) {
   expect_refused({}, path_ + ":3: scene.B: expected less than scene.L = 0.3 m, got 0.3");
 }
 
+TEST_F(CliBadInputTest, ASpacingThatGivesMoreParticlesThanTheBoundIsRefused) {
+  write("[scene]\ndx = 1e-6\n");
+  expect_refused({}, path_ +
+                         ":2: scene.dx: expected a spacing that gives at most 1e+08 particles, got 1e-06 m, "
+                         "which gives about 1.20003e+11 for L = 0.6 m and H = 0.2 m");
+  write("[scene]\ndx = 1e-300\n");  // before the multiples, whose ratios overflow
+  EXPECT_EQ(run({"run", path_}).status, 2);
+}
+
+TEST_F(CliBadInputTest, ABoxWithoutSoilFarFromItsWallsForTheGeostaticCheckIsRefused) {
+  write("[scene]\nL = 0.3\nH = 0.02\nB = 0.1\ndx = 0.01\n");
+  expect_refused({},
+                 path_ +
+                     ":3: scene.H: expected more than 0.065 m (the geostatic check needs soil farther than "
+                     "2h = 0.03 m from the base and the surface), got 0.02");
+  write("[scene]\nL = 0.06\nH = 0.1\nB = 0.02\ndx = 0.01\n");
+  expect_refused({},
+                 path_ +
+                     ":2: scene.L: expected more than 0.065 m (the geostatic check needs soil farther than "
+                     "2h = 0.03 m from both side walls), got 0.06");
+  // The smallest box that passes: H = 0.07 m holds the row at 0.035 m, 2h from both.
+  write("[scene]\nL = 0.3\nH = 0.07\nB = 0.1\ndx = 0.01\n");
+  EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0);
+}
+
+TEST_F(CliBadInputTest, ARampAsLongAsTheLoweringOrASampleIntervalLongerThanItIsRefused) {
+  write("[stages.lowering]\nspeed = 0.05\ndelta_max = 0.002\n");
+  expect_refused({}, path_ +
+                         ":3: stages.lowering.delta_max: expected more than the ramp the speed needs, "
+                         "0.00200152 m (pi V^2 / (0.4 g) at stages.lowering.speed = 0.05 m/s; the analysis "
+                         "reads the load after it), got 0.002; lower the speed or set stages.lowering.ramp");
+  write("[stages.lowering]\nramp = 0.01\ndelta_max = 0.005\n");
+  expect_refused({},
+                 path_ +
+                     ":2: stages.lowering.ramp: expected less than stages.lowering.delta_max = 0.005 m (the "
+                     "analysis reads the load after the ramp), got 0.01");
+  write("[stages.lowering]\nrecord_every = 0.01\ndelta_max = 0.005\n");
+  expect_refused(
+      {}, path_ +
+              ":2: stages.lowering.record_every: expected at most stages.lowering.delta_max = 0.005 m, "
+              "got 0.01");
+  // Without the lowering, nothing of it is checked.
+  write("[stages.lowering]\nenabled = false\nramp = 0.01\ndelta_max = 0.005\n");
+  EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0);
+}
+
+TEST_F(CliBadInputTest, NoGravityAndAVanishingDensityAreOutOfRange) {
+  write("[scene]\ng = 0.0\n");
+  expect_refused({}, path_ + ":2: scene.g: expected a number in (0, 100] (m/s^2), got 0.0");
+  write("[material]\nrho = 1e-300\n");
+  expect_refused({}, path_ + ":2: material.rho: expected a number in [1, 100000] (kg/m^3), got 1e-300");
+}
+
+TEST_F(CliBadInputTest, TwoSweepPointsThatAreOneRunAreRefused) {
+  write("[scene]\ndx = 0.01\n[sweep]\nstudy.name = [\"a\", \"b\"]\n");
+  const Outcome o = run({"run", path_, "--catalog", "c.db"});
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find(": sweep: the points (study.name = \"a\") and (study.name = \"b\") are the same run "),
+            std::string::npos)
+      << o.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.db"));
+  write("[scene]\ndx = 0.01\n[sweep]\nmaterial.nu = [0.3, 0.30]\n");
+  EXPECT_EQ(run({"run", path_, "--dry-run"}).status, 2);
+}
+
+TEST_F(CliBadInputTest, ACataloguePathThatCannotBeOneIsRefusedBeforeAnyRun) {
+  write("[scene]\ndx = 0.01\n");
+  expect_refused({"--catalog", ""}, "--catalog: expected the catalogue's file, got an empty path");
+  expect_refused({"--catalog", (dir_ / "no" / "c.db").string()},
+                 (dir_ / "no" / "c.db").string() + ": the folder " + (dir_ / "no").string() +
+                     " does not exist; create it first");
+  fs::create_directory(dir_ / "folder");
+  const Outcome folder = run({"run", path_, "--catalog", (dir_ / "folder").string()});
+  EXPECT_EQ(folder.status, 2);
+  EXPECT_EQ(folder.err, "caldera: error: " + (dir_ / "folder").string() +
+                            ": is a folder; --catalog expects the catalogue's file (such as " +
+                            (dir_ / "folder" / "caldera.db").string() + ")\n");
+  EXPECT_TRUE(fs::is_empty(dir_ / "folder"));
+  fs::remove(dir_ / "folder");
+  std::ofstream(dir_ / "notes.db") << "not a database\n";
+  const Outcome junk = run({"run", path_, "--catalog", "notes.db"});
+  EXPECT_EQ(junk.status, 2);
+  EXPECT_EQ(junk.err, "caldera: error: notes.db: not a catalogue (not an SQLite database)\n");
+  EXPECT_EQ(slurp(dir_ / "notes.db"), "not a database\n");
+  EXPECT_EQ(listing(dir_), (std::vector<fs::path>{dir_ / "notes.db", path_}));
+  // The commands that read a catalogue say the same.
+  const Outcome q = run({"query", "", "--catalog", "notes.db"});
+  EXPECT_EQ(q.status, 2);
+  EXPECT_EQ(q.err, junk.err);
+}
+
+TEST_F(CliBadInputTest, AnOutputPathThatIsAFileIsRefusedBeforeTheCatalogue) {
+  write("[scene]\ndx = 0.01\n");
+  expect_refused({"--output", path_}, "--output " + path_ + ": is a file; expected a folder for the results");
+}
+
 TEST_F(CliBadInputTest, OverrideWithAnUnknownKey) {
   write("[scene]\ndx = 0.004\n");
   expect_refused({"--set", "scene.dz=0.004"}, std::string("--set scene.dz=0.004: unknown key "
@@ -781,6 +877,52 @@ TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst
   EXPECT_NE(sh.out.find("studies        first, second\n"), std::string::npos) << sh.out;
 }
 
+TEST_F(CliCatalogTest, IdsAreHexPrefixesMeasureOptionsKeepTheirRangesAndACommandSaysWhatFailed) {
+  write(std::string(kSmallBox) + "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n");
+  ASSERT_EQ(run({"run", path_, "--no-progress"}).status, 0);
+  for (const char* pattern : {"%", "_", "a%", "0123456789abcdef0"}) {
+    const Outcome o = run({"show", pattern});
+    EXPECT_EQ(o.status, 2) << pattern;
+    EXPECT_EQ(o.err,
+              std::string("caldera: error: '") + pattern + "': expected a run id, or its first hex digits\n");
+  }
+  const Outcome none = run({"show", "ABCDEF"});  // hex, in either case, and no run begins so
+  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.err, "caldera: error: caldera.db: no run 'ABCDEF'\n");
+  const Outcome count = run({"measure", "0", "--theta-count", "1000000000"});
+  EXPECT_EQ(count.status, 2);
+  EXPECT_NE(count.err.find("--theta-count: Value 1000000000 not in range 2 to 100000"), std::string::npos)
+      << count.err;
+  const Outcome share = run({"measure", "0", "--extent-fraction", "1"});
+  EXPECT_EQ(share.status, 2);
+  EXPECT_NE(share.err.find("--extent-fraction: expected a share between 0 and 1, both excluded, got '1'"),
+            std::string::npos)
+      << share.err;
+  for (const char* delta : {"nan", "-1", "inf"}) {
+    const Outcome d = run({"measure", "--runs", "", "--delta", delta});
+    EXPECT_EQ(d.status, 2) << delta;
+    EXPECT_NE(
+        d.err.find(std::string("--delta: expected a displacement (m) of 0 or more, got '") + delta + "'"),
+        std::string::npos)
+        << d.err;
+  }
+  const Outcome file = run({"measure", "runs/none/results.h5"});
+  EXPECT_EQ(file.status, 2);
+  EXPECT_EQ(
+      file.err,
+      "caldera: error: runs/none/results.h5: no such results file (expected a results.h5 or a run id)\n");
+  // A catalogue from a newer build: the query says the query failed, not a run.
+  {
+    catalog::Database db((dir_ / "caldera.db").string());
+    db.exec("PRAGMA user_version = 999");
+  }
+  const Outcome newer = run({"query", ""});
+  EXPECT_EQ(newer.status, 1);
+  EXPECT_EQ(newer.err.rfind("caldera: query failed: caldera.db: the catalogue's schema is version 999", 0),
+            0u)
+      << newer.err;
+}
+
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {
   write_sweep();
   const std::vector<std::string> tags = {"p0", "p1", "p2", "p3"};
@@ -1104,6 +1246,35 @@ TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
   kill(pid, SIGINT);
   EXPECT_EQ(wait_exit(pid), 128 + SIGINT);
   EXPECT_EQ(catalogued("status"), "interrupted");
+  // An id is hex: a pattern is no prefix of one.
+  for (const std::string& pattern :
+       {std::string("%"), id_.substr(0, 2) + "_" + id_.substr(3, 2), std::string()}) {
+    const Outcome wrong = run({"resume", pattern});
+    EXPECT_EQ(wrong.status, 2) << pattern;
+    EXPECT_EQ(wrong.err, "caldera: error: '" + pattern + "': expected a run id, or its first hex digits\n");
+  }
+  // The run's study file, changed after the run began, would start another run: refused, and
+  // nothing is catalogued.
+  const fs::path study = run_dir_ / "run.toml";
+  const std::string kept = slurp(study);
+  const std::size_t at = kept.find("\nmaterial.E = ");
+  ASSERT_NE(at, std::string::npos) << kept;
+  std::ofstream(study, std::ios::trunc)
+      << kept.substr(0, at) << "\nmaterial.E = 2.5e6\n# was " << kept.substr(at + 1);
+  const Outcome edited = run({"resume", id_.substr(0, 6)});
+  EXPECT_EQ(edited.status, 2);
+  EXPECT_NE(edited.err.find("run.toml: its parameters are now those of run "), std::string::npos)
+      << edited.err;
+  EXPECT_NE(edited.err.find(", not of run " + id_ + " (the file was changed after the run began)"),
+            std::string::npos)
+      << edited.err;
+  {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement n = db.prepare("SELECT count(*) FROM runs");
+    ASSERT_TRUE(n.step());
+    EXPECT_EQ(n.integer(0), 1);
+  }
+  std::ofstream(study, std::ios::trunc) << kept;
   const Outcome o = run({"resume", id_.substr(0, 6), "--format", "json"});
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_NE(o.err.find("resuming from"), std::string::npos) << o.err;
