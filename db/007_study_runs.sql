@@ -11,3 +11,8 @@ CREATE TABLE study_runs (
 ) WITHOUT ROWID;
 CREATE INDEX study_runs_by_run ON study_runs (run_id);
 INSERT INTO study_runs (study, run_id) SELECT study, id FROM runs;
+-- A new run's first study, whoever inserts it: a process of an older caldera that opened the
+-- catalogue before this migration still adds runs without knowing this table.
+CREATE TRIGGER study_runs_first AFTER INSERT ON runs BEGIN
+  INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (NEW.study, NEW.id);
+END;

@@ -173,7 +173,8 @@ bool Catalog::add_run(const NewRun& run) {
     ins.bind(1, run.id).bind(2, run.study).bind(3, run.study_file).bind(4, run.run_dir).bind(5, utc_now());
     ins.run();
     added = db_.changes() > 0;
-    // The study is one of the run's, whether it catalogued the run or another study did first.
+    // The study is one of the run's, whether it catalogued the run or another study did first
+    // (a new run's first study is also recorded by the trigger of db/007_study_runs.sql).
     Statement member = db_.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
     member.bind(1, run.study).bind(2, run.id).run();
     if (!added) return;
@@ -427,6 +428,13 @@ std::vector<RunRow> Catalog::runs_of(const std::string& study) {
   std::vector<RunRow> rows;
   while (q.step()) rows.push_back(read_run(q));
   return rows;
+}
+
+void Catalog::add_to_study(const std::string& id, const std::string& study) {
+  db_.write([&] {
+    Statement member = db_.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
+    member.bind(1, study).bind(2, id).run();
+  });
 }
 
 std::vector<std::string> Catalog::studies_of(const std::string& id) {

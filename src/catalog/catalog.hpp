@@ -145,6 +145,8 @@ class Catalog {
   void set_slurm(const std::string& id, const std::string& job, std::int64_t task, const std::string& run_dir);
 
   std::optional<RunRow> find(const std::string& id);
+  /// Records `study` as one of the run's studies (study_runs), if it is not already.
+  void add_to_study(const std::string& id, const std::string& study);
   /// Every run the study planned, whichever study catalogued it first.
   std::vector<RunRow> runs_of(const std::string& study);
   /// The studies that planned the run, by name (the first to catalogue it among them).

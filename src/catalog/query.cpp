@@ -145,7 +145,7 @@ class Parser {
   // that its length does not nest SQLite's parser; only parentheses and `not` nest, and those
   // are bounded (kMaxDepth), as is the number of comparisons (kMaxComparisons), with a message
   // instead of SQLite's "parser stack overflow" or a stack overflow here.
-  static constexpr int kMaxDepth = 32;
+  static constexpr int kMaxDepth = 20;
   static constexpr int kMaxComparisons = 250;
 
   std::string disjunction(CompiledQuery& q) {

@@ -243,8 +243,13 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   for (const std::string& name : spec.columns) {
     column_names.push_back(resolve_name(name, v, spec.path + ": table.columns").name);
   }
+  // The runs' query as it will run: without include_failed the table adds `and status = done`,
+  // one level of nesting more than the spec's own.
+  std::string query = spec.runs;
+  if (!spec.include_failed) query = query.empty() ? "status = done" : "(" + query + ") and status = done";
   try {
     if (!spec.runs.empty()) compile_query(spec.runs, v);
+    compile_query(query, v);
   } catch (const InputError& e) {
     throw InputError(spec.path + ": table.runs: " + e.what());
   }
@@ -276,8 +281,6 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
       throw InputError(spec.path + ": table.reference.compare: '" + r.compare +
                        "' is not one of table.columns");
   }
-  std::string query = spec.runs;
-  if (!spec.include_failed) query = query.empty() ? "status = done" : "(" + query + ") and status = done";
   std::vector<std::string> wanted = spec.rows;
   wanted.insert(wanted.end(), spec.columns.begin(), spec.columns.end());
   Table runs = select_runs(db, query, wanted, declared);

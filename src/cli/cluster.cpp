@@ -140,6 +140,8 @@ int submit_command(const SubmitArgs& args) {
   for (const Study& run : runs) {
     const std::string id = run_id(run.params);
     std::optional<catalog::RunRow> row = catalog ? catalog->find(id) : std::nullopt;
+    // The run is this study's too, whether it is submitted now or was done or queued before.
+    if (row && !args.dry_run) catalog->add_to_study(id, run.name);
     if (row && row->status == "done") {
       ++done;
       continue;

@@ -1002,8 +1002,7 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const caldera::RunError& e) {
     // Only a command that runs runs has a run that failed; the others say what failed.
-    std::cerr << "caldera: "
-              << (*run || *resume || *task || *submit ? "run" : app.get_subcommands().front()->get_name())
+    std::cerr << "caldera: " << (*run || *resume || *task ? "run" : app.get_subcommands().front()->get_name())
               << " failed: " << e.what() << '\n';
     return 1;
   } catch (const std::bad_alloc&) {

@@ -370,7 +370,7 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   // `layers` is the boundary's, as scene/trapdoor.cpp builds it.
   const double H = params.real("scene.H");
   const double layers = std::max(3.0, std::ceil(2.0 * params.real("numerics.h_over_dx") - 1e-9));
-  const double columns = L / dx;
+  const double columns = (params.text("scene.symmetry") == "half" ? 0.5 : 1.0) * L / dx;
   const double particles =
       columns * (H / dx) + layers * (2.0 * ((H + params.real("scene.wall_above")) / dx + layers) + columns);
   if (!(particles <= kMaxParticles)) {
@@ -408,49 +408,60 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                      approx(half) + " " + m + " (" + approx(half / dx) + " dx)");
   }
   // The geostatic stage checks its stress on the soil farther than 2h from every wall and the
-  // surface (stage/geostatic.cpp): a box with no such lattice site cannot pass it. The sites are
-  // at (k + 1/2) dx; the first past 2h from the base (or the left wall) must also lie 2h inside
-  // the surface (the right wall; a half box's soil ends at L/2).
-  const double margin = 2.0 * params.real("numerics.h_over_dx") * dx;
-  const double first = (std::floor(margin / dx - 0.5 + 1e-9) + 1.0 + 0.5) * dx;
-  const double soil_width = params.text("scene.symmetry") == "half" ? L / 2 : L;
-  if (!(first < H - margin)) {
-    throw InputError(where("scene.H") + ": scene.H: expected more than " + approx(first + margin) + " " + m +
-                     " (the geostatic check needs soil farther than 2h = " + approx(margin) + " " + m +
-                     " from the base and the surface), got " + fv(H));
+  // surface (stage/geostatic.cpp): a box with no such particle cannot pass it. The particles
+  // start at (k + 1/2) dx, so this asks the same of those sites, and of a start off the lattice
+  // the same with its jitter to spare. A site exactly 2h away is taken: the stage checks the
+  // particles where its settling left them, a hair from where they started, so such a tie is
+  // the run's to decide. A half box's soil ends at L/2.
+  const double margin = 2.0 * (params.real("numerics.h_over_dx") * dx) - 1e-9 * dx;
+  const double slack = params.real("scene.jitter") * dx;
+  const auto has_site = [&](double length, long sites) {
+    for (long k = 0; k < sites; ++k) {
+      const double at = (static_cast<double>(k) + 0.5) * dx;
+      if (at - slack > margin && length - at - slack > margin) return true;
+    }
+    return false;
+  };
+  // The least length (a whole number of dx) that has such a site, for the message.
+  const auto least = [&](long from) {
+    long n = from;
+    while (!has_site(static_cast<double>(n) * dx, n)) ++n;
+    return static_cast<double>(n) * dx;
+  };
+  const std::string why =
+      " (the geostatic check needs soil farther than 2h = " +
+      approx(2.0 * params.real("numerics.h_over_dx") * dx) + " " + m +
+      (slack > 0.0 ? ", and the start's jitter " + approx(slack) + " " + m + " more," : "");
+  const long rows = std::lround(H / dx), columns_all = std::lround(L / dx);
+  if (!has_site(H, rows)) {
+    throw InputError(where("scene.H") + ": scene.H: expected at least " + approx(least(rows + 1)) + " " + m +
+                     why + " from the base and the surface), got " + fv(H));
   }
-  if (!(first < std::min(L - margin, soil_width))) {
-    throw InputError(where("scene.L") + ": scene.L: expected more than " + approx(first + margin) + " " + m +
-                     " (the geostatic check needs soil farther than 2h = " + approx(margin) + " " + m +
-                     " from both side walls), got " + fv(L));
+  const long soil_columns = params.text("scene.symmetry") == "half" ? columns_all / 2 : columns_all;
+  if (!has_site(L, soil_columns)) {
+    throw InputError(where("scene.L") + ": scene.L: expected at least " + approx(least(columns_all + 1)) +
+                     " " + m + why + " from both side walls), got " + fv(L));
   }
 
-  // The lowering's ramp and samples within its displacement.
+  // The lowering's ramp within its displacement.
   if (params.boolean("stages.lowering.enabled")) {
     const double delta_max = params.real("stages.lowering.delta_max");
     const std::string& unit = find_parameter("stages.lowering.delta_max")->unit;
     const double ramp = stage::lowering_ramp(params);
-    if (!(ramp < delta_max)) {
-      // The analysis reads the load after the ramp (stage/analysis.cpp).
+    if (ramp > delta_max) {
+      // The analysis reads the load from the ramp's end on (stage/analysis.cpp).
       if (params.has("stages.lowering.ramp")) {
         throw InputError(
             where("stages.lowering.ramp") +
-            ": stages.lowering.ramp: expected less than stages.lowering.delta_max = " + fv(delta_max) + " " +
+            ": stages.lowering.ramp: expected at most stages.lowering.delta_max = " + fv(delta_max) + " " +
             unit + " (the analysis reads the load after the ramp), got " + fv(ramp));
       }
       throw InputError(
           where("stages.lowering.delta_max") +
-          ": stages.lowering.delta_max: expected more than the ramp the speed needs, " + approx(ramp) + " " +
+          ": stages.lowering.delta_max: expected at least the ramp the speed needs, " + approx(ramp) + " " +
           unit + " (pi V^2 / (0.4 g) at stages.lowering.speed = " + fv(params.real("stages.lowering.speed")) +
           " m/s; the analysis reads the load after it), got " + fv(delta_max) +
           "; lower the speed or set stages.lowering.ramp");
-    }
-    if (params.has("stages.lowering.record_every") &&
-        params.real("stages.lowering.record_every") > delta_max) {
-      throw InputError(
-          where("stages.lowering.record_every") +
-          ": stages.lowering.record_every: expected at most stages.lowering.delta_max = " + fv(delta_max) +
-          " " + unit + ", got " + fv(params.real("stages.lowering.record_every")));
     }
     // A snapshot past delta_max is left out, not refused, so that `--set stages.lowering.delta_max`
     // can shorten a study's runs without rewriting its snapshots (output.snapshots says so).

@@ -143,6 +143,15 @@ TEST_F(CatalogTest, ARunPlannedByTwoStudiesIsEachStudysAndCataloguedOnce) {
   ASSERT_TRUE(n.step());
   EXPECT_EQ(n.integer(0), static_cast<std::int64_t>(first.parameters.size()));
   EXPECT_TRUE(c.runs_of("neither").empty());
+  c.add_to_study("shared", "third");
+  c.add_to_study("shared", "third");
+  EXPECT_EQ(c.studies_of("shared"), (std::vector<std::string>{"first", "second", "third"}));
+  // A run inserted as an older caldera would, knowing nothing of study_runs, still has its study.
+  c.db().exec(
+      "INSERT INTO runs (id, study, study_file, run_dir, created_at) VALUES "
+      "('older', 'old_study', 'o.toml', 'runs/older', '2026-01-01T00:00:00.000Z')");
+  EXPECT_EQ(c.studies_of("older"), (std::vector<std::string>{"old_study"}));
+  ASSERT_EQ(c.runs_of("old_study").size(), 1u);
 }
 
 TEST_F(CatalogTest, ANewerCatalogueIsRefused) {

@@ -209,18 +209,26 @@ TEST_F(QueryTest, LongAndDeepQueriesAreBoundedAndAStatusMustBeOneOfTheFive) {
   std::string both = "psi0 >= 0";
   for (int k = 1; k < 200; ++k) both += k % 2 ? " and H > 0" : " and psi0 < 100";
   EXPECT_EQ(ids(both).size(), 6u);
-  // Parentheses and `not` nest 32 deep; deeper is an error, not a stack overflow.
-  const auto nested = [](int n) { return std::string(n, '(') + "psi0 = 30" + std::string(n, ')'); };
-  EXPECT_EQ(ids(nested(32)), (Ids{"r4", "r5"}));
-  for (const int n : {33, 20000}) {
-    EXPECT_NE(error_of(nested(n)).find("query: parentheses and 'not' nested more than 32 deep at column 33"),
+  // Parentheses and `not` nest 20 deep, in shapes whose SQL nests too (SQLite's own parser
+  // overflows near 27 levels of these); deeper is an error, not a stack overflow.
+  const auto nested = [](int n, const std::string& join) {
+    std::string q = "psi0 = 30";
+    for (int k = 0; k < n; ++k) q = "(H = 7 " + join + " " + q + ")";
+    return q;
+  };
+  EXPECT_EQ(ids(nested(20, "or")), (Ids{"r4", "r5"}));
+  EXPECT_EQ(ids(nested(10, "or not")), (Ids{"r4", "r5"}));  // ten parentheses and ten nots: 20
+  for (const int n : {21, 20000}) {
+    EXPECT_NE(error_of(nested(n, "or")).find("query: parentheses and 'not' nested more than 20 deep"),
               std::string::npos)
         << n;
   }
+  const auto bare = [](int n) { return std::string(n, '(') + "psi0 = 30" + std::string(n, ')'); };
+  EXPECT_NE(error_of(bare(20000)).find("nested more than 20 deep at column 21"), std::string::npos);
   std::string nots;
-  for (int k = 0; k < 32; ++k) nots += "not ";
+  for (int k = 0; k < 20; ++k) nots += "not ";
   EXPECT_EQ(ids(nots + "psi0 = 30"), (Ids{"r4", "r5"}));  // an even number of them
-  EXPECT_NE(error_of("not " + nots + "psi0 = 30").find("nested more than 32 deep"), std::string::npos);
+  EXPECT_NE(error_of("not " + nots + "psi0 = 30").find("nested more than 20 deep"), std::string::npos);
   // A misspelt status would match no run in silence.
   EXPECT_EQ(error_of("status = donee"),
             "query: status is pending, running, interrupted, failed or done, not 'donee' at column 1\n"

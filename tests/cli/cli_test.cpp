@@ -117,39 +117,47 @@ TEST_F(CliBadInputTest, ASpacingThatGivesMoreParticlesThanTheBoundIsRefused) {
 
 TEST_F(CliBadInputTest, ABoxWithoutSoilFarFromItsWallsForTheGeostaticCheckIsRefused) {
   write("[scene]\nL = 0.3\nH = 0.02\nB = 0.1\ndx = 0.01\n");
-  expect_refused({},
-                 path_ +
-                     ":3: scene.H: expected more than 0.065 m (the geostatic check needs soil farther than "
-                     "2h = 0.03 m from the base and the surface), got 0.02");
+  expect_refused({}, path_ +
+                         ":3: scene.H: expected at least 0.07 m (the geostatic check needs soil farther than "
+                         "2h = 0.03 m from the base and the surface), got 0.02");
   write("[scene]\nL = 0.06\nH = 0.1\nB = 0.02\ndx = 0.01\n");
-  expect_refused({},
-                 path_ +
-                     ":2: scene.L: expected more than 0.065 m (the geostatic check needs soil farther than "
-                     "2h = 0.03 m from both side walls), got 0.06");
-  // The smallest box that passes: H = 0.07 m holds the row at 0.035 m, 2h from both.
-  write("[scene]\nL = 0.3\nH = 0.07\nB = 0.1\ndx = 0.01\n");
-  EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0);
+  expect_refused({}, path_ +
+                         ":2: scene.L: expected at least 0.07 m (the geostatic check needs soil farther than "
+                         "2h = 0.03 m from both side walls), got 0.06");
+  // A start off the lattice needs its jitter to spare: with h = 1.7 dx the row at 3.5 dx is
+  // 0.1 dx past 2h, and a jitter of 0.2 dx could take it inside.
+  write("[scene]\nL = 0.3\nH = 0.07\nB = 0.1\ndx = 0.01\njitter = 0.2\n[numerics]\nh_over_dx = 1.7\n");
+  expect_refused(
+      {}, path_ +
+              ":3: scene.H: expected at least 0.09 m (the geostatic check needs soil farther than "
+              "2h = 0.034 m, and the start's jitter 0.002 m more, from the base and the surface), got 0.07");
+  // The least boxes that pass run their geostatic stage to the end, the tie 2h = 2.5 dx
+  // (h = 1.25 dx, H = 6 dx) included: the check takes the sites in the stage's own arithmetic.
+  for (const char* box : {"L = 0.3\nH = 0.07\nB = 0.1\ndx = 0.01\n",
+                          "L = 0.3\nH = 0.06\nB = 0.1\ndx = 0.01\n[numerics]\nh_over_dx = 1.25\n"}) {
+    write(std::string("[scene]\n") + box + "[stages.lowering]\nenabled = false\n");
+    const Outcome o = run({"run", path_, "--catalog", "none", "--output", "none", "--no-progress"});
+    EXPECT_EQ(o.status, 0) << box << o.err;
+  }
 }
 
-TEST_F(CliBadInputTest, ARampAsLongAsTheLoweringOrASampleIntervalLongerThanItIsRefused) {
+TEST_F(CliBadInputTest, ARampLongerThanTheLoweringIsRefused) {
   write("[stages.lowering]\nspeed = 0.05\ndelta_max = 0.002\n");
   expect_refused({}, path_ +
-                         ":3: stages.lowering.delta_max: expected more than the ramp the speed needs, "
+                         ":3: stages.lowering.delta_max: expected at least the ramp the speed needs, "
                          "0.00200152 m (pi V^2 / (0.4 g) at stages.lowering.speed = 0.05 m/s; the analysis "
                          "reads the load after it), got 0.002; lower the speed or set stages.lowering.ramp");
   write("[stages.lowering]\nramp = 0.01\ndelta_max = 0.005\n");
   expect_refused({},
                  path_ +
-                     ":2: stages.lowering.ramp: expected less than stages.lowering.delta_max = 0.005 m (the "
+                     ":2: stages.lowering.ramp: expected at most stages.lowering.delta_max = 0.005 m (the "
                      "analysis reads the load after the ramp), got 0.01");
-  write("[stages.lowering]\nrecord_every = 0.01\ndelta_max = 0.005\n");
-  expect_refused(
-      {}, path_ +
-              ":2: stages.lowering.record_every: expected at most stages.lowering.delta_max = 0.005 m, "
-              "got 0.01");
-  // Without the lowering, nothing of it is checked.
-  write("[stages.lowering]\nenabled = false\nramp = 0.01\ndelta_max = 0.005\n");
-  EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0);
+  // Without the lowering, nothing of it is checked; a ramp as long as the lowering is allowed.
+  for (const char* lowering :
+       {"enabled = false\nramp = 0.01\ndelta_max = 0.005\n", "ramp = 0.005\ndelta_max = 0.005\n"}) {
+    write(std::string("[stages.lowering]\n") + lowering);
+    EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0) << lowering;
+  }
 }
 
 TEST_F(CliBadInputTest, NoGravityAndAVanishingDensityAreOutOfRange) {
@@ -875,6 +883,14 @@ TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst
   const Outcome sh = run({"show", shared_id});
   ASSERT_EQ(sh.status, 0) << sh.err;
   EXPECT_NE(sh.out.find("studies        first, second\n"), std::string::npos) << sh.out;
+  // A third study whose runs are all done: `caldera submit` submits nothing, and the runs are
+  // its as well (no Slurm is asked, since nothing is left to submit).
+  const std::string third = (dir_ / "third.toml").string();
+  std::ofstream(third) << "[study]\nname = \"third\"\n" << body << "material.nu = [0.2, 0.3]\n";
+  const Outcome sub = run({"submit", third, "--time", "60"});
+  ASSERT_EQ(sub.status, 0) << sub.err;
+  EXPECT_NE(sub.out.find("nothing to submit: of 2 runs, 2 done"), std::string::npos) << sub.out;
+  EXPECT_EQ(nus("study = third"), (std::vector<std::string>{"0.2", "0.3"}));
 }
 
 TEST_F(CliCatalogTest, IdsAreHexPrefixesMeasureOptionsKeepTheirRangesAndACommandSaysWhatFailed) {
