@@ -47,9 +47,19 @@ void sync_quietly(catalog::Catalog& catalog, const std::string& study) {
   for (const std::string& p : r.problems) std::cerr << "caldera: sync: " << p << '\n';
 }
 
+void check_study_name(catalog::Catalog& catalog, const std::string& study, const std::string& command) {
+  const bool path_like = study.find('/') != std::string::npos ||
+                         (study.size() > 5 && study.compare(study.size() - 5, 5, ".toml") == 0);
+  if (!path_like || !catalog.runs_of(study).empty()) return;
+  throw InputError(
+      "caldera " + command + " " + study + ": expected a study's name (its study.name, by default " +
+      "the file's name without .toml, such as '" + fs::path(study).stem().string() + "'), not its file");
+}
+
 int sync_command(const std::string& path, const std::string& study) {
   if (!fs::exists(path)) throw InputError(path + ": no catalogue here (give --catalog PATH)");
   catalog::Catalog catalog(path);
+  check_study_name(catalog, study, "sync");
   const SyncReport r = sync_catalog(catalog, study);
   for (const std::string& line : r.ingested) std::printf("ingested  %s\n", line.c_str());
   for (const std::string& p : r.problems) std::printf("problem   %s\n", p.c_str());

@@ -38,4 +38,8 @@ int sync_command(const std::string& catalog, const std::string& study);
 /// directories; what it could not take in is said on stderr.
 void sync_quietly(catalog::Catalog& catalog, const std::string& study = "");
 
+/// Refuses, as bad input, a study given to `caldera status` or `caldera sync` as a file's path
+/// (it takes study.name) when no run belongs to a study of that name.
+void check_study_name(catalog::Catalog& catalog, const std::string& study, const std::string& command);
+
 }  // namespace caldera::cli

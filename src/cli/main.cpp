@@ -410,6 +410,7 @@ int query_command(const std::string& catalog, const std::string& expr, const std
 
 int status_command(const std::string& catalog, const std::string& study) {
   caldera::catalog::Catalog c = open_catalog(catalog);
+  caldera::cli::check_study_name(c, study, "status");
   caldera::cli::sync_quietly(c, study);
   // What Slurm says of the runs it was given, beside the catalogue.
   std::vector<std::string> jobs;

@@ -880,6 +880,14 @@ TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst
   const std::string shared_id = shared_line.substr(0, shared_line.find(','));
   ASSERT_EQ(shared_id.size(), 16u) << shared.out;
   EXPECT_NE(st.out.find(shared_id), std::string::npos) << st.out;
+  // status and sync take a study's name; its file is refused with the name to give instead.
+  for (const char* command : {"status", "sync"}) {
+    const Outcome file = run({command, second});
+    EXPECT_EQ(file.status, 2) << command;
+    EXPECT_EQ(file.err, std::string("caldera: error: caldera ") + command + " " + second +
+                            ": expected a study's name (its study.name, by default the file's name without "
+                            ".toml, such as 'second'), not its file\n");
+  }
   const Outcome sh = run({"show", shared_id});
   ASSERT_EQ(sh.status, 0) << sh.err;
   EXPECT_NE(sh.out.find("studies        first, second\n"), std::string::npos) << sh.out;
