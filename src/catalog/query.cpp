@@ -210,6 +210,22 @@ class Parser {
       }
     }
   }
+  // A parameter whose declared default is a number holds numbers, and one whose default is a
+  // name holds names: a value of the other kind would match no run without a word.
+  void check_kind(const Token& name, const Column& column, const std::vector<Value>& values) {
+    const bool number = std::holds_alternative<double>(column.fallback) ||
+                        std::holds_alternative<std::int64_t>(column.fallback);
+    const bool text = std::holds_alternative<std::string>(column.fallback);
+    for (const Value& v : values) {
+      if (number && std::holds_alternative<std::string>(v)) {
+        syntax_error(expr_, name.at, column.name + " is a number, not '" + display(v) + "'");
+      }
+      if (text && !std::holds_alternative<std::string>(v)) {
+        syntax_error(expr_, name.at,
+                     column.name + " is a name, such as " + display(column.fallback) + ", not " + display(v));
+      }
+    }
+  }
   void deeper(const Token& at) {
     if (++depth_ > kMaxDepth) {
       syntax_error(expr_, at.at,
@@ -272,6 +288,7 @@ class Parser {
       values.push_back(literal(op == "<>" ? "!=" : op));
     }
     if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
+    if (column.kind == Column::Kind::parameter) check_kind(name, column, values);
     // The comparison, every value bound.
     std::string rhs;
     if (op == "IN") {

@@ -157,7 +157,21 @@ TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault)
   EXPECT_EQ(select("jitter in (0, 0.5)"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
   EXPECT_EQ(select("wall = 'no-slip'"), (Ids{"r0", "r2", "r3", "r4", "r5"}));
   EXPECT_EQ(select("wall in (no-slip, x) and psi0 = 0"), (Ids{"r0"}));
-  EXPECT_EQ(select("jitter < 'a'"), (Ids{"r0", "r1", "r2", "r3", "r4", "r5", "r6"}));  // numbers before text
+  // A value of the other kind than the declared default's matches nothing: refused, by name.
+  const auto refused = [&](const std::string& expr) {
+    try {
+      select(expr);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(refused("jitter < 'a'"),
+            "query: scene.jitter is a number, not 'a' at column 1\n  jitter < 'a'\n  ^");
+  EXPECT_EQ(refused("jitter in (0, nan)").rfind("query: scene.jitter is a number, not 'nan'", 0), 0u);
+  EXPECT_EQ(
+      refused("psi0 = 0 and wall = 3").rfind("query: scene.wall is a name, such as no-slip, not 3.0", 0), 0u);
+  EXPECT_EQ(refused("phir = abc"), "(no error)");  // no plain default, so no kind to hold it to
   EXPECT_EQ(select("not jitter > 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
   EXPECT_EQ(select("not jitter = 0"), (Ids{"r1"}));
   EXPECT_EQ(select("not (jitter = 0 and wall = no-slip)"), (Ids{"r1", "r6"}));
