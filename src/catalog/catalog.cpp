@@ -112,6 +112,16 @@ std::string this_host() {
   return buf;
 }
 
+namespace {
+
+/// Records `study` as one of the run's studies, inside the caller's write transaction.
+void insert_member(Database& db, const std::string& id, const std::string& study) {
+  Statement member = db.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
+  member.bind(1, study).bind(2, id).run();
+}
+
+}  // namespace
+
 void check_catalogue_path(const std::string& path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw InputError("--catalog: expected the catalogue's file, got an empty path");
@@ -175,8 +185,7 @@ bool Catalog::add_run(const NewRun& run) {
     added = db_.changes() > 0;
     // The study is one of the run's, whether it catalogued the run or another study did first
     // (a new run's first study is also recorded by the trigger of db/007_study_runs.sql).
-    Statement member = db_.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
-    member.bind(1, run.study).bind(2, run.id).run();
+    insert_member(db_, run.id, run.study);
     if (!added) return;
     Statement p = db_.prepare("INSERT INTO parameters (run_id, key, value, kind) VALUES (?1, ?2, ?3, ?4)");
     Statement n = db_.prepare("INSERT OR IGNORE INTO names (what, name) VALUES ('parameter', ?1)");
@@ -431,10 +440,7 @@ std::vector<RunRow> Catalog::runs_of(const std::string& study) {
 }
 
 void Catalog::add_to_study(const std::string& id, const std::string& study) {
-  db_.write([&] {
-    Statement member = db_.prepare("INSERT OR IGNORE INTO study_runs (study, run_id) VALUES (?1, ?2)");
-    member.bind(1, study).bind(2, id).run();
-  });
+  db_.write([&] { insert_member(db_, id, study); });
 }
 
 std::vector<std::string> Catalog::studies_of(const std::string& id) {

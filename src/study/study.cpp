@@ -292,10 +292,10 @@ Assignment split_assignment(const std::string& text) {
 
 // --- cross-checks -----------------------------------------------------------------------------
 
-/// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
 /// The most particles, soil and dummy, a study's box may hold.
 constexpr double kMaxParticles = 1e8;
 
+/// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
 bool is_multiple(double value, double dx) {
   const double ratio = value / dx;
   const double n = std::nearbyint(ratio);
