@@ -120,6 +120,25 @@ void insert_member(Database& db, const std::string& id, const std::string& study
   member.bind(1, study).bind(2, id).run();
 }
 
+/// A database with no caldera schema version is new to caldera; one that holds tables already is
+/// another program's, and caldera must not write its own schema into it. One statement reads
+/// both, so that another caldera creating the same catalogue at this moment is seen either
+/// before (no tables) or after (a version).
+void refuse_foreign(Database& db) {
+  Statement q = db.prepare(
+      "SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT LIKE 'sqlite%' "
+      "AND (SELECT user_version FROM pragma_user_version) = 0 ORDER BY name LIMIT 4");
+  std::vector<std::string> tables;
+  while (q.step()) tables.push_back(q.text(0));
+  if (tables.empty()) return;
+  std::string list;
+  for (std::size_t i = 0; i < tables.size() && i < 3; ++i) list += (i > 0 ? ", " : "") + tables[i];
+  if (tables.size() > 3) list += ", ...";
+  throw InputError(db.path() +
+                   ": an SQLite database, but not a caldera catalogue: it holds tables of its own (" + list +
+                   ") and no caldera schema version; give --catalog a new file or an existing catalogue");
+}
+
 }  // namespace
 
 void check_catalogue_path(const std::string& path) {
@@ -146,7 +165,23 @@ void check_catalogue_path(const std::string& path) {
   }
 }
 
-Catalog::Catalog(const std::string& path) : db_((check_catalogue_path(path), path)) { migrate(); }
+Catalog::Catalog(const std::string& path) : db_((check_catalogue_path(path), path), refuse_foreign) {
+  migrate();
+}
+
+Catalog Catalog::open_existing(const std::string& path) {
+  check_catalogue_path(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError(path + ": no catalogue here (run a study first, or give --catalog PATH)");
+  }
+  // An empty file is a valid SQLite database, but opening it would write a schema into it.
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) {
+    throw InputError(path + ": an empty file, not a catalogue yet (run a study with --catalog " + path +
+                     " first)");
+  }
+  return Catalog(path);
+}
 
 int Catalog::schema_version() {
   Statement q = db_.prepare("PRAGMA user_version");
@@ -161,6 +196,7 @@ void Catalog::migrate() {
     throw RunError(db_.path() + ": the catalogue's schema is version " + std::to_string(schema_version()) +
                    ", newer than this build's " + std::to_string(latest) + "; use a newer caldera");
   }
+  bool migrated = false;
   while (true) {
     bool applied = false;
     db_.write([&] {
@@ -171,7 +207,10 @@ void Catalog::migrate() {
       applied = true;
     });
     if (!applied) break;
+    migrated = true;
   }
+  // A migration may drop run_table (db/008_study_views.sql): build it again with today's columns.
+  if (migrated) db_.write([&] { refresh_wide_view(); });
 }
 
 bool Catalog::add_run(const NewRun& run) {
@@ -394,7 +433,9 @@ void Catalog::refresh_wide_view() {
     Statement m = db_.prepare("SELECT name FROM names WHERE what = 'metric' ORDER BY name");
     while (m.step()) metrics.push_back(m.text(0));
   }
-  std::string signature;
+  // The signature names the view's layout as well as its columns, so that a catalogue whose view
+  // predates the `studies` column (schema 8) gets it too.
+  std::string signature = "layout 2\n";
   for (const auto& p : params) signature += "p:" + p + "\n";
   for (const auto& m : metrics) signature += "m:" + m + "\n";
   {
@@ -405,8 +446,9 @@ void Catalog::refresh_wide_view() {
     }
   }
   std::string sql = "CREATE VIEW run_table AS /*" + std::to_string(std::hash<std::string>{}(signature)) +
-                    "*/ SELECT r.id, r.study, r.status";
-  std::set<std::string> used = {"id", "study", "status"};
+                    "*/ SELECT r.id, r.study, (SELECT group_concat(study, ',') FROM (SELECT study FROM "
+                    "study_runs WHERE run_id = r.id ORDER BY study)) AS studies, r.status";
+  std::set<std::string> used = {"id", "study", "studies", "status"};
   const auto column = [&](const std::string& name, const char* table, const char* key) {
     std::string label = name;
     if (!used.insert(label).second)

@@ -105,7 +105,12 @@ class Catalog {
  public:
   /// Opens (creating) the catalogue and applies the migrations it lacks, each in its own
   /// transaction with its PRAGMA user_version. A catalogue newer than this build is refused.
+  /// A database that holds tables but no caldera schema version is another program's, and is
+  /// refused as bad input before anything is written to it.
   explicit Catalog(const std::string& path);
+  /// Opens a catalogue that must exist already, for the commands that only read: a missing or
+  /// empty file is refused, where the constructor would create the schema.
+  static Catalog open_existing(const std::string& path);
 
   int schema_version();
   Database& db() { return db_; }

@@ -7,7 +7,7 @@
 
 namespace caldera::catalog {
 
-Database::Database(const std::string& path) : path_(path) {
+Database::Database(const std::string& path, const std::function<void(Database&)>& check) : path_(path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
@@ -17,6 +17,15 @@ Database::Database(const std::string& path) : path_(path) {
   }
   // Another process may hold the write lock for a moment: wait up to 30 s on every statement.
   sqlite3_busy_timeout(db_, 30000);
+  if (check) {
+    try {
+      check(*this);
+    } catch (...) {
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw;
+    }
+  }
   // Switching a new file to WAL takes an exclusive lock, and SQLite answers SQLITE_BUSY at once,
   // without its busy handler, when another process is opening the same new file: retry for as
   // long as the busy timeout would have waited.

@@ -22,8 +22,10 @@ class Statement;
 
 class Database {
  public:
-  /// Opens (creating) the file in WAL mode with a busy timeout and foreign keys on.
-  explicit Database(const std::string& path);
+  /// Opens (creating) the file in WAL mode with a busy timeout and foreign keys on. `check`, when
+  /// given, runs on the open connection before anything is written (switching to WAL writes the
+  /// file's header); what it throws closes the connection and propagates.
+  explicit Database(const std::string& path, const std::function<void(Database&)>& check = {});
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
   ~Database();

@@ -57,8 +57,7 @@ void check_study_name(catalog::Catalog& catalog, const std::string& study, const
 }
 
 int sync_command(const std::string& path, const std::string& study) {
-  if (!fs::exists(path)) throw InputError(path + ": no catalogue here (give --catalog PATH)");
-  catalog::Catalog catalog(path);
+  catalog::Catalog catalog = catalog::Catalog::open_existing(path);
   check_study_name(catalog, study, "sync");
   const SyncReport r = sync_catalog(catalog, study);
   for (const std::string& line : r.ingested) std::printf("ingested  %s\n", line.c_str());

@@ -183,9 +183,11 @@ std::vector<ParamSpec> make_declarations() {
              "its own, stored for both rows (12 bytes more per neighbour); the same results to "
              "the bit, at another cost (README, \"Speed\")",
              /*physics=*/false));
-  d.push_back(integer("numerics.threads", 0, 4096, 0,
-                      "OpenMP threads; 0 uses every available core (results do not depend on it)",
-                      /*physics=*/false));
+  d.push_back(
+      integer("numerics.threads", 0, 4096, 0,
+              "OpenMP threads; 0 uses every available core, and more than four a core are cut to four a "
+              "core (results do not depend on it)",
+              /*physics=*/false));
 
   // --- stage: geostatic initialisation ---
   d.push_back(choice("stages.geostatic.init", {"k0", "gravity"}, "k0",

@@ -31,7 +31,11 @@ sph::Numerics make_numerics(const ParamSet& params) {
   n.beta_visc = params.real("numerics.beta_visc");
   n.kernel_correction = params.boolean("numerics.kernel_correction");
   const auto threads = params.integer("numerics.threads");
-  n.threads = threads > 0 ? static_cast<int>(threads) : omp_get_max_threads();
+  // Oversubscribing a core gains nothing, and thousands of threads can exhaust a job's memory
+  // limit in the OpenMP runtime's stacks; four a core still lets a 2-thread run on one core check
+  // that the thread count leaves the bits alone.
+  const std::int64_t most = 4 * static_cast<std::int64_t>(std::max(1, omp_get_num_procs()));
+  n.threads = threads > 0 ? static_cast<int>(std::min(threads, most)) : omp_get_max_threads();
   n.sort_every = static_cast<int>(params.integer("numerics.sort_every"));
   n.skin = params.real("numerics.skin") * n.h;
   n.gx = 0.0;

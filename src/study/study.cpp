@@ -328,6 +328,13 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
     throw InputError(where("material.phir") + ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " +
                      angle + " (the residual friction angle cannot exceed the peak), got " + fv(phir));
   }
+  if (phi0 == 0.0 && params.real("material.c") == 0.0) {
+    // The cone F = sqrt(2 J2) <= 0 holds no shear stress at all: a fluid without viscosity.
+    throw InputError(where("material.phi0") + ": material.phi0: expected phi0 > 0 " + angle +
+                     " where material.c = 0 Pa (a soil with neither friction nor cohesion has no "
+                     "shear strength), got " +
+                     fv(phi0));
+  }
   if (const double k = params.real("numerics.wall_repulsion"); k > 0.0) {
     // The repulsion's stiffness at its range r0 = 0.75 dx is 8 D / r0^2 (D = k g H), and grows as
     // (r0/r)^14 inside it: keep omega dt <= 0.1 at r0, so that the explicit step stays stable

@@ -121,6 +121,16 @@ TEST_F(CatalogTest, AnOlderCatalogueIsUpgradedInPlaceWithItsRowsKept) {
   EXPECT_FALSE(c.add_run({"old", "t", "t.toml", "runs/old", {}}));
   EXPECT_EQ(c.studies_of("old"), (std::vector<std::string>{"s", "t"}));
   EXPECT_EQ(c.find("old")->study, "s");
+  // The views, rebuilt by the upgrade, name both studies (version 8).
+  for (const char* sql :
+       {"SELECT study, studies, theta FROM run_table WHERE id = 'old'",
+        "SELECT study, studies, value FROM run_values WHERE run_id = 'old' AND name = 'theta'"}) {
+    Statement v = c.db().prepare(sql);
+    ASSERT_TRUE(v.step()) << sql;
+    EXPECT_EQ(v.text(0), "s") << sql;
+    EXPECT_EQ(v.text(1), "s,t") << sql;
+    EXPECT_EQ(v.real(2), 29.5) << sql;
+  }
 }
 
 TEST_F(CatalogTest, ARunPlannedByTwoStudiesIsEachStudysAndCataloguedOnce) {
@@ -146,6 +156,16 @@ TEST_F(CatalogTest, ARunPlannedByTwoStudiesIsEachStudysAndCataloguedOnce) {
   c.add_to_study("shared", "third");
   c.add_to_study("shared", "third");
   EXPECT_EQ(c.studies_of("shared"), (std::vector<std::string>{"first", "second", "third"}));
+  // The views name every study; a study's runs are selected through study_runs.
+  c.db().exec("INSERT INTO study_runs (study, run_id) VALUES ('a_study', 'shared')");  // sorts first
+  for (const char* sql :
+       {"SELECT studies FROM run_table WHERE id IN (SELECT run_id FROM study_runs WHERE study = 'third')",
+        "SELECT DISTINCT studies FROM run_values WHERE run_id = 'shared'"}) {
+    Statement v = c.db().prepare(sql);
+    ASSERT_TRUE(v.step()) << sql;
+    EXPECT_EQ(v.text(0), "a_study,first,second,third") << sql;
+    EXPECT_FALSE(v.step()) << sql;
+  }
   // A run inserted as an older caldera would, knowing nothing of study_runs, still has its study.
   c.db().exec(
       "INSERT INTO runs (id, study, study_file, run_dir, created_at) VALUES "

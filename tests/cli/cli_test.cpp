@@ -24,6 +24,7 @@
 #include <variant>
 #include <vector>
 
+#include "catalog/catalog.hpp"
 #include "catalog/query.hpp"
 #include "catalog/sqlite.hpp"
 #include "core/params.hpp"
@@ -203,6 +204,48 @@ TEST_F(CliBadInputTest, ACataloguePathThatCannotBeOneIsRefusedBeforeAnyRun) {
   const Outcome q = run({"query", "", "--catalog", "notes.db"});
   EXPECT_EQ(q.status, 2);
   EXPECT_EQ(q.err, junk.err);
+}
+
+TEST_F(CliBadInputTest, AnotherProgramsDatabaseIsRefusedUntouched) {
+  write("[scene]\ndx = 0.01\n");
+  {
+    catalog::Database other((dir_ / "other.db").string());
+    other.exec("PRAGMA journal_mode = DELETE; CREATE TABLE samples (x); CREATE TABLE runs (name TEXT)");
+  }
+  const std::string before = slurp(dir_ / "other.db");
+  const std::string message =
+      "caldera: error: other.db: an SQLite database, but not a caldera catalogue: it holds "
+      "tables of its own (runs, samples) and no caldera schema version; give --catalog a "
+      "new file or an existing catalogue\n";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run", path_, "--catalog", "other.db"},
+        std::vector<std::string>{"query", "", "--catalog", "other.db"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2) << args[0];
+    EXPECT_EQ(o.err, message) << args[0];
+  }
+  // Not a byte of it changed, its journal mode included, and no -wal or -shm file was left.
+  EXPECT_EQ(slurp(dir_ / "other.db"), before);
+  EXPECT_EQ(listing(dir_), (std::vector<fs::path>{dir_ / "other.db", path_}));
+}
+
+TEST_F(CliBadInputTest, TheReadingCommandsDoNotWriteASchemaIntoAnEmptyFile) {
+  std::ofstream(dir_ / "empty.db").close();
+  const std::string message =
+      "caldera: error: empty.db: an empty file, not a catalogue yet (run a study with --catalog empty.db "
+      "first)\n";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"query", "", "--catalog", "empty.db"},
+        std::vector<std::string>{"show", "abc", "--catalog", "empty.db"},
+        std::vector<std::string>{"sync", "s", "--catalog", "empty.db"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2) << args[0];
+    EXPECT_EQ(o.err, message) << args[0];
+    EXPECT_EQ(fs::file_size(dir_ / "empty.db"), 0u) << args[0];
+  }
+  // A study may start a catalogue in an empty file (what `caldera run` opens).
+  catalog::Catalog started((dir_ / "empty.db").string());
+  EXPECT_GT(started.schema_version(), 0);
 }
 
 TEST_F(CliBadInputTest, AnOutputPathThatIsAFileIsRefusedBeforeTheCatalogue) {

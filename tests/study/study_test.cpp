@@ -1,6 +1,7 @@
 #include "study/study.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <functional>
 
 #include "core/error.hpp"
+#include "study/runner.hpp"
 
 namespace caldera {
 namespace {
@@ -261,6 +263,24 @@ TEST_F(StudyTest, ResidualFrictionAbovePeak) {
                 "friction angle cannot exceed the peak), got 35.0");
   // phir left out: it follows phi0, so a lower phi0 alone is fine.
   EXPECT_EQ(error_of("[material]\nphi0 = 25\n"), "(no error)");
+}
+
+TEST_F(StudyTest, NeitherFrictionNorCohesion) {
+  EXPECT_EQ(error_of("[material]\nc = 0.0\nphi0 = 0\npsi0 = 0\n"),
+            path_ +
+                ":3: material.phi0: expected phi0 > 0 degrees where material.c = 0 Pa (a soil with "
+                "neither friction nor cohesion has no shear strength), got 0.0");
+  // Either one alone is a soil.
+  EXPECT_EQ(error_of("[material]\nc = 100.0\nphi0 = 0\npsi0 = 0\n"), "(no error)");
+  EXPECT_EQ(error_of("[material]\nphi0 = 1\npsi0 = 0\n"), "(no error)");
+}
+
+TEST_F(StudyTest, MoreThreadsThanFourACoreAreCutToFourACore) {
+  const int most = 4 * std::max(1, omp_get_num_procs());
+  write("s.toml", "[numerics]\nthreads = 4096\n");
+  EXPECT_EQ(make_numerics(load_study(path_).params).threads, std::min(4096, most));
+  write("s.toml", "[numerics]\nthreads = 2\n");  // what the determinism tests ask for, on any machine
+  EXPECT_EQ(make_numerics(load_study(path_).params).threads, 2);
 }
 
 TEST_F(StudyTest, EllAndEtaCTogether) {
