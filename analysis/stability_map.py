@@ -12,8 +12,8 @@ is compared with the reference run's (the defaults: cfl 0.1, alpha 0.4, correcti
 RMS difference over delta after the ramp (for both steps' maps, against the paper's step at the
 defaults), and a stable run more than 5 % of F0 away is marked
 as off. A failed run shows the run-time check that stopped it, read from the error the
-catalogue holds. A run during which the soil pulled the trapdoor up (F < 0: the dummy-particle
-boundary carries tension, which no real interface does) is marked as such. Writes
+catalogue holds; a run during which the soil pulled the trapdoor up (F < 0: the dummy-particle
+boundary carries tension, which no real interface does) fails the 'trapdoor in tension' check. Writes
 stability_numerics.png, stability_symplectic.png and stability_material.png into the figure
 folder and the same maps as Markdown tables (.md) into the table folder, and prints the tables.
 """
@@ -35,11 +35,11 @@ OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
 OUTCOMES = [  # (name, colour)
     ("stable", "#4daf4a"),
     ("stable, off the reference", "#ffd92f"),
-    ("stable, trapdoor in tension", "#a6cee3"),
     ("failed: speed", "#e41a1c"),
     ("failed: density", "#984ea3"),
     ("failed: non-finite state", "#000000"),
     ("failed: left the box", "#ff7f00"),
+    ("failed: trapdoor in tension", "#a6cee3"),
     ("failed: geostatic stage", "#377eb8"),
     ("failed: other", "#999999"),
     ("not run", "#ffffff"),
@@ -82,8 +82,6 @@ def classify(run, ref):
         return failure(run["error"]), None
     if run["status"] != "done":
         return "not run", None
-    if any(fy < 0.0 for _, fy in run["curve"]):
-        return "stable, trapdoor in tension", None
     err = curve_error(run, ref) if ref is not None else None
     if err is not None and err > OFF_LIMIT:
         return "stable, off the reference", err

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/error.hpp"
 #include "stage/analysis.hpp"
 
 namespace caldera::stage {
@@ -15,6 +16,21 @@ double potential_energy(const sph::Particles& p, double g) {
   double e = 0.0;
   for (std::size_t i = 0; i < p.n_soil; ++i) e += p.mass[i] * g * p.y[i];
   return e;
+}
+
+/// The soil may push the trapdoor down, never pull it up: a real trapdoor separates from the
+/// soil, while the dummy particles are bonded to it and carry whatever tension a cohesive soil
+/// holds. A load sample below zero is that bond's, not a result, so the run stops there.
+void enforce_no_tension(const LoadSample& s, double f0) {
+  if (!(s.fy < 0.0)) return;
+  std::ostringstream msg;
+  msg.precision(6);
+  msg << "step " << s.step << ", t = " << s.time << " s, delta = " << s.delta
+      << " m: the trapdoor failed the 'trapdoor in tension' check: F_y = " << s.fy << " N/m";
+  if (f0 > 0.0) msg << " (" << s.fy / f0 << " F0)";
+  msg << " < 0: the soil pulls the trapdoor up, which the bonded dummy particles allow and a real "
+         "trapdoor, free to separate, does not (a cohesive or elastic soil; README, \"Stability maps\")";
+  throw RunError(msg.str());
 }
 
 }  // namespace
@@ -117,6 +133,7 @@ void Lowering::run(RunContext& ctx) {
       s.time = t;
       s.step = sim.steps();
       ctx.curve.samples.push_back(s);
+      enforce_no_tension(s, f0);
       if (delta >= ramp && f0 > 0.0)
         kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
       fy_sum = 0.0;

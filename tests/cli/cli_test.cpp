@@ -1075,8 +1075,10 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
 // too large), so one worker fails them all while the other is still on the first. That one then
 // comes to five failed runs: without --failed-since it would take each again, as a rerun does.
 TEST_F(CliCatalogTest, JobsLeaveARunThatOneWorkerFailedToThatFailure) {
+  // The sand of the lowering tests: an elastic soil over the opening trapdoor would pull it up
+  // and fail the 'trapdoor in tension' check.
   write(std::string(kSmallBox) + R"([material]
-model = "elastic"
+model = "drucker-prager"
 [numerics]
 threads = 1
 [stages.lowering]

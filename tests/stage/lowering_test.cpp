@@ -117,5 +117,30 @@ TEST(Lowering, ABlowUpDuringTheLoweringIsCaughtByTheGuards) {
   EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
 }
 
+TEST(Lowering, ACohesiveSoilThatPullsTheTrapdoorUpFailsTheRun) {
+  // c = 1 kPa against rho g H = 0.88 kPa: the soil above the trapdoor holds together, and the
+  // bonded dummy particles drag it down with them, so that F_y falls below zero by 0.2 mm.
+  ParamSet p = small_box();
+  p.set("material.c", 1000.0, {"test", 0});
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  try {
+    stage::Lowering().run(ctx);
+    FAIL() << "the trapdoor in tension went unnoticed";
+  } catch (const RunError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("failed the 'trapdoor in tension' check: F_y = -"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(" N/m ("), std::string::npos) << msg;
+  }
+  // Every sample before the failing one pushed the trapdoor down; the failing one is the first
+  // below zero.
+  ASSERT_FALSE(ctx.curve.samples.empty());
+  for (std::size_t k = 0; k + 1 < ctx.curve.samples.size(); ++k) EXPECT_GE(ctx.curve.samples[k].fy, 0.0) << k;
+  EXPECT_LT(ctx.curve.samples.back().fy, 0.0);
+  EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
+}
+
 }  // namespace
 }  // namespace caldera
