@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -165,22 +166,64 @@ void check_catalogue_path(const std::string& path) {
   }
 }
 
-Catalog::Catalog(const std::string& path) : db_((check_catalogue_path(path), path), refuse_foreign) {
-  migrate();
+namespace {
+
+/// Why this process cannot write the catalogue at `path`: its file, or the folder that its -wal
+/// and -shm files (or the file itself) go into; empty when it can.
+std::string unwritable(const std::string& path) {
+  const std::filesystem::path file(path);
+  const std::filesystem::path folder =
+      file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && ::access(path.c_str(), W_OK) != 0) return std::strerror(errno);
+  if (::access(folder.c_str(), W_OK) != 0) return folder.string() + ": " + std::strerror(errno);
+  return {};
 }
 
-Catalog Catalog::open_existing(const std::string& path) {
+/// The path, once it has passed the checks for the access asked for.
+const std::string& checked(const std::string& path, Access access) {
+  check_catalogue_path(path);
+  if (access == Access::read_write) {
+    if (const std::string why = unwritable(path); !why.empty()) {
+      throw InputError(path + ": cannot write the catalogue here (" + why +
+                       "), and this command writes to it; give --catalog a file in a folder you can write");
+    }
+  }
+  return path;
+}
+
+/// A missing or empty file is no catalogue to read (opening an empty one would write a schema).
+void check_exists(const std::string& path) {
   check_catalogue_path(path);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw InputError(path + ": no catalogue here (run a study first, or give --catalog PATH)");
   }
-  // An empty file is a valid SQLite database, but opening it would write a schema into it.
   if (std::filesystem::file_size(path, ec) == 0 && !ec) {
     throw InputError(path + ": an empty file, not a catalogue yet (run a study with --catalog " + path +
                      " first)");
   }
+}
+
+}  // namespace
+
+Catalog::Catalog(const std::string& path, Access access)
+    : db_(checked(path, access), refuse_foreign, access) {
+  migrate();
+}
+
+Catalog Catalog::open_existing(const std::string& path) {
+  check_exists(path);
   return Catalog(path);
+}
+
+Catalog Catalog::open_to_read(const std::string& path) {
+  check_exists(path);
+  return Catalog(path, reading_access(path));
+}
+
+Access Catalog::reading_access(const std::string& path) {
+  return unwritable(path).empty() ? Access::read_write : Access::read_only;
 }
 
 int Catalog::schema_version() {
@@ -195,6 +238,15 @@ void Catalog::migrate() {
   if (schema_version() > latest) {
     throw RunError(db_.path() + ": the catalogue's schema is version " + std::to_string(schema_version()) +
                    ", newer than this build's " + std::to_string(latest) + "; use a newer caldera");
+  }
+  if (db_.read_only()) {
+    if (const int v = schema_version(); v < latest) {
+      throw InputError(
+          db_.path() + ": the catalogue is read-only here, and its schema is version " + std::to_string(v) +
+          ", older than this build's " + std::to_string(latest) +
+          "; open it once where it can be written (any caldera command upgrades it), or read a copy");
+    }
+    return;
   }
   bool migrated = false;
   while (true) {

@@ -107,10 +107,21 @@ class Catalog {
   /// transaction with its PRAGMA user_version. A catalogue newer than this build is refused.
   /// A database that holds tables but no caldera schema version is another program's, and is
   /// refused as bad input before anything is written to it.
-  explicit Catalog(const std::string& path);
-  /// Opens a catalogue that must exist already, for the commands that only read: a missing or
+  /// With Access::read_write (every command that writes) a file or folder this process cannot
+  /// write is refused as bad input, naming why. With Access::read_only nothing is written: the
+  /// schema must be this build's already.
+  explicit Catalog(const std::string& path, Access access = Access::read_write);
+  /// Opens a catalogue that must exist already, to write to it (`resume`, `sync`): a missing or
   /// empty file is refused, where the constructor would create the schema.
   static Catalog open_existing(const std::string& path);
+  /// The same for the commands that only read (`query`, `show`, `status`, `table`, `estimate`,
+  /// `measure`): read-write where this process may write the catalogue (so that it is upgraded
+  /// and synced), read-only where it may not, such as another user's catalogue or a read-only
+  /// filesystem.
+  static Catalog open_to_read(const std::string& path);
+  /// How open_to_read opens the catalogue at `path`: read-write where this process may write it.
+  static Access reading_access(const std::string& path);
+  bool read_only() const { return db_.read_only(); }
 
   int schema_version();
   Database& db() { return db_; }

@@ -1,15 +1,75 @@
 #include "catalog/sqlite.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include "core/error.hpp"
 
 namespace caldera::catalog {
 
-Database::Database(const std::string& path, const std::function<void(Database&)>& check) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
+namespace {
+
+/// A path as the file: URI SQLite reads (sqlite.org, "Uniform Resource Identifiers"): '?', '#'
+/// and '%' would end or escape the path, so they and every byte outside printable ASCII are
+/// percent-encoded.
+std::string file_uri(const std::string& path, const char* query) {
+  std::string uri = "file:";
+  for (const unsigned char c : path) {
+    if (c == '?' || c == '#' || c == '%' || c <= 0x20 || c >= 0x7f) {
+      static const char* const hex = "0123456789ABCDEF";
+      uri += '%';
+      uri += hex[c >> 4];
+      uri += hex[c & 15];
+    } else {
+      uri += static_cast<char>(c);
+    }
+  }
+  return uri + "?" + query;
+}
+
+/// Opens `path` read-only and reads its header, so that a file SQLite cannot open in this mode
+/// fails here rather than at the first query; SQLITE_OK or the error code, with `db` closed.
+int open_read_only(const std::string& uri, sqlite3** db) {
+  int rc = sqlite3_open_v2(uri.c_str(), db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_FULLMUTEX,
+                           nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA user_version", nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) {
+    sqlite3_close(*db);
+    *db = nullptr;
+  }
+  return rc;
+}
+
+}  // namespace
+
+Database::Database(const std::string& path, const std::function<void(Database&)>& check, Access access)
+    : path_(path), access_(access) {
+  if (access == Access::read_only) {
+    // mode=ro still needs the -shm file of a WAL database, and creates it where it can. Where it
+    // cannot, only an immutable open reads the file, and that ignores a write-ahead log: refuse
+    // then, rather than show what the last checkpoint left.
+    int rc = open_read_only(file_uri(path, "mode=ro"), &db_);
+    // Which of the two SQLite answers depends on why the -shm file cannot be made.
+    if ((rc & 0xff) == SQLITE_CANTOPEN || (rc & 0xff) == SQLITE_READONLY) {
+      std::error_code ec;
+      const auto wal = std::filesystem::file_size(path + "-wal", ec);
+      if (ec || wal == 0) {
+        rc = open_read_only(file_uri(path, "immutable=1"), &db_);
+      } else {
+        throw InputError(
+            path + ": the catalogue is read-only here and has a write-ahead log (" + path +
+            "-wal) that SQLite cannot read without writing beside it; checkpoint it where it can "
+            "be written (sqlite3 " +
+            path +
+            " 'PRAGMA wal_checkpoint(TRUNCATE)'), or copy both "
+            "files somewhere writable");
+      }
+    }
+    if (rc != SQLITE_OK) throw RunError(path + ": cannot open the catalogue to read: " + sqlite3_errstr(rc));
+  } else if (sqlite3_open_v2(path.c_str(), &db_,
+                             SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                             nullptr) != SQLITE_OK) {
     const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -26,6 +86,7 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
       throw;
     }
   }
+  if (access == Access::read_only) return;
   // Switching a new file to WAL takes an exclusive lock, and SQLite answers SQLITE_BUSY at once,
   // without its busy handler, when another process is opening the same new file: retry for as
   // long as the busy timeout would have waited.

@@ -20,12 +20,23 @@ using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
 
 class Statement;
 
+/// How a connection may use its file.
+enum class Access {
+  read_write,  ///< creates the file, switches it to WAL; every command that writes
+  /// Never writes: SQLite's mode=ro, or, where even its shared-memory file (-shm) cannot be
+  /// created (a read-only folder or filesystem) and no write-ahead log is left to read, the file
+  /// opened as immutable.
+  read_only,
+};
+
 class Database {
  public:
   /// Opens (creating) the file in WAL mode with a busy timeout and foreign keys on. `check`, when
   /// given, runs on the open connection before anything is written (switching to WAL writes the
-  /// file's header); what it throws closes the connection and propagates.
-  explicit Database(const std::string& path, const std::function<void(Database&)>& check = {});
+  /// file's header); what it throws closes the connection and propagates. With Access::read_only
+  /// the file must exist and nothing is written; a write fails.
+  explicit Database(const std::string& path, const std::function<void(Database&)>& check = {},
+                    Access access = Access::read_write);
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
   ~Database();
@@ -37,6 +48,7 @@ class Database {
   void write(const std::function<void()>& body);
   std::int64_t changes() const { return sqlite3_changes64(db_); }
   const std::string& path() const { return path_; }
+  bool read_only() const { return access_ == Access::read_only; }
   sqlite3* handle() { return db_; }
 
   [[noreturn]] void fail(const std::string& what) const;
@@ -44,6 +56,7 @@ class Database {
  private:
   sqlite3* db_ = nullptr;
   std::string path_;
+  Access access_ = Access::read_write;
 };
 
 class Statement {

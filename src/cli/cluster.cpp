@@ -43,6 +43,14 @@ void sync_quietly(catalog::Catalog& catalog, const std::string& study) {
     catalog::Statement q = catalog.db().prepare("SELECT 1 FROM runs WHERE slurm_job IS NOT NULL LIMIT 1");
     if (!q.step()) return;  // nothing ever ran away from the catalogue
   }
+  if (catalog.read_only()) {
+    // What the run directories hold can be taken in only by someone who may write the catalogue.
+    std::cerr
+        << "caldera: note: " << catalog.db().path()
+        << " is read-only here, so the runs that ran away from it (Slurm) are shown as it last recorded "
+           "them; `caldera sync` where it can be written takes in their run directories\n";
+    return;
+  }
   const SyncReport r = sync_catalog(catalog, study);
   for (const std::string& p : r.problems) std::cerr << "caldera: sync: " << p << '\n';
 }
@@ -127,7 +135,11 @@ int submit_command(const SubmitArgs& args) {
 
   // The catalogue as it stands: a dry run only reads it (when there is one).
   std::optional<catalog::Catalog> catalog;
-  if (!args.dry_run || fs::exists(args.catalog)) catalog.emplace(args.catalog);
+  if (!args.dry_run) {
+    catalog.emplace(args.catalog);
+  } else if (fs::exists(args.catalog) && fs::file_size(args.catalog) > 0) {
+    catalog.emplace(args.catalog, catalog::Catalog::reading_access(args.catalog));
+  }
   if (catalog && !args.dry_run) sync_quietly(*catalog);
 
   std::vector<std::string> jobs;

@@ -271,14 +271,14 @@ int run_command(const RunArgs& args, char** argv) {
     }
   }
   if (args.dry_run) {
-    // What a run would do, from the catalogue if there is one (read only: no migration).
+    // What a run would do, from the catalogue if there is one (read only: no migration, and
+    // nothing written, whoever's file it is).
     std::vector<std::string> ids, plans;
     std::optional<caldera::catalog::Database> db;
-    // An empty file, or one no caldera has set up (schema version 0), holds no runs; an empty
-    // one is not even opened, since opening sets the catalogue's journal mode and writes.
+    // An empty file, or one no caldera has set up (schema version 0), holds no runs.
     if (args.catalog != "none" && std::filesystem::exists(args.catalog) &&
         std::filesystem::file_size(args.catalog) > 0) {
-      db.emplace(args.catalog);
+      db.emplace(args.catalog, nullptr, caldera::catalog::Access::read_only);
       caldera::catalog::Statement v = db->prepare("PRAGMA user_version");
       if (!v.step() || v.integer(0) == 0) db.reset();
     }
@@ -392,7 +392,7 @@ std::vector<std::string> split_list(const std::string& text) {
 
 int query_command(const std::string& catalog, const std::string& expr, const std::string& columns,
                   const std::string& format) {
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::sync_quietly(c);
   const auto table = caldera::catalog::select_runs(c.db(), expr, split_list(columns), query_declarations());
   std::cout << caldera::catalog::format_table(table, format);
@@ -400,7 +400,7 @@ int query_command(const std::string& catalog, const std::string& expr, const std
 }
 
 int status_command(const std::string& catalog, const std::string& study) {
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::check_study_name(c, study, "status");
   caldera::cli::sync_quietly(c, study);
   // What Slurm says of the runs it was given, beside the catalogue.
@@ -545,7 +545,7 @@ std::string format_number(double v) {
 }
 
 int show_command(const std::string& catalog, const std::string& id) {
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   const std::string full = resolve_run(c, catalog, id);
   caldera::catalog::Statement r = c.db().prepare("SELECT * FROM runs WHERE id = ?1");
   r.bind(1, full);
@@ -600,7 +600,7 @@ int show_command(const std::string& catalog, const std::string& id) {
 /// default names are not checked, so that a catalogue without a theta yet gives empty columns.
 int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
                      bool named, const std::string& format) {
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::sync_quietly(c);
   const std::vector<std::string> names = split_list(metrics);
   if (const std::vector<std::string> unknown =
@@ -675,7 +675,7 @@ std::string results_path(const std::string& catalog, const std::string& run) {
   if (run.find('/') != std::string::npos || run.find('.') != std::string::npos) {
     throw caldera::InputError(run + ": no such results file (expected a results.h5 or a run id)");
   }
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   const std::string full = resolve_run(c, catalog, run);
   const std::string path = results_path(c, catalog, full);
   if (path.empty()) throw caldera::InputError(catalog + ": run " + full + " wrote no results file");
@@ -687,7 +687,7 @@ std::string results_path(const std::string& catalog, const std::string& run) {
 /// a results file (pending, or run with --output none) keeps its row, empty.
 int measure_runs_command(const std::string& catalog, const std::string& expr,
                          const caldera::MeasureSettings& settings, double at, const std::string& format) {
-  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog);
+  caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {}, query_declarations());
   caldera::catalog::Table t;
   t.header = {"id",           "study",          "status",      "delta",           "theta", "n_extent_left",
@@ -967,7 +967,7 @@ int main(int argc, char** argv) {
                               estimate_metrics_opt->count() > 0, estimate_format);
     if (*table) {
       const caldera::catalog::TableSpec spec = caldera::catalog::load_table_spec(table_spec);
-      caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(catalog_path);
+      caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog_path);
       caldera::cli::sync_quietly(c);
       std::cout << caldera::catalog::render_table(c.db(), spec, table_format, query_declarations());
       return 0;

@@ -8,9 +8,10 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <vector>
-
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -172,6 +173,45 @@ TEST_F(CatalogTest, ARunPlannedByTwoStudiesIsEachStudysAndCataloguedOnce) {
       "('older', 'old_study', 'o.toml', 'runs/older', '2026-01-01T00:00:00.000Z')");
   EXPECT_EQ(c.studies_of("older"), (std::vector<std::string>{"old_study"}));
   ASSERT_EQ(c.runs_of("old_study").size(), 1u);
+}
+
+TEST_F(CatalogTest, AReadOnlyCatalogueIsReadAndNeverWritten) {
+  {
+    Catalog c(path_);
+    c.add_run(a_run("r1"));
+  }
+  const auto bytes = [&] {
+    std::ifstream in(path_, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = bytes();
+  {
+    Catalog c(path_, Access::read_only);
+    EXPECT_TRUE(c.read_only());
+    ASSERT_TRUE(c.find("r1").has_value());
+    EXPECT_EQ(c.studies_of("r1"), (std::vector<std::string>{"study"}));
+    EXPECT_THROW(c.add_run(a_run("r2")), RunError);
+  }
+  EXPECT_EQ(bytes(), before);
+  // An older schema cannot be upgraded without writing: refused, and left as it was.
+  {
+    Database db(path_);
+    db.exec("PRAGMA user_version = 7");
+  }
+  try {
+    Catalog c(path_, Access::read_only);
+    FAIL() << "an older read-only catalogue was opened";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path_ +
+                  ": the catalogue is read-only here, and its schema is version 7, older than this build's " +
+                  std::to_string(migrations().size()) +
+                  "; open it once where it can be written (any caldera command upgrades it), or read a copy");
+  }
+  Database db(path_);
+  Statement v = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.integer(0), 7);
 }
 
 TEST_F(CatalogTest, ANewerCatalogueIsRefused) {

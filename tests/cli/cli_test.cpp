@@ -1046,6 +1046,104 @@ TEST_F(CliCatalogTest, JobsRunsTheStudyInSeveralProcesses) {
   EXPECT_GE(q.integer(0), 2) << "one process did everything";
 }
 
+/// A folder this process cannot write, for as long as it lives: a read-only tmpfs where the
+/// tests run as root (whom file modes do not stop), the modes 0555 and 0444 otherwise.
+class ReadOnlyFolder {
+ public:
+  /// Copies `files` into `folder` and makes it read-only; ok() is false where that cannot be done.
+  ReadOnlyFolder(const fs::path& folder, const std::vector<fs::path>& files) : folder_(folder) {
+    fs::create_directories(folder);
+    if (geteuid() == 0) {
+      mounted_ = std::system(("mount -t tmpfs tmpfs '" + folder.string() + "' 2>/dev/null").c_str()) == 0;
+      if (!mounted_) return;
+    }
+    for (const fs::path& f : files) fs::copy_file(f, folder / f.filename());
+    if (mounted_) {
+      ok_ = std::system(("mount -o remount,ro '" + folder.string() + "' 2>/dev/null").c_str()) == 0;
+    } else {
+      for (const fs::path& f : files) fs::permissions(folder / f.filename(), fs::perms(0444));
+      fs::permissions(folder, fs::perms(0555));
+      ok_ = true;
+    }
+  }
+  ~ReadOnlyFolder() {
+    if (mounted_) {
+      [[maybe_unused]] const int rc = std::system(("umount '" + folder_.string() + "'").c_str());
+    } else {
+      std::error_code ec;
+      fs::permissions(folder_, fs::perms(0755), ec);
+    }
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  fs::path folder_;
+  bool mounted_ = false, ok_ = false;
+};
+
+TEST_F(CliCatalogTest, TheReadingCommandsReadACatalogueThisProcessCannotWrite) {
+  write(std::string(kSmallBox) + R"([study]
+name = "two"
+[material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[numerics]
+threads = 1
+[sweep]
+material.E = [1.0e6, 2.0e6]
+)");
+  ASSERT_EQ(run({"run", path_}).status, 0);
+  const Outcome mine = run({"query", "study = two", "--columns", "material.E"});
+  ASSERT_EQ(mine.status, 0) << mine.err;
+  const fs::path ro = root_ / "ro";
+  const std::string db = (ro / "caldera.db").string();
+  {
+    ReadOnlyFolder folder(ro, {dir_ / "caldera.db"});
+    if (!folder.ok())
+      GTEST_SKIP() << "no read-only folder can be made here (neither a tmpfs mount nor file modes)";
+    const std::string before = slurp(db);
+    const Outcome q = run({"query", "study = two", "--columns", "material.E", "--catalog", db});
+    EXPECT_EQ(q.status, 0) << q.err;
+    EXPECT_EQ(q.out, mine.out);
+    EXPECT_EQ(q.err, "");
+    const Outcome st = run({"status", "two", "--catalog", db});
+    EXPECT_EQ(st.status, 0) << st.err;
+    EXPECT_NE(st.out.find("2 runs: 2 done"), std::string::npos) << st.out;
+    // A command that writes says so, before it starts anything.
+    const Outcome w = run({"run", path_, "--catalog", db});
+    EXPECT_EQ(w.status, 2);
+    EXPECT_EQ(w.err.rfind("caldera: error: " + db + ": cannot write the catalogue here (", 0), 0u) << w.err;
+    EXPECT_NE(
+        w.err.find("), and this command writes to it; give --catalog a file in a folder you can write\n"),
+        std::string::npos)
+        << w.err;
+    EXPECT_EQ(slurp(db), before);
+    EXPECT_EQ(listing(ro), (std::vector<fs::path>{ro / "caldera.db"}));
+  }
+  // A catalogue left with a write-ahead log (its writer still had it open) cannot be read there
+  // without its -shm file, and is refused rather than read as its last checkpoint left it.
+  fs::remove_all(ro);
+  {
+    catalog::Database open((dir_ / "caldera.db").string());
+    open.exec(
+        "PRAGMA wal_autocheckpoint = 0; UPDATE runs SET error = 'x' WHERE 0; "
+        "INSERT INTO study_runs (study, run_id) SELECT 'three', id FROM runs");
+    ASSERT_GT(fs::file_size(dir_ / "caldera.db-wal"), 0u);
+    ReadOnlyFolder folder(ro, {dir_ / "caldera.db", dir_ / "caldera.db-wal"});
+    ASSERT_TRUE(folder.ok());
+    const Outcome q = run({"query", "study = three", "--catalog", db});
+    EXPECT_EQ(q.status, 2);
+    EXPECT_EQ(q.err,
+              "caldera: error: " + db + ": the catalogue is read-only here and has a write-ahead log (" + db +
+                  "-wal) that SQLite cannot read without writing beside it; checkpoint it where it can be "
+                  "written (sqlite3 " +
+                  db +
+                  " 'PRAGMA wal_checkpoint(TRUNCATE)'), or copy both files "
+                  "somewhere writable\n");
+  }
+}
+
 // --jobs shares the cores: a run left at numerics.threads = 0 (every core) gets cores / jobs
 // threads in each worker, as the catalogue's provenance records; unless OMP_NUM_THREADS is set,
 // which the workers then keep.
