@@ -82,6 +82,9 @@ def classify(run, ref):
         return failure(run["error"]), None
     if run["status"] != "done":
         return "not run", None
+    if any(fy < 0.0 for _, fy in run["curve"]):
+        # Done by a build without the 'trapdoor in tension' check: the same verdict.
+        return "failed: trapdoor in tension", None
     err = curve_error(run, ref) if ref is not None else None
     if err is not None and err > OFF_LIMIT:
         return "stable, off the reference", err

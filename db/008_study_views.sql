@@ -16,6 +16,6 @@ CREATE VIEW run_values AS
             (SELECT study FROM study_runs WHERE run_id = r.id ORDER BY study)),
          r.status, 'metric', m.name, m.value
     FROM runs r JOIN metrics m ON m.run_id = r.id;
--- run_table is rebuilt by caldera itself (its columns follow the catalogue's names); dropping it
--- here makes the next run that adds a name rebuild it with its `studies` column.
+-- run_table is built by caldera itself (its columns follow the catalogue's names): dropped here,
+-- it is built again with its `studies` column in the same transaction, after the last migration.
 DROP VIEW IF EXISTS run_table;

@@ -159,6 +159,9 @@ void check_catalogue_path(const std::string& path) {
     // Every SQLite database begins with this 16-byte header (sqlite.org, "Database File Format").
     char header[16] = {};
     std::ifstream in(file, std::ios::binary);
+    if (!in.is_open()) {
+      throw InputError(path + ": cannot read the catalogue (" + std::strerror(errno) + ")");
+    }
     in.read(header, sizeof header);
     if (!in || std::string(header, sizeof header) != std::string("SQLite format 3\0", 16)) {
       throw InputError(path + ": not a catalogue (not an SQLite database)");
@@ -219,11 +222,7 @@ Catalog Catalog::open_existing(const std::string& path) {
 
 Catalog Catalog::open_to_read(const std::string& path) {
   check_exists(path);
-  return Catalog(path, reading_access(path));
-}
-
-Access Catalog::reading_access(const std::string& path) {
-  return unwritable(path).empty() ? Access::read_write : Access::read_only;
+  return Catalog(path, unwritable(path).empty() ? Access::read_write : Access::read_only);
 }
 
 int Catalog::schema_version() {
@@ -241,14 +240,13 @@ void Catalog::migrate() {
   }
   if (db_.read_only()) {
     if (const int v = schema_version(); v < latest) {
-      throw InputError(
-          db_.path() + ": the catalogue is read-only here, and its schema is version " + std::to_string(v) +
-          ", older than this build's " + std::to_string(latest) +
-          "; open it once where it can be written (any caldera command upgrades it), or read a copy");
+      throw InputError(db_.path() + ": the catalogue's schema is version " + std::to_string(v) +
+                       ", older than this build's " + std::to_string(latest) +
+                       ", and it is opened read-only here (a dry run, or a file this process may not write); "
+                       "a caldera command that writes it upgrades it, or read a copy");
     }
     return;
   }
-  bool migrated = false;
   while (true) {
     bool applied = false;
     db_.write([&] {
@@ -256,13 +254,13 @@ void Catalog::migrate() {
       if (v >= latest) return;
       db_.exec(all[static_cast<std::size_t>(v)].sql);
       db_.exec("PRAGMA user_version = " + std::to_string(v + 1));
+      // A migration may drop run_table (db/008_study_views.sql): the last one builds it again,
+      // with today's columns, in its own transaction, so that no reader ever finds it missing.
+      if (v + 1 == latest) refresh_wide_view();
       applied = true;
     });
     if (!applied) break;
-    migrated = true;
   }
-  // A migration may drop run_table (db/008_study_views.sql): build it again with today's columns.
-  if (migrated) db_.write([&] { refresh_wide_view(); });
 }
 
 bool Catalog::add_run(const NewRun& run) {

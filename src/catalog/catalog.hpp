@@ -119,8 +119,6 @@ class Catalog {
   /// and synced), read-only where it may not, such as another user's catalogue or a read-only
   /// filesystem.
   static Catalog open_to_read(const std::string& path);
-  /// How open_to_read opens the catalogue at `path`: read-write where this process may write it.
-  static Access reading_access(const std::string& path);
   bool read_only() const { return db_.read_only(); }
 
   int schema_version();

@@ -10,12 +10,16 @@ namespace caldera::catalog {
 
 namespace {
 
-/// A path as the file: URI SQLite reads (sqlite.org, "Uniform Resource Identifiers"): '?', '#'
-/// and '%' would end or escape the path, so they and every byte outside printable ASCII are
-/// percent-encoded.
+/// A path as the file: URI SQLite reads (sqlite.org, "Uniform Resource Identifiers"): made
+/// absolute, with one leading '/' (after "file://" an empty authority; "//x" would name host x),
+/// and '?', '#', '%' and every byte outside printable ASCII percent-encoded, since they would
+/// end or escape the path.
 std::string file_uri(const std::string& path, const char* query) {
-  std::string uri = "file:";
-  for (const unsigned char c : path) {
+  std::string absolute = std::filesystem::absolute(path).string();
+  const std::size_t first = absolute.find_first_not_of('/');
+  absolute = "/" + (first == std::string::npos ? std::string() : absolute.substr(first));
+  std::string uri = "file://";
+  for (const unsigned char c : absolute) {
     if (c == '?' || c == '#' || c == '%' || c <= 0x20 || c >= 0x7f) {
       static const char* const hex = "0123456789ABCDEF";
       uri += '%';
@@ -28,17 +32,21 @@ std::string file_uri(const std::string& path, const char* query) {
   return uri + "?" + query;
 }
 
-/// Opens `path` read-only and reads its header, so that a file SQLite cannot open in this mode
-/// fails here rather than at the first query; SQLITE_OK or the error code, with `db` closed.
-int open_read_only(const std::string& uri, sqlite3** db) {
+/// Opens `uri` read-only and reads its header, so that a file SQLite cannot open so fails here
+/// rather than at the first query, waiting out another process's lock as every connection does.
+/// Empty on success; else SQLite's message, with `db` closed.
+std::string open_read_only(const std::string& uri, sqlite3** db) {
   int rc = sqlite3_open_v2(uri.c_str(), db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_FULLMUTEX,
                            nullptr);
-  if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA user_version", nullptr, nullptr, nullptr);
-  if (rc != SQLITE_OK) {
-    sqlite3_close(*db);
-    *db = nullptr;
+  if (rc == SQLITE_OK) {
+    sqlite3_busy_timeout(*db, 30000);
+    rc = sqlite3_exec(*db, "PRAGMA user_version", nullptr, nullptr, nullptr);
   }
-  return rc;
+  if (rc == SQLITE_OK) return {};
+  std::string msg = *db != nullptr ? sqlite3_errmsg(*db) : sqlite3_errstr(rc);
+  sqlite3_close(*db);
+  *db = nullptr;
+  return msg.empty() ? "unknown error" : msg;
 }
 
 }  // namespace
@@ -46,27 +54,22 @@ int open_read_only(const std::string& uri, sqlite3** db) {
 Database::Database(const std::string& path, const std::function<void(Database&)>& check, Access access)
     : path_(path), access_(access) {
   if (access == Access::read_only) {
-    // mode=ro still needs the -shm file of a WAL database, and creates it where it can. Where it
-    // cannot, only an immutable open reads the file, and that ignores a write-ahead log: refuse
-    // then, rather than show what the last checkpoint left.
-    int rc = open_read_only(file_uri(path, "mode=ro"), &db_);
-    // Which of the two SQLite answers depends on why the -shm file cannot be made.
-    if ((rc & 0xff) == SQLITE_CANTOPEN || (rc & 0xff) == SQLITE_READONLY) {
-      std::error_code ec;
-      const auto wal = std::filesystem::file_size(path + "-wal", ec);
-      if (ec || wal == 0) {
-        rc = open_read_only(file_uri(path, "immutable=1"), &db_);
-      } else {
-        throw InputError(
-            path + ": the catalogue is read-only here and has a write-ahead log (" + path +
-            "-wal) that SQLite cannot read without writing beside it; checkpoint it where it can "
-            "be written (sqlite3 " +
-            path +
-            " 'PRAGMA wal_checkpoint(TRUNCATE)'), or copy both "
-            "files somewhere writable");
-      }
+    // Reading a WAL database with SQLite's mode=ro creates its -wal and -shm files where they are
+    // missing, owned by this process, and leaves them: the catalogue's owner could then no longer
+    // write it. So a catalogue with no write-ahead log to read (none, or an empty one: no process
+    // has it open, or the last one checkpointed it) is read as immutable, which creates nothing
+    // and takes no locks; one with a log is read through its -shm file, which must exist.
+    std::error_code ec;
+    const auto wal = std::filesystem::file_size(path + "-wal", ec);
+    const bool has_log = !ec && wal > 0;
+    if (has_log && !std::filesystem::exists(path + "-shm", ec)) {
+      throw InputError(path + ": a write-ahead log (" + path +
+                       "-wal) is left beside the catalogue without its -shm file, by a process that did not "
+                       "close it, and reading it would create that file; a caldera command that may write "
+                       "the catalogue (such as `caldera status`, run by its owner) recovers it");
     }
-    if (rc != SQLITE_OK) throw RunError(path + ": cannot open the catalogue to read: " + sqlite3_errstr(rc));
+    const std::string error = open_read_only(file_uri(path, has_log ? "mode=ro" : "immutable=1"), &db_);
+    if (!error.empty()) throw RunError(path + ": cannot open the catalogue to read: " + error);
   } else if (sqlite3_open_v2(path.c_str(), &db_,
                              SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                              nullptr) != SQLITE_OK) {

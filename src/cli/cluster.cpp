@@ -138,7 +138,7 @@ int submit_command(const SubmitArgs& args) {
   if (!args.dry_run) {
     catalog.emplace(args.catalog);
   } else if (fs::exists(args.catalog) && fs::file_size(args.catalog) > 0) {
-    catalog.emplace(args.catalog, catalog::Catalog::reading_access(args.catalog));
+    catalog.emplace(args.catalog, catalog::Access::read_only);
   }
   if (catalog && !args.dry_run) sync_quietly(*catalog);
 

@@ -77,6 +77,8 @@ void Lowering::run(RunContext& ctx) {
     next_record = std::lround(r.get("next_record"));
     next_snapshot = static_cast<std::size_t>(std::lround(r.get("next_snapshot")));
     snapshot_index = static_cast<int>(std::lround(r.get("snapshot_index")));
+    // A checkpoint written by a build without this check may hold samples below zero already.
+    for (const LoadSample& s : ctx.curve.samples) enforce_no_tension(s, f0);
   }
 
   double door_speed = 0.0;  // the trapdoor's speed in the step just taken

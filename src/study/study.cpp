@@ -328,12 +328,18 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
     throw InputError(where("material.phir") + ": material.phir: expected phir <= phi0 = " + fv(phi0) + " " +
                      angle + " (the residual friction angle cannot exceed the peak), got " + fv(phir));
   }
-  if (phi0 == 0.0 && params.real("material.c") == 0.0) {
-    // The cone F = sqrt(2 J2) <= 0 holds no shear stress at all: a fluid without viscosity.
-    throw InputError(where("material.phi0") + ": material.phi0: expected phi0 > 0 " + angle +
-                     " where material.c = 0 Pa (a soil with neither friction nor cohesion has no "
-                     "shear strength), got " +
-                     fv(phi0));
+  if (params.real("material.c") == 0.0) {
+    // The cone F = sqrt(2 J2) <= 0 holds no shear stress at all: a fluid without viscosity. With
+    // softening the soil reaches phir wherever it shears long enough.
+    const bool softens = params.boolean("material.softening");
+    const char* key = phi0 == 0.0 ? "material.phi0" : softens && phir == 0.0 ? "material.phir" : nullptr;
+    if (key != nullptr) {
+      const std::string name = std::string(key).substr(9);
+      throw InputError(where(key) + ": " + key + ": expected " + name + " > 0 " + angle +
+                       " where material.c = 0 Pa (a soil with neither friction nor cohesion has no shear "
+                       "strength" +
+                       (name == "phir" ? " once it has softened" : "") + "), got 0.0");
+    }
   }
   if (const double k = params.real("numerics.wall_repulsion"); k > 0.0) {
     // The repulsion's stiffness at its range r0 = 0.75 dx is 8 D / r0^2 (D = k g H), and grows as

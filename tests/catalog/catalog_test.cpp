@@ -191,8 +191,23 @@ TEST_F(CatalogTest, AReadOnlyCatalogueIsReadAndNeverWritten) {
     ASSERT_TRUE(c.find("r1").has_value());
     EXPECT_EQ(c.studies_of("r1"), (std::vector<std::string>{"study"}));
     EXPECT_THROW(c.add_run(a_run("r2")), RunError);
+    // Nothing is created beside it either: a -wal or -shm file of this process's would stop the
+    // catalogue's owner writing it.
+    EXPECT_FALSE(fs::exists(path_ + "-wal"));
+    EXPECT_FALSE(fs::exists(path_ + "-shm"));
   }
   EXPECT_EQ(bytes(), before);
+  EXPECT_FALSE(fs::exists(path_ + "-wal"));
+  EXPECT_FALSE(fs::exists(path_ + "-shm"));
+  // While a writer has it open, its write-ahead log is read too: a run it has just added shows.
+  {
+    Catalog writer(path_);
+    writer.db().exec("PRAGMA wal_autocheckpoint = 0");
+    writer.add_run(a_run("r3"));
+    ASSERT_GT(fs::file_size(path_ + "-wal"), 0u);
+    Catalog reader(path_, Access::read_only);
+    EXPECT_TRUE(reader.find("r3").has_value());
+  }
   // An older schema cannot be upgraded without writing: refused, and left as it was.
   {
     Database db(path_);
@@ -203,10 +218,10 @@ TEST_F(CatalogTest, AReadOnlyCatalogueIsReadAndNeverWritten) {
     FAIL() << "an older read-only catalogue was opened";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              path_ +
-                  ": the catalogue is read-only here, and its schema is version 7, older than this build's " +
+              path_ + ": the catalogue's schema is version 7, older than this build's " +
                   std::to_string(migrations().size()) +
-                  "; open it once where it can be written (any caldera command upgrades it), or read a copy");
+                  ", and it is opened read-only here (a dry run, or a file this process may not write); a "
+                  "caldera command that writes it upgrades it, or read a copy");
   }
   Database db(path_);
   Statement v = db.prepare("PRAGMA user_version");

@@ -1107,6 +1107,10 @@ material.E = [1.0e6, 2.0e6]
     EXPECT_EQ(q.status, 0) << q.err;
     EXPECT_EQ(q.out, mine.out);
     EXPECT_EQ(q.err, "");
+    // A path SQLite's URIs would misread: "//x" is the authority x there, "%" an escape.
+    const Outcome slashes = run({"query", "study = two", "--columns", "material.E", "--catalog", "/" + db});
+    EXPECT_EQ(slashes.status, 0) << slashes.err;
+    EXPECT_EQ(slashes.out, mine.out);
     const Outcome st = run({"status", "two", "--catalog", db});
     EXPECT_EQ(st.status, 0) << st.err;
     EXPECT_NE(st.out.find("2 runs: 2 done"), std::string::npos) << st.out;
@@ -1121,8 +1125,9 @@ material.E = [1.0e6, 2.0e6]
     EXPECT_EQ(slurp(db), before);
     EXPECT_EQ(listing(ro), (std::vector<fs::path>{ro / "caldera.db"}));
   }
-  // A catalogue left with a write-ahead log (its writer still had it open) cannot be read there
-  // without its -shm file, and is refused rather than read as its last checkpoint left it.
+  // A catalogue left with a write-ahead log but no -shm file (its writer died, or it was copied
+  // while open) cannot be read without creating that file, and is refused rather than read as
+  // its last checkpoint left it.
   fs::remove_all(ro);
   {
     catalog::Database open((dir_ / "caldera.db").string());
@@ -1135,12 +1140,22 @@ material.E = [1.0e6, 2.0e6]
     const Outcome q = run({"query", "study = three", "--catalog", db});
     EXPECT_EQ(q.status, 2);
     EXPECT_EQ(q.err,
-              "caldera: error: " + db + ": the catalogue is read-only here and has a write-ahead log (" + db +
-                  "-wal) that SQLite cannot read without writing beside it; checkpoint it where it can be "
-                  "written (sqlite3 " +
-                  db +
-                  " 'PRAGMA wal_checkpoint(TRUNCATE)'), or copy both files "
-                  "somewhere writable\n");
+              "caldera: error: " + db + ": a write-ahead log (" + db +
+                  "-wal) is left beside the catalogue without its -shm file, by a process that did not "
+                  "close it, and reading it would create that file; a caldera command that may write the "
+                  "catalogue (such as `caldera status`, run by its owner) recovers it\n");
+  }
+  // With its -shm file beside it, as while its writer has it open, the log is read too.
+  fs::remove_all(ro);
+  {
+    catalog::Database open((dir_ / "caldera.db").string());
+    open.exec(
+        "PRAGMA wal_autocheckpoint = 0; INSERT INTO study_runs (study, run_id) SELECT 'four', id FROM runs");
+    ReadOnlyFolder folder(ro, {dir_ / "caldera.db", dir_ / "caldera.db-wal", dir_ / "caldera.db-shm"});
+    ASSERT_TRUE(folder.ok());
+    const Outcome q = run({"query", "study = four", "--catalog", db});
+    EXPECT_EQ(q.status, 0) << q.err;
+    EXPECT_EQ(std::count(q.out.begin(), q.out.end(), '\n'), 3) << q.out;  // the header and both runs
   }
 }
 

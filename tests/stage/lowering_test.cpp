@@ -142,5 +142,33 @@ TEST(Lowering, ACohesiveSoilThatPullsTheTrapdoorUpFailsTheRun) {
   EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
 }
 
+TEST(Lowering, AResumedCurveThatHeldTensionAlreadyFailsAtOnce) {
+  // A checkpoint of a build without the check may carry a sample below zero: the resumed lowering
+  // fails on it before taking a step, as the run that wrote it would have.
+  const ParamSet p = small_box();
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::StageProgress progress;
+  for (const char* key : {"pe0", "delta", "t", "work", "fy_sum", "kinetic_ratio_max", "interval_steps",
+                          "steps", "next_record", "next_snapshot", "snapshot_index"})
+    progress.set(key, 0.0);
+  progress.set("delta", 0.0002);
+  progress.set("next_record", 3.0);
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  ctx.resume = &progress;
+  ctx.curve.samples = {{.delta = 0.0001, .fy = 5.0}, {.delta = 0.0002, .fy = -0.5}};
+  const long steps = a.sim->steps();
+  try {
+    stage::Lowering().run(ctx);
+    FAIL() << "the restored sample below zero went unnoticed";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("failed the 'trapdoor in tension' check: F_y = -0.5 N/m"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(a.sim->steps(), steps);
+}
+
 }  // namespace
 }  // namespace caldera

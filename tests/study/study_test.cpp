@@ -270,6 +270,11 @@ TEST_F(StudyTest, NeitherFrictionNorCohesion) {
             path_ +
                 ":3: material.phi0: expected phi0 > 0 degrees where material.c = 0 Pa (a soil with "
                 "neither friction nor cohesion has no shear strength), got 0.0");
+  EXPECT_EQ(error_of("[material]\nphi0 = 30\nphir = 0\npsi0 = 0\nsoftening = true\n"),
+            path_ +
+                ":3: material.phir: expected phir > 0 degrees where material.c = 0 Pa (a soil with "
+                "neither friction nor cohesion has no shear strength once it has softened), got 0.0");
+  EXPECT_EQ(error_of("[material]\nphi0 = 30\nphir = 0\npsi0 = 0\n"), "(no error)");  // phir unused
   // Either one alone is a soil.
   EXPECT_EQ(error_of("[material]\nc = 100.0\nphi0 = 0\npsi0 = 0\n"), "(no error)");
   EXPECT_EQ(error_of("[material]\nphi0 = 1\npsi0 = 0\n"), "(no error)");
