@@ -31,11 +31,10 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import done_runs, open_results  # noqa: E402
 from fields import results_file  # noqa: E402
 from ringing import describe, usual_settings  # noqa: E402
 
@@ -122,7 +121,7 @@ def main():
     print(f"{'run':16s}  {'settings':82s} {'delta':>7s} {'on cone':>8s} {'flutter':>7s} {'no ellip.':>9s} "
           f"{'phi-psi>=35':>11s} {'flutter':>7s} {'no ellip.':>9s} {'max |h|/chi0':>12s} {'soil phi-psi>=35':>16s}")
     for rid, r in runs.items():
-        with h5py.File(results_file(args.catalog, rid), "r") as f:
+        with open_results(results_file(args.catalog, rid)) as f:
             snap = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
             soil = np.asarray(snap["kind"]) == 0
             g = {k: np.asarray(snap[k])[soil] for k in names}

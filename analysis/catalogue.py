@@ -12,8 +12,113 @@ import os
 import re
 import sqlite3
 import subprocess
+import sys
+import urllib.parse
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def fail(message):
+    """Ends the script on bad input: `message` on stderr, exit status 1, and (since every
+    script checks its inputs and output paths before it writes) nothing written."""
+    sys.exit(f"error: {message}")
+
+
+def check_catalogue(db):
+    """Fails unless `db` is a caldera catalogue: an SQLite file with a runs table."""
+    if not os.path.exists(db):
+        fail(f"{db}: no catalogue here (expected the SQLite file `caldera run` writes, such as caldera.db)")
+    if os.path.isdir(db):
+        fail(f"{db}: is a folder; expected the catalogue's file (such as {os.path.join(db, 'caldera.db')})")
+    try:
+        with open(db, "rb") as f:
+            header = f.read(16)
+    except OSError as e:
+        fail(f"{db}: cannot read the catalogue ({e.strerror})")
+    if not header:
+        fail(f"{db}: an empty file, not a catalogue yet (run a study with --catalog {db} first)")
+    if header != b"SQLite format 3\0":
+        fail(f"{db}: not a catalogue (not an SQLite database)")
+    try:
+        con = connect(db)
+        con.execute("SELECT id, status FROM runs LIMIT 1").fetchall()
+        con.close()
+    except sqlite3.DatabaseError as e:
+        fail(f"{db}: not a caldera catalogue ({e}; expected its runs table)")
+
+
+def connect(db):
+    """A read-only connection that creates nothing beside the catalogue. SQLite's mode=ro makes
+    the -wal and -shm files of a WAL database where they are missing and leaves them, owned by
+    this process, which would stop another user who owns the catalogue from writing it; so a
+    catalogue with no write-ahead log to read is opened immutable (no files, no locks: it assumes
+    nobody writes it meanwhile), as caldera's own reading commands do."""
+    wal = db + "-wal"
+    has_log = os.path.isfile(wal) and os.path.getsize(wal) > 0
+    if has_log and not os.path.exists(db + "-shm"):
+        fail(f"{db}: a write-ahead log ({wal}) is left beside the catalogue without its -shm file, by a process "
+             "that did not close it, and reading it would create that file; a caldera command that may write "
+             "the catalogue (such as `caldera status`, run by its owner) recovers it")
+    uri = "file:" + urllib.parse.quote(os.path.abspath(db)) + ("?mode=ro" if has_log else "?immutable=1")
+    return sqlite3.connect(uri, uri=True)
+
+
+def check_output(path, what="output file"):
+    """Fails unless `path` can be written as a file: not a folder, in a folder that exists."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        fail(f"{path}: is a folder; expected the {what}'s path")
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        fail(f"{path}: {folder} is a file, not a folder")
+    if not os.path.isdir(folder):
+        fail(f"{path}: the folder {folder} does not exist; create it first")
+
+
+def check_output_folder(path, what="output folder"):
+    """Fails unless `path` is a folder or can be made one (its parent exists)."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        fail(f"{path}: is a file; expected the {what}")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(path) and not os.path.isdir(parent):
+        fail(f"{path}: {parent} " + ("is a file, not a folder" if os.path.exists(parent) else
+                                     "does not exist; create it first"))
+
+
+def save_figure(fig, path, **kwargs):
+    """fig.savefig(path), through a temporary file beside it, so that the path holds either the
+    old file or the whole new one."""
+    tmp = f"{path}.tmp{os.getpid()}"
+    fmt = os.path.splitext(path)[1][1:] or "png"
+    try:
+        fig.savefig(tmp, format=fmt, **kwargs)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def write_text(path, text):
+    """Writes `text` to `path` whole or not at all, as save_figure does."""
+    tmp = f"{path}.tmp{os.getpid()}"
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def open_results(path):
+    """The results file (HDF5) at `path`, opened to read; fails with the path when it is not one."""
+    import h5py  # only the scripts that read results need it
+
+    if not os.path.isfile(path):
+        fail(f"{path}: no results file here (expected the results.h5 of a run)")
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        fail(f"{path}: not a results file ({e})")
 
 
 def caldera_binary():
@@ -23,10 +128,24 @@ def caldera_binary():
 
 def study_ids(db, study):
     """The run ids of a study: a study file's path, or a name in workflows/ (without .toml)."""
+    check_catalogue(db)
     path = study if study.endswith(".toml") else os.path.join(ROOT, "workflows", study + ".toml")
-    out = subprocess.run([caldera_binary(), "run", path, "--dry-run", "--catalog", db], check=True,
-                         capture_output=True, text=True).stdout
+    if not os.path.isfile(path):
+        fail(f"{study}: no such study (expected a study file, or the name of one in {os.path.join(ROOT, 'workflows')})")
+    out = caldera(["run", path, "--dry-run", "--catalog", db])
     return [line.split()[0] for line in out.splitlines() if re.match(r"^[0-9a-f]{16}\s", line)]
+
+
+def caldera(args):
+    """The standard output of `caldera ARGS`; fails with caldera's own message when it does."""
+    binary = caldera_binary()
+    try:
+        done = subprocess.run([binary] + args, capture_output=True, text=True)
+    except OSError as e:
+        fail(f"{binary}: cannot run caldera ({e.strerror}); build it, or set CALDERA to its path")
+    if done.returncode != 0:
+        fail(f"caldera {' '.join(args)}: {done.stderr.strip() or f'exit status {done.returncode}'}")
+    return done.stdout
 
 
 def number(value):
@@ -39,8 +158,7 @@ def physics_defaults():
     """{key: default as the catalogue stores it} for the physics parameters with a plain default
     (`caldera params --format json`). A run catalogued before such a parameter existed has no row
     for it and ran as its default says, as `caldera query` takes it."""
-    out = subprocess.run([caldera_binary(), "params", "--format", "json"], check=True, capture_output=True,
-                         text=True).stdout
+    out = caldera(["params", "--format", "json"])
     return {p["key"]: p["stored_default"] for p in json.loads(out)
             if p["physics"] and p["stored_default"] is not None}
 
@@ -51,8 +169,9 @@ def load_runs(db, ids):
     order given. A physics parameter with a plain default that a run has no row for (a run
     catalogued before the parameter existed) is in "params" at that default, as `caldera query`
     takes it; a stored NULL stays None."""
+    check_catalogue(db)
     defaults = physics_defaults()
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    con = connect(db)
     runs = {}
     for rid in ids:
         row = con.execute("SELECT status, error FROM runs WHERE id = ?", (rid,)).fetchone()

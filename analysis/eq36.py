@@ -19,11 +19,10 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import load_runs, study_ids  # noqa: E402
+from catalogue import check_output, load_runs, open_results, study_ids  # noqa: E402
 from kilauea import draw_strain_panels, results_file  # noqa: E402
 
 
@@ -35,7 +34,7 @@ def centre_peak(db, rid, params):
     """(largest shear strain within dx of the centre line below 0.8 of its top, as a share of the
     run's largest; its height) at the run's last snapshot."""
     L, dx = float(params["scene.L"]), float(params["scene.dx"])
-    with h5py.File(results_file(db, rid), "r") as f:
+    with open_results(results_file(db, rid)) as f:
         g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
         soil = np.asarray(g["kind"]) == 0
         x, y, e = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain"))
@@ -53,6 +52,7 @@ def main():
     ap.add_argument("out")
     ap.add_argument("study", nargs="?", default="paper_eq36")
     args = ap.parse_args()
+    check_output(args.out, "figure")
     runs = {k: r for k, r in load_runs(args.catalog, study_ids(args.catalog, args.study)).items() if r["status"] == "done"}
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs")

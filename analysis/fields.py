@@ -16,10 +16,8 @@ Needs Debian's python3-h5py, python3-matplotlib and python3-numpy (hence /usr/bi
 """
 import argparse
 import os
-import sqlite3
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -27,24 +25,27 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_catalogue, check_output, connect, done_runs, fail, open_results, save_figure  # noqa: E402
 
 
 def results_file(db, rid):
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    check_catalogue(db)
+    con = connect(db)
     row = con.execute("SELECT results_file, run_dir FROM runs WHERE id = ?", (rid,)).fetchone()
     con.close()
     # A run that did not finish has no results file in the catalogue, but its run directory keeps
     # the one it wrote (marked failed or interrupted, with its snapshots).
     path = row[0] or (os.path.join(row[1], "results.h5") if row and row[1] else None) if row else None
     if not path:
-        sys.exit(f"{db}: run {rid} has no results file")
+        fail(f"{db}: run {rid} has no results file")
     if os.path.isabs(path):
+        if not os.path.isfile(path):
+            fail(f"{db}: run {rid}: its results file {path} is not there")
         return path
     for base in (os.path.dirname(os.path.abspath(db)), os.getcwd()):
-        if os.path.exists(os.path.join(base, path)):
+        if os.path.isfile(os.path.join(base, path)):
             return os.path.join(base, path)
-    sys.exit(f"{db}: run {rid}: {path} is in neither the catalogue's folder nor the working directory")
+    fail(f"{db}: run {rid}: {path} is in neither the catalogue's folder nor the working directory")
 
 
 def square_markers(fig, ax, sc, dx):
@@ -63,6 +64,7 @@ def main():
     ap.add_argument("--symmetry", choices=("full", "half"),
                     help="only the study's runs with this scene.symmetry (paper_half_box has one of each)")
     args = ap.parse_args()
+    check_output(args.out, "figure")
     runs = done_runs(args.catalog, args.study)
     if args.symmetry:
         runs = {k: r for k, r in runs.items() if r["params"]["scene.symmetry"] == args.symmetry}
@@ -70,7 +72,7 @@ def main():
         sys.exit(f"{args.catalog}: study {args.study} has {len(runs)} done runs; this figure needs exactly one")
     rid = next(iter(runs))
     path = results_file(args.catalog, rid)
-    with h5py.File(path, "r") as f:
+    with open_results(path) as f:
         prm = f["parameters"].attrs
         dx, length = float(prm["scene.dx"]), float(prm["scene.L"])
         half = str(prm.get("scene.symmetry", "full")) == "half"
@@ -126,7 +128,7 @@ def main():
     fig.tight_layout()
     for ax, sc in scatters:  # sized once the layout has settled the axes
         square_markers(fig, ax, sc, dx)
-    fig.savefig(args.out, dpi=110)
+    save_figure(fig, args.out, dpi=110)
     plt.close(fig)
     for s in snaps:
         print(f"delta {s['delta'] * 100:5.2f} cm: |omega_xy| 99.5th percentile {np.percentile(np.abs(s['omega']), 99.5):.4g} 1/s, "

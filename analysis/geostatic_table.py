@@ -37,9 +37,25 @@ def main(paths):
     print("| study | start, walls | dx (m) | F0/F0_expected - 1 | sigma_yy_error | "
           "K0/K0_target - 1 | kinetic ratio | steps | bounds |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for path in paths:
+    rows = [row_of(path) for path in paths]  # every report read before the table is printed
+    for r in rows:
+        print(r)
+
+
+def row_of(path):
+    """The table row of one report, or exit status 1 with the file and what it lacks."""
+    expected = "a `caldera run --format json` report"
+    try:
         with open(path, encoding="utf-8") as f:
-            print(row(json.load(f)))
+            report = json.load(f)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        sys.exit(f"error: {path}: cannot read {expected} ({e})")
+    try:
+        return row(report)
+    except KeyError as e:
+        sys.exit(f"error: {path}: missing key {e}; expected {expected}")
+    except (TypeError, ValueError) as e:
+        sys.exit(f"error: {path}: {e}; expected {expected}")
 
 
 if __name__ == "__main__":

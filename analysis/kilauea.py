@@ -12,7 +12,6 @@ import argparse
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -20,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import load_runs, study_ids  # noqa: E402
+from catalogue import check_output, load_runs, open_results, save_figure, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
@@ -36,7 +35,7 @@ def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None, 
     panels, found = [], {}
     for ax, rid in zip(axes.flat, order):
         r = runs[rid]
-        with h5py.File(results_file(db, rid), "r") as f:
+        with open_results(results_file(db, rid)) as f:
             keys = sorted(f["snapshots"].keys())
             last = snapshot is None or snapshot >= len(keys) - 1
             g = f["snapshots"][keys[-1] if last else keys[snapshot]]
@@ -64,7 +63,7 @@ def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None, 
     fig.tight_layout()
     for ax, sc, dx in panels:
         square_markers(fig, ax, sc, dx)
-    fig.savefig(out, dpi=120)
+    save_figure(fig, out, dpi=120)
     plt.close(fig)
     return found
 
@@ -80,6 +79,7 @@ def main():
                     help="draw snapshot number K (from 0; output.snapshots in order) instead of the last; a run "
                          "that stopped before it is drawn at its last")
     args = ap.parse_args()
+    check_output(args.out, "figure")
     if args.snapshot is not None and args.snapshot < 0:
         sys.exit(f"--snapshot {args.snapshot}: expected a snapshot number from 0")
     runs = load_runs(args.catalog, study_ids(args.catalog, args.study))

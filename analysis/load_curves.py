@@ -9,14 +9,17 @@ Fig. 8), each labelled by its study and the parameters given with --label-keys.
 Prints Fy_min/F0, delta at the minimum, Fy_final/F0 and the wall time of each run.
 """
 import argparse
+import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import check_output, fail, open_results, save_figure  # noqa: E402
 
 
 def main():
@@ -28,10 +31,16 @@ def main():
     ap.add_argument("--include-failed", action="store_true")
     args = ap.parse_args()
     keys = [k for k in args.label_keys.split(",") if k]
+    check_output(args.out, "figure")
+    for path in args.results:  # every input, before anything is drawn
+        with open_results(path) as f:
+            for group in ("parameters", "load_curve"):
+                if group not in f:
+                    fail(f"{path}: not a caldera results file (expected its {group} group)")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     print(f"{'Fy_min/F0':>9} {'at (mm)':>8} {'Fy_final/F0':>11} {'wall_s':>8} {'steps':>8}  run")
     for path in args.results:
-        with h5py.File(path, "r") as f:
+        with open_results(path) as f:
             done = f.attrs.get("status") == "done"
             if not done and not (args.include_failed and "load_curve" in f):
                 print(f"{path}: skipped, the run is {f.attrs.get('status')}", file=sys.stderr)
@@ -61,7 +70,7 @@ def main():
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(args.out, dpi=150)
+    save_figure(fig, args.out, dpi=150)
     print(args.out)
 
 

@@ -19,7 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, save_figure  # noqa: E402
 
 
 def terzaghi(phi_degrees, h, b):
@@ -32,6 +32,7 @@ def main():
         sys.exit(__doc__)
     db, out = sys.argv[1], sys.argv[2]
     study = sys.argv[3] if len(sys.argv) > 3 else "paper_load_depths"
+    check_output(out, "figure")
     if not out.endswith(".png"):
         sys.exit(f"{out}: expected the figure's file name, ending in .png")
     runs = [{"id": rid, "p": r["params"], "m": r["metrics"], "curve": r["curve"]}
@@ -74,7 +75,7 @@ def main():
     axes[0][0].set_ylim(0.0, 1.05)
     fig.text(0.5, 0.01, "dashed: Terzaghi's ultimate load with φ0; dotted: with φr", ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(out, dpi=140)
+    save_figure(fig, out, dpi=140)
     print(out)
 
 

@@ -12,12 +12,14 @@ import argparse
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import check_output_folder, fail, open_results, save_figure  # noqa: E402
 
 
 def metric(f, name):
@@ -38,7 +40,7 @@ def plot_load_curve(f, out):
     ax.grid(alpha=0.3)
     ax.set_title(f"{f.attrs['study']}: load on the trapdoor")
     fig.tight_layout()
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
 
 
@@ -71,7 +73,7 @@ def plot_snapshot(f, key, field, out):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     fig.tight_layout()
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
 
 
@@ -83,20 +85,30 @@ def main():
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     out = args.out or os.path.dirname(os.path.abspath(args.results))
-    os.makedirs(out, exist_ok=True)
-    with h5py.File(args.results, "r") as f:
+    check_output_folder(out)
+    with open_results(args.results) as f:
+        if "snapshots" not in f or "parameters" not in f:
+            fail(f"{args.results}: not a caldera results file (expected its snapshots and parameters groups)")
         if f.attrs.get("status") != "done":
             print(f"{args.results}: the run is {f.attrs.get('status')}; drawing what it wrote", file=sys.stderr)
+        # Everything asked for is checked before anything is drawn.
+        keys = sorted(f["snapshots"].keys())
+        key = None
+        if keys:
+            if not -len(keys) <= args.snapshot < len(keys):
+                fail(f"--snapshot {args.snapshot}: expected an index in [{-len(keys)}, {len(keys) - 1}] "
+                     f"({args.results} holds {len(keys)} snapshots)")
+            key = keys[args.snapshot]
+            if args.field not in f["snapshots"][key]:
+                fail(f"{args.results}: snapshot {key} has no field '{args.field}' (it has: "
+                     f"{', '.join(sorted(k for k in f['snapshots'][key].keys()))})")
+        os.makedirs(out, exist_ok=True)
         written = []
         if "load_curve" in f and "metrics" in f:
             path = os.path.join(out, "load_curve.png")
             plot_load_curve(f, path)
             written.append(path)
-        keys = sorted(f["snapshots"].keys())
-        if keys:
-            key = keys[args.snapshot]
-            if args.field not in f["snapshots"][key]:
-                sys.exit(f"{args.results}: snapshot {key} has no field '{args.field}'")
+        if key is not None:
             path = os.path.join(out, f"{args.field}_{key}.png")
             plot_snapshot(f, key, args.field, path)
             written.append(path)

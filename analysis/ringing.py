@@ -28,8 +28,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
-from kilauea import draw_strain_panels  # noqa: E402
+from catalogue import check_output, done_runs, save_figure  # noqa: E402
+from kilauea import draw_strain_panels, results_file  # noqa: E402
 
 
 def quarter_wave(p):
@@ -105,9 +105,16 @@ def main():
     ap.add_argument("--window", type=float, default=0.005, help="window of delta (m)")
     ap.add_argument("--fields", metavar="FIELDS.png", help="also draw each run's shear strain at its end")
     args = ap.parse_args()
+    if args.out != "-":
+        check_output(args.out, "figure")
+    if args.fields:
+        check_output(args.fields, "figure")
     runs = done_runs(args.catalog, args.study)
     if not runs:
         sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+    if args.fields:
+        for rid in runs:  # every results file the fields need, found before anything is drawn
+            results_file(args.catalog, rid)
     usual = usual_settings(runs)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     print(f"{'run':16s}  {'settings':84s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "
@@ -139,7 +146,7 @@ def main():
     ax.set_title(f"{args.study}: H = {', '.join(f'{d:g}' for d in depths)} m, load sampled every {step:.2g} ms",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(args.out, dpi=130)
+    save_figure(fig, args.out, dpi=130)
     plt.close(fig)
     print(args.out)
 

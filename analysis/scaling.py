@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, fail, save_figure  # noqa: E402
 
 
 def main():
@@ -37,7 +37,10 @@ def main():
     ap.add_argument("--to", type=float, default=0.1,
                     help="also give the spread over delta/H from 0.05 to this (default 0.1)")
     args = ap.parse_args()
+    check_output(args.out, "figure")
     runs = done_runs(args.catalog, args.study)
+    if not runs:
+        fail(f"{args.catalog}: study {args.study} has no done runs")
     scales = {}
     for rid, r in runs.items():
         p = r["params"]
@@ -70,7 +73,7 @@ def main():
     ax.legend(fontsize=7)
     ax.set_title("caldera (solid) and sandbox (dashed) scales; dots: Λ_ep = 1 (Fig. 10)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(args.out, dpi=130)
+    save_figure(fig, args.out, dpi=130)
     plt.close(fig)
     for name, rs in sorted(scales.items()):
         if len(rs) < 2:

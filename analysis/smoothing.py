@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, fail, save_figure  # noqa: E402
 
 STUDIES = {
     "h": [("paper_smoothing_eta", "η_c = 0.1 at every h"), ("paper_smoothing_ell", "η_c = ℓ/h, ℓ = 0.6 mm")],
@@ -70,9 +70,13 @@ def main():
     ap.add_argument("--series", choices=("h", "dx"), default="h",
                     help="h: three h at dx = 4 mm (default); dx: h = 1.5 dx at several dx")
     args = ap.parse_args()
+    check_output(args.out, "figure")
+    series = {study: curves(args.catalog, study, args.series) for study, _ in STUDIES[args.series]}
+    if not any(series.values()):
+        fail(f"{args.catalog}: neither {' nor '.join(series)} has a done run")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     for ax, (study, label) in zip(axes, STUDIES[args.series]):
-        cs = curves(args.catalog, study, args.series)
+        cs = series[study]
         for _, name, rid, d, f in cs:
             ax.plot(d * 100, f, lw=1.2, label=name)
         title = f"{label}"
@@ -96,7 +100,7 @@ def main():
     axes[0].set_ylabel("F / F0")
     fig.suptitle(TITLES[args.series])
     fig.tight_layout()
-    fig.savefig(args.out, dpi=130)
+    save_figure(fig, args.out, dpi=130)
     plt.close(fig)
     print(args.out)
 

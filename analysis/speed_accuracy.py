@@ -37,7 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs, load_runs, study_ids  # noqa: E402
+from catalogue import check_output, done_runs, load_runs, save_figure, study_ids, write_text  # noqa: E402
 
 def scaled(value, units):
     """The value in the largest of `units` ((factor, name), smallest first) it reaches."""
@@ -98,6 +98,9 @@ def main():
     ap.add_argument("--theta-at", type=int, default=None,
                     help="compare theta at this snapshot (index; default: at the final displacement)")
     args = ap.parse_args()
+    check_output(args.out, "figure")
+    if args.table:
+        check_output(args.table, "table")
     ids = study_ids(args.catalog, args.study)
     every = load_runs(args.catalog, ids)
     runs = done_runs(args.catalog, args.study)
@@ -180,7 +183,7 @@ def main():
         ax.legend(fontsize=7, loc="best")
     fig.suptitle(f"{args.study}: error against cost (green: within 2 % of F/F0 and 1° of both θ fits)")
     fig.tight_layout()
-    fig.savefig(args.out, dpi=130)
+    save_figure(fig, args.out, dpi=130)
     plt.close(fig)
 
     at = float(f"{ref['metrics'].get(prefix + 'delta', float('nan')):.3g}")
@@ -222,8 +225,7 @@ def main():
                      f"{length(param(ref, 'scene.dx'))}): {order:.2f}.")
     text = "\n".join(lines) + "\n"
     if args.table:
-        with open(args.table, "w") as f:
-            f.write(text)
+        write_text(args.table, text)
     print(text, end="")
     print(args.out)
 

@@ -28,7 +28,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from catalogue import load_runs, study_ids  # noqa: E402
+from catalogue import check_output_folder, fail, load_runs, save_figure, study_ids, write_text  # noqa: E402
 
 OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
 
@@ -129,7 +129,7 @@ def draw(path, title, panels, xs, ys, labels, cell_text):
     fig.legend(handles=handles, loc="center right", fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 0.8, 0.95))
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
     plt.close(fig)
     print(path)
 
@@ -155,8 +155,7 @@ def render(name, title, panels, xs, ys, labels, cell, fig_dir, table_dir):
     """Draws the map as fig_dir/NAME.png and writes it as table_dir/NAME.md; prints the table."""
     draw(os.path.join(fig_dir, name + ".png"), title, panels, xs, ys, labels, cell)
     text = table(title, panels, xs, ys, labels, cell)
-    with open(os.path.join(table_dir, name + ".md"), "w") as f:
-        f.write(text + "\n")
+    write_text(os.path.join(table_dir, name + ".md"), text + "\n")
     print(text)
 
 
@@ -164,6 +163,12 @@ def main():
     if len(sys.argv) != 4:
         sys.exit(__doc__)
     db, fig_dir, table_dir = sys.argv[1:]
+    check_output_folder(fig_dir, "figure folder")
+    check_output_folder(table_dir, "table folder")
+    studies = {s: load_runs(db, study_ids(db, s))
+               for s in ("stability_numerics", "stability_symplectic", "stability_material")}
+    if not any(studies.values()):
+        fail(f"{db}: holds no run of stability_numerics, stability_symplectic or stability_material")
     os.makedirs(fig_dir, exist_ok=True)
     os.makedirs(table_dir, exist_ok=True)
 
@@ -171,7 +176,7 @@ def main():
     # correction on), so that the symplectic map's cells also say what changing the step costs.
     ref = None
     for study, step in (("stability_numerics", "the paper's step"), ("stability_symplectic", "the symplectic step")):
-        runs = load_runs(db, study_ids(db, study))
+        runs = studies[study]
         if not runs:
             continue
         if ref is None:
@@ -190,7 +195,7 @@ def main():
                  "(cell: RMS of (F - F_ref)/F0)")
         render(study, title, panels, xs, ys, labels, cell, fig_dir, table_dir)
 
-    runs = load_runs(db, study_ids(db, "stability_material"))
+    runs = studies["stability_material"]
     if runs:
         def cell(run):
             outcome, _ = classify(run, None)

@@ -28,18 +28,17 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, open_results, save_figure  # noqa: E402
 from fields import results_file  # noqa: E402
 
 
 def surface_flow(path, params):
     """The row's figures (module docstring) from the last snapshot of one results file."""
     length, width, height = (float(params[k]) for k in ("scene.L", "scene.B", "scene.H"))
-    with h5py.File(path, "r") as f:
+    with open_results(path) as f:
         g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
         soil = np.asarray(g["kind"]) == 0
         x, y, es, exx, eyy, vx, vy = (np.asarray(g[k])[soil]
@@ -82,7 +81,7 @@ def draw(db, chosen, out):
         ax.set_axis_on()
         length, width, height, dx = (float(p[k]) for k in ("scene.L", "scene.B", "scene.H", "scene.dx"))
         psi = float(p["material.psi0"])
-        with h5py.File(results_file(db, rid), "r") as f:
+        with open_results(results_file(db, rid)) as f:
             g = f["snapshots"][sorted(f["snapshots"].keys())[-1]]
             soil = np.asarray(g["kind"]) == 0
             x, y, es, vx, vy = (np.asarray(g[k])[soil] for k in ("x", "y", "shear_strain", "vx", "vy"))
@@ -122,7 +121,7 @@ def draw(db, chosen, out):
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.975))
     for ax, sc, dx in placed:
         square_markers(fig, ax, sc, dx)
-    fig.savefig(out, dpi=90)
+    save_figure(fig, out, dpi=90)
     plt.close(fig)
 
 
@@ -134,6 +133,8 @@ def main():
     ap.add_argument("--psi", type=float, nargs="+", default=[10.0, 15.0, 20.0, 25.0],
                     help="the associative runs' psi0 to draw (degrees)")
     args = ap.parse_args()
+    if args.figure:
+        check_output(args.figure, "figure")
     runs = done_runs(args.catalog, args.study)
     if not runs:
         sys.exit(f"{args.catalog}: no done run of study {args.study}")

@@ -26,7 +26,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import differences_beyond_start, done_runs  # noqa: E402
+from catalogue import check_output, differences_beyond_start, done_runs, save_figure  # noqa: E402
 
 MEASURES = [("theta", "top-20 fit"), ("theta_extent", "25 % extent fit"),
             ("theta_velocity", "kinematic band")]
@@ -168,7 +168,7 @@ def figure(seeds, lattice, jitter, all_seeds, dx, out):
     fig.suptitle(f"θ from {len(all_seeds)} starts up to {jitter:g} dx off the lattice against the lattice "
                  f"start (dx = {dx * 1000:g} mm)")
     fig.tight_layout(rect=(0, 0.11, 1, 1))
-    fig.savefig(out, dpi=120)
+    save_figure(fig, out, dpi=120)
 
 
 def main():
@@ -178,6 +178,8 @@ def main():
     ap.add_argument("--lattice", default="paper_theta_psi")
     ap.add_argument("--figure")
     a = ap.parse_args()
+    if a.figure:
+        check_output(a.figure, "figure")
     seeds, lattice, jitter, all_seeds, dx = collect(a.catalog, a.jitter, a.lattice)
     print(report(seeds, lattice, all_seeds))
     if a.figure:

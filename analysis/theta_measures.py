@@ -24,7 +24,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import ROOT, done_runs  # noqa: E402
+from catalogue import ROOT, check_output, done_runs, fail, write_text  # noqa: E402
 
 EXTENT = (0.25, 0.35, 0.5, 0.75)
 TOP = (20, 50, 100)
@@ -35,9 +35,16 @@ def final_angles(caldera, db, ids, options):
     """{id: (theta, theta_extent)} of each run's final snapshot with the settings `options`
     replaces: one `caldera measure --runs` call for all the runs."""
     query = " or ".join(f"id = '{rid}'" for rid in ids)
-    out = subprocess.run([caldera, "measure", "--runs", query, "--catalog", db, *options, "--format", "csv"],
-                         check=True, capture_output=True, text=True).stdout
-    return {r["id"]: (float(r["theta"]), float(r["theta_extent"])) for r in csv.DictReader(io.StringIO(out))}
+    done = subprocess.run([caldera, "measure", "--runs", query, "--catalog", db, *options, "--format", "csv"],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        fail(f"caldera measure --runs ... --catalog {db}: {done.stderr.strip()}")
+    angles = {}
+    for r in csv.DictReader(io.StringIO(done.stdout)):
+        if not r["theta"] or not r["theta_extent"]:
+            fail(f"{db}: run {r['id']} could not be measured again (its results file is gone, or it wrote none)")
+        angles[r["id"]] = (float(r["theta"]), float(r["theta_extent"]))
+    return angles
 
 
 def main():
@@ -46,6 +53,8 @@ def main():
     ap.add_argument("studies", nargs="+")
     ap.add_argument("--runs", metavar="RUNS.txt", help="also write every run's angles under every setting")
     args = ap.parse_args()
+    if args.runs:
+        check_output(args.runs, "runs file")
     caldera = os.environ.get("CALDERA", os.path.join(ROOT, "build", "caldera"))
     # (kind, value, strain): kind "extent" or "top", value the share or the count.
     settings = ([("extent", f, "equivalent") for f in EXTENT] + [("top", n, "equivalent") for n in TOP] +
@@ -89,8 +98,7 @@ def main():
         for _, psi, phi, rid, angles in rows:
             lines.append(f"{phi:5.1f} {psi:5.1f} " + " ".join(f"{angles[k]:13.2f}" for k in settings) + f"  {rid}")
     if args.runs:
-        with open(args.runs, "w") as f:
-            f.write("\n".join(lines) + "\n")
+        write_text(args.runs, "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -32,7 +32,6 @@ import math
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -40,7 +39,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, open_results, save_figure  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
@@ -106,7 +105,7 @@ def draw_fields(db, runs, out, study):
     for ax, r in placed:
         p = r["params"]
         length, width, height, dx = (float(p[k]) for k in ("scene.L", "scene.B", "scene.H", "scene.dx"))
-        with h5py.File(results_file(db, r["id"]), "r") as f:
+        with open_results(results_file(db, r["id"])) as f:
             keys = sorted(f["snapshots"].keys())
             # Snapshot k of the metrics is the k-th group; without one the table reports the end.
             g = f["snapshots"][keys[r["snapshot"]] if r["snapshot"] is not None else keys[-1]]
@@ -141,7 +140,7 @@ def draw_fields(db, runs, out, study):
     fig.tight_layout()
     for ax, sc, dx in markers:
         square_markers(fig, ax, sc, dx)
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     plt.close(fig)
 
 
@@ -154,6 +153,9 @@ def main():
                     help="report the snapshot nearest this displacement (m) instead of the end of the run")
     ap.add_argument("--fields", metavar="FIELDS.png", help="also draw each run's shear strain (Fig. 4)")
     args = ap.parse_args()
+    check_output(args.out, "figure")
+    if args.fields:
+        check_output(args.fields, "figure")
     for name in [args.out] + ([args.fields] if args.fields else []):
         if not name.endswith(".png"):
             sys.exit(f"{name}: expected the figure's file name, ending in .png")
@@ -161,6 +163,9 @@ def main():
     if not runs:
         sys.exit(f"{args.catalog}: no run of study {args.study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
+    if args.fields:
+        for r in runs:  # every results file the fields need, found before anything is drawn
+            results_file(args.catalog, r["id"])
     print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} "
           f"{'velocity':>8} {'d_vel':>6} {'wedge':>6} {'wall_s':>7}  run")
     for r in runs:
@@ -192,7 +197,7 @@ def main():
         ax.legend(loc="upper left")
     axes[0].set_ylabel("shear-band angle θ (degrees)")
     fig.tight_layout()
-    fig.savefig(args.out, dpi=150)
+    save_figure(fig, args.out, dpi=150)
     print(args.out)
     if args.fields:
         draw_fields(args.catalog, runs, args.fields, args.study)

@@ -29,11 +29,10 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs  # noqa: E402
+from catalogue import check_output, done_runs, open_results, write_text  # noqa: E402
 from fields import results_file  # noqa: E402
 
 TARGET = 3.0  # degrees
@@ -92,7 +91,7 @@ def readings(path, params):
     """{reading: (top-20, extent)} of the final snapshot of a full box's results file."""
     L, dx = float(params["scene.L"]), float(params["scene.dx"])
     centre = 0.5 * L
-    with h5py.File(path, "r") as f:
+    with open_results(path) as f:
         keys = sorted(f["snapshots"].keys())
         s = soil(f["snapshots"][keys[-1]])
         before = soil(f["snapshots"][keys[-2]]) if len(keys) > 1 else None
@@ -122,6 +121,8 @@ def main():
     ap.add_argument("studies", nargs="+")
     ap.add_argument("--runs", metavar="RUNS.txt", help="also write every run's angles under every reading")
     args = ap.parse_args()
+    if args.runs:
+        check_output(args.runs, "runs file")
     lines = []
     for study in args.studies:
         runs = done_runs(args.catalog, study)
@@ -162,8 +163,7 @@ def main():
             angles = " ".join(f"{got[n][k]:15.2f}" for n in READINGS for k in (0, 1))
             lines.append(f"{phi:5.1f} {psi:5.1f} {angles}  {rid}")
     if args.runs:
-        with open(args.runs, "w") as f:
-            f.write("\n".join(lines) + "\n")
+        write_text(args.runs, "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

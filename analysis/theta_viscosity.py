@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from catalogue import load_runs, study_ids  # noqa: E402
+from catalogue import check_output, load_runs, save_figure, study_ids  # noqa: E402
 
 MEASURES = (("theta", "top-20 fit", "o", "-"), ("theta_extent", "25 % extent fit", "s", ":"),
             ("theta_velocity", "kinematic band", "^", "-."))
@@ -48,6 +48,7 @@ def main():
     ap.add_argument("out")
     ap.add_argument("studies", nargs="+")
     args = ap.parse_args()
+    check_output(args.out, "figure")
     if not args.out.endswith(".png"):
         sys.exit(f"{args.out}: expected the figure's file name, ending in .png")
     runs = read(args.catalog, args.studies)
@@ -94,7 +95,7 @@ def main():
     fig.suptitle("θ at δ = 1 cm against the artificial viscosity (shaded: within 3° of ψ; ×: a failed run)",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(args.out, dpi=110)
+    save_figure(fig, args.out, dpi=110)
     plt.close(fig)
 
 
