@@ -34,7 +34,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import done_runs, open_results  # noqa: E402
+from catalogue import done_runs, fail, open_results  # noqa: E402
 from fields import results_file  # noqa: E402
 from ringing import describe, usual_settings  # noqa: E402
 
@@ -111,10 +111,10 @@ def main():
     ap.add_argument("--directions", type=int, default=360, help="wave directions tried in [0, 180) degrees")
     args = ap.parse_args()
     if args.directions < 1:
-        sys.exit(f"--directions {args.directions}: expected a positive number")
+        fail(f"--directions {args.directions}: expected a positive number")
     runs = done_runs(args.catalog, args.study)
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+        fail(f"{args.catalog}: study {args.study} has no done runs")
     usual = usual_settings(runs)
     names = ("sxx", "syy", "szz", "sxy", "phi", "psi", "alpha_phi", "alpha_psi", "k_c", "ep_xx", "ep_yy", "ep_zz",
              "ep_xy", "ep_acc")

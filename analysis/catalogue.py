@@ -55,17 +55,36 @@ def connect(db):
     nobody writes it meanwhile), as caldera's own reading commands do."""
     wal = db + "-wal"
     has_log = os.path.isfile(wal) and os.path.getsize(wal) > 0
+    with open(db, "rb") as f:
+        header = f.read(20)
+    # Bytes 18 and 19 of the header are 2 for a WAL database (sqlite.org, "Database File
+    # Format"). A rollback-journal database is read with mode=ro, which locks as it reads and
+    # creates nothing: immutable would read a file another process is rewriting.
+    in_wal = len(header) == 20 and header[18] == 2 and header[19] == 2
     if has_log and not os.path.exists(db + "-shm"):
         fail(f"{db}: a write-ahead log ({wal}) is left beside the catalogue without its -shm file, by a process "
              "that did not close it, and reading it would create that file; a caldera command that may write "
              "the catalogue (such as `caldera status`, run by its owner) recovers it")
-    uri = "file:" + urllib.parse.quote(os.path.abspath(db)) + ("?mode=ro" if has_log else "?immutable=1")
+    # One leading '/': after "file://" an empty host ("//x" would name the host x).
+    path = "/" + os.path.abspath(db).lstrip("/")
+    uri = "file://" + urllib.parse.quote(path) + ("?immutable=1" if in_wal and not has_log else "?mode=ro")
     return sqlite3.connect(uri, uri=True)
 
 
 def check_output(path, what="output file"):
-    """Fails unless `path` can be written as a file: not a folder, in a folder that exists."""
+    """Fails unless `path` can be written as a file: not a folder, in a folder that exists; a
+    figure's name must end in a format matplotlib writes."""
+    if not path:
+        fail(f"expected the {what}'s path, got an empty one")
     folder = os.path.dirname(os.path.abspath(path))
+    if what == "figure":
+        import matplotlib.figure  # only the scripts that draw need it
+
+        kinds = matplotlib.figure.Figure().canvas.get_supported_filetypes()
+        ext = os.path.splitext(path)[1][1:].lower()
+        if ext and ext not in kinds:
+            fail(f"{path}: .{ext} is not a figure format matplotlib writes (expected one of "
+                 f"{', '.join(sorted(kinds))})")
     if os.path.isdir(path):
         fail(f"{path}: is a folder; expected the {what}'s path")
     if os.path.exists(folder) and not os.path.isdir(folder):
@@ -75,13 +94,17 @@ def check_output(path, what="output file"):
 
 
 def check_output_folder(path, what="output folder"):
-    """Fails unless `path` is a folder or can be made one (its parent exists)."""
+    """Fails unless `path` is a folder or can be made one: the nearest of it and its parents that
+    exists is a folder."""
+    if not path:
+        fail(f"expected the {what}'s path, got an empty one")
     if os.path.exists(path) and not os.path.isdir(path):
         fail(f"{path}: is a file; expected the {what}")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(path) and not os.path.isdir(parent):
-        fail(f"{path}: {parent} " + ("is a file, not a folder" if os.path.exists(parent) else
-                                     "does not exist; create it first"))
+    ancestor = os.path.abspath(path)
+    while not os.path.exists(ancestor):
+        ancestor = os.path.dirname(ancestor)
+    if not os.path.isdir(ancestor):
+        fail(f"{path}: {ancestor} is a file, not a folder")
 
 
 def save_figure(fig, path, **kwargs):
@@ -190,6 +213,22 @@ def load_runs(db, ids):
         }
     con.close()
     return runs
+
+
+def require_metrics(db, runs, names):
+    """Fails unless every run of {id: run} (as load_runs gives them) recorded every metric named."""
+    for rid, run in runs.items():
+        for name in names:
+            if name not in run["metrics"]:
+                fail(f"{db}: run {rid} recorded no metric {name}")
+
+
+def snapshot_keys(f, path):
+    """The snapshot groups of an open results file, in order; fails when it has none."""
+    keys = sorted(f["snapshots"].keys()) if "snapshots" in f else []
+    if not keys:
+        fail(f"{path}: the results file holds no snapshot (the run stopped before its lowering)")
+    return keys
 
 
 def done_runs(db, study):

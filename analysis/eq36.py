@@ -22,7 +22,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, load_runs, open_results, study_ids  # noqa: E402
+from catalogue import check_output, fail, load_runs, open_results, study_ids  # noqa: E402
 from kilauea import draw_strain_panels, results_file  # noqa: E402
 
 
@@ -55,7 +55,7 @@ def main():
     check_output(args.out, "figure")
     runs = {k: r for k, r in load_runs(args.catalog, study_ids(args.catalog, args.study)).items() if r["status"] == "done"}
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+        fail(f"{args.catalog}: study {args.study} has no done runs")
     order = sorted(runs, key=lambda k: float(runs[k]["params"]["scene.H"]))
 
     def describe(r):

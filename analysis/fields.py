@@ -69,7 +69,7 @@ def main():
     if args.symmetry:
         runs = {k: r for k, r in runs.items() if r["params"]["scene.symmetry"] == args.symmetry}
     if len(runs) != 1:
-        sys.exit(f"{args.catalog}: study {args.study} has {len(runs)} done runs; this figure needs exactly one")
+        fail(f"{args.catalog}: study {args.study} has {len(runs)} done runs; this figure needs exactly one")
     rid = next(iter(runs))
     path = results_file(args.catalog, rid)
     with open_results(path) as f:
@@ -90,7 +90,7 @@ def main():
                 "row": ids // columns,
             })
     if not snaps:
-        sys.exit(f"{path}: no snapshots")
+        fail(f"{path}: no snapshots")
     # One colour scale per column over all rows, symmetric for the rotation rate.
     w = max(float(np.percentile(np.abs(s["omega"]), 99.5)) for s in snaps) or 1.0
     psi_max = max(float(s["psi"].max()) for s in snaps)

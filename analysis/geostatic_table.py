@@ -12,7 +12,11 @@ Each row is one run; the bounds are those of the project's geostatic tests: |F0/
 """
 
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from catalogue import fail  # noqa: E402
 
 BOUNDS = {"F0": 0.01, "sigma": 0.01, "K0": 0.03}
 
@@ -34,10 +38,10 @@ def row(report):
 def main(paths):
     if not paths:
         sys.exit(__doc__)
+    rows = [row_of(path) for path in paths]  # every report read before the table is printed
     print("| study | start, walls | dx (m) | F0/F0_expected - 1 | sigma_yy_error | "
           "K0/K0_target - 1 | kinetic ratio | steps | bounds |")
     print("|---|---|---|---|---|---|---|---|---|")
-    rows = [row_of(path) for path in paths]  # every report read before the table is printed
     for r in rows:
         print(r)
 
@@ -49,13 +53,13 @@ def row_of(path):
         with open(path, encoding="utf-8") as f:
             report = json.load(f)
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        sys.exit(f"error: {path}: cannot read {expected} ({e})")
+        fail(f"{path}: cannot read {expected} ({e})")
     try:
         return row(report)
     except KeyError as e:
-        sys.exit(f"error: {path}: missing key {e}; expected {expected}")
+        fail(f"{path}: missing key {e}; expected {expected}")
     except (TypeError, ValueError) as e:
-        sys.exit(f"error: {path}: {e}; expected {expected}")
+        fail(f"{path}: {e}; expected {expected}")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, load_runs, open_results, save_figure, study_ids  # noqa: E402
+from catalogue import check_output, fail, load_runs, open_results, require_metrics, save_figure, snapshot_keys, study_ids  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
@@ -35,8 +35,9 @@ def draw_strain_panels(db, runs, order, out, suptitle, describe, snapshot=None, 
     panels, found = [], {}
     for ax, rid in zip(axes.flat, order):
         r = runs[rid]
-        with open_results(results_file(db, rid)) as f:
-            keys = sorted(f["snapshots"].keys())
+        path = results_file(db, rid)
+        with open_results(path) as f:
+            keys = snapshot_keys(f, path)
             last = snapshot is None or snapshot >= len(keys) - 1
             g = f["snapshots"][keys[-1] if last else keys[snapshot]]
             soil = np.asarray(g["kind"]) == 0
@@ -81,11 +82,16 @@ def main():
     args = ap.parse_args()
     check_output(args.out, "figure")
     if args.snapshot is not None and args.snapshot < 0:
-        sys.exit(f"--snapshot {args.snapshot}: expected a snapshot number from 0")
+        fail(f"--snapshot {args.snapshot}: expected a snapshot number from 0")
     runs = load_runs(args.catalog, study_ids(args.catalog, args.study))
     runs = {k: r for k, r in runs.items() if r["status"] == "done" or (args.include_failed and r["status"] == "failed")}
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs (see --include-failed)")
+        fail(f"{args.catalog}: study {args.study} has no done runs (see --include-failed)")
+    require_metrics(args.catalog, {k: r for k, r in runs.items() if r["status"] == "done"}, ("theta", "theta_extent"))
+    for rid in runs:  # every results file the figure needs, read before anything is drawn
+        path = results_file(args.catalog, rid)
+        with open_results(path) as f:
+            snapshot_keys(f, path)
     order = sorted(runs, key=lambda k: (runs[k]["params"]["material.softening"], float(runs[k]["params"]["material.psi0"])))
 
     def describe(r):

@@ -19,7 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from catalogue import check_output, done_runs, save_figure  # noqa: E402
+from catalogue import check_output, done_runs, fail, save_figure  # noqa: E402
 
 
 def terzaghi(phi_degrees, h, b):
@@ -34,11 +34,11 @@ def main():
     study = sys.argv[3] if len(sys.argv) > 3 else "paper_load_depths"
     check_output(out, "figure")
     if not out.endswith(".png"):
-        sys.exit(f"{out}: expected the figure's file name, ending in .png")
+        fail(f"{out}: expected the figure's file name, ending in .png")
     runs = [{"id": rid, "p": r["params"], "m": r["metrics"], "curve": r["curve"]}
             for rid, r in done_runs(db, study).items()]
     if not runs:
-        sys.exit(f"{db}: no run of study {study} is done")
+        fail(f"{db}: no run of study {study} is done")
 
     def material(r):
         return (0.0, r["p"]["material.phi0"]) if not r["p"]["material.softening"] else (1.0, r["p"]["material.phir"])

@@ -94,6 +94,8 @@ def main():
         # Everything asked for is checked before anything is drawn.
         keys = sorted(f["snapshots"].keys())
         key = None
+        if not keys and args.snapshot != -1:
+            fail(f"--snapshot {args.snapshot}: {args.results} holds no snapshot (the run stopped before its lowering)")
         if keys:
             if not -len(keys) <= args.snapshot < len(keys):
                 fail(f"--snapshot {args.snapshot}: expected an index in [{-len(keys)}, {len(keys) - 1}] "

@@ -28,7 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, done_runs, save_figure  # noqa: E402
+from catalogue import check_output, done_runs, fail, open_results, save_figure, snapshot_keys  # noqa: E402
 from kilauea import draw_strain_panels, results_file  # noqa: E402
 
 
@@ -111,10 +111,12 @@ def main():
         check_output(args.fields, "figure")
     runs = done_runs(args.catalog, args.study)
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+        fail(f"{args.catalog}: study {args.study} has no done runs")
     if args.fields:
-        for rid in runs:  # every results file the fields need, found before anything is drawn
-            results_file(args.catalog, rid)
+        for rid in runs:  # every results file the fields need, read before anything is drawn
+            path = results_file(args.catalog, rid)
+            with open_results(path) as f:
+                snapshot_keys(f, path)
     usual = usual_settings(runs)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     print(f"{'run':16s}  {'settings':84s} {'delta (mm)':>11s} {'period (ms)':>11s} {'4H/c_p (ms)':>11s} "

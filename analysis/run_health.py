@@ -20,7 +20,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import load_runs, study_ids  # noqa: E402
+from catalogue import fail, load_runs, study_ids  # noqa: E402
 
 # What a failed run's recorded error says (src/stage/stage.cpp): "step N, t = T s, delta = D m:
 # particle I at (X, Y) failed the 'CHECK' check: ...".
@@ -68,7 +68,7 @@ def main():
     for study in sys.argv[2:]:
         rs, missing = rows(db, study)
         if not rs:
-            sys.exit(f"{db}: no run of study {study} is catalogued")
+            fail(f"{db}: no run of study {study} is catalogued")
         print(f"{os.path.basename(study).removesuffix('.toml')}")
         print(f"{'phi0':>6} {'psi0':>6} {'status':>11} {'delta_m':>9} {'check':>16} {'x_m':>8} {'y_m':>8} "
               f"{'asymmetry':>10} {'asym_theta':>10}  run")

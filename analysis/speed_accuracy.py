@@ -37,7 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, done_runs, load_runs, save_figure, study_ids, write_text  # noqa: E402
+from catalogue import check_output, done_runs, fail, load_runs, require_metrics, save_figure, study_ids, write_text  # noqa: E402
 
 def scaled(value, units):
     """The value in the largest of `units` ((factor, name), smallest first) it reaches."""
@@ -106,16 +106,17 @@ def main():
     runs = done_runs(args.catalog, args.study)
     failed = {k: r for k, r in every.items() if r["status"] == "failed"}
     if not runs:
-        sys.exit(f"{args.catalog}: study {args.study} has no done runs")
+        fail(f"{args.catalog}: study {args.study} has no done runs")
+    prefix = "" if args.theta_at is None else f"snapshot_{args.theta_at}."
+    require_metrics(args.catalog, runs, (prefix + "theta", prefix + "theta_extent"))
     base = {key: Counter(str(param(r, key)) for r in every.values()).most_common(1)[0][0]
             for key, _, _ in KNOBS if key != "scene.dx"}
     candidates = [k for k, r in runs.items() if describe(r, base) == ""]
     if not candidates:
-        sys.exit(f"{args.study}: no done run at the base settings to be the reference")
+        fail(f"{args.study}: no done run at the base settings to be the reference")
     ref_id = min(candidates, key=lambda k: float(param(runs[k], "scene.dx")))
     ref = runs[ref_id]
     d_ref, f_ref = normalised_curve(ref)
-    prefix = "" if args.theta_at is None else f"snapshot_{args.theta_at}."
     theta_ref = ref["metrics"][prefix + "theta_extent"]
     theta20_ref = ref["metrics"][prefix + "theta"]
 

@@ -26,7 +26,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import differences_beyond_start, done_runs  # noqa: E402
+from catalogue import differences_beyond_start, done_runs, fail  # noqa: E402
 
 
 def start(run):
@@ -62,7 +62,7 @@ def largest(rows, key):
 def metric(db, rid, run, name):
     """The run's metric `name`; exits, naming it, where the run did not record it."""
     if name not in run["metrics"]:
-        sys.exit(f"{db}: run {rid} recorded no metric {name}")
+        fail(f"{db}: run {rid} recorded no metric {name}")
     return run["metrics"][name]
 
 
@@ -77,19 +77,19 @@ def main():
     runs = done_runs(db, study)
     lattice = [k for k, r in runs.items() if start(r)[0] == 0.0]
     if not lattice:
-        sys.exit(f"{db}: study {study} has no done run on the lattice (scene.jitter = 0)")
+        fail(f"{db}: study {study} has no done run on the lattice (scene.jitter = 0)")
     ref = runs[lattice[0]]
     for rid, run in runs.items():
         a, b = run["params"], ref["params"]
         differ = differences_beyond_start(a, b)
         if differ:
-            sys.exit(f"{db}: run {rid} differs from the lattice run {lattice[0]} in "
+            fail(f"{db}: run {rid} differs from the lattice run {lattice[0]} in "
                      f"{', '.join(differ)}, not only in where it started")
         # output.snapshots is not part of a run's id: a run found in the catalogue may have
         # taken its snapshots elsewhere.
         if args.theta_at is not None and (metric(db, rid, run, prefix + "delta")
                                           != metric(db, lattice[0], ref, prefix + "delta")):
-            sys.exit(f"{db}: run {rid}'s snapshot {args.theta_at} is not at the lattice run's displacement")
+            fail(f"{db}: run {rid}'s snapshot {args.theta_at} is not at the lattice run's displacement")
     at = "the final displacement" if args.theta_at is None else \
         f"δ = {ref['metrics'][prefix + 'delta'] * 100:.2f} cm (snapshot {args.theta_at})"
     print(f"**{study}**: each run against the lattice run {lattice[0]}; θ at {at}")

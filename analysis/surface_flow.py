@@ -31,7 +31,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, done_runs, open_results, save_figure  # noqa: E402
+from catalogue import check_output, done_runs, fail, open_results, require_metrics, save_figure  # noqa: E402
 from fields import results_file  # noqa: E402
 
 
@@ -137,7 +137,8 @@ def main():
         check_output(args.figure, "figure")
     runs = done_runs(args.catalog, args.study)
     if not runs:
-        sys.exit(f"{args.catalog}: no done run of study {args.study}")
+        fail(f"{args.catalog}: no done run of study {args.study}")
+    require_metrics(args.catalog, runs, ("theta_extent",))
     rows = []
     for rid, run in runs.items():
         p = run["params"]
@@ -154,7 +155,7 @@ def main():
         chosen = [(rid, p, runs[rid]["metrics"]) for assoc, psi, phi, rid, p, _ in rows
                   if not assoc and psi in args.psi]
         if not chosen:
-            sys.exit(f"{args.catalog}: study {args.study} has no done associative run at psi0 = {args.psi}")
+            fail(f"{args.catalog}: study {args.study} has no done associative run at psi0 = {args.psi}")
         draw(args.catalog, chosen, args.figure)
 
 

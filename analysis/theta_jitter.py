@@ -26,7 +26,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, differences_beyond_start, done_runs, save_figure  # noqa: E402
+from catalogue import check_output, differences_beyond_start, done_runs, fail, save_figure  # noqa: E402
 
 MEASURES = [("theta", "top-20 fit"), ("theta_extent", "25 % extent fit"),
             ("theta_velocity", "kinematic band")]
@@ -51,14 +51,14 @@ def collect(db, jitter_study, lattice_study):
         seed = int(p["scene.jitter_seed"])
         per = seeds.setdefault(material(run), {})
         if seed in per:
-            sys.exit(f"{db}: {jitter_study} has two done runs of phi0, psi0 = {material(run)} "
+            fail(f"{db}: {jitter_study} has two done runs of phi0, psi0 = {material(run)} "
                      f"with seed {seed}")
         per[seed] = run["metrics"]
         params[material(run)] = p
     if not seeds:
-        sys.exit(f"{db}: no run of study {jitter_study} is done")
+        fail(f"{db}: no run of study {jitter_study} is done")
     if len(jitter) != 1:
-        sys.exit(f"{db}: {jitter_study} starts its runs at more than one scene.jitter "
+        fail(f"{db}: {jitter_study} starts its runs at more than one scene.jitter "
                  f"({', '.join(f'{a:g}' for a in sorted(jitter))}); give one study a size")
     lattice = {}
     for rid, run in done_runs(db, lattice_study).items():
@@ -68,7 +68,7 @@ def collect(db, jitter_study, lattice_study):
         a, b = run["params"], params[m]
         differ = differences_beyond_start(a, b)
         if differ:
-            sys.exit(f"{db}: the {lattice_study} run {rid} differs from {jitter_study}'s runs of "
+            fail(f"{db}: the {lattice_study} run {rid} differs from {jitter_study}'s runs of "
                      f"phi0, psi0 = {m} in {', '.join(differ)}, not only in where it started")
         lattice[m] = run["metrics"]
     order = sorted(seeds, key=lambda m: (m[0] != m[1], m[0], m[1]))

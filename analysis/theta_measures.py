@@ -63,7 +63,7 @@ def main():
     for study in args.studies:
         runs = done_runs(args.catalog, study)
         if not runs:
-            sys.exit(f"{args.catalog}: no done run of study {study}")
+            fail(f"{args.catalog}: no done run of study {study}")
         measured = {}
         for kind, value, strain in settings:
             option = "--extent-fraction" if kind == "extent" else "--theta-count"

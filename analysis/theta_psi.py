@@ -39,7 +39,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, done_runs, open_results, save_figure  # noqa: E402
+from catalogue import check_output, done_runs, fail, open_results, require_metrics, save_figure, snapshot_keys  # noqa: E402
 from fields import results_file, square_markers  # noqa: E402
 
 
@@ -71,7 +71,9 @@ def wedge_angle(params, metrics):
 
 def read(db, study, at):
     runs = []
-    for rid, run in done_runs(db, study).items():
+    done = done_runs(db, study)
+    require_metrics(db, done, ("theta", "theta_extent"))
+    for rid, run in done.items():
         p, m = run["params"], run["metrics"]
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"], "params": p, "snapshot": None,
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
@@ -105,8 +107,9 @@ def draw_fields(db, runs, out, study):
     for ax, r in placed:
         p = r["params"]
         length, width, height, dx = (float(p[k]) for k in ("scene.L", "scene.B", "scene.H", "scene.dx"))
-        with open_results(results_file(db, r["id"])) as f:
-            keys = sorted(f["snapshots"].keys())
+        path = results_file(db, r["id"])
+        with open_results(path) as f:
+            keys = snapshot_keys(f, path)
             # Snapshot k of the metrics is the k-th group; without one the table reports the end.
             g = f["snapshots"][keys[r["snapshot"]] if r["snapshot"] is not None else keys[-1]]
             soil = np.asarray(g["kind"]) == 0
@@ -158,14 +161,16 @@ def main():
         check_output(args.fields, "figure")
     for name in [args.out] + ([args.fields] if args.fields else []):
         if not name.endswith(".png"):
-            sys.exit(f"{name}: expected the figure's file name, ending in .png")
+            fail(f"{name}: expected the figure's file name, ending in .png")
     runs = read(args.catalog, args.study, args.delta)
     if not runs:
-        sys.exit(f"{args.catalog}: no run of study {args.study} is done")
+        fail(f"{args.catalog}: no run of study {args.study} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"]))
     if args.fields:
-        for r in runs:  # every results file the fields need, found before anything is drawn
-            results_file(args.catalog, r["id"])
+        for r in runs:  # every results file the fields need, read before anything is drawn
+            path = results_file(args.catalog, r["id"])
+            with open_results(path) as f:
+                snapshot_keys(f, path)
     print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} "
           f"{'velocity':>8} {'d_vel':>6} {'wedge':>6} {'wall_s':>7}  run")
     for r in runs:

@@ -32,7 +32,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, done_runs, open_results, write_text  # noqa: E402
+from catalogue import check_output, done_runs, fail, open_results, require_metrics, snapshot_keys, write_text  # noqa: E402
 from fields import results_file  # noqa: E402
 
 TARGET = 3.0  # degrees
@@ -92,7 +92,7 @@ def readings(path, params):
     L, dx = float(params["scene.L"]), float(params["scene.dx"])
     centre = 0.5 * L
     with open_results(path) as f:
-        keys = sorted(f["snapshots"].keys())
+        keys = snapshot_keys(f, path)
         s = soil(f["snapshots"][keys[-1]])
         before = soil(f["snapshots"][keys[-2]]) if len(keys) > 1 else None
     x, y, ids = s["x"], s["y"], s["id"]
@@ -127,16 +127,17 @@ def main():
     for study in args.studies:
         runs = done_runs(args.catalog, study)
         if not runs:
-            sys.exit(f"{args.catalog}: no done run of study {study}")
+            fail(f"{args.catalog}: no done run of study {study}")
+        require_metrics(args.catalog, runs, ("theta", "theta_extent"))
         rows = []
         for rid, run in runs.items():
             p, m = run["params"], run["metrics"]
             if p["scene.symmetry"] == "half":
-                sys.exit(f"{study}: run {rid} is a half box; the readings fit both sides of full boxes only")
+                fail(f"{study}: run {rid} is a half box; the readings fit both sides of full boxes only")
             got = readings(results_file(args.catalog, rid), p)
             own = got["eps_s"]
             if abs(own[0] - m["theta"]) > 1e-6 or abs(own[1] - m["theta_extent"]) > 1e-6:
-                sys.exit(f"{study}: run {rid}: this script's fits ({own[0]:.6f}, {own[1]:.6f}) are not the "
+                fail(f"{study}: run {rid}: this script's fits ({own[0]:.6f}, {own[1]:.6f}) are not the "
                          f"run's theta and theta_extent ({m['theta']:.6f}, {m['theta_extent']:.6f})")
             phi, psi = float(p["material.phi0"]), float(p["material.psi0"])
             rows.append((phi != psi, psi, phi, rid, got))

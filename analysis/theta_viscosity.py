@@ -11,14 +11,13 @@ Debian's python3-matplotlib (run it with /usr/bin/python3).
 """
 import argparse
 import math
-import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from catalogue import check_output, load_runs, save_figure, study_ids  # noqa: E402
+from catalogue import check_output, fail, load_runs, save_figure, study_ids  # noqa: E402
 
 MEASURES = (("theta", "top-20 fit", "o", "-"), ("theta_extent", "25 % extent fit", "s", ":"),
             ("theta_velocity", "kinematic band", "^", "-."))
@@ -50,10 +49,10 @@ def main():
     args = ap.parse_args()
     check_output(args.out, "figure")
     if not args.out.endswith(".png"):
-        sys.exit(f"{args.out}: expected the figure's file name, ending in .png")
+        fail(f"{args.out}: expected the figure's file name, ending in .png")
     runs = read(args.catalog, args.studies)
     if not any(r["status"] == "done" for r in runs):
-        sys.exit(f"{args.catalog}: no run of {', '.join(args.studies)} is done")
+        fail(f"{args.catalog}: no run of {', '.join(args.studies)} is done")
     runs.sort(key=lambda r: (r["phi0"] != r["psi0"], r["phi0"], r["psi0"], -r["dx"], r["E"], r["alpha"]))
     print(f"{'phi0':>5} {'psi0':>5} {'dx_mm':>5} {'E_MPa':>5} {'alpha':>5} {'theta':>6} {'d_top20':>7} "
           f"{'extent':>6} {'d_ext':>6} {'velocity':>8} {'d_vel':>6}  run")

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "core/error.hpp"
@@ -62,13 +63,20 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
     std::error_code ec;
     const auto wal = std::filesystem::file_size(path + "-wal", ec);
     const bool has_log = !ec && wal > 0;
+    // Bytes 18 and 19 of the header are 2 for a WAL database (sqlite.org, "Database File
+    // Format"). A rollback-journal database is read with mode=ro, which locks as it reads and
+    // creates nothing there: immutable would read a file another process may be rewriting.
+    char header[20] = {};
+    std::ifstream(path, std::ios::binary).read(header, sizeof header);
+    const bool in_wal = header[18] == 2 && header[19] == 2;
     if (has_log && !std::filesystem::exists(path + "-shm", ec)) {
       throw InputError(path + ": a write-ahead log (" + path +
                        "-wal) is left beside the catalogue without its -shm file, by a process that did not "
                        "close it, and reading it would create that file; a caldera command that may write "
                        "the catalogue (such as `caldera status`, run by its owner) recovers it");
     }
-    const std::string error = open_read_only(file_uri(path, has_log ? "mode=ro" : "immutable=1"), &db_);
+    const std::string error =
+        open_read_only(file_uri(path, in_wal && !has_log ? "immutable=1" : "mode=ro"), &db_);
     if (!error.empty()) throw RunError(path + ": cannot open the catalogue to read: " + error);
   } else if (sqlite3_open_v2(path.c_str(), &db_,
                              SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
