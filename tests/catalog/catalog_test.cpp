@@ -229,6 +229,24 @@ TEST_F(CatalogTest, AReadOnlyCatalogueIsReadAndNeverWritten) {
   EXPECT_EQ(v.integer(0), 7);
 }
 
+TEST_F(CatalogTest, ARollbackJournalDatabaseIsReadWithLocksAndSeesAnotherWriter) {
+  // Not in WAL mode (another tool's file, or a catalogue converted back): read with mode=ro,
+  // which takes a shared lock per read, so that no read sees a write half done; it sees what
+  // another connection commits, and creates no file beside the database.
+  Database writer(path_);
+  writer.exec("PRAGMA journal_mode = DELETE; CREATE TABLE t (x); INSERT INTO t VALUES (1)");
+  Database reader(path_, nullptr, Access::read_only);
+  const auto value = [&] {
+    Statement q = reader.prepare("SELECT x FROM t");
+    EXPECT_TRUE(q.step());
+    return q.integer(0);
+  };
+  EXPECT_EQ(value(), 1);
+  writer.exec("UPDATE t SET x = 2");
+  EXPECT_EQ(value(), 2);
+  for (const char* side : {"-wal", "-shm", "-journal"}) EXPECT_FALSE(fs::exists(path_ + side)) << side;
+}
+
 TEST_F(CatalogTest, ANewerCatalogueIsRefused) {
   {
     Database db(path_);
