@@ -57,9 +57,9 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
   if (access == Access::read_only) {
     // Reading a WAL database with SQLite's mode=ro creates its -wal and -shm files where they are
     // missing, owned by this process, and leaves them: the catalogue's owner could then no longer
-    // write it. So a catalogue with no write-ahead log to read (none, or an empty one: no process
-    // has it open, or the last one checkpointed it) is read as immutable, which creates nothing
-    // and takes no locks; one with a log is read through its -shm file, which must exist.
+    // write it. So a WAL catalogue with no write-ahead log to read (none, or an empty one: no
+    // process has it open, or the last one checkpointed it) is read as immutable, which creates
+    // nothing and takes no locks; one with a log is read through its -shm file, which must exist.
     std::error_code ec;
     const auto wal = std::filesystem::file_size(path + "-wal", ec);
     const bool has_log = !ec && wal > 0;

@@ -23,9 +23,8 @@ class Statement;
 /// How a connection may use its file.
 enum class Access {
   read_write,  ///< creates the file, switches it to WAL; every command that writes
-  /// Never writes: SQLite's mode=ro, or, where even its shared-memory file (-shm) cannot be
-  /// created (a read-only folder or filesystem) and no write-ahead log is left to read, the file
-  /// opened as immutable.
+  /// Never writes, beside the file included: a WAL database with no write-ahead log to read is
+  /// opened immutable, any other with SQLite's mode=ro (db/README.md).
   read_only,
 };
 
