@@ -551,4 +551,15 @@ std::vector<MetricRow> Catalog::metrics_of(const std::string& id) {
   return rows;
 }
 
+std::vector<LoadRow> Catalog::load_curve_of(const std::string& id) {
+  Statement q = db_.prepare(
+      "SELECT delta, fy, kinetic, work_trapdoor, work_gravity, time, step FROM load_curve WHERE run_id = ?1 "
+      "ORDER BY sample");
+  q.bind(1, id);
+  std::vector<LoadRow> rows;
+  while (q.step())
+    rows.push_back({q.real(0), q.real(1), q.real(2), q.real(3), q.real(4), q.real(5), q.integer(6)});
+  return rows;
+}
+
 }  // namespace caldera::catalog

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <omp.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -82,37 +83,45 @@ std::string parameter_listing_json() {
   return out.dump(2) + "\n";
 }
 
-nlohmann::ordered_json report_json(const std::string& id, const caldera::RunResult& r) {
+/// A run's report as JSON, the same keys whether it ran now or came from the catalogue: id,
+/// study, file, status, cache_hit, stages, parameters, metrics, results_file and the load
+/// curve column by column, as a plotting script wants it.
+nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run, bool cache_hit,
+                                const std::vector<std::string>& stages,
+                                const std::vector<std::pair<std::string, caldera::ParamValue>>& parameters,
+                                const std::vector<caldera::catalog::MetricRow>& metrics,
+                                const std::string& results_file,
+                                const std::vector<caldera::catalog::LoadRow>& curve) {
   nlohmann::ordered_json out;
   out["id"] = id;
-  out["study"] = r.study;
-  out["file"] = r.path;
+  out["study"] = run.name;
+  out["file"] = run.path;
   out["status"] = "done";
-  out["stages"] = r.stages;
+  out["cache_hit"] = cache_hit;
+  out["stages"] = stages;
   nlohmann::ordered_json params = nlohmann::ordered_json::object();
-  for (const auto& [key, value] : r.parameters) params[key] = to_json(value);
+  for (const auto& [key, value] : parameters) params[key] = to_json(value);
   out["parameters"] = params;
-  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
-  for (const auto& m : r.metrics.all()) metrics[m.name] = m.value;
-  out["metrics"] = metrics;
-  if (!r.results_file.empty()) out["results_file"] = r.results_file;
-  if (!r.curve.samples.empty()) {
-    // Column-wise, as a plotting script wants it.
-    nlohmann::ordered_json curve = nlohmann::ordered_json::object();
+  nlohmann::ordered_json values = nlohmann::ordered_json::object();
+  for (const auto& m : metrics) values[m.name] = m.value;
+  out["metrics"] = values;
+  if (!results_file.empty()) out["results_file"] = results_file;
+  if (!curve.empty()) {
+    nlohmann::ordered_json columns = nlohmann::ordered_json::object();
     const auto column = [&](const char* name, auto member) {
-      nlohmann::json values = nlohmann::json::array();
-      for (const auto& s : r.curve.samples) values.push_back(s.*member);
-      curve[name] = values;
+      nlohmann::json v = nlohmann::json::array();
+      for (const auto& s : curve) v.push_back(s.*member);
+      columns[name] = v;
     };
-    using S = caldera::stage::LoadSample;
-    column("delta", &S::delta);
-    column("fy", &S::fy);
-    column("kinetic", &S::kinetic);
-    column("work_trapdoor", &S::work_trapdoor);
-    column("work_gravity", &S::work_gravity);
-    column("time", &S::time);
-    column("step", &S::step);
-    out["load_curve"] = curve;
+    using L = caldera::catalog::LoadRow;
+    column("delta", &L::delta);
+    column("fy", &L::fy);
+    column("kinetic", &L::kinetic);
+    column("work_trapdoor", &L::work_trapdoor);
+    column("work_gravity", &L::work_gravity);
+    column("time", &L::time);
+    column("step", &L::step);
+    out["load_curve"] = columns;
   }
   return out;
 }
@@ -199,16 +208,29 @@ bool run_copies(int jobs, char** argv) {
     if (pid < 0) return false;
     children.push_back(pid);
   }
+  // Wait for them, looking for a stop signal every tenth of a second: a blocking waitpid would
+  // not see one, since the stop handlers restart it (std::signal's BSD semantics). A stop
+  // signal goes to every worker still running (a scheduler or `kill PID` may have signalled only
+  // this process), once; they checkpoint and exit, and this waits for them.
   bool forwarded = false;
-  for (const pid_t pid : children) {
-    while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
-      // A stop signal: hand it to every worker (a scheduler may have signalled only this
-      // process), then wait for them to checkpoint and exit.
-      if (const int sig = caldera::pending_stop_signal(); sig != 0 && !forwarded) {
-        for (const pid_t child : children) kill(child, sig);
-        forwarded = true;
+  std::size_t running = children.size();
+  while (running > 0) {
+    if (const int sig = caldera::pending_stop_signal(); sig != 0 && !forwarded) {
+      for (const pid_t child : children)
+        if (child > 0) kill(child, sig);
+      forwarded = true;
+    }
+    for (pid_t& child : children) {
+      if (child <= 0) continue;
+      const pid_t r = waitpid(child, nullptr, WNOHANG);
+      if (r == child || (r < 0 && errno != EINTR)) {  // it exited (or is not ours to wait for)
+        child = 0;
+        --running;
       }
     }
+    if (running == 0) break;
+    const timespec tenth{0, 100'000'000};
+    nanosleep(&tenth, nullptr);  // a signal ends it early
   }
   return true;
 }
@@ -221,20 +243,6 @@ void print_cached_text(const caldera::RunReport& r) {
   std::printf("%-28s %16s  %s\n", "metric", "value", "unit");
   for (const auto& m : r.metrics) std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
   if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
-}
-
-nlohmann::ordered_json cached_json(const caldera::RunReport& r) {
-  nlohmann::ordered_json out;
-  out["id"] = r.id;
-  out["study"] = r.run->name;
-  out["file"] = r.run->path;
-  out["status"] = "done";
-  out["cache_hit"] = r.outcome == caldera::Outcome::cache_hit;
-  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
-  for (const auto& m : r.metrics) metrics[m.name] = m.value;
-  out["metrics"] = metrics;
-  if (!r.results_file.empty()) out["results_file"] = r.results_file;
-  return out;
 }
 
 /// Whether `t` is a time as utc_now writes it, 2026-12-14T02:00:00.000Z, the only form whose
@@ -325,9 +333,15 @@ int run_command(const RunArgs& args, char** argv) {
     if (progress) progress->finish();
     progress.reset();
     if (args.format == "json") {
-      if (r.outcome == caldera::Outcome::executed) all.push_back(report_json(r.id, r.result));
+      if (r.outcome == caldera::Outcome::executed) {
+        all.push_back(run_json(r.id, *r.run, false, r.result.stages, r.result.parameters, r.metrics,
+                               r.result.results_file, r.curve));
+      }
       if (r.outcome == caldera::Outcome::cache_hit || r.outcome == caldera::Outcome::catalogued) {
-        all.push_back(cached_json(r));
+        std::vector<std::string> stages;
+        for (const auto& stage : caldera::make_stages(r.run->params)) stages.emplace_back(stage->name());
+        all.push_back(run_json(r.id, *r.run, r.outcome == caldera::Outcome::cache_hit, stages,
+                               r.run->params.resolved(), r.metrics, r.results_file, r.curve));
       }
       return;
     }
@@ -353,7 +367,14 @@ int run_command(const RunArgs& args, char** argv) {
         break;
     }
   };
-  caldera::execute_study(runs, options);
+  try {
+    caldera::execute_study(runs, options);
+  } catch (const caldera::RunError&) {
+    // A --jobs worker's failures are in the catalogue, and the --jobs process reports every
+    // run's from there, once.
+    if (args.failed_since.empty()) throw;
+    return 1;
+  }
   // One run prints one object; a sweep prints the array of its runs.
   if (args.format == "json") {
     std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';

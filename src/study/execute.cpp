@@ -186,7 +186,8 @@ class RunDirectoryLedger {
 
   /// Takes the run unless it is done (its record and results check out) or another process
   /// holds its directory. `prior` receives the last attempt's status ("" if none).
-  catalog::Claim claim(const catalog::Provenance& who, std::string& prior, std::vector<catalog::MetricRow>& metrics,
+  catalog::Claim claim(const catalog::Provenance& who, std::string& prior,
+                       std::vector<catalog::MetricRow>& metrics, std::vector<catalog::LoadRow>& curve,
                        std::string& results_file) {
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
@@ -199,6 +200,7 @@ class RunDirectoryLedger {
       if (prior == "done") {
         if (done_record_problem(*old).empty()) {
           metrics = old->record.metrics;
+          curve = old->record.curve;
           results_file = old->record.results_file;
           return catalog::Claim::done;
         }
@@ -326,6 +328,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (row) report.error = status == "failed" ? row->error : status;
       if (status == "done") {
         report.metrics = catalog->metrics_of(report.id);
+        report.curve = catalog->load_curve_of(report.id);
         report.results_file = row->results_file;
       }
       if (status == "failed") failures.push_back(report.id + " (" + report.error + ")");
@@ -337,7 +340,8 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     if (options.record_in_run_dir) {
       if (dir.empty()) throw RunError(report.id + ": a run recorded in its run directory needs one");
       ledger.emplace(dir, run, report.id);
-      const catalog::Claim claim = ledger->claim(who, prior, report.metrics, report.results_file);
+      const catalog::Claim claim =
+          ledger->claim(who, prior, report.metrics, report.curve, report.results_file);
       if (claim != catalog::Claim::claimed) {
         report.outcome = claim == catalog::Claim::done ? Outcome::cache_hit : Outcome::running_elsewhere;
         if (options.report) options.report(report);
@@ -392,6 +396,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         report.outcome = claim == catalog::Claim::done ? Outcome::cache_hit : Outcome::running_elsewhere;
         if (claim == catalog::Claim::done) {
           report.metrics = catalog->metrics_of(report.id);
+          report.curve = catalog->load_curve_of(report.id);
           report.results_file = catalog->find(report.id)->results_file;
         }
         if (options.report) options.report(report);
@@ -480,10 +485,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       continue;
     }
     report.metrics = metric_rows(report.result.metrics);
+    report.curve = load_rows(report.result.curve);
     report.results_file = report.result.results_file;
-    if (catalog)
-      catalog->finish(report.id, report.results_file, report.metrics, load_rows(report.result.curve));
-    if (ledger) ledger->finish(report.results_file, report.metrics, load_rows(report.result.curve));
+    if (catalog) catalog->finish(report.id, report.results_file, report.metrics, report.curve);
+    if (ledger) ledger->finish(report.results_file, report.metrics, report.curve);
     if (options.report) options.report(report);
   }
   if (!failures.empty()) {

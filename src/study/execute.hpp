@@ -39,6 +39,7 @@ struct RunReport {
   Outcome outcome = Outcome::executed;
   RunResult result;                         ///< when executed
   std::vector<catalog::MetricRow> metrics;  ///< the catalogued metrics (executed or cache hit)
+  std::vector<catalog::LoadRow> curve;      ///< the load curve (executed, or catalogued)
   std::string results_file;
   std::string error;  ///< when failed
 };

@@ -466,6 +466,13 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_EQ(doc.value("results_file", ""), "runs/" + id + "/results.h5");
   EXPECT_TRUE(fs::exists(dir_ / "runs" / id / "results.h5"));
   EXPECT_TRUE(fs::exists(dir_ / "runs" / id / "results.xdmf"));
+
+  // Run again, it is a cache hit, reported from the catalogue with the same keys and values.
+  EXPECT_EQ(doc.value("cache_hit", true), false);
+  json again = run_json({});
+  EXPECT_EQ(again.value("cache_hit", false), true);
+  again["cache_hit"] = false;
+  EXPECT_EQ(again, doc);
 }
 
 TEST_F(CliRunTest, DryRunListsTheSweepsRunsAndRunsNothing) {
@@ -1222,6 +1229,42 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6, 5.0e6, 6.0e6]
   for (const auto& [status, attempts] : runs_in_catalogue()) EXPECT_EQ(attempts, status == "done" ? 1 : 2);
 }
 
+// A stop signal sent to the --jobs process alone (`kill PID`, a scheduler's SIGTERM) reaches the
+// workers: they checkpoint and stop, rather than finishing the study unseen.
+TEST_F(CliCatalogTest, JobsHandAStopSignalToTheWorkers) {
+  write(std::string(kSmallBox) + R"([material]
+model = "drucker-prager"
+[numerics]
+threads = 1
+[stages.lowering]
+speed = 0.01
+delta_max = 0.05
+[sweep]
+material.psi0 = [5.0, 10.0]
+)");
+  const pid_t pid = start({"run", path_, "--jobs", "2"}, "jobs");
+  bool running = false;
+  for (int i = 0; i < 600 && !running; ++i) {
+    usleep(50000);
+    if (!fs::exists(dir_ / "caldera.db")) continue;
+    try {
+      const auto rows = runs_in_catalogue();
+      running = rows.size() == 2 && rows[0].first == "running" && rows[1].first == "running";
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_TRUE(running) << slurp(capture_ / "jobs.err");
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
+  const std::string err = slurp(capture_ / "jobs.err");
+  EXPECT_NE(err.find("interrupted by SIGTERM; the worker processes checkpointed their runs"),
+            std::string::npos)
+      << err;
+  const auto rows = runs_in_catalogue();
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& [status, attempts] : rows) EXPECT_EQ(status, "interrupted") << err;
+}
+
 TEST_F(CliCatalogTest, ARunKilledMidwayIsTakenOverByTheNextProcess) {
   write(std::string(kSmallBox) + R"([material]
 model = "drucker-prager"
@@ -1298,13 +1341,6 @@ class CliResumeTest : public CliTest {
     for (const std::string& c : checkpoints())
       if (c.substr(c.size() - 5, 2) == stage) return true;
     return false;
-  }
-
-  int wait_exit(pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (WIFEXITED(status)) return WEXITSTATUS(status);
-    return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
   }
 
   std::string catalogued(const std::string& column) {

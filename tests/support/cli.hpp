@@ -94,10 +94,8 @@ class CliTest : public ::testing::Test {
   Outcome run(const std::vector<std::string>& args) {
     const pid_t pid = start(args, "run");
     Outcome o;
-    int wstatus = 0;
-    if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) return o;
-    if (WIFEXITED(wstatus)) o.status = WEXITSTATUS(wstatus);
-    if (WIFSIGNALED(wstatus)) o.status = 128 + WTERMSIG(wstatus);
+    if (pid < 0) return o;
+    o.status = wait_exit(pid);
     o.out = slurp(capture_ / "run.out");
     o.err = slurp(capture_ / "run.err");
     return o;
@@ -133,6 +131,15 @@ class CliTest : public ::testing::Test {
       _exit(127);
     }
     return pid;
+  }
+
+  /// Waits for a child started by start(): its exit status, 128 + the signal that killed it,
+  /// or -1.
+  static int wait_exit(pid_t pid) {
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid) return -1;
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
   }
 
   /// Runs `caldera run <file> extra...` (file: path_ unless given) and checks that it is refused
