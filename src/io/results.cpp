@@ -221,13 +221,20 @@ std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vec
   return read_some(path, &only, false);
 }
 
-ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p) {
+ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p,
+                                    const std::vector<std::pair<std::string, ParamValue>>& parameters) {
   quiet_hdf5_errors();
   ResultsWriter w;
   w.path_ = (std::filesystem::path(directory) / "results.h5").string();
   w.xdmf_ = (std::filesystem::path(directory) / "results.xdmf").string();
   std::vector<std::string> names;
   {
+    std::error_code ec;
+    if (!std::filesystem::exists(w.path_, ec)) {
+      throw RunError(w.path_ +
+                     ": missing, though the run has a checkpoint to resume from: the snapshots written "
+                     "before it are gone with it; rerun with --fresh to start the run over");
+    }
     const Handle file = open_file_read(w.path_);
     w.kinds_ = read_string_attribute(file.get(), "kinds", w.path_);
     names = link_names(open_group(file.get(), "snapshots", w.path_).get(), w.path_);
@@ -244,6 +251,9 @@ ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t ke
     }
     if (H5Aexists(f, "error") > 0) H5Adelete(f, "error");
     write_attribute(f, "status", std::string("running"), file);
+    delete_link(f, "parameters", file);
+    const Handle prm = create_group(f, "parameters", file);
+    for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, file);
   });
   const Handle file = open_file_read(w.path_);
   for (std::size_t k = 0; k < keep; ++k) {

@@ -86,9 +86,12 @@ class ResultsWriter {
 
   /// Reopens the results file of a run resumed from a checkpoint that had seen `keep`
   /// snapshots: later snapshots (written after that checkpoint), the load curve, the metrics and
-  /// the error go, and the status is "running" again. `p` gives the snapshots' layout. Throws
-  /// RunError when the file is missing, damaged or holds fewer snapshots than `keep`.
-  static ResultsWriter reopen(const std::string& directory, std::size_t keep, const sph::Particles& p);
+  /// the error go, and the status is "running" again. The parameters are written again from
+  /// `parameters`, the resumed attempt's: its thread count may differ from the first attempt's,
+  /// and the file then says what the metrics were made with. `p` gives the snapshots' layout.
+  /// Throws RunError when the file is missing, damaged or holds fewer snapshots than `keep`.
+  static ResultsWriter reopen(const std::string& directory, std::size_t keep, const sph::Particles& p,
+                              const std::vector<std::pair<std::string, ParamValue>>& parameters);
 
   void write_snapshot(const SnapshotHeader& header, const sph::Particles& p,
                       const std::vector<double>& shear_strain, const std::vector<double>& spin);

@@ -306,6 +306,19 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   if (!options.catalog_path.empty()) catalog.emplace(options.catalog_path);
   catalog::Provenance who = build_provenance();
   std::vector<std::string> failures;
+  // A run whose directory holds finished results that this invocation may not run over: it is
+  // not run, and counts as a failure.
+  const auto refuse_to_overwrite = [&](RunReport& report, const std::string& dir, const std::string& why) {
+    const std::string msg = dir + "/results.h5 holds the finished results of run " + report.id + ", and " +
+                            why +
+                            "; nothing was run or overwritten. Use the catalogue that ran it, write this run "
+                            "elsewhere (--output DIR), or run it again over them (--fresh)";
+    if (runs.size() == 1) throw RunError(msg);
+    report.outcome = Outcome::not_run;
+    report.error = msg;
+    failures.push_back(report.id + " (" + msg + ")");
+    if (options.report) options.report(report);
+  };
   std::map<std::string, slurm::TaskState> slurm_states;  // asked once, when a run was given to Slurm
   bool slurm_known = false;
   for (const Study& run : runs) {
@@ -384,6 +397,18 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         if (options.report) options.report(report);
         continue;
       }
+      // A run this catalogue never attempted may have a run directory another attempt left:
+      // another catalogue's beside the same runs/ folder, or one without a catalogue. Its
+      // finished results are not run over (below), and its checkpoints are resumed.
+      if (prior == "pending" && !dir.empty()) {
+        const std::string left = results_status(dir);
+        if (left == "done" && !options.fresh) {
+          refuse_to_overwrite(report, dir,
+                              "this catalogue (" + options.catalog_path + ") has no attempt of it");
+          continue;
+        }
+        if (left == "running" || left == "interrupted" || left == "failed") prior = left;
+      }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds, options.failed_since);
       if (claim == catalog::Claim::failed_since) {
         report.outcome = Outcome::failed;
@@ -403,7 +428,13 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         continue;
       }
     }
-    if (!catalog && !ledger && !dir.empty()) prior = results_status(dir);
+    if (!catalog && !ledger && !dir.empty()) {
+      prior = results_status(dir);
+      if (prior == "done" && !options.fresh) {
+        refuse_to_overwrite(report, dir, "a run without a catalogue does not run over them");
+        continue;
+      }
+    }
     stage::ProgressSink* progress = options.progress ? options.progress(run, report.id) : nullptr;
     // The catalogue's heartbeat every 5 s; a run directory's record, a durable file write that
     // may go over a network filesystem, every 30 s.

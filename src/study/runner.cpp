@@ -278,15 +278,25 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
   }
   std::vector<std::string> all = list_checkpoints(directory);
   for (auto it = all.rbegin(); it != all.rend(); ++it) {
-    // Damage is what the SHA-256 shows (a missing or mismatched sidecar): such a file is set
-    // aside. A file that cannot be read at all (permissions, too many open files) is an error,
-    // not damage, and stops the resume instead of discarding a checkpoint that may be good.
+    // Damage is what the SHA-256 shows (a missing or mismatched sidecar), or a file whose bytes
+    // match it but do not read as a checkpoint (it was damaged before its digest was taken, or
+    // its sidecar was rewritten): such a file is set aside, renamed, never deleted. A file that
+    // cannot be read at all (permissions, too many open files) is an error, not damage, and
+    // stops the resume instead of discarding a checkpoint that may be good: the digest reads
+    // every byte first.
     if (const std::string damage = io::checkpoint_damage(*it); !damage.empty()) {
       r.notices.push_back("skipping a damaged checkpoint: " + damage);
       std::filesystem::rename(*it, *it + ".damaged", ec);
       continue;
     }
-    io::Checkpoint c = io::read_checkpoint(*it);
+    io::Checkpoint c;
+    try {
+      c = io::read_checkpoint(*it);
+    } catch (const RunError& e) {
+      r.notices.push_back("skipping a damaged checkpoint: " + std::string(e.what()));
+      std::filesystem::rename(*it, *it + ".damaged", ec);
+      continue;
+    }
     if (c.format_version != io::kCheckpointFormatVersion || c.code_version != CALDERA_VERSION) {
       throw RunError(*it + ": checkpoint written by caldera " + c.code_version + " (checkpoint format " +
                      std::to_string(c.format_version) + "); this is caldera " + CALDERA_VERSION + " (format " +
@@ -356,8 +366,9 @@ RunResult run_study(const Study& study, const RunOptions& options) {
   std::optional<ResultsSnapshots> sink;
   if (!options.results_dir.empty()) {
     if (resume != nullptr) {
-      writer.emplace(io::ResultsWriter::reopen(options.results_dir, static_cast<std::size_t>(resume->snapshots),
-                                               a.sim->particles()));
+      writer.emplace(io::ResultsWriter::reopen(options.results_dir,
+                                               static_cast<std::size_t>(resume->snapshots),
+                                               a.sim->particles(), result.parameters));
     } else {
       std::vector<std::string> kinds;
       for (const sph::Body& b : a.sim->bodies()) kinds.push_back(b.name);

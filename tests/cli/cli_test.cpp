@@ -674,9 +674,10 @@ TEST_F(CliRunTest, OutputNoneWritesNoFiles) {
 }
 
 TEST_F(CliRunTest, MetricsDoNotDependOnTheThreadCount) {
-  // Without a catalogue: with one, the second run would be a cache hit of the first.
+  // Without a catalogue: with one, the second run would be a cache hit of the first. Without
+  // one it runs over the first's finished results only when told to (--fresh).
   const json one = run_json({"--set", "numerics.threads=1", "--catalog", "none"});
-  const json two = run_json({"--set", "numerics.threads=2", "--catalog", "none"});
+  const json two = run_json({"--set", "numerics.threads=2", "--catalog", "none", "--fresh"});
   ASSERT_TRUE(one.contains("metrics") && two.contains("metrics"));
   EXPECT_EQ(metric(one, "threads"), 1.0);
   EXPECT_EQ(metric(two, "threads"), 2.0);
@@ -1456,6 +1457,41 @@ TEST_F(CliResumeTest, SigkillAtSeveralMomentsLosesNothing) {
   EXPECT_NE(o.err.find("resuming from"), std::string::npos) << o.err;
   expect_same_as_straight(o.out);
   EXPECT_EQ(catalogued("attempts"), "4");
+}
+
+// Two catalogues beside one runs/ folder share the run directories. The one that never ran a
+// run resumes the other's checkpoints of it, rather than deleting them, and never runs over its
+// finished results; nor does a run without a catalogue.
+TEST_F(CliResumeTest, AnotherCatalogueResumesTheCheckpointsAndKeepsTheFinishedResults) {
+  const pid_t pid = start({"run", path_, "--catalog", "a.db"}, "a");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); })) << slurp(capture_ / "a.err");
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_exit(pid), 128 + SIGTERM);
+
+  const Outcome b = run({"run", path_, "--catalog", "b.db", "--format", "json"});
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.err.find("caldera: " + id_ + ": resuming from runs/" + id_ + "/checkpoints/ckpt_"),
+            std::string::npos)
+      << b.err;
+  expect_same_as_straight(b.out);
+
+  const std::string finished = slurp(run_dir_ / "results.h5");
+  for (const std::vector<std::string>& other :
+       {std::vector<std::string>{"--catalog", "c.db"}, std::vector<std::string>{"--catalog", "none"}}) {
+    std::vector<std::string> args = {"run", path_};
+    args.insert(args.end(), other.begin(), other.end());
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 1) << other[1];
+    EXPECT_NE(o.err.find("runs/" + id_ + "/results.h5 holds the finished results of run " + id_),
+              std::string::npos)
+        << o.err;
+    EXPECT_NE(o.err.find("nothing was run or overwritten"), std::string::npos) << o.err;
+    EXPECT_EQ(slurp(run_dir_ / "results.h5"), finished) << other[1];
+  }
+  // The catalogue that was interrupted resumes the run's newest checkpoint, to the same bytes.
+  const Outcome a = run({"run", path_, "--catalog", "a.db", "--format", "json"});
+  ASSERT_EQ(a.status, 0) << a.err;
+  expect_same_as_straight(a.out);
 }
 
 TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {

@@ -268,6 +268,21 @@ TEST_F(ResumePointTest, AFlippedByteIsDetected) {
   EXPECT_NE(p.notices[0].find("its SHA-256 does not match"), std::string::npos) << p.notices[0];
 }
 
+// Bytes that match their digest but are no checkpoint (damaged before the digest was taken, or
+// a sidecar written again over a damaged file): set aside as well, and the one before used.
+TEST_F(ResumePointTest, ACheckpointThatMatchesItsDigestButDoesNotReadIsSetAside) {
+  fs::resize_file(files_.back(), fs::file_size(files_.back()) / 2);
+  std::ofstream(io::checksum_name(files_.back()), std::ios::trunc) << io::file_sha256(files_.back()) << "\n";
+  ASSERT_EQ(io::checkpoint_damage(files_.back()), "");
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  ASSERT_TRUE(p.checkpoint);
+  EXPECT_EQ(p.path, files_.front());
+  ASSERT_EQ(p.notices.size(), 1u);
+  EXPECT_NE(p.notices[0].find("skipping a damaged checkpoint: " + files_.back()), std::string::npos)
+      << p.notices[0];
+  EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));
+}
+
 TEST_F(ResumePointTest, ACheckpointWithoutItsChecksumWasNeverCompleted) {
   fs::remove(io::checksum_name(files_.back()));
   const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
