@@ -30,6 +30,7 @@
 #include "core/params.hpp"
 #include "io/checkpoint.hpp"
 #include "io/hdf5.hpp"
+#include "io/results.hpp"
 #include "support/h5_datasets.hpp"
 
 namespace caldera {
@@ -1492,6 +1493,27 @@ TEST_F(CliResumeTest, AnotherCatalogueResumesTheCheckpointsAndKeepsTheFinishedRe
   const Outcome a = run({"run", path_, "--catalog", "a.db", "--format", "json"});
   ASSERT_EQ(a.status, 0) << a.err;
   expect_same_as_straight(a.out);
+}
+
+// A resumed attempt on another thread count: the same bytes, and the results file says which
+// thread count finished it, as its metrics do.
+TEST_F(CliResumeTest, AResumeOnOtherThreadsRecordsThemInTheResultsFile) {
+  const pid_t pid = start({"run", path_}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); })) << slurp(capture_ / "first.err");
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_exit(pid), 128 + SIGTERM);
+  const Outcome o = run({"run", path_, "--format", "json", "--set", "numerics.threads=2"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  auto resumed = testing::h5_results((run_dir_ / "results.h5").string());
+  auto straight = testing::h5_results((dir_ / "straight" / "results.h5").string());
+  ASSERT_EQ(resumed.erase("metrics/threads"), 1u);
+  ASSERT_EQ(straight.erase("metrics/threads"), 1u);
+  EXPECT_EQ(resumed, straight);
+  EXPECT_EQ(json::parse(o.out)["metrics"]["threads"].get<double>(), 2.0);
+  std::int64_t threads = 0;
+  for (const auto& [key, value] : io::read_parameters((run_dir_ / "results.h5").string()))
+    if (key == "numerics.threads") threads = std::get<std::int64_t>(value);
+  EXPECT_EQ(threads, 2);
 }
 
 TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
