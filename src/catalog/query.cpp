@@ -21,6 +21,10 @@ struct Token {
   std::size_t at = 0;  // 0-based column
 };
 
+bool word_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+}
+
 [[noreturn]] void syntax_error(const std::string& expr, std::size_t at, const std::string& what) {
   throw InputError("query: " + what + " at column " + std::to_string(at + 1) + "\n  " + expr + "\n  " +
                    std::string(at, ' ') + "^");
@@ -61,12 +65,15 @@ std::vector<Token> tokenize(const std::string& e) {
       t.kind = Token::Kind::number;
       t.text = std::string(begin, static_cast<std::size_t>(end - begin));
       i += static_cast<std::size_t>(end - begin);
+      // Digits that go on as a word are one (a run id such as 1bdb8309dd4b437e or 5e67...).
+      if (std::isdigit(static_cast<unsigned char>(c)) && i < e.size() && word_char(e[i])) {
+        while (i < e.size() && word_char(e[i])) ++i;
+        t.kind = Token::Kind::name;
+        t.text = e.substr(t.at, i - t.at);
+      }
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t j = i;
-      while (j < e.size() &&
-             (std::isalnum(static_cast<unsigned char>(e[j])) || e[j] == '_' || e[j] == '.' || e[j] == '-')) {
-        ++j;
-      }
+      while (j < e.size() && word_char(e[j])) ++j;
       t.kind = Token::Kind::name;
       t.text = e.substr(i, j - i);
       i = j;
@@ -233,10 +240,13 @@ class Parser {
     }
   }
 
-  Value literal(const std::string& after) {
+  /// The value after `after`; `text` (the run's id, study and status) takes a number as it
+  /// is written: an id may be all digits.
+  Value literal(const std::string& after, bool text) {
     const Token& t = peek();
     if (t.kind == Token::Kind::number) {
       next();
+      if (text) return t.text;
       return t.number;
     }
     if (t.kind == Token::Kind::string) {
@@ -267,14 +277,15 @@ class Parser {
     }
     std::vector<Value> values;
     std::string op;
+    const bool text = column.kind == Column::Kind::run;
     if (is_keyword(peek(), "in")) {
       next();
       if (peek().kind != Token::Kind::lparen) syntax_error(expr_, peek().at, "expected '(' after 'in'");
       next();
-      values.push_back(literal("("));
+      values.push_back(literal("(", text));
       while (peek().kind == Token::Kind::comma) {
         next();
-        values.push_back(literal(","));
+        values.push_back(literal(",", text));
       }
       if (peek().kind != Token::Kind::rparen) syntax_error(expr_, peek().at, "expected ',' or ')'");
       next();
@@ -285,7 +296,7 @@ class Parser {
       }
       op = next().text;
       if (op == "!=") op = "<>";
-      values.push_back(literal(op == "<>" ? "!=" : op));
+      values.push_back(literal(op == "<>" ? "!=" : op, text));
     }
     if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
     if (column.kind == Column::Kind::parameter) check_kind(name, column, values);

@@ -94,6 +94,19 @@ TEST_F(QueryTest, InNotOrParenthesesStatusAndStudy) {
   EXPECT_EQ(ids(""), (Ids{"r0", "r1", "r2", "r3", "r4", "r5"}));
 }
 
+// Run ids are hex digits: one that starts with digits ("5e676806..." reads as a number up to
+// its 'c'), or is all digits, is still an id without quotes.
+TEST_F(QueryTest, AnIdThatStartsWithDigitsNeedsNoQuotes) {
+  for (const char* id : {"1bdb8309dd4b437e", "5e676806c30c25b1", "1234567890123456"})
+    catalog_->add_run({id, "d", "d.toml", std::string("runs/") + id, {}});
+  EXPECT_EQ(ids("id = 1bdb8309dd4b437e"), (Ids{"1bdb8309dd4b437e"}));
+  EXPECT_EQ(ids("id = 5e676806c30c25b1"), (Ids{"5e676806c30c25b1"}));
+  EXPECT_EQ(ids("id = 1234567890123456"), (Ids{"1234567890123456"}));
+  EXPECT_EQ(ids("id in (5e676806c30c25b1, r2)"), (Ids{"r2", "5e676806c30c25b1"}));  // in catalogue order
+  EXPECT_EQ(ids("id = '1bdb8309dd4b437e'"), (Ids{"1bdb8309dd4b437e"}));
+  EXPECT_EQ(ids("psi0 = 3e1 and H = 0.1"), (Ids{"r4"}));  // an exponent is still a number
+}
+
 TEST_F(QueryTest, AStudySelectsEveryRunItPlannedThoughAnotherStudyRanItFirst) {
   // Study c plans r1 (study a's) and r4 (study b's) again: the same physics, one run each.
   for (const char* id : {"r1", "r4"}) {
@@ -248,7 +261,7 @@ TEST_F(QueryTest, LongAndDeepQueriesAreBoundedAndAStatusMustBeOneOfTheFive) {
             "query: status is pending, running, interrupted, failed or done, not 'donee' at column 1\n"
             "  status = donee\n  ^");
   EXPECT_NE(error_of("status < 3").find("status compares with =, != or 'in', not '<'"), std::string::npos);
-  EXPECT_NE(error_of("status in (done, 3)").find("not '3.0'"), std::string::npos);
+  EXPECT_NE(error_of("status in (done, 3)").find("not '3'"), std::string::npos);
   EXPECT_EQ(ids("status in (failed, pending)"), (Ids{"r5"}));
   EXPECT_EQ(ids("status != done"), (Ids{"r5"}));
 }
