@@ -31,14 +31,22 @@ def plot_load_curve(f, out):
     delta = np.asarray(curve["delta"])
     fy = np.asarray(curve["fy"])
     f0 = metric(f, "F0")
+    status = f.attrs.get("status")
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    ax.plot(delta * 100.0, fy / f0, lw=1.5)
+    if f0 is not None:
+        ax.plot(delta * 100.0, fy / f0, lw=1.5)
+        ax.set_ylabel("F / F0")
+        ax.set_ylim(0, max(1.05, float(np.max(fy / f0)) * 1.05))
+    else:  # a run that did not finish has no metrics, F0 among them: the load as it is
+        ax.plot(delta * 100.0, fy, lw=1.5)
+        ax.set_ylabel("F_y (N/m)")
     ax.set_xlabel("trapdoor displacement δ (cm)")
-    ax.set_ylabel("F / F0")
-    ax.set_xlim(0, delta.max() * 100.0)
-    ax.set_ylim(0, max(1.05, float(np.max(fy / f0)) * 1.05))
+    ax.set_xlim(0, max(float(delta.max()), 1e-12) * 100.0)
     ax.grid(alpha=0.3)
-    ax.set_title(f"{f.attrs['study']}: load on the trapdoor")
+    title = f"{f.attrs['study']}: load on the trapdoor"
+    if status != "done":
+        title += f" (the run is {status})"
+    ax.set_title(title, fontsize=10)
     fig.tight_layout()
     save_figure(fig, out, dpi=150)
     plt.close(fig)
@@ -106,7 +114,7 @@ def main():
                      f"{', '.join(sorted(k for k in f['snapshots'][key].keys()))})")
         os.makedirs(out, exist_ok=True)
         written = []
-        if "load_curve" in f and "metrics" in f:
+        if "load_curve" in f and "delta" in f["load_curve"] and len(f["load_curve"]["delta"]) > 0:
             path = os.path.join(out, "load_curve.png")
             plot_load_curve(f, path)
             written.append(path)

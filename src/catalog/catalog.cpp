@@ -378,10 +378,17 @@ void Catalog::finish(const std::string& id, const std::string& results_file,
                      const std::vector<MetricRow>& metrics, const std::vector<LoadRow>& curve) {
   db_.write([&] {
     write_results(id, metrics, curve);
+    // The progress columns end where the run did: all of it, at the last sample's delta, in no
+    // stage (the last heartbeat's may be seconds old).
     Statement u = db_.prepare(
-        "UPDATE runs SET status = 'done', results_file = ?2, ended_at = ?3, heartbeat_at = ?3, error = NULL "
-        "WHERE id = ?1");
+        "UPDATE runs SET status = 'done', results_file = ?2, ended_at = ?3, heartbeat_at = ?3, error = NULL, "
+        "stage = NULL, fraction = 1.0, delta = ?4 WHERE id = ?1");
     u.bind(1, id).bind(2, results_file).bind(3, utc_now());
+    if (curve.empty()) {
+      u.bind(4, Value{});
+    } else {
+      u.bind(4, curve.back().delta);
+    }
     u.run();
   });
 }
@@ -402,8 +409,14 @@ bool Catalog::ingest(const RunRecord& r, const std::string& digest) {
     const auto text_or_null = [](const std::string& t) { return t.empty() ? Value{} : Value{t}; };
     u.bind(1, r.id).bind(2, r.status).bind(3, text_or_null(r.error)).bind(4, r.attempts);
     u.bind(5, text_or_null(r.started_at)).bind(6, text_or_null(r.ended_at)).bind(7, text_or_null(r.heartbeat_at));
-    u.bind(8, r.who.host).bind(9, r.who.pid).bind(10, r.who.threads).bind(11, text_or_null(r.stage));
-    u.bind(12, r.delta).bind(13, r.fraction >= 0.0 ? Value{r.fraction} : Value{});
+    u.bind(8, r.who.host).bind(9, r.who.pid).bind(10, r.who.threads);
+    if (done) {  // as finish() leaves them
+      u.bind(11, Value{}).bind(12, r.curve.empty() ? Value{} : Value{r.curve.back().delta}).bind(13, 1.0);
+    } else {
+      u.bind(11, text_or_null(r.stage))
+          .bind(12, r.delta)
+          .bind(13, r.fraction >= 0.0 ? Value{r.fraction} : Value{});
+    }
     u.bind(14, r.who.git_commit).bind(15, std::int64_t{r.who.git_dirty}).bind(16, r.who.build_type);
     u.bind(17, r.who.compiler).bind(18, r.who.libraries).bind(19, r.who.code_version);
     u.bind(20, text_or_null(r.slurm_job)).bind(21, r.slurm_task >= 0 ? Value{r.slurm_task} : Value{});

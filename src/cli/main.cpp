@@ -565,6 +565,8 @@ std::string format_number(double v) {
   return buf;
 }
 
+std::string results_path(caldera::catalog::Catalog& c, const std::string& catalog, const std::string& full);
+
 int show_command(const std::string& catalog, const std::string& id) {
   caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   const std::string full = resolve_run(c, catalog, id);
@@ -580,6 +582,18 @@ int show_command(const std::string& catalog, const std::string& id) {
   std::string studies;
   for (const std::string& s : c.studies_of(full)) studies += (studies.empty() ? "" : ", ") + s;
   std::printf("  %-14s %s\n", "studies", studies.c_str());
+  // A run that did not finish has no results file in the catalogue, but its directory may keep
+  // what it wrote (its load curve and snapshots so far): plot_run.py draws it.
+  const std::optional<caldera::catalog::RunRow> row = c.find(full);
+  const std::string status = row ? row->status : "";
+  if (status != "done") {
+    const std::string partial = results_path(c, catalog, full);
+    std::error_code ec;
+    if (!partial.empty() && std::filesystem::exists(partial, ec)) {
+      std::printf("  %-14s %s (what the run wrote before it stopped; not catalogued)\n", "results",
+                  partial.c_str());
+    }
+  }
   std::printf("\nparameters\n");
   caldera::catalog::Statement p =
       c.db().prepare("SELECT key, value FROM parameters WHERE run_id = ?1 ORDER BY key");
@@ -595,6 +609,7 @@ int show_command(const std::string& catalog, const std::string& id) {
   l.bind(1, full);
   l.step();
   std::printf("\nload curve: %lld samples", static_cast<long long>(l.integer(0)));
+  if (l.integer(0) == 0 && status != "done") std::printf(" (a run's is catalogued once it is done)");
   if (l.integer(0) > 0) {
     std::printf(", delta %.6g to %.6g m, F_y %.6g to %.6g N/m", l.real(1), l.real(2), l.real(3), l.real(4));
   }

@@ -1225,6 +1225,24 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6, 5.0e6, 6.0e6]
     EXPECT_EQ(rows[k].first, "failed");
     EXPECT_EQ(rows[k].second, 1) << "a worker retried a run its sibling had failed";
   }
+  // `show` of the failed run names what it wrote; of the done one, its progress is all of it.
+  for (const char* status : {"failed", "done"}) {
+    catalog::Statement id = db.prepare("SELECT id FROM runs WHERE status = ?1 LIMIT 1");
+    id.bind(1, std::string(status));
+    ASSERT_TRUE(id.step());
+    const Outcome s = run({"show", id.text(0)});
+    ASSERT_EQ(s.status, 0) << s.err;
+    const std::string results = "runs/" + id.text(0) + "/results.h5 (what the run wrote before it stopped";
+    if (std::string(status) == "failed") {
+      EXPECT_NE(s.out.find(results), std::string::npos) << s.out;
+      EXPECT_NE(s.out.find("load curve: 0 samples (a run's is catalogued once it is done)"),
+                std::string::npos);
+    } else {
+      EXPECT_EQ(s.out.find(results), std::string::npos) << s.out;
+      EXPECT_NE(s.out.find("  fraction       1.0\n"), std::string::npos) << s.out;
+      EXPECT_EQ(s.out.find("  stage "), std::string::npos) << s.out;
+    }
+  }
   // A later invocation takes the failed runs again (they resume from their checkpoints).
   const Outcome again = run({"run", path_});
   EXPECT_NE(again.status, 0);
