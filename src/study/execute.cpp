@@ -111,7 +111,8 @@ std::string results_status(const std::string& dir) {
   }
 }
 
-/// Forwards progress and hands it to `beat` every `every` (the heartbeat).
+/// Forwards progress and hands it to `beat` on the first update (so that `caldera status`
+/// shows a run's stage from its start) and then every `every` (the heartbeat).
 class Heartbeat final : public stage::ProgressSink {
  public:
   using Beat = std::function<void(const stage::ProgressInfo&)>;
@@ -120,7 +121,8 @@ class Heartbeat final : public stage::ProgressSink {
   void update(const stage::ProgressInfo& info) override {
     if (next_ != nullptr) next_->update(info);
     const auto now = std::chrono::steady_clock::now();
-    if (beat_ && now - last_ > every_) {
+    if (beat_ && (first_ || now - last_ > every_)) {
+      first_ = false;
       last_ = now;
       beat_(info);
     }
@@ -130,7 +132,8 @@ class Heartbeat final : public stage::ProgressSink {
   Beat beat_;
   std::chrono::seconds every_;
   stage::ProgressSink* next_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  bool first_ = true;
+  std::chrono::steady_clock::time_point last_;
 };
 
 /// The Slurm ids of this process, from the environment a batch job runs in.

@@ -415,10 +415,12 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   }
   const double half = (L - B) / 2;
   if (!is_multiple(half, dx)) {
-    throw InputError(where("scene.B") +
-                     ": scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) +
-                     " " + m + " so the trapdoor's edges fall between particles, got (L - B)/2 = " +
-                     approx(half) + " " + m + " (" + approx(half / dx) + " dx)");
+    // Blame the key the file set: B, or L where B is its default.
+    const std::string key = params.is_set("scene.B") || !params.is_set("scene.L") ? "scene.B" : "scene.L";
+    throw InputError(where(key.c_str()) + ": " + key +
+                     ": expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) + " " + m +
+                     " so the trapdoor's edges fall between particles, got (L - B)/2 = (" + fv(L) + " - " +
+                     fv(B) + ")/2 = " + approx(half) + " " + m + " (" + approx(half / dx) + " dx)");
   }
   // The geostatic stage checks its stress on the soil farther than 2h from every wall and the
   // surface (stage/geostatic.cpp): a box with no such particle cannot pass it. The particles
@@ -593,10 +595,24 @@ std::vector<Axis> read_sweep(const toml::table& sweep, const std::string& path) 
 /// Validates one run's parameters (the cross-checks) and names it.
 void finish_run(Study& study, const std::string& path,
                 const std::map<std::string, std::string, std::less<>>& texts) {
-  cross_check(study.params, [&](const char* key) {
-    if (const auto it = texts.find(key); it != texts.end()) return it->second;
-    return study.params.is_set(key) ? study.params.origin(key).where() : path;
-  });
+  bool blamed_swept = false;  // the key a failed check names is swept: its line is the sweep's
+  try {
+    cross_check(study.params, [&](const char* key) {
+      if (const auto it = texts.find(key); it != texts.end()) {
+        blamed_swept = true;
+        return it->second;
+      }
+      return study.params.is_set(key) ? study.params.origin(key).where() : path;
+    });
+  } catch (const InputError& e) {
+    // A check across keys may fail for one point of a sweep only: name the point, whose values
+    // the line of a key that is not swept does not show.
+    if (study.swept.empty() || blamed_swept) throw;
+    std::string point;
+    for (const auto& [key, value] : study.swept)
+      point += (point.empty() ? "" : ", ") + key + " = " + format_value(value);
+    throw InputError(std::string(e.what()) + " (in the sweep's point " + point + ")");
+  }
   const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
   study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
 }

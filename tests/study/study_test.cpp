@@ -261,6 +261,19 @@ TEST_F(StudyTest, ResidualFrictionAbovePeak) {
             path_ +
                 ":2: material.phir: expected phir <= phi0 = 30.0 degrees (the residual "
                 "friction angle cannot exceed the peak), got 35.0");
+  // One point of a sweep: the point is named, since the line of phir does not show phi0.
+  write("s.toml", "[material]\nphir = 15\n[sweep]\nmaterial.phi0 = [30.0, 10.0]\n");
+  std::string swept = "(no error)";
+  try {
+    expand_study(path_);
+  } catch (const InputError& e) {
+    swept = e.what();
+  }
+  EXPECT_EQ(
+      swept,
+      path_ +
+          ":2: material.phir: expected phir <= phi0 = 10.0 degrees (the residual "
+          "friction angle cannot exceed the peak), got 15.0 (in the sweep's point material.phi0 = 10.0)");
   // phir left out: it follows phi0, so a lower phi0 alone is fine.
   EXPECT_EQ(error_of("[material]\nphi0 = 25\n"), "(no error)");
 }
@@ -321,7 +334,13 @@ TEST_F(StudyTest, TrapdoorEdgesMustFallBetweenParticles) {
             path_ +
                 ":3: scene.B: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = "
                 "0.004 m so the trapdoor's edges fall between particles, got (L - B)/2 = "
-                "0.202 m (50.5 dx)");
+                "(0.6 - 0.196)/2 = 0.202 m (50.5 dx)");
+  // B left at its default: the key the file set is named, with its line.
+  EXPECT_EQ(error_of("[scene]\nL = 0.3\n"),
+            path_ +
+                ":2: scene.L: expected (scene.L - scene.B)/2 to be a multiple of scene.dx = "
+                "0.004 m so the trapdoor's edges fall between particles, got (L - B)/2 = "
+                "(0.3 - 0.2)/2 = 0.05 m (12.5 dx)");
 }
 
 TEST_F(StudyTest, TrapdoorWiderThanTheBox) {
