@@ -598,10 +598,9 @@ void finish_run(Study& study, const std::string& path,
   bool blamed_swept = false;  // the key a failed check names is swept: its line is the sweep's
   try {
     cross_check(study.params, [&](const char* key) {
-      if (const auto it = texts.find(key); it != texts.end()) {
-        blamed_swept = true;
-        return it->second;
-      }
+      blamed_swept =
+          std::any_of(study.swept.begin(), study.swept.end(), [&](const auto& s) { return s.first == key; });
+      if (const auto it = texts.find(key); it != texts.end()) return it->second;
       return study.params.is_set(key) ? study.params.origin(key).where() : path;
     });
   } catch (const InputError& e) {
