@@ -281,7 +281,7 @@ int run_command(const RunArgs& args, char** argv) {
   if (args.dry_run) {
     // What a run would do, from the catalogue if there is one (read only: no migration, and
     // nothing written, whoever's file it is).
-    std::vector<std::string> ids, plans;
+    std::vector<std::string> ids, plans, statuses;
     std::optional<caldera::catalog::Database> db;
     // An empty file, or one no caldera has set up (schema version 0), holds no runs.
     if (args.catalog != "none" && std::filesystem::exists(args.catalog) &&
@@ -299,10 +299,26 @@ int run_command(const RunArgs& args, char** argv) {
         q.bind(1, ids.back());
         if (q.step()) status = q.text(0);
       }
+      statuses.push_back(status);
       plans.push_back(status == "done"  ? "done: a cache hit"
                       : status == "new" ? "would run"
                                         : status + ": would run");
       if (status != "done") ++to_run;
+    }
+    if (args.format == "json") {
+      nlohmann::ordered_json out = nlohmann::ordered_json::array();
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        nlohmann::ordered_json r;
+        r["id"] = ids[k];
+        nlohmann::ordered_json swept = nlohmann::ordered_json::object();
+        for (const auto& [key, value] : runs[k].swept) swept[key] = to_json(value);
+        r["swept"] = swept;
+        r["status"] = statuses[k];
+        r["would_run"] = statuses[k] != "done";
+        out.push_back(r);
+      }
+      std::cout << out.dump(2) << '\n';
+      return 0;
     }
     std::printf("%zu run%s of %s, %zu to execute\n", runs.size(), runs.size() == 1 ? "" : "s",
                 args.path.c_str(), to_run);

@@ -497,6 +497,17 @@ material.psi0 = [0, 20]
   ASSERT_EQ(ids.size(), 4u);
   EXPECT_EQ(o.out.substr(o.out.find('\n') + 19, 74),
             "material.nu = 0.2, material.phi0 = 20.0, material.psi0 = 0.0  (would run)\n");
+  // The same as JSON: each run's id, swept values and whether it would run.
+  const Outcome j = run({"run", path_, "--dry-run", "--format", "json"});
+  ASSERT_EQ(j.status, 0) << j.err;
+  const json plan = json::parse(j.out);
+  ASSERT_EQ(plan.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(plan[k]["id"], ids[k]);
+    EXPECT_EQ(plan[k]["status"], "new");
+    EXPECT_EQ(plan[k]["would_run"], true);
+  }
+  EXPECT_EQ(plan[0]["swept"], json({{"material.nu", 0.2}, {"material.phi0", 20.0}, {"material.psi0", 0.0}}));
   std::sort(ids.begin(), ids.end());
   EXPECT_EQ(std::unique(ids.begin(), ids.end()), ids.end()) << "two runs share an id";
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
