@@ -126,16 +126,22 @@ nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run
   return out;
 }
 
-void print_text(const std::string& id, const caldera::RunResult& r) {
-  std::printf("study   %s (%s)\n", r.study.c_str(), r.path.c_str());
-  std::printf("run     %s\n", id.c_str());
+/// A run's metrics as a table of name, value and unit, the names' column as wide as the longest.
+void print_metrics(const std::vector<caldera::catalog::MetricRow>& metrics) {
+  int width = 28;
+  for (const auto& m : metrics) width = std::max(width, static_cast<int>(m.name.size()));
+  std::printf("%-*s %16s  %s\n", width, "metric", "value", "unit");
+  for (const auto& m : metrics)
+    std::printf("%-*s %16.8g  %s\n", width, m.name.c_str(), m.value, m.unit.c_str());
+}
+
+void print_text(const caldera::RunReport& r) {
+  std::printf("study   %s (%s)\n", r.result.study.c_str(), r.result.path.c_str());
+  std::printf("run     %s\n", r.id.c_str());
   std::string stages;
-  for (const auto& s : r.stages) stages += (stages.empty() ? "" : ", ") + s;
+  for (const auto& s : r.result.stages) stages += (stages.empty() ? "" : ", ") + s;
   std::printf("stages  %s\n\n", stages.c_str());
-  std::printf("%-28s %16s  %s\n", "metric", "value", "unit");
-  for (const auto& m : r.metrics.all()) {
-    std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
-  }
+  print_metrics(r.metrics);
   if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
 }
 
@@ -240,8 +246,7 @@ void print_cached_text(const caldera::RunReport& r) {
   std::printf("study   %s (%s)\n", r.run->name.c_str(), r.run->path.c_str());
   std::printf("run     %s: %s; its catalogued metrics:\n\n", r.id.c_str(),
               r.outcome == caldera::Outcome::cache_hit ? "cache hit, done before" : "done");
-  std::printf("%-28s %16s  %s\n", "metric", "value", "unit");
-  for (const auto& m : r.metrics) std::printf("%-28s %16.8g  %s\n", m.name.c_str(), m.value, m.unit.c_str());
+  print_metrics(r.metrics);
   if (!r.results_file.empty()) std::printf("\nresults %s\n", r.results_file.c_str());
 }
 
@@ -366,7 +371,7 @@ int run_command(const RunArgs& args, char** argv) {
     if (!r.run->swept.empty()) std::printf("sweep   %s\n", describe_swept(*r.run).c_str());
     switch (r.outcome) {
       case caldera::Outcome::executed:
-        print_text(r.id, r.result);
+        print_text(r);
         break;
       case caldera::Outcome::cache_hit:
       case caldera::Outcome::catalogued:
@@ -525,6 +530,13 @@ int status_command(const std::string& catalog, const std::string& study) {
   for (const auto& [status, n] : counts)
     summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + status;
   std::cout << "\n" << t.rows.size() << " runs" << (summary.empty() ? "" : ": " + summary) << "\n";
+  if (t.rows.empty() && !study.empty()) {  // a misspelt name, most likely: say which there are
+    std::string names;
+    caldera::catalog::Statement n = c.db().prepare("SELECT DISTINCT study FROM study_runs ORDER BY study");
+    while (n.step()) names += (names.empty() ? "" : ", ") + n.text(0);
+    std::cout << "no study '" << study << "' in " << catalog
+              << (names.empty() ? " (it has none yet)" : "; its studies: " + names) << "\n";
+  }
   return 0;
 }
 
@@ -882,7 +894,8 @@ int main(int argc, char** argv) {
   measure_at_opt->needs(measure_runs_opt);
   measure_run_opt->excludes(measure_runs_opt);
   measure->callback([&] {
-    if (!*measure_run_opt && !*measure_runs_opt) throw CLI::RequiredError("measure: give RUN or --runs EXPR");
+    if (!*measure_run_opt && !*measure_runs_opt)
+      throw CLI::ValidationError("measure: expected a RUN (a run id or a results file) or --runs EXPR");
   });
   CLI::Option* measure_count_opt =
       measure
