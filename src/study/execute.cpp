@@ -404,13 +404,13 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // another catalogue's beside the same runs/ folder, or one without a catalogue. Its
       // finished results are not run over (below), and its checkpoints are resumed.
       if (prior == "pending" && !dir.empty()) {
-        const std::string left = results_status(dir);
-        if (left == "done" && !options.fresh) {
+        const std::string found = results_status(dir);
+        if (found == "done" && !options.fresh) {
           refuse_to_overwrite(report, dir,
                               "this catalogue (" + options.catalog_path + ") has no attempt of it");
           continue;
         }
-        if (left == "running" || left == "interrupted" || left == "failed") prior = left;
+        if (found == "running" || found == "interrupted" || found == "failed") prior = found;
       }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds, options.failed_since);
       if (claim == catalog::Claim::failed_since) {
