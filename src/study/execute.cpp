@@ -426,6 +426,16 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
           report.metrics = catalog->metrics_of(report.id);
           report.curve = catalog->load_curve_of(report.id);
           report.results_file = catalog->find(report.id)->results_file;
+          // The snapshots do not make another run: a cache hit has those it was run with.
+          catalog::Statement q = catalog->db().prepare(
+              "SELECT value FROM parameters WHERE run_id = ?1 AND key = 'output.snapshots'");
+          q.bind(1, report.id);
+          const std::string asked = format_value(ParamValue{run.params.real_list("output.snapshots")});
+          if (q.step() && !q.is_null(0) && q.text(0) != asked) {
+            notify(report.id + ": a cache hit, with the snapshots it was run with, output.snapshots = " +
+                   q.text(0) + ", not this study's " + asked +
+                   " (snapshots do not change a run's id); `caldera run --fresh` runs it again with them");
+          }
         }
         if (options.report) options.report(report);
         continue;

@@ -474,6 +474,14 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_EQ(again.value("cache_hit", false), true);
   again["cache_hit"] = false;
   EXPECT_EQ(again, doc);
+  // Other snapshots make no other run: the cache hit says it has the ones it was run with.
+  const Outcome other = run({"run", quickstart(), "--set", "output.snapshots=[0.004]"});
+  ASSERT_EQ(other.status, 0) << other.err;
+  EXPECT_EQ(other.err,
+            "caldera: " + id +
+                ": a cache hit, with the snapshots it was run with, output.snapshots = [0.0025, 0.005], "
+                "not this study's [0.004] (snapshots do not change a run's id); `caldera run --fresh` "
+                "runs it again with them\n");
 }
 
 TEST_F(CliRunTest, DryRunListsTheSweepsRunsAndRunsNothing) {
