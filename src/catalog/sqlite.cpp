@@ -119,7 +119,11 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
 Database::~Database() { sqlite3_close(db_); }
 
 void Database::fail(const std::string& what) const {
-  throw RunError(path_ + ": catalogue: " + what + ": " + sqlite3_errmsg(db_));
+  // SQLite's "disk I/O error" names no cause; the usual ones are the folder's.
+  const bool io = (sqlite3_extended_errcode(db_) & 0xff) == SQLITE_IOERR;
+  throw RunError(
+      path_ + ": catalogue: " + what + ": " + sqlite3_errmsg(db_) +
+      (io ? " (is the disk full, or the catalogue's folder not writable for its -wal and -shm files?)" : ""));
 }
 
 void Database::exec(const std::string& sql) {
