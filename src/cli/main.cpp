@@ -169,14 +169,15 @@ struct RunArgs {
 /// Starts `jobs` copies of this command (without --jobs) and waits for them all; they share the
 /// catalogue, so each claims different runs. Their reports go to /dev/null: the parent reports
 /// from the catalogue afterwards. A run that one copy fails is not taken again by another
-/// (--failed-since, the time the copies start). Returns false when a copy could not start.
+/// (--failed-since, the time the copies start). Returns false when a copy could not start;
+/// `all_ok` becomes false when one exits with an error.
 ///
 /// The copies share the cores: unless OMP_NUM_THREADS is set, each gets OMP_NUM_THREADS =
 /// max(1, cores / jobs), which a run whose numerics.threads is 0 (every core) takes instead of
 /// every core. Without it, two copies of all cores each took 2.9 times as long for a study on
 /// two cores as one process did.
 /// An explicit numerics.threads still wins; the thread count never changes a run's bits.
-bool run_copies(int jobs, char** argv) {
+bool run_copies(int jobs, char** argv, bool& all_ok) {
   std::vector<std::string> words;
   for (char** a = argv; *a != nullptr; ++a) {
     const std::string w = *a;
@@ -228,8 +229,12 @@ bool run_copies(int jobs, char** argv) {
     }
     for (pid_t& child : children) {
       if (child <= 0) continue;
-      const pid_t r = waitpid(child, nullptr, WNOHANG);
+      int status = 0;
+      const pid_t r = waitpid(child, &status, WNOHANG);
       if (r == child || (r < 0 && errno != EINTR)) {  // it exited (or is not ours to wait for)
+        // A failure that the catalogue holds, the report tells; one it does not (a refusal, a
+        // catalogue error) the worker said, and the exit status says there was one.
+        if (r == child && WIFEXITED(status) && WEXITSTATUS(status) != 0) all_ok = false;
         child = 0;
         --running;
       }
@@ -274,10 +279,12 @@ int run_command(const RunArgs& args, char** argv) {
       !std::filesystem::is_directory(args.output)) {
     throw caldera::InputError("--output " + args.output + ": is a file; expected a folder for the results");
   }
+  bool workers_ok = true;
   if (args.jobs > 1 && !args.dry_run) {
     if (args.catalog == "none")
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
-    if (!run_copies(args.jobs, argv)) throw caldera::RunError("--jobs: cannot start the worker processes");
+    if (!run_copies(args.jobs, argv, workers_ok))
+      throw caldera::RunError("--jobs: cannot start the worker processes");
     if (const int sig = caldera::pending_stop_signal(); sig != 0) {
       throw caldera::Interrupted(sig, std::string("interrupted by ") + caldera::signal_name(sig) +
                                           "; the worker processes checkpointed their runs");
@@ -390,11 +397,14 @@ int run_command(const RunArgs& args, char** argv) {
   };
   try {
     caldera::execute_study(runs, options);
-  } catch (const caldera::RunError&) {
-    // A --jobs worker's failures are in the catalogue, and the --jobs process reports every
-    // run's from there, once.
+  } catch (const caldera::RunsFailed&) {
+    // A --jobs worker's failures are in the catalogue, or it said them itself, and the --jobs
+    // process reports every run's from there, once.
     if (args.failed_since.empty()) throw;
     return 1;
+  }
+  if (!workers_ok) {
+    throw caldera::RunError("--jobs: a worker process ended with an error (its message is above)");
   }
   // One run prints one object; a sweep prints the array of its runs.
   if (args.format == "json") {

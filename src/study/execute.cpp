@@ -22,6 +22,7 @@
 #include "core/error.hpp"
 #include "io/files.hpp"
 #include "io/hdf5.hpp"
+#include "io/results.hpp"
 #include "study/identity.hpp"
 #include "study/run_state.hpp"
 #include "study/slurm.hpp"
@@ -109,6 +110,38 @@ std::string results_status(const std::string& dir) {
   } catch (const RunError&) {
     return "";
   }
+}
+
+/// What a run directory holds that an attempt left there: its results file's status and the run
+/// it belongs to, by the id of the parameters it records; both empty when there is none, or it
+/// cannot be read.
+struct LeftBehind {
+  std::string status, run;
+};
+LeftBehind left_behind(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "results.h5").string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return {};
+  try {
+    ParamSet params;
+    for (auto& [key, value] : io::read_parameters(path))
+      params.set(key, std::move(value), ParamOrigin{path, 0});
+    return {results_status(dir), run_id(params)};
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+/// Why a run may not start in `dir` over what another attempt left there, or "" when it may:
+/// finished results of this run, or anything of another run's.
+std::string overwrite_problem(const LeftBehind& left, const std::string& dir, const std::string& id) {
+  if (left.status.empty()) return "";
+  if (left.run != id) {
+    return dir + "/results.h5 holds the results of another run, " + left.run + " (" + left.status +
+           "), not of run " + id;
+  }
+  if (left.status == "done") return dir + "/results.h5 holds the finished results of run " + id;
+  return "";
 }
 
 /// Forwards progress and hands it to `beat` on the first update (so that `caldera status`
@@ -309,14 +342,17 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   if (!options.catalog_path.empty()) catalog.emplace(options.catalog_path);
   catalog::Provenance who = build_provenance();
   std::vector<std::string> failures;
-  // A run whose directory holds finished results that this invocation may not run over: it is
-  // not run, and counts as a failure.
-  const auto refuse_to_overwrite = [&](RunReport& report, const std::string& dir, const std::string& why) {
-    const std::string msg = dir + "/results.h5 holds the finished results of run " + report.id + ", and " +
-                            why +
-                            "; nothing was run or overwritten. Use the catalogue that ran it, write this run "
-                            "elsewhere (--output DIR), or run it again over them (--fresh)";
-    if (runs.size() == 1) throw RunError(msg);
+  // A --jobs worker: the --jobs process reports from the catalogue what its workers did.
+  const bool worker = !options.failed_since.empty();
+  // A run that may not start over what another attempt left in its directory: it is not run,
+  // and counts as a failure. Nothing in the catalogue says so, so a worker says it itself.
+  const auto refuse = [&](RunReport& report, const std::string& problem, const std::string& why) {
+    const std::string msg =
+        problem + ", and " + why +
+        "; nothing was run or overwritten. Write this run elsewhere (--output DIR), or run "
+        "it over them with `caldera run --fresh`";
+    if (runs.size() == 1 && !worker) throw RunError(msg);
+    if (worker) notify(report.id + ": " + msg);
     report.outcome = Outcome::not_run;
     report.error = msg;
     failures.push_back(report.id + " (" + msg + ")");
@@ -355,6 +391,14 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     std::optional<RunDirectoryLedger> ledger;
     if (options.record_in_run_dir) {
       if (dir.empty()) throw RunError(report.id + ": a run recorded in its run directory needs one");
+      // A directory without a task's record may hold what a `caldera run` left there.
+      if (!options.fresh && !read_run_state(dir)) {
+        if (const std::string problem = overwrite_problem(left_behind(dir), dir, report.id);
+            !problem.empty()) {
+          refuse(report, problem, "no task has recorded an attempt of it there");
+          continue;
+        }
+      }
       ledger.emplace(dir, run, report.id);
       const catalog::Claim claim =
           ledger->claim(who, prior, report.metrics, report.curve, report.results_file);
@@ -404,13 +448,13 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // another catalogue's beside the same runs/ folder, or one without a catalogue. Its
       // finished results are not run over (below), and its checkpoints are resumed.
       if (prior == "pending" && !dir.empty()) {
-        const std::string found = results_status(dir);
-        if (found == "done" && !options.fresh) {
-          refuse_to_overwrite(report, dir,
-                              "this catalogue (" + options.catalog_path + ") has no attempt of it");
+        const LeftBehind left = left_behind(dir);
+        if (const std::string problem = overwrite_problem(left, dir, report.id);
+            !problem.empty() && !options.fresh) {
+          refuse(report, problem, "this catalogue (" + options.catalog_path + ") has no attempt of it");
           continue;
         }
-        if (found == "running" || found == "interrupted" || found == "failed") prior = found;
+        if (left.run == report.id) prior = left.status;  // running, interrupted or failed: resumed
       }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds, options.failed_since);
       if (claim == catalog::Claim::failed_since) {
@@ -442,11 +486,23 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       }
     }
     if (!catalog && !ledger && !dir.empty()) {
-      prior = results_status(dir);
-      if (prior == "done" && !options.fresh) {
-        refuse_to_overwrite(report, dir, "a run without a catalogue does not run over them");
+      // Without a catalogue the directory's lock is all that keeps two processes out of it.
+      std::error_code exists_ec;
+      if (std::filesystem::exists(dir, exists_ec)) {
+        if (!dir_lock.take(dir)) {
+          report.outcome = Outcome::running_elsewhere;
+          if (options.report) options.report(report);
+          continue;
+        }
+        dir_locked = true;
+      }
+      const LeftBehind left = left_behind(dir);
+      if (const std::string problem = overwrite_problem(left, dir, report.id);
+          !problem.empty() && !options.fresh) {
+        refuse(report, problem, "a run without a catalogue does not run over them");
         continue;
       }
+      if (left.run == report.id) prior = left.status;
     }
     stage::ProgressSink* progress = options.progress ? options.progress(run, report.id) : nullptr;
     // The catalogue's heartbeat every 5 s; a run directory's record, a durable file write that
@@ -508,7 +564,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
           std::error_code ec;
           std::filesystem::create_directories(dir, ec);
           if (ec) throw RunError(dir + ": cannot create the run directory: " + ec.message());
-          if (catalog && !dir_locked && !dir_lock.take(dir))
+          if (!ledger && !dir_locked && !dir_lock.take(dir))
             throw RunError(dir + ": another process took the run directory meanwhile");
           io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));
         }
@@ -521,7 +577,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     } catch (const std::exception& e) {
       record_stop(catalog ? &*catalog : nullptr, ledger ? &*ledger : nullptr, report.id,
                   keep_interrupted ? "interrupted" : "failed", e.what());
-      if (runs.size() == 1) throw;
+      if (runs.size() == 1 && !worker) throw;
       report.outcome = Outcome::failed;
       report.error = e.what();
       failures.push_back(report.id + " (" + report.error + ")");
@@ -539,7 +595,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     std::string msg =
         std::to_string(failures.size()) + " of " + std::to_string(runs.size()) + " runs failed:";
     for (const std::string& f : failures) msg += "\n  " + f;
-    throw RunError(msg);
+    throw RunsFailed(msg);
   }
 }
 

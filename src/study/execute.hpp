@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "catalog/catalog.hpp"
+#include "core/error.hpp"
 #include "stage/stage.hpp"
 #include "study/runner.hpp"
 #include "study/study.hpp"
@@ -32,6 +33,13 @@ std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params);
 /// has it; failed; catalogued: report-only mode found it done; not_run: report-only mode found
 /// it neither done nor failed.
 enum class Outcome { executed, cache_hit, running_elsewhere, failed, catalogued, not_run };
+
+/// The summary of a study whose runs failed (each failure is in the catalogue too); thrown by
+/// execute_study after the last run.
+class RunsFailed : public RunError {
+ public:
+  using RunError::RunError;
+};
 
 struct RunReport {
   const Study* run = nullptr;
