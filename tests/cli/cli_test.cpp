@@ -1268,6 +1268,54 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6, 5.0e6, 6.0e6]
   for (const auto& [status, attempts] : runs_in_catalogue()) EXPECT_EQ(attempts, status == "done" ? 1 : 2);
 }
 
+// What the catalogue cannot hold, a refusal to run over another attempt's finished results, a
+// --jobs worker says itself, and the --jobs process exits 1 for it; a failure the catalogue does
+// hold is told once, by the --jobs process.
+TEST_F(CliCatalogTest, JobsSayARefusalAndTellAFailureOnce) {
+  write(std::string(kSmallBox) + R"([material]
+model = "drucker-prager"
+[numerics]
+threads = 1
+[stages.lowering]
+speed = 0.01
+delta_max = 0.002
+[[sweep.zip]]
+numerics.cfl = [0.1, 3.0]
+material.E = [1.0e6, 2.0e6]
+)");
+  // The first point finishes without a catalogue; the second fails (the step far too large).
+  const Outcome none = run({"run", path_, "--catalog", "none"});
+  ASSERT_EQ(none.status, 1) << none.err;
+  const Outcome o = run({"run", path_, "--jobs", "2"});
+  EXPECT_EQ(o.status, 1);
+  const auto count = [&](const std::string& text) {
+    std::size_t n = 0;
+    for (std::size_t at = o.err.find(text); at != std::string::npos; at = o.err.find(text, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("holds the finished results of run "), 1u) << o.err;
+  EXPECT_EQ(count("has no attempt of it; nothing was run or overwritten"), 1u) << o.err;
+  EXPECT_EQ(count("1 of 2 runs failed"), 1u) << o.err;  // the failed point, told once
+}
+
+// A Slurm task (here run by hand) refuses a directory where a run finished without it.
+TEST_F(CliCatalogTest, ATaskDoesNotRunOverWhatARunLeft) {
+  write(std::string(kSmallBox) + "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n");
+  const Outcome first = run({"run", path_, "--catalog", "none", "--format", "json"});
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string id = json::parse(first.out)["id"];
+  const fs::path results = dir_ / "runs" / id / "results.h5";
+  const std::string finished = slurp(results);
+  const Outcome task = run({"task", "runs/" + id});
+  EXPECT_EQ(task.status, 1);
+  EXPECT_NE(task.err.find("runs/" + id + "/results.h5 holds the finished results of run " + id +
+                          ", and no task has recorded an attempt of it there"),
+            std::string::npos)
+      << task.err;
+  EXPECT_EQ(slurp(results), finished);
+  EXPECT_FALSE(fs::exists(dir_ / "runs" / id / "state.json"));
+}
+
 // A stop signal sent to the --jobs process alone (`kill PID`, a scheduler's SIGTERM) reaches the
 // workers: they checkpoint and stop, rather than finishing the study unseen.
 TEST_F(CliCatalogTest, JobsHandAStopSignalToTheWorkers) {
@@ -1551,6 +1599,21 @@ TEST_F(CliResumeTest, AResumeOnOtherThreadsRecordsThemInTheResultsFile) {
   for (const auto& [key, value] : io::read_parameters((run_dir_ / "results.h5").string()))
     if (key == "numerics.threads") threads = std::get<std::int64_t>(value);
   EXPECT_EQ(threads, 2);
+}
+
+// A folder that holds another run's results is not written over, with a catalogue or without.
+TEST_F(CliResumeTest, AnotherRunsResultsAreNotRunOver) {
+  const std::string finished = slurp(dir_ / "straight" / "results.h5");
+  for (const char* catalogue : {"none", "c.db"}) {
+    const Outcome o = run({"run", path_, "--catalog", catalogue, "--output", "straight", "--set",
+                           "stages.lowering.delta_max=0.002"});
+    EXPECT_EQ(o.status, 1) << catalogue;
+    EXPECT_NE(
+        o.err.find("straight/results.h5 holds the results of another run, " + id_ + " (done), not of run "),
+        std::string::npos)
+        << o.err;
+    EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished) << catalogue;
+  }
 }
 
 TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
