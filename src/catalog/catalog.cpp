@@ -564,6 +564,14 @@ std::vector<MetricRow> Catalog::metrics_of(const std::string& id) {
   return rows;
 }
 
+std::vector<ParameterRow> Catalog::parameters_of(const std::string& id) {
+  Statement q = db_.prepare("SELECT key, value, kind FROM parameters WHERE run_id = ?1 ORDER BY key");
+  q.bind(1, id);
+  std::vector<ParameterRow> rows;
+  while (q.step()) rows.push_back({q.text(0), q.value(1), q.text(2)});
+  return rows;
+}
+
 std::vector<LoadRow> Catalog::load_curve_of(const std::string& id) {
   Statement q = db_.prepare(
       "SELECT delta, fy, kinetic, work_trapdoor, work_gravity, time, step FROM load_curve WHERE run_id = ?1 "

@@ -166,6 +166,8 @@ class Catalog {
   /// The studies that planned the run, by name (the first to catalogue it among them).
   std::vector<std::string> studies_of(const std::string& id);
   std::vector<MetricRow> metrics_of(const std::string& id);
+  /// The parameters the run was catalogued with (by the first study to plan it), by key.
+  std::vector<ParameterRow> parameters_of(const std::string& id);
   /// The run's load curve, in sample order (empty before it is done).
   std::vector<LoadRow> load_curve_of(const std::string& id);
 

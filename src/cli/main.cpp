@@ -86,9 +86,25 @@ std::string parameter_listing_json() {
 /// A run's report as JSON, the same keys whether it ran now or came from the catalogue: id,
 /// study, file, status, cache_hit, stages, parameters, metrics, results_file and the load
 /// curve column by column, as a plotting script wants it.
+/// A catalogued parameter as the JSON of its declared kind (a list is stored as its TOML text,
+/// which is a JSON array too).
+nlohmann::json to_json(const caldera::catalog::ParameterRow& p) {
+  if (std::holds_alternative<std::monostate>(p.value)) return nullptr;
+  if (p.kind == "boolean") return std::get<std::int64_t>(p.value) != 0;
+  if (p.kind == "list") return nlohmann::json::parse(std::get<std::string>(p.value), nullptr, false);
+  return std::visit(
+      [](const auto& x) -> nlohmann::json {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) {
+          return nullptr;
+        } else {
+          return x;
+        }
+      },
+      p.value);
+}
+
 nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run, bool cache_hit,
-                                const std::vector<std::string>& stages,
-                                const std::vector<std::pair<std::string, caldera::ParamValue>>& parameters,
+                                const std::vector<std::string>& stages, const nlohmann::ordered_json& params,
                                 const std::vector<caldera::catalog::MetricRow>& metrics,
                                 const std::string& results_file,
                                 const std::vector<caldera::catalog::LoadRow>& curve) {
@@ -99,8 +115,6 @@ nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run
   out["status"] = "done";
   out["cache_hit"] = cache_hit;
   out["stages"] = stages;
-  nlohmann::ordered_json params = nlohmann::ordered_json::object();
-  for (const auto& [key, value] : parameters) params[key] = to_json(value);
   out["parameters"] = params;
   nlohmann::ordered_json values = nlohmann::ordered_json::object();
   for (const auto& m : metrics) values[m.name] = m.value;
@@ -361,15 +375,20 @@ int run_command(const RunArgs& args, char** argv) {
     if (progress) progress->finish();
     progress.reset();
     if (args.format == "json") {
+      nlohmann::ordered_json params = nlohmann::ordered_json::object();
       if (r.outcome == caldera::Outcome::executed) {
-        all.push_back(run_json(r.id, *r.run, false, r.result.stages, r.result.parameters, r.metrics,
-                               r.result.results_file, r.curve));
+        for (const auto& [key, value] : r.result.parameters) params[key] = to_json(value);
+        all.push_back(run_json(r.id, *r.run, false, r.result.stages, params, r.metrics, r.result.results_file,
+                               r.curve));
       }
       if (r.outcome == caldera::Outcome::cache_hit || r.outcome == caldera::Outcome::catalogued) {
+        // The parameters the run was made with, as the catalogue holds them (this invocation's
+        // may differ in what is not physics, such as numerics.threads).
+        for (const caldera::catalog::ParameterRow& p : r.parameters) params[p.key] = to_json(p);
         std::vector<std::string> stages;
         for (const auto& stage : caldera::make_stages(r.run->params)) stages.emplace_back(stage->name());
-        all.push_back(run_json(r.id, *r.run, r.outcome == caldera::Outcome::cache_hit, stages,
-                               r.run->params.resolved(), r.metrics, r.results_file, r.curve));
+        all.push_back(run_json(r.id, *r.run, r.outcome == caldera::Outcome::cache_hit, stages, params,
+                               r.metrics, r.results_file, r.curve));
       }
       return;
     }

@@ -381,6 +381,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (status == "done") {
         report.metrics = catalog->metrics_of(report.id);
         report.curve = catalog->load_curve_of(report.id);
+        report.parameters = catalog->parameters_of(report.id);
         report.results_file = row->results_file;
       }
       if (status == "failed") failures.push_back(report.id + " (" + report.error + ")");
@@ -469,16 +470,19 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         if (claim == catalog::Claim::done) {
           report.metrics = catalog->metrics_of(report.id);
           report.curve = catalog->load_curve_of(report.id);
+          report.parameters = catalog->parameters_of(report.id);
           report.results_file = catalog->find(report.id)->results_file;
           // The snapshots do not make another run: a cache hit has those it was run with.
-          catalog::Statement q = catalog->db().prepare(
-              "SELECT value FROM parameters WHERE run_id = ?1 AND key = 'output.snapshots'");
-          q.bind(1, report.id);
-          const std::string asked = format_value(ParamValue{run.params.real_list("output.snapshots")});
-          if (q.step() && !q.is_null(0) && q.text(0) != asked) {
+          const catalog::Value asked =
+              parameter_row("output.snapshots", run.params.real_list("output.snapshots")).value;
+          for (const catalog::ParameterRow& p : report.parameters) {
+            if (p.key != "output.snapshots" || p.value == asked ||
+                !std::holds_alternative<std::string>(p.value))
+              continue;
             notify(report.id + ": a cache hit, with the snapshots it was run with, output.snapshots = " +
-                   q.text(0) + ", not this study's " + asked +
-                   " (snapshots do not change a run's id); `caldera run --fresh` runs it again with them");
+                   std::get<std::string>(p.value) + ", not this study's " + std::get<std::string>(asked) +
+                   " (snapshots do not change a run's id); to write those, run it again into another folder "
+                   "without the catalogue (`--catalog none --output DIR`)");
           }
         }
         if (options.report) options.report(report);

@@ -48,6 +48,7 @@ struct RunReport {
   RunResult result;                         ///< when executed
   std::vector<catalog::MetricRow> metrics;  ///< the catalogued metrics (executed or cache hit)
   std::vector<catalog::LoadRow> curve;      ///< the load curve (executed, or catalogued)
+  std::vector<catalog::ParameterRow> parameters;  ///< a catalogued run's, as it was catalogued
   std::string results_file;
   std::string error;  ///< when failed
 };

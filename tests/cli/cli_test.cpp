@@ -480,8 +480,12 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_EQ(other.err,
             "caldera: " + id +
                 ": a cache hit, with the snapshots it was run with, output.snapshots = [0.0025, 0.005], "
-                "not this study's [0.004] (snapshots do not change a run's id); `caldera run --fresh` "
-                "runs it again with them\n");
+                "not this study's [0.004] (snapshots do not change a run's id); to write those, run "
+                "it again into another folder without the catalogue (`--catalog none --output DIR`)\n");
+  // A cache hit reports the parameters the run was made with, not this invocation's.
+  ASSERT_NE(doc["parameters"]["numerics.threads"], 3);
+  const json threads = run_json({"--set", "numerics.threads=3"});
+  EXPECT_EQ(threads["parameters"], doc["parameters"]);
 }
 
 TEST_F(CliRunTest, DryRunListsTheSweepsRunsAndRunsNothing) {
