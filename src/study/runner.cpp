@@ -1,5 +1,6 @@
 #include "study/runner.hpp"
 
+#include <hdf5.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -14,11 +15,11 @@
 #include "io/checkpoint.hpp"
 #include "io/files.hpp"
 #include "io/results.hpp"
-#include "study/signals.hpp"
 #include "material/factory.hpp"
 #include "stage/analysis.hpp"
 #include "stage/geostatic.hpp"
 #include "stage/lowering.hpp"
+#include "study/signals.hpp"
 
 namespace caldera {
 
@@ -280,10 +281,10 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
   for (auto it = all.rbegin(); it != all.rend(); ++it) {
     // Damage is what the SHA-256 shows (a missing or mismatched sidecar), or a file whose bytes
     // match it but do not read as a checkpoint (it was damaged before its digest was taken, or
-    // its sidecar was rewritten): such a file is set aside, renamed, never deleted. A file that
-    // cannot be read at all (permissions, too many open files) is an error, not damage, and
-    // stops the resume instead of discarding a checkpoint that may be good: the digest reads
-    // every byte first.
+    // its sidecar was rewritten): such a file is set aside, renamed. A file that cannot be read
+    // at all (permissions, too many open files) is an error, not damage, and stops the resume
+    // instead of discarding a checkpoint that may be good: the digest reads every byte first,
+    // and HDF5 must be able to tell what the file is.
     if (const std::string damage = io::checkpoint_damage(*it); !damage.empty()) {
       r.notices.push_back("skipping a damaged checkpoint: " + damage);
       std::filesystem::rename(*it, *it + ".damaged", ec);
@@ -293,6 +294,7 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
     try {
       c = io::read_checkpoint(*it);
     } catch (const RunError& e) {
+      if (H5Fis_hdf5(it->c_str()) < 0) throw;  // not opened at all: an error, not damage
       r.notices.push_back("skipping a damaged checkpoint: " + std::string(e.what()));
       std::filesystem::rename(*it, *it + ".damaged", ec);
       continue;
