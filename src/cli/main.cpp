@@ -643,12 +643,13 @@ int show_command(const std::string& catalog, const std::string& id) {
   // what it wrote (its load curve and snapshots so far): plot_run.py draws it.
   const std::optional<caldera::catalog::RunRow> row = c.find(full);
   const std::string status = row ? row->status : "";
-  if (status != "done") {
+  if (status == "failed" || status == "interrupted" || status == "running") {
     const std::string partial = results_path(c, catalog, full);
     std::error_code ec;
     if (!partial.empty() && std::filesystem::exists(partial, ec)) {
-      std::printf("  %-14s %s (what the run wrote before it stopped; not catalogued)\n", "results",
-                  partial.c_str());
+      std::printf(
+          "  %-14s %s (%s; not catalogued)\n", "results", partial.c_str(),
+          status == "running" ? "what the run has written so far" : "what the run wrote before it stopped");
     }
   }
   std::printf("\nparameters\n");
