@@ -320,16 +320,28 @@ int run_command(const RunArgs& args, char** argv) {
     for (const caldera::Study& run : runs) {
       ids.push_back(caldera::run_id(run.params));
       std::string status = "new";
+      std::int64_t attempts = 0;
       if (db) {
-        caldera::catalog::Statement q = db->prepare("SELECT status FROM runs WHERE id = ?1");
+        caldera::catalog::Statement q = db->prepare("SELECT status, attempts FROM runs WHERE id = ?1");
         q.bind(1, ids.back());
-        if (q.step()) status = q.text(0);
+        if (q.step()) {
+          status = q.text(0);
+          attempts = q.integer(1);
+        }
       }
+      // A run never attempted here is refused over what another attempt left in its folder.
+      const std::string problem =
+          !args.fresh && status != "done" && attempts == 0
+              ? caldera::directory_problem(caldera::run_directory(args.output, runs.size(), ids.back()),
+                                           ids.back())
+              : "";
+      if (!problem.empty()) status = "refused";
       statuses.push_back(status);
-      plans.push_back(status == "done"  ? "done: a cache hit"
-                      : status == "new" ? "would run"
-                                        : status + ": would run");
-      if (status != "done") ++to_run;
+      plans.push_back(status == "done"      ? "done: a cache hit"
+                      : status == "new"     ? "would run"
+                      : status == "refused" ? "would be refused without --fresh: " + problem
+                                            : status + ": would run");
+      if (status != "done" && status != "refused") ++to_run;
     }
     if (args.format == "json") {
       nlohmann::ordered_json out = nlohmann::ordered_json::array();
@@ -340,7 +352,7 @@ int run_command(const RunArgs& args, char** argv) {
         for (const auto& [key, value] : runs[k].swept) swept[key] = to_json(value);
         r["swept"] = swept;
         r["status"] = statuses[k];
-        r["would_run"] = statuses[k] != "done";
+        r["would_run"] = statuses[k] != "done" && statuses[k] != "refused";
         out.push_back(r);
       }
       std::cout << out.dump(2) << '\n';

@@ -233,7 +233,7 @@ ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t ke
     if (!std::filesystem::exists(w.path_, ec)) {
       throw RunError(w.path_ +
                      ": missing, though the run has a checkpoint to resume from: the snapshots written "
-                     "before it are gone with it; rerun with --fresh to start the run over");
+                     "before it are gone with it; `caldera run --fresh` starts the run over");
     }
     const Handle file = open_file_read(w.path_);
     w.kinds_ = read_string_attribute(file.get(), "kinds", w.path_);

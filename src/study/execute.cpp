@@ -334,6 +334,16 @@ std::vector<catalog::LoadRow> load_rows(const stage::LoadCurve& c) {
 
 }  // namespace
 
+std::string run_directory(const std::string& output, std::size_t runs, const std::string& id) {
+  if (output == "none") return "";
+  if (output.empty()) return "runs/" + id;
+  return runs == 1 ? output : output + "/" + id;
+}
+
+std::string directory_problem(const std::string& dir, const std::string& id) {
+  return dir.empty() ? "" : overwrite_problem(left_behind(dir), dir, id);
+}
+
 void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options) {
   const auto notify = [&](const std::string& text) {
     if (options.notice) options.notice(text);
@@ -345,14 +355,15 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   // A --jobs worker: the --jobs process reports from the catalogue what its workers did.
   const bool worker = !options.failed_since.empty();
   // A run that may not start over what another attempt left in its directory: it is not run,
-  // and counts as a failure. Nothing in the catalogue says so, so a worker says it itself.
+  // and counts as a failure. The catalogue records it failed, with no attempt, so that a --jobs
+  // process reports it once and its siblings do not refuse it again.
   const auto refuse = [&](RunReport& report, const std::string& problem, const std::string& why) {
     const std::string msg =
         problem + ", and " + why +
         "; nothing was run or overwritten. Write this run elsewhere (--output DIR), or run "
         "it over them with `caldera run --fresh`";
+    if (catalog) catalog->stop(report.id, "failed", msg);
     if (runs.size() == 1 && !worker) throw RunError(msg);
-    if (worker) notify(report.id + ": " + msg);
     report.outcome = Outcome::not_run;
     report.error = msg;
     failures.push_back(report.id + " (" + msg + ")");
@@ -365,14 +376,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     RunReport report;
     report.run = &run;
     report.id = run_id(run.params);
-    std::string dir;
-    if (options.output == "none") {
-      dir.clear();
-    } else if (options.output.empty()) {
-      dir = "runs/" + report.id;
-    } else {
-      dir = runs.size() == 1 ? options.output : options.output + "/" + report.id;
-    }
+    const std::string dir = run_directory(options.output, runs.size(), report.id);
     if (catalog && !options.execute) {
       const std::optional<catalog::RunRow> row = catalog->find(report.id);
       const std::string status = row ? row->status : "absent";
@@ -448,14 +452,17 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // A run this catalogue never attempted may have a run directory another attempt left:
       // another catalogue's beside the same runs/ folder, or one without a catalogue. Its
       // finished results are not run over (below), and its checkpoints are resumed.
-      if (prior == "pending" && !dir.empty()) {
+      // (A sibling --jobs worker that refused it already recorded it: claim() leaves it failed.)
+      const bool refused_since = worker && row && row->status == "failed" && !row->ended_at.empty() &&
+                                 row->ended_at >= options.failed_since;
+      if (row && row->attempts == 0 && !dir.empty() && !refused_since) {
         const LeftBehind left = left_behind(dir);
         if (const std::string problem = overwrite_problem(left, dir, report.id);
             !problem.empty() && !options.fresh) {
           refuse(report, problem, "this catalogue (" + options.catalog_path + ") has no attempt of it");
           continue;
         }
-        if (left.run == report.id) prior = left.status;  // running, interrupted or failed: resumed
+        if (left.run == report.id && !left.status.empty()) prior = left.status;  // resumed
       }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds, options.failed_since);
       if (claim == catalog::Claim::failed_since) {

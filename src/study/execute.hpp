@@ -53,6 +53,15 @@ struct RunReport {
   std::string error;  ///< when failed
 };
 
+/// The directory a run writes into: runs/<id> by default (`output` empty), `output` itself for
+/// a study of one run and `output`/<id> for a sweep, none for "none".
+std::string run_directory(const std::string& output, std::size_t runs, const std::string& id);
+
+/// Why run `id` may not start in `dir` over what another attempt left there (finished results
+/// of this run, anything of another run's), or "" when it may. A catalogue that has attempted
+/// the run itself may: its own results are its to resume over.
+std::string directory_problem(const std::string& dir, const std::string& id);
+
 struct ExecuteOptions {
   std::string catalog_path;   ///< empty: no catalogue (every run executes)
   std::string output;         ///< "" runs/<id>; "none" no files; else DIR (DIR/<id> for a sweep)

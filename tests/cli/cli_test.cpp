@@ -1272,9 +1272,8 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6, 5.0e6, 6.0e6]
   for (const auto& [status, attempts] : runs_in_catalogue()) EXPECT_EQ(attempts, status == "done" ? 1 : 2);
 }
 
-// What the catalogue cannot hold, a refusal to run over another attempt's finished results, a
-// --jobs worker says itself, and the --jobs process exits 1 for it; a failure the catalogue does
-// hold is told once, by the --jobs process.
+// A refusal to run over another attempt's finished results, and a run's failure, are told once,
+// by the --jobs process, from the catalogue: its workers leave them to it.
 TEST_F(CliCatalogTest, JobsSayARefusalAndTellAFailureOnce) {
   write(std::string(kSmallBox) + R"([material]
 model = "drucker-prager"
@@ -1299,7 +1298,11 @@ material.E = [1.0e6, 2.0e6]
   };
   EXPECT_EQ(count("holds the finished results of run "), 1u) << o.err;
   EXPECT_EQ(count("has no attempt of it; nothing was run or overwritten"), 1u) << o.err;
-  EXPECT_EQ(count("1 of 2 runs failed"), 1u) << o.err;  // the failed point, told once
+  EXPECT_EQ(count("2 of 2 runs failed"), 1u) << o.err;  // the refusal and the failed point, told once
+  // The refusal is in the catalogue: failed, with no attempt, and refused again the next time.
+  const Outcome st = run({"status"});
+  EXPECT_NE(st.out.find("  failed  0  "), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("  failed  1  "), std::string::npos) << st.out;
 }
 
 // A Slurm task (here run by hand) refuses a directory where a run finished without it.
