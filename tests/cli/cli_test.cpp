@@ -1569,6 +1569,13 @@ TEST_F(CliResumeTest, AnotherCatalogueResumesTheCheckpointsAndKeepsTheFinishedRe
   expect_same_as_straight(b.out);
 
   const std::string finished = slurp(run_dir_ / "results.h5");
+  const Outcome plan = run({"run", path_, "--catalog", "c.db", "--dry-run"});
+  ASSERT_EQ(plan.status, 0) << plan.err;
+  EXPECT_NE(plan.out.find("1 run of " + path_ + ", 0 to execute"), std::string::npos) << plan.out;
+  EXPECT_NE(
+      plan.out.find("(would be refused without --fresh: runs/" + id_ + "/results.h5 holds the finished"),
+      std::string::npos)
+      << plan.out;
   for (const std::vector<std::string>& other :
        {std::vector<std::string>{"--catalog", "c.db"}, std::vector<std::string>{"--catalog", "none"}}) {
     std::vector<std::string> args = {"run", path_};
