@@ -415,8 +415,11 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   }
   const double half = (L - B) / 2;
   if (!is_multiple(half, dx)) {
-    // Blame the key the file set: B, or L where B is its default.
-    const std::string key = params.is_set("scene.B") || !params.is_set("scene.L") ? "scene.B" : "scene.L";
+    // Blame a key the file set: B, else L, else dx.
+    const std::string key = params.is_set("scene.B")    ? "scene.B"
+                            : params.is_set("scene.L")  ? "scene.L"
+                            : params.is_set("scene.dx") ? "scene.dx"
+                                                        : "scene.B";
     throw InputError(where(key.c_str()) + ": " + key +
                      ": expected (scene.L - scene.B)/2 to be a multiple of scene.dx = " + fv(dx) + " " + m +
                      " so the trapdoor's edges fall between particles, got (L - B)/2 = (" + fv(L) + " - " +
