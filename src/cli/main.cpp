@@ -249,6 +249,7 @@ bool run_copies(int jobs, char** argv, bool& all_ok) {
         // A failure that the catalogue holds, the report tells; one it does not (a refusal, a
         // catalogue error) the worker said, and the exit status says there was one.
         if (r == child && WIFEXITED(status) && WEXITSTATUS(status) != 0) all_ok = false;
+        if (r == child && WIFSIGNALED(status) && !forwarded) all_ok = false;  // killed, not stopped
         child = 0;
         --running;
       }
@@ -322,11 +323,14 @@ int run_command(const RunArgs& args, char** argv) {
       std::string status = "new";
       std::int64_t attempts = 0;
       if (db) {
-        caldera::catalog::Statement q = db->prepare("SELECT status, attempts FROM runs WHERE id = ?1");
+        caldera::catalog::Statement q =
+            db->prepare("SELECT status, attempts, slurm_job FROM runs WHERE id = ?1");
         q.bind(1, ids.back());
         if (q.step()) {
           status = q.text(0);
-          attempts = q.integer(1);
+          // A run given to Slurm has its attempts in its directory's record, which a dry run
+          // does not take in: counted as attempted, so not judged refused.
+          attempts = q.is_null(2) ? q.integer(1) : 1;
         }
       }
       // A run never attempted here is refused over what another attempt left in its folder.

@@ -113,8 +113,8 @@ std::string results_status(const std::string& dir) {
 }
 
 /// What a run directory holds that an attempt left there: its results file's status and the run
-/// it belongs to, by the id of the parameters it records; both empty when there is none, or it
-/// cannot be read.
+/// it belongs to, by the id of the parameters it records; both empty when there is none, and
+/// the status "unreadable" when a file is there that cannot be read as one.
 struct LeftBehind {
   std::string status, run;
 };
@@ -128,7 +128,7 @@ LeftBehind left_behind(const std::string& dir) {
       params.set(key, std::move(value), ParamOrigin{path, 0});
     return {results_status(dir), run_id(params)};
   } catch (const std::exception&) {
-    return {};
+    return {"unreadable", ""};  // a file there that is no run's results, as far as can be told
   }
 }
 
@@ -136,6 +136,7 @@ LeftBehind left_behind(const std::string& dir) {
 /// finished results of this run, or anything of another run's.
 std::string overwrite_problem(const LeftBehind& left, const std::string& dir, const std::string& id) {
   if (left.status.empty()) return "";
+  if (left.status == "unreadable") return dir + "/results.h5 cannot be read as the results of a run";
   if (left.run != id) {
     return dir + "/results.h5 holds the results of another run, " + left.run + " (" + left.status +
            "), not of run " + id;
@@ -396,10 +397,12 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     std::optional<RunDirectoryLedger> ledger;
     if (options.record_in_run_dir) {
       if (dir.empty()) throw RunError(report.id + ": a run recorded in its run directory needs one");
-      // A directory without a task's record may hold what a `caldera run` left there.
+      // A directory without a task's record may hold what a `caldera run` left there: finished
+      // results are refused, an unfinished attempt of the run resumed.
+      LeftBehind left;
       if (!options.fresh && !read_run_state(dir)) {
-        if (const std::string problem = overwrite_problem(left_behind(dir), dir, report.id);
-            !problem.empty()) {
+        left = left_behind(dir);
+        if (const std::string problem = overwrite_problem(left, dir, report.id); !problem.empty()) {
           refuse(report, problem, "no task has recorded an attempt of it there");
           continue;
         }
@@ -412,6 +415,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         if (options.report) options.report(report);
         continue;
       }
+      if (prior.empty() && left.run == report.id) prior = left.status;
     }
     DirectoryLock dir_lock;
     bool dir_locked = false;
@@ -455,7 +459,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // (A sibling --jobs worker that refused it already recorded it: claim() leaves it failed.)
       const bool refused_since = worker && row && row->status == "failed" && !row->ended_at.empty() &&
                                  row->ended_at >= options.failed_since;
-      if (row && row->attempts == 0 && !dir.empty() && !refused_since) {
+      if (row && row->attempts == 0 && row->status != "done" && !dir.empty() && !refused_since) {
         const LeftBehind left = left_behind(dir);
         if (const std::string problem = overwrite_problem(left, dir, report.id);
             !problem.empty() && !options.fresh) {

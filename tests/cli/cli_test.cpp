@@ -1303,6 +1303,9 @@ material.E = [1.0e6, 2.0e6]
   const Outcome st = run({"status"});
   EXPECT_NE(st.out.find("  failed  0  "), std::string::npos) << st.out;
   EXPECT_NE(st.out.find("  failed  1  "), std::string::npos) << st.out;
+  const Outcome again = run({"run", path_});
+  EXPECT_EQ(again.status, 1);
+  EXPECT_NE(again.err.find("holds the finished results of run "), std::string::npos) << again.err;
 }
 
 // A Slurm task (here run by hand) refuses a directory where a run finished without it.
@@ -1628,6 +1631,22 @@ TEST_F(CliResumeTest, AnotherRunsResultsAreNotRunOver) {
         << o.err;
     EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished) << catalogue;
   }
+}
+
+// A Slurm task (here run by hand) in a directory where a `caldera run` was interrupted resumes
+// its checkpoints, to the same bytes, rather than starting over.
+TEST_F(CliResumeTest, ATaskResumesWhatAnInterruptedRunLeft) {
+  const pid_t pid = start({"run", path_}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); })) << slurp(capture_ / "first.err");
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_exit(pid), 128 + SIGTERM);
+  const Outcome task = run({"task", "runs/" + id_});
+  ASSERT_EQ(task.status, 0) << task.err;
+  EXPECT_NE(task.err.find("caldera: " + id_ + ": resuming from runs/" + id_ + "/checkpoints/ckpt_"),
+            std::string::npos)
+      << task.err;
+  EXPECT_EQ(testing::h5_results((run_dir_ / "results.h5").string()),
+            testing::h5_results((dir_ / "straight" / "results.h5").string()));
 }
 
 TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
