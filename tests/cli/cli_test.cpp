@@ -803,6 +803,21 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
     while (q.step()) rows.emplace_back(q.text(0), q.integer(1));
     return rows;
   }
+  /// Waits (up to 30 s) until the catalogue holds `count` runs, all running.
+  bool wait_until_running(std::size_t count) {
+    for (int i = 0; i < 600; ++i) {
+      usleep(50000);
+      if (!fs::exists(dir_ / "caldera.db")) continue;
+      try {
+        const auto rows = runs_in_catalogue();
+        if (rows.size() == count &&
+            std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.first == "running"; }))
+          return true;
+      } catch (const std::exception&) {  // the catalogue is being made
+      }
+    }
+    return false;
+  }
 };
 
 TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeries) {
@@ -1340,17 +1355,7 @@ delta_max = 0.05
 material.psi0 = [5.0, 10.0]
 )");
   const pid_t pid = start({"run", path_, "--jobs", "2"}, "jobs");
-  bool running = false;
-  for (int i = 0; i < 600 && !running; ++i) {
-    usleep(50000);
-    if (!fs::exists(dir_ / "caldera.db")) continue;
-    try {
-      const auto rows = runs_in_catalogue();
-      running = rows.size() == 2 && rows[0].first == "running" && rows[1].first == "running";
-    } catch (const std::exception&) {
-    }
-  }
-  ASSERT_TRUE(running) << slurp(capture_ / "jobs.err");
+  ASSERT_TRUE(wait_until_running(2)) << slurp(capture_ / "jobs.err");
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
   const std::string err = slurp(capture_ / "jobs.err");
@@ -1374,17 +1379,7 @@ threads = 1
 )");
   const pid_t pid = start({"run", path_}, "killed");
   // Wait until the run is catalogued as running, then kill it without warning.
-  bool running = false;
-  for (int i = 0; i < 600 && !running; ++i) {
-    usleep(50000);
-    if (!fs::exists(dir_ / "caldera.db")) continue;
-    try {
-      const auto rows = runs_in_catalogue();
-      running = rows.size() == 1 && rows[0].first == "running";
-    } catch (const std::exception&) {
-    }
-  }
-  ASSERT_TRUE(running) << slurp(capture_ / "killed.err");
+  ASSERT_TRUE(wait_until_running(1)) << slurp(capture_ / "killed.err");
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   ASSERT_EQ(runs_in_catalogue()[0].first, "running");  // what it left: a run whose pid is gone
