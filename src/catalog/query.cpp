@@ -435,9 +435,18 @@ Table select_runs(Database& db, const std::string& query, const std::vector<std:
   std::string sql = "SELECT r.id, r.study, r.status";
   Table t;
   t.header = {"id", "study", "status"};
+  t.kinds = {"", "", ""};
+  Statement kind = db.prepare("SELECT kind FROM parameters WHERE key = ?1 LIMIT 1");
   for (const Column& c : shown) {
     sql += ", " + column_sql(c, values);
     t.header.push_back(c.name);
+    std::string k;
+    if (c.kind == Column::Kind::parameter) {
+      kind.bind(1, c.name);
+      if (kind.step()) k = kind.text(0);
+      kind.reset();
+    }
+    t.kinds.push_back(k);
   }
   sql += " FROM runs r";
   if (!q.where.empty()) sql += " WHERE " + q.where;
@@ -474,6 +483,18 @@ std::string format_table(const Table& t, const std::string& format) {
       nlohmann::ordered_json o;
       for (std::size_t c = 0; c < t.header.size(); ++c) {
         const Value& v = row[c];
+        const std::string& kind = c < t.kinds.size() ? t.kinds[c] : std::string();
+        if (kind == "boolean" && std::holds_alternative<std::int64_t>(v)) {
+          o[t.header[c]] = std::get<std::int64_t>(v) != 0;
+          continue;
+        }
+        if (kind == "list" && std::holds_alternative<std::string>(v)) {
+          const nlohmann::json list = nlohmann::json::parse(std::get<std::string>(v), nullptr, false);
+          if (!list.is_discarded()) {
+            o[t.header[c]] = list;
+            continue;
+          }
+        }
         if (const auto* i = std::get_if<std::int64_t>(&v))
           o[t.header[c]] = *i;
         else if (const auto* d = std::get_if<double>(&v))

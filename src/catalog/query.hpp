@@ -80,6 +80,9 @@ namespace caldera::catalog {
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<Value>> rows;
+  /// A parameter column's kind as the catalogue stores it ("boolean", "list", ...; "" for the
+  /// others): JSON gives a boolean as true or false and a list as an array.
+  std::vector<std::string> kinds;
 };
 
 /// The runs matching `query` (all runs when it is empty) with id, study, status, then the

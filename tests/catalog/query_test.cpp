@@ -139,6 +139,29 @@ TEST_F(QueryTest, TheMentionedNamesBecomeColumns) {
             "id,study,status,material.psi0,scene.H\nr0,a,done,0.0,0.1\n");
 }
 
+// JSON gives each parameter in its kind: a boolean as true or false, a list as an array.
+TEST_F(QueryTest, JsonGivesBooleansAndListsTheirKind) {
+  catalog_->add_run({"r7",
+                     "e",
+                     "e.toml",
+                     "runs/r7",
+                     {{"material.softening", std::int64_t{1}, "boolean"},
+                      {"output.snapshots", std::string("[0.0025, 0.005]"), "list"},
+                      {"numerics.threads", std::int64_t{2}, "integer"}}});
+  const std::string json =
+      format_table(select_runs(catalog_->db(), "study = e",
+                               {"material.softening", "output.snapshots", "numerics.threads"}, {}),
+                   "json");
+  EXPECT_NE(json.find("\"material.softening\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"output.snapshots\": [\n      0.0025,\n      0.005\n    ]"), std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"numerics.threads\": 2\n"), std::string::npos) << json;
+  // Text formats keep the catalogue's text.
+  EXPECT_NE(
+      format_table(select_runs(catalog_->db(), "study = e", {"material.softening"}, {}), "csv").find(",1\n"),
+      std::string::npos);
+}
+
 TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault) {
   // r2-r6, catalogued before scene.jitter and scene.wall existed, have no rows for them; r0 and
   // r1 hold their values (r0 the defaults, r1 others). material.phir has a derived default: no
