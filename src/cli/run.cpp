@@ -1,0 +1,327 @@
+// `caldera run` and `caldera resume`: a study's runs in this process, or in `--jobs` worker
+// processes that share the catalogue.
+
+#include "cli/run.hpp"
+
+#include <fcntl.h>
+#include <omp.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "catalog/catalog.hpp"
+#include "cli/inspect.hpp"
+#include "cli/progress.hpp"
+#include "cli/report.hpp"
+#include "core/error.hpp"
+#include "study/execute.hpp"
+#include "study/identity.hpp"
+#include "study/runner.hpp"
+#include "study/signals.hpp"
+#include "study/study.hpp"
+
+namespace caldera::cli {
+namespace {
+
+/// Starts `jobs` copies of this command (without --jobs) and waits for them all; they share the
+/// catalogue, so each claims different runs. Their reports go to /dev/null: the parent reports
+/// from the catalogue afterwards. A run that one copy fails is not taken again by another
+/// (--failed-since, the time the copies start). Returns false when a copy could not start;
+/// `all_ok` becomes false when one exits with an error.
+///
+/// The copies share the cores: unless OMP_NUM_THREADS is set, each gets OMP_NUM_THREADS =
+/// max(1, cores / jobs), which a run whose numerics.threads is 0 (every core) takes instead of
+/// every core. Without it, two copies of all cores each took 2.9 times as long for a study on
+/// two cores as one process did.
+/// An explicit numerics.threads still wins; the thread count never changes a run's bits.
+bool run_copies(int jobs, char** argv, bool& all_ok) {
+  std::vector<std::string> words;
+  for (char** a = argv; *a != nullptr; ++a) {
+    const std::string w = *a;
+    if (w == "--jobs" || w == "-j") {
+      ++a;
+      if (*a == nullptr) break;
+      continue;
+    }
+    if (w.rfind("--jobs=", 0) == 0) continue;
+    words.push_back(w);
+  }
+  words.push_back("--no-progress");
+  words.push_back("--failed-since=" + caldera::catalog::utc_now());
+  std::vector<char*> args;
+  for (auto& w : words) args.push_back(w.data());
+  args.push_back(nullptr);
+  // The copies' environment: this one's, with the cores shared out (built before forking).
+  std::vector<std::string> env_words;
+  for (char** e = environ; *e != nullptr; ++e) env_words.emplace_back(*e);
+  if (std::getenv("OMP_NUM_THREADS") == nullptr) {
+    env_words.push_back("OMP_NUM_THREADS=" + std::to_string(std::max(1, omp_get_num_procs() / jobs)));
+  }
+  std::vector<char*> env;
+  for (auto& w : env_words) env.push_back(w.data());
+  env.push_back(nullptr);
+  std::vector<pid_t> children;
+  for (int k = 0; k < jobs; ++k) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int null = open("/dev/null", O_WRONLY);
+      if (null >= 0) dup2(null, STDOUT_FILENO);
+      execve("/proc/self/exe", args.data(), env.data());
+      _exit(127);
+    }
+    if (pid < 0) return false;
+    children.push_back(pid);
+  }
+  // Wait for them, looking for a stop signal every tenth of a second: a blocking waitpid would
+  // not see one, since the stop handlers restart it (std::signal's BSD semantics). A stop
+  // signal goes to every worker still running (a scheduler or `kill PID` may have signalled only
+  // this process), once; they checkpoint and exit, and this waits for them.
+  bool forwarded = false;
+  std::size_t running = children.size();
+  while (running > 0) {
+    if (const int sig = caldera::pending_stop_signal(); sig != 0 && !forwarded) {
+      for (const pid_t child : children)
+        if (child > 0) kill(child, sig);
+      forwarded = true;
+    }
+    for (pid_t& child : children) {
+      if (child <= 0) continue;
+      int status = 0;
+      const pid_t r = waitpid(child, &status, WNOHANG);
+      if (r == child || (r < 0 && errno != EINTR)) {  // it exited (or is not ours to wait for)
+        // A failure that the catalogue holds, the report tells; one it does not (a refusal, a
+        // catalogue error) the worker said, and the exit status says there was one.
+        if (r == child && WIFEXITED(status) && WEXITSTATUS(status) != 0) all_ok = false;
+        if (r == child && WIFSIGNALED(status) && !forwarded) all_ok = false;  // killed, not stopped
+        child = 0;
+        --running;
+      }
+    }
+    if (running == 0) break;
+    const timespec tenth{0, 100'000'000};
+    nanosleep(&tenth, nullptr);  // a signal ends it early
+  }
+  return true;
+}
+
+/// Whether `t` is a time as utc_now writes it, 2026-12-14T02:00:00.000Z, the only form whose
+/// text order is the time order.
+bool is_utc_time(const std::string& t) {
+  const std::string form = "dddd-dd-ddTdd:dd:dd.dddZ";
+  if (t.size() != form.size()) return false;
+  for (std::size_t k = 0; k < form.size(); ++k) {
+    if (form[k] == 'd' ? !std::isdigit(static_cast<unsigned char>(t[k])) : t[k] != form[k]) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int run_command(const RunArgs& args, char** argv) {
+  caldera::install_stop_handlers();
+  if (!args.failed_since.empty() && !is_utc_time(args.failed_since)) {
+    throw caldera::InputError("--failed-since " + args.failed_since +
+                              ": expected a UTC time such as 2026-12-14T02:00:00.000Z");
+  }
+  const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
+  if (args.catalog != "none") caldera::catalog::check_catalogue_path(args.catalog);
+  // --output names a folder (a run's, or a sweep's parent of them): a file there cannot be one.
+  if (args.output != "none" && !args.output.empty() && std::filesystem::exists(args.output) &&
+      !std::filesystem::is_directory(args.output)) {
+    throw caldera::InputError("--output " + args.output + ": is a file; expected a folder for the results");
+  }
+  bool workers_ok = true;
+  if (args.jobs > 1 && !args.dry_run) {
+    if (args.catalog == "none")
+      throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
+    if (!run_copies(args.jobs, argv, workers_ok))
+      throw caldera::RunError("--jobs: cannot start the worker processes");
+    if (const int sig = caldera::pending_stop_signal(); sig != 0) {
+      throw caldera::Interrupted(sig, std::string("interrupted by ") + caldera::signal_name(sig) +
+                                          "; the worker processes checkpointed their runs");
+    }
+  }
+  if (args.dry_run) {
+    // What a run would do, from the catalogue if there is one (read only: no migration, and
+    // nothing written, whoever's file it is).
+    std::vector<std::string> ids, plans, statuses;
+    std::optional<caldera::catalog::Database> db;
+    // An empty file, or one no caldera has set up (schema version 0), holds no runs.
+    if (args.catalog != "none" && std::filesystem::exists(args.catalog) &&
+        std::filesystem::file_size(args.catalog) > 0) {
+      db.emplace(args.catalog, nullptr, caldera::catalog::Access::read_only);
+      caldera::catalog::Statement v = db->prepare("PRAGMA user_version");
+      if (!v.step() || v.integer(0) == 0) db.reset();
+    }
+    std::size_t to_run = 0;
+    for (const caldera::Study& run : runs) {
+      ids.push_back(caldera::run_id(run.params));
+      std::string status = "new";
+      std::int64_t attempts = 0;
+      if (db) {
+        caldera::catalog::Statement q =
+            db->prepare("SELECT status, attempts, slurm_job FROM runs WHERE id = ?1");
+        q.bind(1, ids.back());
+        if (q.step()) {
+          status = q.text(0);
+          // A run given to Slurm has its attempts in its directory's record, which a dry run
+          // does not take in: counted as attempted, so not judged refused.
+          attempts = q.is_null(2) ? q.integer(1) : 1;
+        }
+      }
+      // A run never attempted here is refused over what another attempt left in its folder.
+      const std::string problem =
+          !args.fresh && status != "done" && attempts == 0
+              ? caldera::directory_problem(caldera::run_directory(args.output, runs.size(), ids.back()),
+                                           ids.back())
+              : "";
+      if (!problem.empty()) status = "refused";
+      statuses.push_back(status);
+      plans.push_back(status == "done"      ? "done: a cache hit"
+                      : status == "new"     ? "would run"
+                      : status == "refused" ? "would be refused without --fresh: " + problem
+                                            : status + ": would run");
+      if (status != "done" && status != "refused") ++to_run;
+    }
+    if (args.format == "json") {
+      nlohmann::ordered_json out = nlohmann::ordered_json::array();
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        nlohmann::ordered_json r;
+        r["id"] = ids[k];
+        nlohmann::ordered_json swept = nlohmann::ordered_json::object();
+        for (const auto& [key, value] : runs[k].swept) swept[key] = to_json(value);
+        r["swept"] = swept;
+        r["status"] = statuses[k];
+        r["would_run"] = statuses[k] != "done" && statuses[k] != "refused";
+        out.push_back(r);
+      }
+      std::cout << out.dump(2) << '\n';
+      return 0;
+    }
+    std::printf("%zu run%s of %s, %zu to execute\n", runs.size(), runs.size() == 1 ? "" : "s",
+                args.path.c_str(), to_run);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      std::printf("%s  %s  (%s)\n", ids[k].c_str(), describe_swept(runs[k]).c_str(), plans[k].c_str());
+    }
+    return 0;
+  }
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  std::optional<caldera::cli::TerminalProgress> progress;
+  caldera::ExecuteOptions options;
+  options.catalog_path = args.catalog == "none" ? "" : args.catalog;
+  options.output = args.output;
+  options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
+  options.fresh = args.fresh;
+  options.resume_any = args.resume_any;
+  options.failed_since = args.failed_since;
+  options.notice = [&](const std::string& text) {
+    if (progress) progress->finish();
+    std::cerr << "caldera: " << text << '\n';
+  };
+  options.progress = [&](const caldera::Study&, const std::string&) {
+    progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
+    return &*progress;
+  };
+  bool first = true;
+  options.report = [&](const caldera::RunReport& r) {
+    if (progress) progress->finish();
+    progress.reset();
+    if (args.format == "json") {
+      nlohmann::ordered_json params = nlohmann::ordered_json::object();
+      if (r.outcome == caldera::Outcome::executed) {
+        for (const auto& [key, value] : r.result.parameters) params[key] = to_json(value);
+        all.push_back(run_json(r.id, *r.run, false, r.result.stages, params, r.metrics, r.result.results_file,
+                               r.curve));
+      }
+      if (r.outcome == caldera::Outcome::cache_hit || r.outcome == caldera::Outcome::catalogued) {
+        // The parameters the run was made with, as the catalogue holds them (this invocation's
+        // may differ in what is not physics, such as numerics.threads).
+        for (const caldera::catalog::ParameterRow& p : r.parameters) params[p.key] = to_json(p);
+        std::vector<std::string> stages;
+        for (const auto& stage : caldera::make_stages(r.run->params)) stages.emplace_back(stage->name());
+        all.push_back(run_json(r.id, *r.run, r.outcome == caldera::Outcome::cache_hit, stages, params,
+                               r.metrics, r.results_file, r.curve));
+      }
+      return;
+    }
+    if (!first) std::printf("\n");
+    first = false;
+    if (!r.run->swept.empty()) std::printf("sweep   %s\n", describe_swept(*r.run).c_str());
+    switch (r.outcome) {
+      case caldera::Outcome::executed:
+        print_text(r);
+        break;
+      case caldera::Outcome::cache_hit:
+      case caldera::Outcome::catalogued:
+        print_cached_text(r);
+        break;
+      case caldera::Outcome::running_elsewhere:
+        std::printf("run     %s: running in another process; skipped\n", r.id.c_str());
+        break;
+      case caldera::Outcome::failed:
+        std::printf("run     %s: failed: %s\n", r.id.c_str(), r.error.c_str());
+        break;
+      case caldera::Outcome::not_run:
+        std::printf("run     %s: not run (%s)\n", r.id.c_str(), r.error.c_str());
+        break;
+    }
+  };
+  try {
+    caldera::execute_study(runs, options);
+  } catch (const caldera::RunsFailed&) {
+    // A --jobs worker's failures are in the catalogue, or it said them itself, and the --jobs
+    // process reports every run's from there, once.
+    if (args.failed_since.empty()) throw;
+    return 1;
+  }
+  if (!workers_ok) {
+    throw caldera::RunError("--jobs: a worker process ended with an error (its message is above)");
+  }
+  // One run prints one object; a sweep prints the array of its runs.
+  if (args.format == "json") {
+    std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';
+  }
+  return 0;
+}
+
+int resume_command(RunArgs args, const std::string& id, char** argv) {
+  std::string dir, full;
+  {
+    caldera::catalog::Catalog c = caldera::catalog::Catalog::open_existing(args.catalog);
+    full = resolve_run(c, args.catalog, id);
+    const std::optional<caldera::catalog::RunRow> row = c.find(full);
+    if (row->status == "done")
+      throw caldera::InputError(args.catalog + ": run " + full + " is done; nothing to resume");
+    dir = row->run_dir;
+    if (dir.empty())
+      throw caldera::InputError(args.catalog + ": run " + full +
+                                " writes no files, so it has no checkpoints");
+  }
+  args.path = (std::filesystem::path(dir) / "run.toml").string();
+  if (!std::filesystem::exists(args.path))
+    throw caldera::InputError(args.path + ": missing: the run directory holds no study file to resume from");
+  // The study file must still be the run's: an edited one would start another run.
+  const std::string now = caldera::run_id(caldera::load_study(args.path, args.overrides).params);
+  if (now != full) {
+    throw caldera::InputError(args.path + ": its parameters are now those of run " + now + ", not of run " +
+                              full +
+                              " (the file was changed after the run began); restore it, or run the changed "
+                              "study as a new run");
+  }
+  args.output = dir;
+  args.resume_any = true;
+  return run_command(args, argv);
+}
+
+}  // namespace caldera::cli
