@@ -1,17 +1,13 @@
 #include "study/execute.hpp"
 
-#include <fcntl.h>
 #include <hdf5.h>
 #include <sqlite3.h>
-#include <sys/file.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -24,6 +20,7 @@
 #include "io/hdf5.hpp"
 #include "io/results.hpp"
 #include "study/identity.hpp"
+#include "study/run_directory.hpp"
 #include "study/run_state.hpp"
 #include "study/slurm.hpp"
 #include "study/sync.hpp"
@@ -98,53 +95,6 @@ std::string run_study_file(const Study& run) {
 
 namespace {
 
-/// The status a results file records ("running", "done", ...), or "" when there is none.
-std::string results_status(const std::string& dir) {
-  const std::string path = (std::filesystem::path(dir) / "results.h5").string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return "";
-  try {
-    io::quiet_hdf5_errors();
-    const io::Handle f = io::open_file_read(path);
-    return io::read_string_attribute(f.get(), "status", path);
-  } catch (const RunError&) {
-    return "";
-  }
-}
-
-/// What a run directory holds that an attempt left there: its results file's status and the run
-/// it belongs to, by the id of the parameters it records; both empty when there is none, and
-/// the status "unreadable" when a file is there that cannot be read as one.
-struct LeftBehind {
-  std::string status, run;
-};
-LeftBehind left_behind(const std::string& dir) {
-  const std::string path = (std::filesystem::path(dir) / "results.h5").string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return {};
-  try {
-    ParamSet params;
-    for (auto& [key, value] : io::read_parameters(path))
-      params.set(key, std::move(value), ParamOrigin{path, 0});
-    return {results_status(dir), run_id(params)};
-  } catch (const std::exception&) {
-    return {"unreadable", ""};  // a file there that is no run's results, as far as can be told
-  }
-}
-
-/// Why a run may not start in `dir` over what another attempt left there, or "" when it may:
-/// finished results of this run, or anything of another run's.
-std::string overwrite_problem(const LeftBehind& left, const std::string& dir, const std::string& id) {
-  if (left.status.empty()) return "";
-  if (left.status == "unreadable") return dir + "/results.h5 cannot be read as the results of a run";
-  if (left.run != id) {
-    return dir + "/results.h5 holds the results of another run, " + left.run + " (" + left.status +
-           "), not of run " + id;
-  }
-  if (left.status == "done") return dir + "/results.h5 holds the finished results of run " + id;
-  return "";
-}
-
 /// Forwards progress and hands it to `beat` on the first update (so that `caldera status`
 /// shows a run's stage from its start) and then every `every` (the heartbeat).
 class Heartbeat final : public stage::ProgressSink {
@@ -168,143 +118,6 @@ class Heartbeat final : public stage::ProgressSink {
   stage::ProgressSink* next_;
   bool first_ = true;
   std::chrono::steady_clock::time_point last_;
-};
-
-/// The Slurm ids of this process, from the environment a batch job runs in.
-void slurm_ids(catalog::RunRecord& r) {
-  const auto env = [](const char* name) {
-    const char* v = std::getenv(name);
-    return std::string(v == nullptr ? "" : v);
-  };
-  r.slurm_job = env("SLURM_ARRAY_JOB_ID").empty() ? env("SLURM_JOB_ID") : env("SLURM_ARRAY_JOB_ID");
-  r.slurm_task = env("SLURM_ARRAY_TASK_ID").empty() ? -1 : std::atoll(env("SLURM_ARRAY_TASK_ID").c_str());
-  r.slurm_restarts = std::atoll(env("SLURM_RESTART_COUNT").c_str());
-}
-
-/// An exclusive flock on a run directory's ".lock", held while this process runs the run: the
-/// run-directory side of "no run executes twice" (the catalogue's claim is the other side).
-class DirectoryLock {
- public:
-  DirectoryLock() = default;
-  ~DirectoryLock() {
-    if (fd_ >= 0) close(fd_);  // releases the flock
-  }
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
-
-  /// False when another process holds the lock. Throws RunError where the filesystem cannot
-  /// lock (some parallel filesystems without flock support): the run directories must be on
-  /// one that can.
-  bool take(const std::string& dir) {
-    const std::string path = (std::filesystem::path(dir) / ".lock").string();
-    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw RunError(path + ": cannot open the run's lock file: " + std::strerror(errno));
-    if (flock(fd_, LOCK_EX | LOCK_NB) == 0) return true;
-    if (errno == EWOULDBLOCK) return false;
-    throw RunError(path + ": cannot lock the run directory (" + std::strerror(errno) +
-                   "); run directories must be on a filesystem with flock support");
-  }
-
- private:
-  int fd_ = -1;
-};
-
-/// A run's record kept in its run directory (ExecuteOptions::record_in_run_dir). Each change
-/// replaces state.json durably; the directory stays locked from the claim to the end.
-class RunDirectoryLedger {
- public:
-  RunDirectoryLedger(std::string dir, const Study& run, std::string id) : dir_(std::move(dir)) {
-    state_.record.id = std::move(id);
-    state_.study = run.name;
-    state_.study_file = run.path;
-  }
-  RunDirectoryLedger(const RunDirectoryLedger&) = delete;
-  RunDirectoryLedger& operator=(const RunDirectoryLedger&) = delete;
-
-  /// Takes the run unless it is done (its record and results check out) or another process
-  /// holds its directory. `prior` receives the last attempt's status ("" if none).
-  catalog::Claim claim(const catalog::Provenance& who, std::string& prior,
-                       std::vector<catalog::MetricRow>& metrics, std::vector<catalog::LoadRow>& curve,
-                       std::string& results_file) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir_, ec);
-    if (ec) throw RunError(dir_ + ": cannot create the run directory: " + ec.message());
-    if (!lock_.take(dir_)) return catalog::Claim::running_elsewhere;
-    catalog::RunRecord& r = state_.record;
-    if (std::optional<RunState> old = read_run_state(dir_)) {
-      if (old->record.id != r.id) throw RunError(run_state_path(dir_) + ": the record of run " + old->record.id + ", not " + r.id);
-      prior = old->record.status;
-      if (prior == "done") {
-        if (done_record_problem(*old).empty()) {
-          metrics = old->record.metrics;
-          curve = old->record.curve;
-          results_file = old->record.results_file;
-          return catalog::Claim::done;
-        }
-        prior = "failed";  // its results are not what it recorded: run it again from its checkpoints
-      }
-      r.sequence = old->record.sequence;  // later records must outnumber it
-      r.attempts = old->record.attempts;
-      r.checkpoints = std::move(old->record.checkpoints);
-    }
-    r.status = "running";
-    ++r.attempts;
-    r.who = who;
-    r.started_at = r.heartbeat_at = catalog::utc_now();
-    r.ended_at.clear();
-    r.error.clear();
-    slurm_ids(r);
-    write_run_state(dir_, state_);
-    return catalog::Claim::claimed;
-  }
-
-  void heartbeat(const stage::ProgressInfo& info) {
-    catalog::RunRecord& r = state_.record;
-    r.heartbeat_at = catalog::utc_now();
-    r.stage = std::string(info.stage);
-    r.delta = info.delta;
-    r.fraction = info.fraction;
-    write_run_state(dir_, state_);
-  }
-
-  void checkpoint(const CheckpointRecord& added, const std::vector<std::string>& removed) {
-    std::vector<catalog::CheckpointRow>& kept = state_.record.checkpoints;
-    std::erase_if(kept, [&](const catalog::CheckpointRow& c) {
-      return c.path == added.path || std::find(removed.begin(), removed.end(), c.path) != removed.end();
-    });
-    kept.push_back({added.path, added.step, added.sha256, catalog::utc_now()});
-    write_run_state(dir_, state_);
-  }
-
-  void forget_checkpoints() {
-    state_.record.checkpoints.clear();
-    write_run_state(dir_, state_);
-  }
-
-  void stop(const std::string& status, const std::string& error) {
-    state_.record.status = status;
-    state_.record.error = error;
-    state_.record.ended_at = catalog::utc_now();
-    write_run_state(dir_, state_);
-  }
-
-  /// The results file is complete on disk before the record says done, with its digest.
-  void finish(const std::string& results_file, const std::vector<catalog::MetricRow>& metrics,
-              const std::vector<catalog::LoadRow>& curve) {
-    catalog::RunRecord& r = state_.record;
-    r.status = "done";
-    r.ended_at = r.heartbeat_at = catalog::utc_now();
-    r.results_file = results_file;
-    r.metrics = metrics;
-    r.curve = curve;
-    state_.results_sha256 = io::file_sha256(results_file);
-    write_run_state(dir_, state_);
-  }
-
- private:
-  std::string dir_;
-  RunState state_;
-  DirectoryLock lock_;
 };
 
 /// Marks the run stopped in the catalogue or its run directory. When that fails too (the same
