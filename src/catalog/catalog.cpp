@@ -239,14 +239,19 @@ void Catalog::migrate() {
                    ", newer than this build's " + std::to_string(latest) + "; use a newer caldera");
   }
   if (db_.read_only()) {
-    if (const int v = schema_version(); v < latest) {
-      throw InputError(db_.path() + ": the catalogue's schema is version " + std::to_string(v) +
-                       ", older than this build's " + std::to_string(latest) +
-                       ", and it is opened read-only here (a dry run, or a file this process may not write); "
-                       "a caldera command that writes it upgrades it, or read a copy");
-    }
+    if (schema_version() == latest) return;
+    // An older catalogue that may not be written (an archive, another user's) is upgraded in a
+    // copy in memory, which is then made to refuse writes as the file would.
+    db_.copy_into_memory();
+    upgrade(latest);
+    db_.exec("PRAGMA query_only = 1");
     return;
   }
+  upgrade(latest);
+}
+
+void Catalog::upgrade(int latest) {
+  const auto& all = migrations();
   while (true) {
     bool applied = false;
     db_.write([&] {

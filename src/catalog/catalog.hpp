@@ -173,6 +173,8 @@ class Catalog {
 
  private:
   void migrate();
+  /// Applies the migrations past the catalogue's schema version, each in its own transaction.
+  void upgrade(int latest);
   void refresh_wide_view();
   /// Replaces the run's metrics and load curve (inside the caller's transaction).
   void write_results(const std::string& id, const std::vector<MetricRow>& metrics, const std::vector<LoadRow>& curve);

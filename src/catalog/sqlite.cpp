@@ -118,6 +118,26 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
 
 Database::~Database() { sqlite3_close(db_); }
 
+void Database::copy_into_memory() {
+  sqlite3* memory = nullptr;
+  if (sqlite3_open_v2(":memory:", &memory, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) !=
+      SQLITE_OK) {
+    sqlite3_close(memory);
+    throw RunError(path_ + ": catalogue: cannot open an in-memory copy: out of memory");
+  }
+  sqlite3_backup* backup = sqlite3_backup_init(memory, "main", db_, "main");
+  const int rc = backup != nullptr ? sqlite3_backup_step(backup, -1) : sqlite3_errcode(memory);
+  sqlite3_backup_finish(backup);
+  if (rc != SQLITE_DONE) {
+    const std::string msg = sqlite3_errmsg(memory);
+    sqlite3_close(memory);
+    throw RunError(path_ + ": catalogue: cannot copy it into memory to read: " + msg);
+  }
+  sqlite3_close(db_);
+  db_ = memory;
+  exec("PRAGMA foreign_keys = ON");
+}
+
 void Database::fail(const std::string& what) const {
   // SQLite's "disk I/O error" names no cause; the usual ones are the folder's.
   const bool io = (sqlite3_extended_errcode(db_) & 0xff) == SQLITE_IOERR;

@@ -45,6 +45,10 @@ class Database {
   /// Runs `body` in BEGIN IMMEDIATE ... COMMIT, rolling back when it throws. Waits for the
   /// write lock (the busy timeout, then retries) instead of failing with "database is locked".
   void write(const std::function<void()>& body);
+  /// Replaces the connection to the file by one to a copy of it in memory (SQLite's online
+  /// backup), which the file never sees again; path() still names the file. How a read-only
+  /// catalogue of an older schema is upgraded for reading without writing it.
+  void copy_into_memory();
   std::int64_t changes() const { return sqlite3_changes64(db_); }
   const std::string& path() const { return path_; }
   bool read_only() const { return access_ == Access::read_only; }

@@ -208,25 +208,52 @@ TEST_F(CatalogTest, AReadOnlyCatalogueIsReadAndNeverWritten) {
     Catalog reader(path_, Access::read_only);
     EXPECT_TRUE(reader.find("r3").has_value());
   }
-  // An older schema cannot be upgraded without writing: refused, and left as it was.
+  // An older schema is read through a copy upgraded in memory (the test below).
+}
+
+TEST_F(CatalogTest, AReadOnlyCatalogueOfAnOlderSchemaIsReadUpgradedInMemoryAndLeftAsItWas) {
+  // A catalogue as the build of schema 7 left it: its migrations only, and a run with a metric.
   {
     Database db(path_);
+    for (std::size_t k = 0; k < 7; ++k) db.exec(migrations()[k].sql);
     db.exec("PRAGMA user_version = 7");
+    db.exec(
+        "INSERT INTO runs (id, study, study_file, run_dir, created_at, status) VALUES "
+        "('old1', 'archive', 'a.toml', 'runs/old1', '2026-01-01T00:00:00.000Z', 'done')");
+    db.exec(
+        "INSERT INTO metrics (run_id, name, value, unit, position) VALUES ('old1', 'theta', 12.5, 'degrees', "
+        "0)");
+    db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
   }
-  try {
+  ASSERT_GT(migrations().size(), 7u);
+  const auto bytes = [&] {
+    std::ifstream in(path_, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  ASSERT_FALSE(fs::exists(path_ + "-wal"));
+  const std::string before = bytes();
+  {
     Catalog c(path_, Access::read_only);
-    FAIL() << "an older read-only catalogue was opened";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path_ + ": the catalogue's schema is version 7, older than this build's " +
-                  std::to_string(migrations().size()) +
-                  ", and it is opened read-only here (a dry run, or a file this process may not write); a "
-                  "caldera command that writes it upgrades it, or read a copy");
+    EXPECT_EQ(c.schema_version(), static_cast<int>(migrations().size()));
+    ASSERT_TRUE(c.find("old1").has_value());
+    EXPECT_EQ(c.runs_of("archive").size(), 1u);
+    // db/008_study_views.sql's views, which schema 7 lacks, answer.
+    Statement v =
+        c.db().prepare("SELECT studies, value FROM run_values WHERE run_id = 'old1' AND name = 'theta'");
+    ASSERT_TRUE(v.step());
+    EXPECT_EQ(v.text(0), "archive");
+    EXPECT_EQ(v.real(1), 12.5);
+    // The copy refuses writes, as the file would.
+    EXPECT_THROW(c.add_run(a_run("new")), RunError);
+    EXPECT_FALSE(c.find("new").has_value());
   }
-  Database db(path_);
-  Statement v = db.prepare("PRAGMA user_version");
-  ASSERT_TRUE(v.step());
-  EXPECT_EQ(v.integer(0), 7);
+  EXPECT_EQ(bytes(), before);
+  EXPECT_FALSE(fs::exists(path_ + "-wal"));
+  EXPECT_FALSE(fs::exists(path_ + "-shm"));
+  Database db(path_, {}, Access::read_only);
+  Statement version = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(version.step());
+  EXPECT_EQ(version.integer(0), 7);
 }
 
 TEST_F(CatalogTest, ARollbackJournalDatabaseIsReadWithLocksAndSeesAnotherWriter) {
