@@ -11,6 +11,22 @@
 #include "core/params.hpp"
 
 namespace caldera::cli {
+namespace {
+
+/// A catalogue value as JSON: null, an integer, a real or a string.
+nlohmann::json value_json(const catalog::Value& v) {
+  return std::visit(
+      [](const auto& x) -> nlohmann::json {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) {
+          return nullptr;
+        } else {
+          return x;
+        }
+      },
+      v);
+}
+
+}  // namespace
 
 nlohmann::json to_json(const ParamValue& v) {
   return std::visit([](const auto& x) { return nlohmann::json(x); }, v);
@@ -29,15 +45,7 @@ std::string parameter_listing_json() {
     p["unit"] = spec.unit;
     p["default"] = spec.fallback ? to_json(*spec.fallback) : nlohmann::json();
     const caldera::catalog::Value stored = caldera::stored_default(spec);
-    p["stored_default"] = std::visit(
-        [](const auto& x) -> nlohmann::json {
-          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) {
-            return nullptr;
-          } else {
-            return x;
-          }
-        },
-        stored);
+    p["stored_default"] = value_json(stored);
     p["derived_default"] = spec.derived_default;
     p["physics"] = spec.physics;
     p["identity_when_set"] = spec.identity_when_set;
@@ -53,15 +61,7 @@ nlohmann::json to_json(const caldera::catalog::ParameterRow& p) {
   if (std::holds_alternative<std::monostate>(p.value)) return nullptr;
   if (p.kind == "boolean") return std::get<std::int64_t>(p.value) != 0;
   if (p.kind == "list") return nlohmann::json::parse(std::get<std::string>(p.value), nullptr, false);
-  return std::visit(
-      [](const auto& x) -> nlohmann::json {
-        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) {
-          return nullptr;
-        } else {
-          return x;
-        }
-      },
-      p.value);
+  return value_json(p.value);
 }
 
 /// A run's report as JSON, the same keys whether it ran now or came from the catalogue: id,
