@@ -23,8 +23,9 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
-      paper_theta_psi_e5 paper_theta_psi_e20 theta_psi_viscosity theta_psi_viscosity_dx2 dilatancy_cutoff \
-      dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 paper_theta_psi_dx1_full \
+      paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 paper_theta_psi_e100_slow theta_psi_viscosity \
+      theta_psi_viscosity_dx2 dilatancy_cutoff dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 \
+      paper_theta_psi_dx1_full \
       theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2 speed_accuracy_cs_starts; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
@@ -37,12 +38,12 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
 fi
 mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
-for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_shallow theta_psi_dx2 theta_psi_viscosity \
-    theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full; do
+for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_e100 theta_psi_e100_slow theta_psi_shallow theta_psi_dx2 \
+    theta_psi_viscosity theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full; do
   "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
 done
-for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_shallow paper_theta_psi_dx2 \
-    paper_theta_psi_dx1_full; do
+for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 paper_theta_psi_e100_slow \
+    paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx1_full; do
   name=${study#paper_}
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
     > "analysis/results/${name}_runs.txt"
@@ -54,7 +55,8 @@ for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
     > "analysis/results/${study#paper_}_runs.txt"
 done
 # How each theta-psi run ended: the failures' depths and checks, the full boxes' asymmetry.
-/usr/bin/python3 analysis/run_health.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
+/usr/bin/python3 analysis/run_health.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 \
+  paper_theta_psi_e100_slow \
   paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx2_half paper_theta_psi_dx1_full paper_theta_psi_dx1 \
   > analysis/results/theta_psi_health.txt
 /usr/bin/python3 analysis/surface_flow.py "$db" paper_theta_psi --figure docs/figures/theta_psi_surface.png > /dev/null
