@@ -227,6 +227,17 @@ class ResumePointTest : public ResumeTest {
     files_ = list_checkpoints(ckdir_);
     ASSERT_EQ(files_.size(), 2u);
   }
+  /// The resume point must be the older checkpoint, the newest set aside as damaged and named.
+  void expect_newest_set_aside() {
+    const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+    ASSERT_TRUE(p.checkpoint);
+    EXPECT_EQ(p.path, files_.front());
+    ASSERT_EQ(p.notices.size(), 1u);
+    EXPECT_NE(p.notices[0].find("skipping a damaged checkpoint: " + files_.back()), std::string::npos)
+        << p.notices[0];
+    EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));  // kept for inspection, not retried
+    EXPECT_EQ(list_checkpoints(ckdir_), std::vector<std::string>{files_.front()});
+  }
   std::string ckdir_;
   std::vector<std::string> files_;
 };
@@ -240,14 +251,7 @@ TEST_F(ResumePointTest, TheNewestUsableCheckpointIsChosen) {
 
 TEST_F(ResumePointTest, ATruncatedNewestCheckpointIsSkippedAndNamed) {
   fs::resize_file(files_.back(), fs::file_size(files_.back()) / 2);
-  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
-  ASSERT_TRUE(p.checkpoint);
-  EXPECT_EQ(p.path, files_.front());
-  ASSERT_EQ(p.notices.size(), 1u);
-  EXPECT_NE(p.notices[0].find("skipping a damaged checkpoint: " + files_.back()), std::string::npos)
-      << p.notices[0];
-  EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));  // kept for inspection, not retried
-  EXPECT_EQ(list_checkpoints(ckdir_), std::vector<std::string>{files_.front()});
+  expect_newest_set_aside();
 }
 
 TEST_F(ResumePointTest, AFlippedByteIsDetected) {
@@ -274,13 +278,7 @@ TEST_F(ResumePointTest, ACheckpointThatMatchesItsDigestButDoesNotReadIsSetAside)
   fs::resize_file(files_.back(), fs::file_size(files_.back()) / 2);
   std::ofstream(io::checksum_name(files_.back()), std::ios::trunc) << io::file_sha256(files_.back()) << "\n";
   ASSERT_EQ(io::checkpoint_damage(files_.back()), "");
-  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
-  ASSERT_TRUE(p.checkpoint);
-  EXPECT_EQ(p.path, files_.front());
-  ASSERT_EQ(p.notices.size(), 1u);
-  EXPECT_NE(p.notices[0].find("skipping a damaged checkpoint: " + files_.back()), std::string::npos)
-      << p.notices[0];
-  EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));
+  expect_newest_set_aside();
 }
 
 TEST_F(ResumePointTest, ACheckpointWithoutItsChecksumWasNeverCompleted) {
