@@ -205,6 +205,17 @@ void Analysis::run(RunContext& ctx) {
     ctx.metrics.add("lambda_ep", G * ctx.curve.samples.back().delta / (weight * tan_phi));
     ctx.metrics.add("delta_lambda_ep_3", 3.0 * weight * tan_phi / G, "m");
   }
+  // The scale of the artificial viscosity's stress against the soil's weight at depth H:
+  // Monaghan's term (Eq. A.9) grows with alpha, the sound speed sqrt(E / rho) and the speed at
+  // which neighbours close, which the trapdoor's speed V sets. Runs with one number carry about
+  // one viscous stress whatever their E and V; in the theta-psi box the extent fit follows it
+  // (README, "The stiffness").
+  const double gh = prm.real("scene.g") * prm.real("scene.H");
+  if (gh > 0.0) {
+    const double sound = std::sqrt(prm.real("material.E") / prm.real("material.rho"));
+    ctx.metrics.add("viscous_number",
+                    prm.real("numerics.alpha_visc") * sound * prm.real("stages.lowering.speed") / gh);
+  }
   if (!ctx.scene.half) {
     // Whether a half box (scene.symmetry = "half") would have given this run's answer: it
     // assumes a solution symmetric about the centre line.

@@ -55,6 +55,8 @@ TEST(Collapse, ConstantParameterLoadDoesNotRecover) {
   const double weight = 1800.0 * 9.81 * 0.01 * std::tan(49.0 * std::numbers::pi / 180.0), G = 1e6 / 2.6;
   EXPECT_NEAR(m.at("delta_lambda_ep_3"), 3.0 * weight / G, 1e-12 * weight / G);
   EXPECT_NEAR(m.at("lambda_ep"), G * 0.01 / weight, 0.01 * G * 0.01 / weight);
+  // alpha sqrt(E / rho) V / (g H) by hand: 0.4 sqrt(1e6 / 1800) 0.025 / (9.81 0.1).
+  EXPECT_NEAR(m.at("viscous_number"), 0.4 * 23.570226039551585 * 0.025 / 0.981, 1e-12);
   EXPECT_LT(m.at("Fy_min_ratio"), 0.7);
   EXPECT_LT(m.at("Fy_final_ratio") - m.at("Fy_min_ratio"), 0.02)
       << "Fy_min/F0 " << m.at("Fy_min_ratio") << " at " << m.at("delta_at_Fy_min") << " m, Fy_final/F0 "
