@@ -12,7 +12,9 @@ STUDY defaults to paper_theta_psi (its runs are those workflows/STUDY.toml expan
 `caldera run --dry-run` lists them; CALDERA names the binary, default build/caldera); DELTA (m) picks the
 snapshot nearest that displacement instead of the end of the run. Only runs that are done
 count. Prints one row per run (phi0, psi0, delta, theta, theta_extent, theta_velocity and their
-differences from psi, the wedge angle of the final load, wall time) and writes OUT.png.
+differences from psi, the wedge angle of the final load, the artificial viscosity's work as a
+percentage of what gravity released, wall time) and writes OUT.png. The viscous work is NaN for
+runs catalogued before lowering.viscous_work_ratio existed.
 
 The wedge angle is that of the rigid block, bounded by straight bands from the trapdoor's edges,
 whose weight is the run's final load Fy_final (Fy_final_ratio = 1 - (H/B) tan theta while the
@@ -78,13 +80,16 @@ def read(db, study, at):
         r = {"id": rid, "phi0": p["material.phi0"], "psi0": p["material.psi0"], "params": p, "snapshot": None,
              "delta": p["stages.lowering.delta_max"], "theta": m["theta"], "theta_extent": m["theta_extent"],
              "theta_velocity": nan_if_none(m.get("theta_velocity")), "wedge": wedge_angle(p, m),
+             "viscous_percent": 100.0 * nan_if_none(m.get("lowering.viscous_work_ratio")),
              "wall_seconds": m.get("wall_seconds", float("nan"))}
         k = nearest_snapshot(m, at) if at is not None else None
         if k is not None:
-            # The wedge angle is of the final load only: at a snapshot it is not given.
+            # The wedge angle and the viscous work are of the whole run only: at a snapshot they
+            # are not given.
             r.update(snapshot=k, delta=m[f"snapshot_{k}.delta"], theta=m[f"snapshot_{k}.theta"],
                      theta_extent=m[f"snapshot_{k}.theta_extent"],
-                     theta_velocity=nan_if_none(m.get(f"snapshot_{k}.theta_velocity")), wedge=float("nan"))
+                     theta_velocity=nan_if_none(m.get(f"snapshot_{k}.theta_velocity")), wedge=float("nan"),
+                     viscous_percent=float("nan"))
         runs.append(r)
     return runs
 
@@ -172,11 +177,12 @@ def main():
             with open_results(path) as f:
                 snapshot_keys(f, path)
     print(f"{'phi0':>6} {'psi0':>6} {'delta_m':>8} {'theta':>7} {'d_top20':>7} {'extent':>7} {'d_ext':>6} "
-          f"{'velocity':>8} {'d_vel':>6} {'wedge':>6} {'wall_s':>7}  run")
+          f"{'velocity':>8} {'d_vel':>6} {'wedge':>6} {'visc_%':>6} {'wall_s':>7}  run")
     for r in runs:
         print(f"{r['phi0']:6.1f} {r['psi0']:6.1f} {r['delta']:8.4f} {r['theta']:7.1f} {r['theta'] - r['psi0']:+7.1f} "
               f"{r['theta_extent']:7.1f} {r['theta_extent'] - r['psi0']:+6.1f} {r['theta_velocity']:8.1f} "
-              f"{r['theta_velocity'] - r['psi0']:+6.1f} {r['wedge']:6.1f} {r['wall_seconds']:7.1f}  {r['id']}")
+              f"{r['theta_velocity'] - r['psi0']:+6.1f} {r['wedge']:6.1f} {r['viscous_percent']:6.2f} "
+              f"{r['wall_seconds']:7.1f}  {r['id']}")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), sharey=True)
     groups = [("associative, φ = ψ", [r for r in runs if r["phi0"] == r["psi0"]]),
               ("non-associative, fixed φ", [r for r in runs if r["phi0"] != r["psi0"]])]

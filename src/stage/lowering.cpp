@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "sph/dissipation.hpp"
 #include "stage/analysis.hpp"
 
 namespace caldera::stage {
@@ -31,6 +32,20 @@ void enforce_no_tension(const LoadSample& s, double f0) {
   msg << " < 0: the soil pulls the trapdoor up, which the bonded dummy particles allow and a real "
          "trapdoor, free to separate, does not (a cohesive or elastic soil; README, \"Stability maps\")";
   throw RunError(msg.str());
+}
+
+/// Steps between two samples of the viscous power: each sample stands for the steps since the
+/// last. A sample costs about half a step, so this adds 1-2 % to the lowering; in the theta-psi
+/// box (8000 steps) the work comes to within 0.1 % of sampling every step's.
+constexpr long kViscousSampleEvery = 50;
+
+/// The weight of a pair of a soil particle with each body's particles in the viscous power
+/// (sph::viscous_power): 1 for a wall, 1/2 for a half box's mirror wall.
+std::vector<double> viscous_pair_weights(const scene::Scene& scene) {
+  std::vector<double> w(scene.bodies.size(), 1.0);
+  if (scene.half)
+    for (const sph::BodyId b : scene.moves_with_trapdoor) w[b] = 0.5;
+  return w;
 }
 
 }  // namespace
@@ -61,6 +76,11 @@ void Lowering::run(RunContext& ctx) {
   const double mirror = ctx.scene.mirror_factor();
   double pe0 = mirror * potential_energy(sim.particles(), g);  // a resumed stage restores its own
   double delta = 0.0, t = 0.0, work = 0.0, fy_sum = 0.0, kinetic_ratio_max = 0.0;
+  // The work of the artificial viscosity, sampled (kViscousSampleEvery); unknown when the stage
+  // resumed from a checkpoint of a build that did not sample it.
+  double work_viscous = 0.0;
+  bool viscous_known = true;
+  const std::vector<double> pair_weights = viscous_pair_weights(ctx.scene);
   long interval_steps = 0, steps = 0;
   long next_record = 1;  // sample k is due once delta >= k record_every
   auto last_report = std::chrono::steady_clock::now();
@@ -72,6 +92,8 @@ void Lowering::run(RunContext& ctx) {
     work = r.get("work");
     fy_sum = r.get("fy_sum");
     kinetic_ratio_max = r.get("kinetic_ratio_max");
+    viscous_known = r.has("work_viscous");
+    if (viscous_known) work_viscous = r.get("work_viscous");
     interval_steps = std::lround(r.get("interval_steps"));
     steps = std::lround(r.get("steps"));
     next_record = std::lround(r.get("next_record"));
@@ -122,6 +144,9 @@ void Lowering::run(RunContext& ctx) {
     t += dt;
     work += fy * v * dt;
     fy_sum += fy;
+    if (steps % kViscousSampleEvery == 0)
+      work_viscous +=
+          mirror * sph::viscous_power(sim, pair_weights) * static_cast<double>(kViscousSampleEvery) * dt;
     if (steps % guard_every == 0) enforce_guards(ctx, delta, speed);
 
     const bool last = delta >= end;
@@ -166,6 +191,7 @@ void Lowering::run(RunContext& ctx) {
       here.set("work", work);
       here.set("fy_sum", fy_sum);
       here.set("kinetic_ratio_max", kinetic_ratio_max);
+      if (viscous_known) here.set("work_viscous", work_viscous);
       here.set("interval_steps", static_cast<double>(interval_steps));
       here.set("steps", static_cast<double>(steps));
       here.set("next_record", static_cast<double>(next_record));
@@ -180,6 +206,11 @@ void Lowering::run(RunContext& ctx) {
   take_snapshot();  // the final state
   ctx.metrics.add("lowering.steps", static_cast<double>(steps));
   ctx.metrics.add("lowering.kinetic_ratio_max", kinetic_ratio_max);
+  if (viscous_known) {
+    ctx.metrics.add("lowering.viscous_work", work_viscous, "J/m");
+    const double released = ctx.curve.samples.empty() ? 0.0 : ctx.curve.samples.back().work_gravity;
+    if (released > 0.0) ctx.metrics.add("lowering.viscous_work_ratio", work_viscous / released);
+  }
 }
 
 }  // namespace caldera::stage

@@ -17,8 +17,9 @@ class Lowering final : public Stage {
  public:
   std::string_view name() const override { return "lowering"; }
   /// Fills ctx.curve; adds lowering.steps, lowering.kinetic_ratio_max (the largest kinetic
-  /// energy over F0 delta after the ramp) and, per snapshot k, snapshot_k.delta and its theta
-  /// metrics. Throws RunError when a guard fails.
+  /// energy over F0 delta after the ramp), lowering.viscous_work and viscous_work_ratio (the
+  /// artificial viscosity's work, and that over the potential energy gravity released) and,
+  /// per snapshot k, snapshot_k.delta and its theta metrics. Throws RunError when a guard fails.
   void run(RunContext& ctx) override;
 };
 

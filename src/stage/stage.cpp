@@ -39,6 +39,13 @@ double StageProgress::get(std::string_view name) const {
   throw RunError("checkpoint: the stage's progress lacks '" + std::string(name) + "'");
 }
 
+bool StageProgress::has(std::string_view name) const {
+  for (const auto& [n, v] : values_) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
 double lowering_ramp(const ParamSet& params) {
   if (params.has("stages.lowering.ramp")) return params.real("stages.lowering.ramp");
   // The (1 - cos)/2 ramp over a displacement r peaks at an acceleration pi V^2 / (4 r); at g/10

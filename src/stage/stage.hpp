@@ -90,6 +90,7 @@ class StageProgress {
   void set(std::string name, double value);
   /// The value of `name`; throws RunError naming it when absent (a checkpoint of another stage).
   double get(std::string_view name) const;
+  bool has(std::string_view name) const;
   bool empty() const { return values_.empty(); }
   const std::vector<std::pair<std::string, double>>& values() const { return values_; }
 

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "stage/geostatic.hpp"
@@ -168,6 +170,54 @@ TEST(Lowering, AResumedCurveThatHeldTensionAlreadyFailsAtOnce) {
         << e.what();
   }
   EXPECT_EQ(a.sim->steps(), steps);
+}
+
+TEST(Lowering, ReportsTheArtificialViscositysWork) {
+  // The viscous work (sph::viscous_power, sampled every few steps) over what gravity released:
+  // about proportional to alpha, as Monaghan's term is at one flow.
+  const auto lower = [](double alpha) {
+    ParamSet p = small_box();
+    p.set("numerics.alpha_visc", alpha, {"test", 0});
+    Assembled a = assemble(p);
+    stage::Metrics m;
+    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+    stage::Geostatic().run(ctx);
+    stage::Lowering().run(ctx);
+    EXPECT_DOUBLE_EQ(m.at("lowering.viscous_work_ratio"),
+                     m.at("lowering.viscous_work") / ctx.curve.samples.back().work_gravity);
+    return m.at("lowering.viscous_work_ratio");
+  };
+  const double r04 = lower(0.4), r1 = lower(1.0);
+  EXPECT_GT(r04, 0.001);
+  EXPECT_LT(r04, 0.1);
+  EXPECT_NEAR(r1 / r04, 2.5, 0.5);
+}
+
+TEST(Lowering, AStageResumedWithoutItsViscousWorkReportsNone) {
+  // A checkpoint of a build that did not sample the viscous work cannot say how much was done
+  // before it: the resumed stage reports no viscous work rather than a part of it.
+  const ParamSet p = small_box();
+  for (const bool known : {false, true}) {
+    Assembled a = assemble(p);
+    stage::Metrics m;
+    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+    stage::Geostatic().run(ctx);
+    stage::StageProgress progress;
+    for (const char* key : {"delta", "t", "work", "fy_sum", "kinetic_ratio_max", "interval_steps", "steps",
+                            "next_record", "next_snapshot", "snapshot_index"})
+      progress.set(key, 0.0);
+    progress.set("pe0", std::numeric_limits<double>::max());  // only the viscous metrics are read here
+    progress.set("next_record", 1.0);
+    if (known) progress.set("work_viscous", 0.0);
+    ctx.resume = &progress;
+    stage::Lowering().run(ctx);
+    const auto has = [&](const char* name) {
+      return std::any_of(m.all().begin(), m.all().end(),
+                         [&](const stage::Metric& x) { return x.name == name; });
+    };
+    EXPECT_EQ(has("lowering.viscous_work"), known);
+    EXPECT_EQ(has("lowering.viscous_work_ratio"), known);
+  }
 }
 
 }  // namespace

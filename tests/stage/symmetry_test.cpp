@@ -101,6 +101,10 @@ TEST(Symmetry, TheHalfBoxGivesTheFullBoxsLoadCurveAndTheta) {
   // The half box reports the whole box's energies: the quasi-static measure stays comparable.
   EXPECT_NEAR(half.metrics.at("lowering.kinetic_ratio_max"), full.metrics.at("lowering.kinetic_ratio_max"),
               0.5 * full.metrics.at("lowering.kinetic_ratio_max"));
+  // So does its viscous work (the mirror wall's pairs, which count half, add a thousandth of it
+  // here: across the centre line the soil barely closes on its image).
+  EXPECT_NEAR(half.metrics.at("lowering.viscous_work_ratio"), full.metrics.at("lowering.viscous_work_ratio"),
+              0.05 * full.metrics.at("lowering.viscous_work_ratio"));
 }
 
 }  // namespace

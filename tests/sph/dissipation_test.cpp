@@ -1,0 +1,78 @@
+// The artificial viscosity's power (sph::viscous_power) against the energy it takes out of a
+// free elastic block: with no walls, no gravity and the plain kernel gradient, the stress
+// power of the velocity gradient is the conjugate of the momentum sum's stress part, so the
+// symplectic step keeps kinetic plus elastic energy but for what the viscosity dissipates.
+
+#include "sph/dissipation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "material/elastic.hpp"
+#include "sph/simulation.hpp"
+
+namespace caldera::sph {
+namespace {
+
+struct Balance {
+  double energy0 = 0.0, energy = 0.0, viscous = 0.0;
+};
+
+/// A 24 x 16 block squeezed along x and sheared, from rest stress, for `steps` steps.
+Balance squeeze(double alpha, int steps, int threads = 1) {
+  const double dx = 0.004, rho = 1800.0, E = 1e6;
+  Particles p;
+  const int nx = 24, ny = 16;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) p.add((i + 0.5) * dx, (j + 0.5) * dx, rho * dx * dx, rho, kSoil);
+  }
+  const double cx = 0.5 * nx * dx, cy = 0.5 * ny * dx;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x = (p.x[i] - cx) / cx, y = (p.y[i] - cy) / cy;
+    p.vx[i] = -0.005 * x + 0.002 * y;
+    p.vy[i] = 0.003 * std::sin(3.0 * x);
+  }
+  const material::Elastic elastic(E, 0.3);
+  Numerics num{.h = 1.5 * dx,
+               .dt = 0.02 * 1.5 * dx / std::sqrt(E / rho),
+               .young = E,
+               .alpha_visc = alpha,
+               .kernel_correction = false,
+               .threads = threads,
+               .integrator = Integrator::kSymplectic};
+  Simulation sim(std::move(p), {Body{.name = "soil"}}, elastic, num);
+  Balance b;
+  b.energy0 = sim.kinetic_energy() + sim.elastic_energy();
+  const std::vector<double> weights{1.0};
+  for (int s = 0; s < steps; ++s) {
+    sim.step();
+    b.viscous += viscous_power(sim, weights) * num.dt;
+  }
+  b.energy = sim.kinetic_energy() + sim.elastic_energy();
+  return b;
+}
+
+TEST(ViscousPower, AccountsForTheEnergyAFreeBlockLoses) {
+  const int steps = 2000;
+  const Balance inviscid = squeeze(0.0, steps);
+  EXPECT_EQ(inviscid.viscous, 0.0);
+  // (At these speeds beta's term is a ten-thousandth of alpha's, so only alpha is tried.)
+  for (const double alpha : {0.4, 1.0}) {
+    const Balance b = squeeze(alpha, steps);
+    const double lost = b.energy0 - b.energy;
+    // The viscosity takes out a fair share of the energy, and the power accounts for it.
+    EXPECT_GT(b.viscous, 0.05 * b.energy0) << alpha;
+    EXPECT_NEAR(b.viscous / lost, 1.0, 0.02) << alpha << ": lost " << lost;
+  }
+  // Without the viscosity the step keeps the energy (to 0.1 %, at this small step; at the
+  // default CFL of 0.1 symplectic Euler's staggered energy is off by about 0.5 %).
+  EXPECT_NEAR(inviscid.energy, inviscid.energy0, 0.002 * inviscid.energy0);
+}
+
+TEST(ViscousPower, DoesNotDependOnTheThreadCount) {
+  EXPECT_EQ(squeeze(0.4, 50, 1).viscous, squeeze(0.4, 50, 2).viscous);
+}
+
+}  // namespace
+}  // namespace caldera::sph
