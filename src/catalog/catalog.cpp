@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -22,6 +23,14 @@ const std::vector<Migration>& migrations() {
 #include "caldera_migrations.inc"
   };
   return all;
+}
+
+bool is_count_metric(std::string_view name) {
+  // The runs report these (stage/geostatic.cpp, stage/lowering.cpp, study/runner.cpp).
+  static constexpr std::string_view counts[] = {"steps",           "geostatic.steps",    "lowering.steps",
+                                                "particles",       "boundary_particles", "threads",
+                                                "checkpoint.count"};
+  return std::find(std::begin(counts), std::end(counts), name) != std::end(counts);
 }
 
 std::string utc_now() {

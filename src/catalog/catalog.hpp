@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "catalog/sqlite.hpp"
@@ -45,6 +46,11 @@ struct MetricRow {
   double value = 0.0;
   std::string unit;
 };
+
+/// Whether a metric counts something (steps, particles, threads, checkpoints). Every metric is
+/// kept as a REAL; what a run or a query prints as JSON, csv or text writes a count's whole
+/// value as an integer (8123, not 8123.0), so that a script reading it gets an integer.
+bool is_count_metric(std::string_view name);
 
 struct LoadRow {
   double delta = 0.0, fy = 0.0, kinetic = 0.0, work_trapdoor = 0.0, work_gravity = 0.0, time = 0.0;

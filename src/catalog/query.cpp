@@ -7,6 +7,7 @@
 #include <string>
 #include <variant>
 
+#include "catalog/catalog.hpp"
 #include "core/error.hpp"
 
 namespace caldera::catalog {
@@ -412,6 +413,7 @@ Vocabulary vocabulary_of(Database& db, const Declared& declared) {
 }  // namespace caldera::catalog
 
 #include <charconv>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace caldera::catalog {
@@ -445,6 +447,8 @@ Table select_runs(Database& db, const std::string& query, const std::vector<std:
       kind.bind(1, c.name);
       if (kind.step()) k = kind.text(0);
       kind.reset();
+    } else if (c.kind == Column::Kind::metric && is_count_metric(c.name)) {
+      k = "count";
     }
     t.kinds.push_back(k);
   }
@@ -455,7 +459,15 @@ Table select_runs(Database& db, const std::string& query, const std::vector<std:
   for (std::size_t k = 0; k < values.size(); ++k) s.bind(static_cast<int>(k + 1), values[k]);
   while (s.step()) {
     std::vector<Value> row;
-    for (int c = 0; c < s.columns(); ++c) row.push_back(s.value(c));
+    for (int c = 0; c < s.columns(); ++c) {
+      Value value = s.value(c);
+      // A count, kept as a REAL, comes back an integer (catalog::is_count_metric).
+      const double* d = std::get_if<double>(&value);
+      if (t.kinds[static_cast<std::size_t>(c)] == "count" && d != nullptr && std::isfinite(*d) &&
+          std::abs(*d) < 9.0e15 && *d == std::trunc(*d))
+        value = static_cast<std::int64_t>(*d);
+      row.push_back(std::move(value));
+    }
     t.rows.push_back(std::move(row));
   }
   return t;

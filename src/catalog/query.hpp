@@ -80,8 +80,9 @@ namespace caldera::catalog {
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<Value>> rows;
-  /// A parameter column's kind as the catalogue stores it ("boolean", "list", ...; "" for the
-  /// others): JSON gives a boolean as true or false and a list as an array.
+  /// A parameter column's kind as the catalogue stores it ("boolean", "list", ...), "count" for
+  /// a count metric's column (is_count_metric; its whole values come back as integers), "" for
+  /// the others: JSON gives a boolean as true or false and a list as an array.
   std::vector<std::string> kinds;
 };
 

@@ -162,6 +162,23 @@ TEST_F(QueryTest, JsonGivesBooleansAndListsTheirKind) {
       std::string::npos);
 }
 
+// A count metric (is_count_metric), kept as a REAL, comes back an integer; other metrics keep
+// their real's '.', whole or not.
+TEST_F(QueryTest, CountMetricsComeBackAsIntegers) {
+  catalog_->add_run({"r8", "f", "f.toml", "runs/r8", {{"material.psi0", 5.0, "real"}}});
+  Provenance me;
+  me.pid = getpid();
+  catalog_->claim("r8", me, 60);
+  catalog_->finish("r8", "", {{"lowering.steps", 9430.0, ""}, {"wall_seconds", 12.0, "s"}}, {});
+  const Table t = select_runs(catalog_->db(), "study = f", {"lowering.steps", "wall_seconds"}, {});
+  EXPECT_EQ(format_table(t, "csv"), "id,study,status,lowering.steps,wall_seconds\nr8,f,done,9430,12.0\n");
+  const std::string json = format_table(t, "json");
+  EXPECT_NE(json.find("\"lowering.steps\": 9430,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wall_seconds\": 12.0\n"), std::string::npos) << json;
+  EXPECT_TRUE(is_count_metric("lowering.steps"));
+  EXPECT_FALSE(is_count_metric("wall_seconds"));
+}
+
 TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault) {
   // r2-r6, catalogued before scene.jitter and scene.wall existed, have no rows for them; r0 and
   // r1 hold their values (r0 the defaults, r1 others). material.phir has a derived default: no

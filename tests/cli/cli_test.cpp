@@ -448,12 +448,16 @@ TEST_F(CliRunTest, JsonReportsParametersAndGeostaticMetrics) {
   EXPECT_GT(metric(doc, "geostatic.steps"), 0.0);
 
   // The lowering and the analysis: the load curve, its metrics and the shear bands.
-  for (const char* name :
-       {"Fy_min", "delta_at_Fy_min", "Fy_final", "Fy_min_ratio", "Fy_final_ratio", "theta_left",
-        "theta_right", "theta", "theta_extent", "lowering.steps", "snapshot_2.theta"}) {
+  for (const char* name : {"Fy_min", "delta_at_Fy_min", "Fy_final", "Fy_min_ratio", "Fy_final_ratio",
+                           "theta_left", "theta_right", "theta", "theta_extent", "lowering.steps",
+                           "lowering.viscous_work", "lowering.viscous_work_ratio", "snapshot_2.theta"}) {
     ASSERT_TRUE(doc["metrics"].contains(name)) << name;
     EXPECT_TRUE(std::isfinite(metric(doc, name))) << name;
   }
+  // Counts come as JSON integers, every other metric as a real (or null).
+  for (const auto& [name, value] : doc["metrics"].items())
+    EXPECT_EQ(value.is_number_integer(), catalog::is_count_metric(name)) << name;
+  EXPECT_TRUE(doc["metrics"]["lowering.steps"].is_number_integer());
   EXPECT_EQ(metric(doc, "Fy_min_ratio"), metric(doc, "Fy_min") / metric(doc, "F0"));
   EXPECT_LT(metric(doc, "Fy_min_ratio"), 1.0);
   ASSERT_TRUE(doc.contains("load_curve"));
