@@ -49,6 +49,10 @@ for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_
     > "analysis/results/${name}_runs.txt"
   /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
 done
+# Where the artificial viscosity dissipates, at the study's and at 100 MPa's alpha c_s V.
+for study in paper_theta_psi paper_theta_psi_e100; do
+  /usr/bin/python3 analysis/viscous_where.py "$db" "$study" > "analysis/results/${study#paper_}_viscous_where.txt"
+done
 # The half boxes: their rows, to set beside the full boxes' (README, "The half box").
 for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
   /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study" \

@@ -28,7 +28,7 @@ constexpr const char* kReal = "NumberType=\"Float\" Precision=\"8\"";
 std::vector<std::pair<std::string, std::string>> snapshot_fields(const sph::Particles& p) {
   std::vector<std::pair<std::string, std::string>> f;
   for (const char* name : {"x", "y", "z", "vx", "vy", "sxx", "syy", "szz", "sxy", "rho", "exx", "eyy", "exy",
-                           "shear_strain", "omega_xy"})
+                           "shear_strain", "omega_xy", "viscous_dissipation"})
     f.emplace_back(name, kReal);
   for (const std::string& name : p.state_names) f.emplace_back(name, kReal);
   f.emplace_back("kind", "NumberType=\"UChar\" Precision=\"1\"");
@@ -259,14 +259,20 @@ ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t ke
   for (std::size_t k = 0; k < keep; ++k) {
     const std::string group = snapshot_group(k);
     const Handle g = open_group(file.get(), group, w.path_);
-    w.snapshots_.push_back({group, read_double_attribute(g.get(), "delta", w.path_), p.size(), snapshot_fields(p)});
+    // A snapshot written by an earlier build may lack a field this one writes: the sidecar names
+    // only what each snapshot holds.
+    std::vector<std::pair<std::string, std::string>> fields = snapshot_fields(p);
+    std::erase_if(fields, [&](const auto& field) { return !has_link(g.get(), field.first); });
+    w.snapshots_.push_back(
+        {group, read_double_attribute(g.get(), "delta", w.path_), p.size(), std::move(fields)});
   }
   w.write_xdmf();
   return w;
 }
 
 void ResultsWriter::write_snapshot(const SnapshotHeader& header, const sph::Particles& p,
-                                   const std::vector<double>& shear_strain, const std::vector<double>& spin) {
+                                   const std::vector<double>& shear_strain, const std::vector<double>& spin,
+                                   const std::vector<double>& viscous) {
   const std::string group_path = snapshot_group(static_cast<std::size_t>(header.index));
   update([&](hid_t f, const std::string& file) {
     const Handle g = create_group(f, group_path, file);
@@ -295,6 +301,7 @@ void ResultsWriter::write_snapshot(const SnapshotHeader& header, const sph::Part
     std::copy(shear_strain.begin(), shear_strain.end(), eps.begin());
     real("shear_strain", eps, "");
     real("omega_xy", spin, "1/s");
+    real("viscous_dissipation", viscous, "W/m^3");
     for (std::size_t k = 0; k < p.n_state; ++k) {
       std::vector<double> column(p.size());
       for (std::size_t i = 0; i < p.size(); ++i) column[i] = p.state[i * p.n_state + k];

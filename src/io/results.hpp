@@ -94,7 +94,8 @@ class ResultsWriter {
                               const std::vector<std::pair<std::string, ParamValue>>& parameters);
 
   void write_snapshot(const SnapshotHeader& header, const sph::Particles& p,
-                      const std::vector<double>& shear_strain, const std::vector<double>& spin);
+                      const std::vector<double>& shear_strain, const std::vector<double>& spin,
+                      const std::vector<double>& viscous);
   /// Writes the load curve and the metrics, and marks the file done.
   void finish(const std::vector<Column>& load_curve, const std::vector<NamedValue>& metrics);
   /// Writes what is known of the load curve and marks the file failed with `error`.

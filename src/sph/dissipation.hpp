@@ -19,6 +19,12 @@ namespace caldera::sph {
 /// no rows; 1/2 for a half box's mirror wall, whose pairs stand for the full box's pairs across
 /// the centre line, of which the mirror factor would count each twice). The rows are summed in
 /// index order, so the result does not depend on the thread count. Zero before the first step.
-double viscous_power(const Simulation& sim, const std::vector<double>& pair_weight);
+///
+/// With `density`, it also fills density[i] for every particle with soil particle i's share
+/// of D per unit of its volume m_i/rho_i (W/m^3): half of each soil pair, all of each pair with
+/// a boundary particle, 0 for the boundary particles. That visits every soil pair twice, so
+/// it costs twice the plain sum; the total it returns is then the sum of the shares.
+double viscous_power(const Simulation& sim, const std::vector<double>& pair_weight,
+                     std::vector<double>* density = nullptr);
 
 }  // namespace caldera::sph

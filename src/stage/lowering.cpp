@@ -121,7 +121,11 @@ void Lowering::run(RunContext& ctx) {
     const std::string prefix = "snapshot_" + std::to_string(snapshot_index) + ".";
     ctx.metrics.add(prefix + "delta", delta, "m");
     add_band_metrics(ctx.metrics, bands, prefix);
-    if (ctx.snapshots) ctx.snapshots->snapshot(info, p, eps, sim.fields().wxy);
+    if (ctx.snapshots) {
+      std::vector<double> viscous;
+      sph::viscous_power(sim, pair_weights, &viscous);
+      ctx.snapshots->snapshot(info, p, eps, sim.fields().wxy, viscous);
+    }
     ++snapshot_index;
   };
 

@@ -78,9 +78,11 @@ class SnapshotSink {
  public:
   virtual ~SnapshotSink() = default;
   /// `shear_strain` holds eps_s of each soil particle; `spin` omega_xy of each particle in the
-  /// last step (1/s).
+  /// last step (1/s); `viscous` the power the artificial viscosity dissipated in the last step
+  /// per unit volume, of each particle (W/m^3; sph::viscous_power, 0 for boundary particles).
   virtual void snapshot(const SnapshotInfo& info, const sph::Particles& particles,
-                        const std::vector<double>& shear_strain, const std::vector<double>& spin) = 0;
+                        const std::vector<double>& shear_strain, const std::vector<double>& spin,
+                        const std::vector<double>& viscous) = 0;
 };
 
 /// A stage's own progress at a point it can continue from: named values (loop counters, sums)

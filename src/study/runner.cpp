@@ -83,11 +83,12 @@ class ResultsSnapshots final : public stage::SnapshotSink {
  public:
   explicit ResultsSnapshots(io::ResultsWriter& writer) : writer_(writer) {}
   void snapshot(const stage::SnapshotInfo& info, const sph::Particles& particles,
-                const std::vector<double>& shear_strain, const std::vector<double>& spin) override {
+                const std::vector<double>& shear_strain, const std::vector<double>& spin,
+                const std::vector<double>& viscous) override {
     io::SnapshotHeader h{info.index, info.delta, info.time, info.fy, info.step, {}};
     h.attributes.push_back({"door_speed", info.door_speed, "m/s"});
     for (const stage::Metric& m : info.bands) h.attributes.push_back({m.name, m.value, m.unit});
-    writer_.write_snapshot(h, particles, shear_strain, spin);
+    writer_.write_snapshot(h, particles, shear_strain, spin, viscous);
   }
 
  private:

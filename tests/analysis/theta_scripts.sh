@@ -1,7 +1,8 @@
 #!/bin/bash
 # The theta-psi analysis scripts against a catalogue of one short run: theta_psi.py draws its
 # figure and fields and prints the run's row, surface_flow.py prints the run's row with its
-# figures in range and the extent region the fit itself took (caldera measure), and
+# figures in range and the extent region the fit itself took (caldera measure), viscous_where.py
+# its viscous power's shares, and
 # theta_measures.py counts the run at every setting, run_health.py says how each of three runs
 # ended, theta_readings.py fits the run under each of its readings, and theta_jitter.py and
 # start_spread.py set the run beside the same run from off-lattice starts. Fails on a script that
@@ -68,6 +69,14 @@ awk -v r="$ratio" -v e="$n_ext" -v n="$n_left" 'BEGIN { exit !(r >= 0 && r <= 1 
 # The script's side is the extent fit's own: as many particles above the threshold as the fit took.
 fit_n=$("$caldera" measure "$id" --catalog c.db --format csv | tail -1 | cut -d, -f7)
 [[ $n_left == "$fit_n" ]] || fail "surface_flow.py counts $n_left particles in the extent region, the fit took $fit_n"
+# viscous_where.py: the three shares of the viscous power add up to one, the weights are positive.
+/usr/bin/python3 "$source_dir/analysis/viscous_where.py" c.db study.toml > where.txt || fail "viscous_where.py failed"
+row=$(grep " $id\$" where.txt) || fail "viscous_where.py printed no row for $id: $(cat where.txt)"
+read -r phi psi s_patch s_band s_rest w_patch w_band _ <<< "$row"
+[[ $phi == 20.0 && $psi == 20.0 ]] || fail "viscous_where.py's row does not give the run's parameters: $row"
+awk -v a="$s_patch" -v b="$s_band" -v c="$s_rest" -v p="$w_patch" -v q="$w_band" \
+  'BEGIN { s = a + b + c; exit !(a >= 0 && b > 0 && c >= 0 && s > 0.998 && s < 1.002 && p > 0 && q > 0) }' \
+  || fail "viscous_where.py's shares or weights are out of range: $row"
 /usr/bin/python3 "$source_dir/analysis/theta_measures.py" c.db study.toml --runs measures.txt > measures.md \
   || fail "theta_measures.py failed"
 grep -q "^| extent, 0.25 of the largest strain | [01] | 0 | [01] |\$" measures.md \

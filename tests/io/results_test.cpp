@@ -93,16 +93,18 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
     const io::Handle g = io::open_group(f.get(), key, h5);
     const std::vector<double> x = io::read_doubles(g.get(), "x", h5);
     EXPECT_GT(x.size(), 0u);
-    for (const char* field : {"y",     "z",     "vx",    "vy",    "sxx",    "syy",          "szz",
-                              "sxy",   "rho",   "exx",   "eyy",   "exy",    "shear_strain", "omega_xy",
-                              "ep_xx", "ep_yy", "ep_zz", "ep_xy", "ep_acc", "phi",          "psi",
-                              "alpha_phi", "k_c", "alpha_psi"}) {
+    for (const char* field : {"y",     "z",     "vx",           "vy",       "sxx",
+                              "syy",   "szz",   "sxy",          "rho",      "exx",
+                              "eyy",   "exy",   "shear_strain", "omega_xy", "viscous_dissipation",
+                              "ep_xx", "ep_yy", "ep_zz",        "ep_xy",    "ep_acc",
+                              "phi",   "psi",   "alpha_phi",    "k_c",      "alpha_psi"}) {
       EXPECT_EQ(io::read_doubles(g.get(), field, h5).size(), x.size()) << field;
     }
     EXPECT_EQ(units_of(g.get(), "sxx", h5), "Pa");
     EXPECT_EQ(units_of(g.get(), "phi", h5), "degrees");
     EXPECT_EQ(units_of(g.get(), "k_c", h5), "Pa");
     EXPECT_EQ(units_of(g.get(), "omega_xy", h5), "1/s");
+    EXPECT_EQ(units_of(g.get(), "viscous_dissipation", h5), "W/m^3");
     EXPECT_TRUE(io::has_link(g.get(), "kind"));
     EXPECT_TRUE(io::has_link(g.get(), "id"));
     EXPECT_GT(io::read_double_attribute(g.get(), "delta", h5), 0.0);
@@ -126,7 +128,37 @@ TEST_F(ResultsTest, ADoneRunHoldsTheCurveMetricsAndSnapshots) {
     ++items;
   }
   EXPECT_EQ(items,
-            2u * (3u + 10u + 1u + 1u + 10u + 2u));  // geometry, fields, eps_s, omega, state, kind and id
+            2u * (3u + 10u + 1u + 1u + 1u + 10u + 2u));  // geometry, fields, eps_s, omega, viscous
+                                                         // dissipation, state, kind and id
+}
+
+TEST_F(ResultsTest, AResumedFileNamesOnlyTheFieldsItsEarlierSnapshotsHold) {
+  // A snapshot written by a build without viscous_dissipation, resumed by this one: the sidecar
+  // must not send ParaView to a dataset that is not there.
+  const Study s = short_study();
+  RunOptions options;
+  options.results_dir = dir_.string();
+  run_study(s, options);
+  const std::string h5 = (dir_ / "results.h5").string();
+  {
+    const io::Handle f = io::open_file_rw(h5);
+    ASSERT_GE(H5Ldelete(f.get(), "snapshots/0000/viscous_dissipation", H5P_DEFAULT), 0);
+  }
+  const Assembled a = assemble(s.params);
+  io::ResultsWriter::reopen(dir_.string(), 1, a.sim->particles(), {});
+  std::ifstream in(dir_ / "results.xdmf");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string xdmf = text.str();
+  EXPECT_EQ(xdmf.find("0000/viscous_dissipation"), std::string::npos);
+  EXPECT_NE(xdmf.find("0000/omega_xy"), std::string::npos);
+  const io::Handle f = io::open_file_read(h5);
+  for (std::size_t at = xdmf.find("results.h5:/"); at != std::string::npos;
+       at = xdmf.find("results.h5:/", at + 1)) {
+    const std::size_t end = xdmf.find('<', at);
+    const std::string path = xdmf.substr(at + 12, end - at - 12);
+    EXPECT_GT(H5Lexists(f.get(), path.c_str(), H5P_DEFAULT), 0) << path;
+  }
 }
 
 TEST_F(ResultsTest, AFailedRunKeepsWhatItWroteAndSaysSo) {

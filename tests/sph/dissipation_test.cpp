@@ -70,6 +70,36 @@ TEST(ViscousPower, AccountsForTheEnergyAFreeBlockLoses) {
   EXPECT_NEAR(inviscid.energy, inviscid.energy0, 0.002 * inviscid.energy0);
 }
 
+TEST(ViscousPower, ItsSharesPerParticleAddUpToTheTotal) {
+  const double dx = 0.004, rho = 1800.0, E = 1e6;
+  Particles p;
+  for (int j = 0; j < 10; ++j) {
+    for (int i = 0; i < 10; ++i) {
+      p.add((i + 0.5) * dx, (j + 0.5) * dx, rho * dx * dx, rho, kSoil);
+      p.vx.back() = -0.01 * (i - 4.5);
+      p.vy.back() = 0.004 * (j - 4.5) * (i - 4.5);
+    }
+  }
+  const material::Elastic elastic(E, 0.3);
+  Numerics num{.h = 1.5 * dx, .dt = 0.1 * 1.5 * dx / std::sqrt(E / rho), .young = E, .threads = 2};
+  Simulation sim(std::move(p), {Body{.name = "soil"}}, elastic, num);
+  std::vector<double> density;
+  EXPECT_EQ(viscous_power(sim, {1.0}, &density), 0.0);  // no step yet
+  ASSERT_EQ(density.size(), sim.particles().size());
+  for (int s = 0; s < 5; ++s) sim.step();
+  const double total = viscous_power(sim, {1.0});
+  const double shared = viscous_power(sim, {1.0}, &density);
+  EXPECT_GT(total, 0.0);
+  EXPECT_NEAR(shared, total, 1e-12 * total);
+  double sum = 0.0;
+  const std::vector<SweepRecord>& rec = sim.fields().records;
+  for (std::size_t i = 0; i < density.size(); ++i) {
+    EXPECT_GE(density[i], 0.0) << i;
+    sum += density[i] * rec[i].mass / rec[i].rho;  // the share times the particle's volume
+  }
+  EXPECT_NEAR(sum, total, 1e-12 * total);
+}
+
 TEST(ViscousPower, DoesNotDependOnTheThreadCount) {
   EXPECT_EQ(squeeze(0.4, 50, 1).viscous, squeeze(0.4, 50, 2).viscous);
 }

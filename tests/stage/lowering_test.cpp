@@ -33,12 +33,23 @@ ParamSet small_box() {
 class RecordingSink final : public stage::SnapshotSink {
  public:
   void snapshot(const stage::SnapshotInfo& info, const sph::Particles& p, const std::vector<double>& eps,
-                const std::vector<double>& spin) override {
+                const std::vector<double>& spin, const std::vector<double>& viscous) override {
     infos.push_back(info);
     EXPECT_EQ(eps.size(), p.n_soil);
     EXPECT_EQ(spin.size(), p.size());
+    EXPECT_EQ(viscous.size(), p.size());
+    double largest = 0.0;
+    for (std::size_t i = 0; i < viscous.size(); ++i) {
+      EXPECT_GE(viscous[i], 0.0) << i;
+      if (!p.is_soil(i)) {
+        EXPECT_EQ(viscous[i], 0.0) << i;
+      }
+      largest = std::max(largest, viscous[i]);
+    }
+    viscous_largest.push_back(largest);
   }
   std::vector<stage::SnapshotInfo> infos;
+  std::vector<double> viscous_largest;
 };
 
 TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
@@ -96,6 +107,7 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   EXPECT_GE(sink.infos[1].delta, 0.0015);
   EXPECT_EQ(sink.infos[2].delta, delta);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(sink.infos[static_cast<std::size_t>(k)].index, k);
+  for (const double largest : sink.viscous_largest) EXPECT_GT(largest, 0.0);
   EXPECT_EQ(m.at("snapshot_2.theta"), sink.infos[2].bands[2].value);
   EXPECT_EQ(m.at("lowering.steps"), static_cast<double>(samples.back().step) - m.at("geostatic.steps"));
 }
