@@ -21,8 +21,9 @@ namespace caldera::sph {
 /// index order, so the result does not depend on the thread count. Zero before the first step.
 ///
 /// With `density`, it also fills density[i] for every particle with soil particle i's share
-/// of D per unit of its volume m_i/rho_i (W/m^3): half of each soil pair, all of each pair with
-/// a boundary particle, 0 for the boundary particles. That visits every soil pair twice, so
+/// of D per unit of its volume m_i/rho_i (W/m^3): half of each soil pair, and each pair with a
+/// boundary particle at its weight (all of a wall's, half of a mirror's, whose other half is
+/// the mirror image's); 0 for the boundary particles. That visits every soil pair twice, so
 /// it costs twice the plain sum; the total it returns is then the sum of the shares.
 double viscous_power(const Simulation& sim, const std::vector<double>& pair_weight,
                      std::vector<double>* density = nullptr);
