@@ -268,9 +268,23 @@ void remove_checkpoints(const std::string& directory) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("ckpt_", 0) == 0) std::filesystem::remove(e.path(), ec);
+    if (name.rfind("ckpt_", 0) == 0 && name.find(".damaged") == std::string::npos)
+      std::filesystem::remove(e.path(), ec);
   }
 }
+
+namespace {
+
+/// Renames a damaged checkpoint to "<path>.damaged", or "<path>.damaged.1", ".2", ... where an
+/// earlier attempt already set aside a file of that name: none is overwritten.
+void set_aside(const std::string& path) {
+  std::error_code ec;
+  std::string target = path + ".damaged";
+  for (int k = 1; std::filesystem::exists(target, ec); ++k) target = path + ".damaged." + std::to_string(k);
+  std::filesystem::rename(path, target, ec);
+}
+
+}  // namespace
 
 ResumePoint find_resume_point(const std::string& directory, const std::string& run_id) {
   ResumePoint r;
@@ -288,7 +302,7 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
     // and HDF5 must be able to tell what the file is.
     if (const std::string damage = io::checkpoint_damage(*it); !damage.empty()) {
       r.notices.push_back("skipping a damaged checkpoint: " + damage);
-      std::filesystem::rename(*it, *it + ".damaged", ec);
+      set_aside(*it);
       continue;
     }
     io::Checkpoint c;
@@ -297,7 +311,7 @@ ResumePoint find_resume_point(const std::string& directory, const std::string& r
     } catch (const RunError& e) {
       if (H5Fis_hdf5(it->c_str()) < 0) throw;  // not opened at all: an error, not damage
       r.notices.push_back("skipping a damaged checkpoint: " + std::string(e.what()));
-      std::filesystem::rename(*it, *it + ".damaged", ec);
+      set_aside(*it);
       continue;
     }
     if (c.format_version != io::kCheckpointFormatVersion || c.code_version != CALDERA_VERSION) {

@@ -76,12 +76,14 @@ struct ResumePoint {
 };
 
 /// Looks for the newest usable checkpoint of `run_id` in `directory`: a damaged one (checksum,
-/// truncation, HDF5 error) is renamed "<name>.damaged", named in the notices, and the one before
+/// truncation, HDF5 error) is renamed "<name>.damaged" (".damaged.1", ... where that is taken),
+/// named in the notices, and the one before
 /// it tried. Throws RunError when a readable checkpoint was written by another checkpoint
 /// format or code version, or for other parameters: it is never skipped silently.
 ResumePoint find_resume_point(const std::string& directory, const std::string& run_id);
 
-/// Removes every checkpoint (and leftover temporary file) from `directory`.
+/// Removes every checkpoint (and leftover temporary file) from `directory`, but the damaged
+/// ones find_resume_point set aside: they stay for inspection.
 void remove_checkpoints(const std::string& directory);
 
 struct RunOptions {

@@ -254,6 +254,29 @@ TEST_F(ResumePointTest, ATruncatedNewestCheckpointIsSkippedAndNamed) {
   expect_newest_set_aside();
 }
 
+TEST_F(ResumePointTest, ADamagedCheckpointSetAsideIsNeverOverwrittenNorDiscarded) {
+  // An earlier attempt set aside a damaged file of the same name: the new one goes beside it.
+  // --fresh (remove_checkpoints) then discards the checkpoints but keeps both for inspection.
+  { std::ofstream(files_.back() + ".damaged") << "an earlier attempt's damaged checkpoint"; }
+  fs::resize_file(files_.back(), fs::file_size(files_.back()) / 2);
+  const ResumePoint p = find_resume_point(ckdir_, "tiny-run");
+  ASSERT_TRUE(p.checkpoint);
+  EXPECT_EQ(p.path, files_.front());
+  ASSERT_TRUE(fs::exists(files_.back() + ".damaged.1"));
+  {
+    std::ifstream earlier(files_.back() + ".damaged");
+    std::string text;
+    std::getline(earlier, text);
+    EXPECT_EQ(text, "an earlier attempt's damaged checkpoint");
+  }
+  remove_checkpoints(ckdir_);
+  EXPECT_TRUE(list_checkpoints(ckdir_).empty());
+  EXPECT_FALSE(fs::exists(files_.front()));
+  EXPECT_FALSE(fs::exists(io::checksum_name(files_.front())));
+  EXPECT_TRUE(fs::exists(files_.back() + ".damaged"));
+  EXPECT_TRUE(fs::exists(files_.back() + ".damaged.1"));
+}
+
 TEST_F(ResumePointTest, AFlippedByteIsDetected) {
   {
     std::fstream f(files_.back(), std::ios::in | std::ios::out | std::ios::binary);
