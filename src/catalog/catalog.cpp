@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -31,6 +32,13 @@ bool is_count_metric(std::string_view name) {
                                                 "particles",       "boundary_particles", "threads",
                                                 "checkpoint.count"};
   return std::find(std::begin(counts), std::end(counts), name) != std::end(counts);
+}
+
+std::optional<std::int64_t> count_value(std::string_view name, double value) {
+  if (!is_count_metric(name) || !std::isfinite(value) || std::abs(value) >= 9.0e15 ||
+      value != std::trunc(value))
+    return std::nullopt;
+  return static_cast<std::int64_t>(value);
 }
 
 std::string utc_now() {

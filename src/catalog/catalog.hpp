@@ -5,6 +5,7 @@
 // is claimed atomically, so no run executes twice. It stores named, typed values and knows
 // nothing of SPH.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -51,6 +52,9 @@ struct MetricRow {
 /// kept as a REAL; what a run or a query prints as JSON, csv or text writes a count's whole
 /// value as an integer (8123, not 8123.0), so that a script reading it gets an integer.
 bool is_count_metric(std::string_view name);
+/// A metric's value as the integer it counts, where it is a count metric and `value` is whole;
+/// otherwise nothing.
+std::optional<std::int64_t> count_value(std::string_view name, double value);
 
 struct LoadRow {
   double delta = 0.0, fy = 0.0, kinetic = 0.0, work_trapdoor = 0.0, work_gravity = 0.0, time = 0.0;

@@ -413,7 +413,6 @@ Vocabulary vocabulary_of(Database& db, const Declared& declared) {
 }  // namespace caldera::catalog
 
 #include <charconv>
-#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace caldera::catalog {
@@ -463,9 +462,9 @@ Table select_runs(Database& db, const std::string& query, const std::vector<std:
       Value value = s.value(c);
       // A count, kept as a REAL, comes back an integer (catalog::is_count_metric).
       const double* d = std::get_if<double>(&value);
-      if (t.kinds[static_cast<std::size_t>(c)] == "count" && d != nullptr && std::isfinite(*d) &&
-          std::abs(*d) < 9.0e15 && *d == std::trunc(*d))
-        value = static_cast<std::int64_t>(*d);
+      if (t.kinds[static_cast<std::size_t>(c)] == "count" && d != nullptr) {
+        if (const auto count = count_value(t.header[static_cast<std::size_t>(c)], *d)) value = *count;
+      }
       row.push_back(std::move(value));
     }
     t.rows.push_back(std::move(row));

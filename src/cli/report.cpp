@@ -3,10 +3,7 @@
 
 #include "cli/report.hpp"
 
-#include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <optional>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -27,14 +24,6 @@ nlohmann::json value_json(const catalog::Value& v) {
         }
       },
       v);
-}
-
-/// A count metric's value as an integer (catalog::is_count_metric), where it is a whole number.
-std::optional<std::int64_t> whole_count(const caldera::catalog::MetricRow& m) {
-  if (!caldera::catalog::is_count_metric(m.name) || !std::isfinite(m.value) || std::abs(m.value) >= 9.0e15 ||
-      m.value != std::trunc(m.value))
-    return std::nullopt;
-  return static_cast<std::int64_t>(m.value);
 }
 
 }  // namespace
@@ -93,7 +82,7 @@ nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run
   out["parameters"] = params;
   nlohmann::ordered_json values = nlohmann::ordered_json::object();
   for (const auto& m : metrics) {
-    if (const auto count = whole_count(m))
+    if (const auto count = caldera::catalog::count_value(m.name, m.value))
       values[m.name] = *count;
     else
       values[m.name] = m.value;
@@ -126,7 +115,7 @@ void print_metrics(const std::vector<caldera::catalog::MetricRow>& metrics) {
   for (const auto& m : metrics) width = std::max(width, static_cast<int>(m.name.size()));
   std::printf("%-*s %16s  %s\n", width, "metric", "value", "unit");
   for (const auto& m : metrics) {
-    if (const auto count = whole_count(m))
+    if (const auto count = caldera::catalog::count_value(m.name, m.value))
       std::printf("%-*s %16lld  %s\n", width, m.name.c_str(), static_cast<long long>(*count), m.unit.c_str());
     else
       std::printf("%-*s %16.8g  %s\n", width, m.name.c_str(), m.value, m.unit.c_str());
