@@ -384,12 +384,16 @@ void Catalog::write_results(const std::string& id, const std::vector<MetricRow>&
     m.reset();
   }
   Statement c = db_.prepare(
-      "INSERT INTO load_curve (run_id, sample, delta, fy, kinetic, work_trapdoor, work_gravity, time, step) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+      "INSERT INTO load_curve (run_id, sample, delta, fy, kinetic, work_trapdoor, work_gravity, time, step, "
+      "work_viscous) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
   for (std::size_t k = 0; k < curve.size(); ++k) {
     const LoadRow& r = curve[k];
     c.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, r.delta).bind(4, r.fy).bind(5, r.kinetic);
     c.bind(6, r.work_trapdoor).bind(7, r.work_gravity).bind(8, r.time).bind(9, r.step);
+    if (std::isnan(r.work_viscous))
+      c.bind(10, Value{});
+    else
+      c.bind(10, r.work_viscous);
     c.run();
     c.reset();
   }
@@ -596,12 +600,14 @@ std::vector<ParameterRow> Catalog::parameters_of(const std::string& id) {
 
 std::vector<LoadRow> Catalog::load_curve_of(const std::string& id) {
   Statement q = db_.prepare(
-      "SELECT delta, fy, kinetic, work_trapdoor, work_gravity, time, step FROM load_curve WHERE run_id = ?1 "
-      "ORDER BY sample");
+      "SELECT delta, fy, kinetic, work_trapdoor, work_gravity, time, step, work_viscous FROM load_curve "
+      "WHERE run_id = ?1 ORDER BY sample");
   q.bind(1, id);
   std::vector<LoadRow> rows;
-  while (q.step())
-    rows.push_back({q.real(0), q.real(1), q.real(2), q.real(3), q.real(4), q.real(5), q.integer(6)});
+  while (q.step()) {
+    rows.push_back({q.real(0), q.real(1), q.real(2), q.real(3), q.real(4), q.real(5), q.integer(6),
+                    q.is_null(7) ? std::numeric_limits<double>::quiet_NaN() : q.real(7)});
+  }
   return rows;
 }
 

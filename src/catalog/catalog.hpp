@@ -6,6 +6,7 @@
 // nothing of SPH.
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -59,6 +60,7 @@ std::optional<std::int64_t> count_value(std::string_view name, double value);
 struct LoadRow {
   double delta = 0.0, fy = 0.0, kinetic = 0.0, work_trapdoor = 0.0, work_gravity = 0.0, time = 0.0;
   std::int64_t step = 0;
+  double work_viscous = std::numeric_limits<double>::quiet_NaN();  ///< NULL in the catalogue where unknown
 };
 
 struct RunRow {

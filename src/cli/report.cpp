@@ -104,6 +104,7 @@ nlohmann::ordered_json run_json(const std::string& id, const caldera::Study& run
     column("work_gravity", &L::work_gravity);
     column("time", &L::time);
     column("step", &L::step);
+    column("work_viscous", &L::work_viscous);
     out["load_curve"] = columns;
   }
   return out;

@@ -161,6 +161,7 @@ void Lowering::run(RunContext& ctx) {
       s.kinetic = mirror * sim.kinetic_energy();
       s.work_trapdoor = work;
       s.work_gravity = pe0 - mirror * potential_energy(sim.particles(), g);
+      if (viscous_known) s.work_viscous = work_viscous;
       s.time = t;
       s.step = sim.steps();
       ctx.curve.samples.push_back(s);

@@ -2,6 +2,7 @@
 // A stage advances a simulation (geostatic initialisation, trapdoor lowering, ...) and reports
 // progress and named metrics. Stages know nothing of files or terminals.
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -55,6 +56,9 @@ struct LoadSample {
   double work_gravity = 0.0;   ///< potential energy the soil has released so far (J/m)
   double time = 0.0;           ///< time since the lowering began (s)
   long step = 0;               ///< simulation step
+  /// Work of the artificial viscosity so far (J/m; sampled, sph::viscous_power); NaN where
+  /// unknown (a lowering resumed from a checkpoint that did not keep it).
+  double work_viscous = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The F_y(delta) series of the lowering stage.

@@ -141,7 +141,8 @@ std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m) {
 std::vector<catalog::LoadRow> load_rows(const stage::LoadCurve& c) {
   std::vector<catalog::LoadRow> rows;
   for (const stage::LoadSample& s : c.samples) {
-    rows.push_back({s.delta, s.fy, s.kinetic, s.work_trapdoor, s.work_gravity, s.time, s.step});
+    rows.push_back(
+        {s.delta, s.fy, s.kinetic, s.work_trapdoor, s.work_gravity, s.time, s.step, s.work_viscous});
   }
   return rows;
 }

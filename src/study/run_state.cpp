@@ -66,7 +66,7 @@ void write_run_state(const std::string& run_dir, RunState& state) {
   j["load_curve"] = json::array();
   for (const catalog::LoadRow& s : r.curve) {
     j["load_curve"].push_back({number(s.delta), number(s.fy), number(s.kinetic), number(s.work_trapdoor),
-                               number(s.work_gravity), number(s.time), s.step});
+                               number(s.work_gravity), number(s.time), s.step, number(s.work_viscous)});
   }
   io::write_file_durably(run_state_path(run_dir), j.dump(1) + "\n");
 }
@@ -128,8 +128,10 @@ std::optional<RunState> read_run_state(const std::string& run_dir) {
     s.results_sha256 = j.at("results_sha256").get<std::string>();
     for (const json& m : j.at("metrics")) r.metrics.push_back({m.at(0).get<std::string>(), number(m.at(1)), m.at(2).get<std::string>()});
     for (const json& c : j.at("load_curve")) {
+      // A record written before the viscous work existed has seven entries a sample.
       r.curve.push_back({number(c.at(0)), number(c.at(1)), number(c.at(2)), number(c.at(3)), number(c.at(4)),
-                         number(c.at(5)), c.at(6).get<std::int64_t>()});
+                         number(c.at(5)), c.at(6).get<std::int64_t>(),
+                         c.size() > 7 ? number(c.at(7)) : std::numeric_limits<double>::quiet_NaN()});
     }
   } catch (const json::exception& e) {
     throw RunError(path + ": not a readable run state (" + e.what() + ")");

@@ -98,7 +98,7 @@ class ResultsSnapshots final : public stage::SnapshotSink {
 std::vector<io::Column> load_curve_columns(const stage::LoadCurve& curve) {
   std::vector<io::Column> c = {
       {"delta", "m", {}},          {"fy", "N/m", {}}, {"kinetic", "J/m", {}}, {"work_trapdoor", "J/m", {}},
-      {"work_gravity", "J/m", {}}, {"time", "s", {}}, {"step", "", {}}};
+      {"work_gravity", "J/m", {}}, {"time", "s", {}}, {"step", "", {}},       {"work_viscous", "J/m", {}}};
   for (const stage::LoadSample& s : curve.samples) {
     c[0].values.push_back(s.delta);
     c[1].values.push_back(s.fy);
@@ -107,6 +107,7 @@ std::vector<io::Column> load_curve_columns(const stage::LoadCurve& curve) {
     c[4].values.push_back(s.work_gravity);
     c[5].values.push_back(s.time);
     c[6].values.push_back(static_cast<double>(s.step));
+    c[7].values.push_back(s.work_viscous);
   }
   return c;
 }
@@ -115,7 +116,9 @@ stage::LoadCurve curve_from_columns(const std::vector<io::Column>& columns, cons
   stage::LoadCurve curve;
   if (columns.empty()) return curve;
   const std::vector<io::Column> expected = load_curve_columns(curve);
-  if (columns.size() != expected.size()) throw RunError(file + ": checkpoint: the load curve has other columns");
+  // A checkpoint written before the viscous work existed holds the first seven columns.
+  if (columns.size() != expected.size() && columns.size() != expected.size() - 1)
+    throw RunError(file + ": checkpoint: the load curve has other columns");
   const std::size_t n = columns[0].values.size();
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (columns[c].name != expected[c].name || columns[c].values.size() != n)
@@ -130,6 +133,7 @@ stage::LoadCurve curve_from_columns(const std::vector<io::Column>& columns, cons
     s.work_gravity = columns[4].values[k];
     s.time = columns[5].values[k];
     s.step = std::lround(columns[6].values[k]);
+    if (columns.size() > 7) s.work_viscous = columns[7].values[k];
     curve.samples.push_back(s);
   }
   return curve;

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +59,23 @@ TEST_F(CatalogTest, MigratesAFreshFileToTheLatestSchema) {
   Statement q = c.db().prepare("PRAGMA journal_mode");
   ASSERT_TRUE(q.step());
   EXPECT_EQ(q.text(0), "wal");
+}
+
+TEST_F(CatalogTest, TheLoadCurveKeepsTheViscousWorkAndAnUnknownOneAsNull) {
+  Catalog c(path_);
+  c.add_run(a_run("r1"));
+  c.claim("r1", me(), 60);
+  LoadRow known{.delta = 0.001, .fy = 5.0, .step = 10, .work_viscous = 0.25};
+  LoadRow unknown{.delta = 0.002, .fy = 4.0, .step = 20};  // work_viscous NaN
+  c.finish("r1", "", {}, {known, unknown});
+  const std::vector<LoadRow> back = c.load_curve_of("r1");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].work_viscous, 0.25);
+  EXPECT_TRUE(std::isnan(back[1].work_viscous));
+  Statement q =
+      c.db().prepare("SELECT count(*) FROM load_curve WHERE run_id = 'r1' AND work_viscous IS NULL");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.integer(0), 1);
 }
 
 TEST_F(CatalogTest, ManyProcessesOpeningOneNewFileAtOnceAllSucceed) {

@@ -97,6 +97,11 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   }
   EXPECT_NEAR((samples.back().work_trapdoor - samples[first].work_trapdoor) / integral, 1.0, 0.01);
   EXPECT_GT(samples.back().work_gravity, 0.0);
+  // The viscous work so far, in every sample: it only grows, and the last is the metric's.
+  for (std::size_t k = 1; k < samples.size(); ++k)
+    EXPECT_GE(samples[k].work_viscous, samples[k - 1].work_viscous) << k;
+  EXPECT_GE(samples.front().work_viscous, 0.0);
+  EXPECT_EQ(samples.back().work_viscous, m.at("lowering.viscous_work"));
   // The load falls as the trapdoor opens.
   EXPECT_LT(samples.back().fy, m.at("F0"));
 
