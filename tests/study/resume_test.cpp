@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -191,6 +193,40 @@ TEST_P(ResumeEveryStageTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEve
 }
 
 INSTANTIATE_TEST_SUITE_P(Integrators, ResumeEveryStageTest, ::testing::Values("paper", "symplectic"));
+
+TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown) {
+  // A checkpoint of a build before the viscous work: no work_viscous in the stage's progress nor
+  // in the load curve's columns. The run resumes, its other metrics as an uninterrupted run's,
+  // and says nothing of the viscous work rather than a part of it.
+  const Study s = tiny_study();
+  const fs::path straight = dir_ / "straight";
+  const RunResult whole = run(s, straight);
+  std::string pick;
+  for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
+    if (p.substr(p.size() - 5, 2) == "01") pick = p;
+  ASSERT_FALSE(pick.empty());
+  io::Checkpoint c = io::read_checkpoint(pick);
+  ASSERT_EQ(c.stage, "lowering");
+  ASSERT_FALSE(c.series.empty());
+  ASSERT_EQ(c.series.back().name, "work_viscous");
+  c.series.pop_back();
+  std::erase_if(c.progress, [](const io::NamedValue& v) { return v.name == "work_viscous"; });
+  const fs::path again = dir_ / "resumed";
+  fs::create_directories(again);
+  fs::copy_file(straight / "results.h5", again / "results.h5");
+  const RunResult resumed = run(s, again, &c);
+  const auto has = [&](const RunResult& r, const std::string& name) {
+    return std::any_of(r.metrics.all().begin(), r.metrics.all().end(),
+                       [&](const stage::Metric& m) { return m.name == name; });
+  };
+  EXPECT_TRUE(has(whole, "lowering.viscous_work"));
+  EXPECT_FALSE(has(resumed, "lowering.viscous_work"));
+  EXPECT_FALSE(has(resumed, "lowering.viscous_work_ratio"));
+  EXPECT_EQ(resumed.metrics.at("Fy_final"), whole.metrics.at("Fy_final"));
+  EXPECT_EQ(resumed.metrics.at("theta"), whole.metrics.at("theta"));
+  ASSERT_EQ(resumed.curve.samples.size(), whole.curve.samples.size());
+  for (const stage::LoadSample& x : resumed.curve.samples) EXPECT_TRUE(std::isnan(x.work_viscous));
+}
 
 TEST_F(ResumeTest, TwoThreadsGiveTheSameBytesAsOne) {
   for (const char* integrator : {"paper", "symplectic"}) {
