@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "catalog/catalog.hpp"
-#include "catalog/query.hpp"
+#include "catalog/select.hpp"
 
 namespace {
 

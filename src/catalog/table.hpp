@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "catalog/query.hpp"
+#include "catalog/select.hpp"
 
 namespace caldera::catalog {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "catalog/query.hpp"
+#include "catalog/select.hpp"
 #include "catalog/table.hpp"
 #include "cli/cluster.hpp"
 #include "core/error.hpp"

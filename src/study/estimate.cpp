@@ -6,7 +6,7 @@
 #include <map>
 #include <tuple>
 
-#include "catalog/query.hpp"
+#include "catalog/select.hpp"
 #include "core/params.hpp"
 #include "study/execute.hpp"
 

@@ -1,14 +1,13 @@
 // The query language: typed comparisons, names by their last part, ambiguity and syntax errors
 // with positions, and user text that never becomes SQL.
 
-#include "catalog/query.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 
 #include "catalog/catalog.hpp"
+#include "catalog/select.hpp"
 #include "core/error.hpp"
 
 namespace caldera::catalog {

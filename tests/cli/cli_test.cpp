@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "catalog/catalog.hpp"
-#include "catalog/query.hpp"
+#include "catalog/select.hpp"
 #include "catalog/sqlite.hpp"
 #include "core/params.hpp"
 #include "io/checkpoint.hpp"
