@@ -19,8 +19,9 @@ struct Balance {
   double energy0 = 0.0, energy = 0.0, viscous = 0.0;
 };
 
-/// A 24 x 16 block squeezed along x and sheared, from rest stress, for `steps` steps.
-Balance squeeze(double alpha, int steps, int threads = 1) {
+/// A 24 x 16 block squeezed along x and sheared, from rest stress, for `steps` steps; `speed`
+/// scales its initial velocities.
+Balance squeeze(double alpha, int steps, int threads = 1, double beta = 0.0, double speed = 1.0) {
   const double dx = 0.004, rho = 1800.0, E = 1e6;
   Particles p;
   const int nx = 24, ny = 16;
@@ -30,14 +31,15 @@ Balance squeeze(double alpha, int steps, int threads = 1) {
   const double cx = 0.5 * nx * dx, cy = 0.5 * ny * dx;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double x = (p.x[i] - cx) / cx, y = (p.y[i] - cy) / cy;
-    p.vx[i] = -0.005 * x + 0.002 * y;
-    p.vy[i] = 0.003 * std::sin(3.0 * x);
+    p.vx[i] = speed * (-0.005 * x + 0.002 * y);
+    p.vy[i] = speed * 0.003 * std::sin(3.0 * x);
   }
   const material::Elastic elastic(E, 0.3);
   Numerics num{.h = 1.5 * dx,
                .dt = 0.02 * 1.5 * dx / std::sqrt(E / rho),
                .young = E,
                .alpha_visc = alpha,
+               .beta_visc = beta,
                .kernel_correction = false,
                .threads = threads,
                .integrator = Integrator::kSymplectic};
@@ -57,7 +59,7 @@ TEST(ViscousPower, AccountsForTheEnergyAFreeBlockLoses) {
   const int steps = 2000;
   const Balance inviscid = squeeze(0.0, steps);
   EXPECT_EQ(inviscid.viscous, 0.0);
-  // (At these speeds beta's term is a ten-thousandth of alpha's, so only alpha is tried.)
+  // (At these speeds beta's term is a ten-thousandth of alpha's; the next test tries it alone.)
   for (const double alpha : {0.4, 1.0}) {
     const Balance b = squeeze(alpha, steps);
     const double lost = b.energy0 - b.energy;
@@ -67,6 +69,20 @@ TEST(ViscousPower, AccountsForTheEnergyAFreeBlockLoses) {
   }
   // Without the viscosity the step keeps the energy (to 0.1 %, at this small step; at the
   // default CFL of 0.1 symplectic Euler's staggered energy is off by about 0.5 %).
+  EXPECT_NEAR(inviscid.energy, inviscid.energy0, 0.002 * inviscid.energy0);
+}
+
+// Monaghan's quadratic term on its own (alpha = 0). It grows with the square of the pairs'
+// approach speed, so the block is squeezed 20 times as fast (0.1 m/s, against a sound speed of
+// 24 m/s) and beta is large (400), for the term to take 8 % of the energy; the step's own
+// energy error is then under 0.01 % of it.
+TEST(ViscousPower, AccountsForWhatTheQuadraticTermAloneTakes) {
+  const int steps = 2000;
+  const Balance inviscid = squeeze(0.0, steps, 1, 0.0, 20.0);
+  const Balance b = squeeze(0.0, steps, 1, 400.0, 20.0);
+  const double lost = b.energy0 - b.energy;
+  EXPECT_GT(b.viscous, 0.05 * b.energy0) << "lost " << lost;
+  EXPECT_NEAR(b.viscous / lost, 1.0, 0.02) << "lost " << lost;
   EXPECT_NEAR(inviscid.energy, inviscid.energy0, 0.002 * inviscid.energy0);
 }
 
