@@ -112,7 +112,10 @@ Database::Database(const std::string& path, const std::function<void(Database&)>
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  exec("PRAGMA synchronous = NORMAL");  // WAL: durable at checkpoints, never corrupt
+  // FULL: each commit is on disk when it returns (the WAL is fsynced), so a run's `done` row or
+  // a checkpoint's record survives a power loss as the files it names do; NORMAL would keep
+  // the file whole but might lose the last commits. The catalogue commits a few times a run.
+  exec("PRAGMA synchronous = FULL");
   exec("PRAGMA foreign_keys = ON");
 }
 

@@ -108,4 +108,12 @@ std::string file_sha256(const std::string& path) {
   return h.hex();
 }
 
+bool gone_beside(const std::string& path, const std::string& beside) {
+  namespace fs = std::filesystem;
+  if (path == beside || fs::path(path).parent_path() != fs::path(beside).parent_path()) return false;
+  std::error_code ec;
+  const bool exists = fs::exists(path, ec);
+  return !exists && !ec;
+}
+
 }  // namespace caldera::io

@@ -21,6 +21,11 @@ void write_bytes_durably(const std::string& path, const void* bytes, std::size_t
 /// Writes `text` to `path` durably (temporary name, fsync, rename, fsync the directory).
 void write_file_durably(const std::string& path, const std::string& text);
 
+/// Whether `path`, named in the same folder as `beside` (an existing file, written by this
+/// process), is gone from it: a record of a file there that no longer exists. Paths in another
+/// folder are never judged, since a relative one may have been written from another directory.
+bool gone_beside(const std::string& path, const std::string& beside);
+
 /// SHA-256 of bytes in memory as 64 hex digits.
 std::string bytes_sha256(const void* bytes, std::size_t size);
 

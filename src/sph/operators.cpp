@@ -68,17 +68,6 @@ inline double wall_push(const Numerics& num, double r2) {
   return num.repulsion * (q4 * q4 * q4 - q4) * inv_r2;
 }
 
-}  // namespace
-
-Mat2 correction_inverse(const Mat2& m, bool enabled) {
-  const double det = m.det();
-  if (!enabled || !(det > kMinCorrectionDet)) return {1.0, 0.0, 0.0, 1.0};
-  const double inv = 1.0 / det;
-  return {m.d * inv, -m.b * inv, -m.c * inv, m.a * inv};
-}
-
-namespace {
-
 /// The plain gather over the soil particles' neighbours, one pair at a time in list order,
 /// computing the velocity gradient and continuity (kGradient) or the momentum sum (kMomentum)
 /// with the list's factors: the reference that the lane sweep of soil_rates is tested against.

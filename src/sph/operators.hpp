@@ -68,12 +68,18 @@ void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepF
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f, bool stored_viscosity = false);
 
-/// Inverse of the correction matrix M, or the identity where the correction is off or M is
-/// too close to singular (a particle with too few neighbours): then the plain gradient is used.
-Mat2 correction_inverse(const Mat2& m, bool enabled);
-
 /// Smallest det(M) for which the correction is applied (det M is about 1 inside the soil,
 /// about 0.5 at a flat free surface and 0.25 at a free corner).
 inline constexpr double kMinCorrectionDet = 0.05;
+
+/// Inverse of the correction matrix M, or the identity where the correction is off or M is
+/// too close to singular (a particle with too few neighbours): then the plain gradient is used.
+/// Inline, for both sweeps (operators.cpp and operators_simd.cpp) to inline it in their rows.
+inline Mat2 correction_inverse(const Mat2& m, bool enabled) {
+  const double det = m.det();
+  if (!enabled || !(det > kMinCorrectionDet)) return {1.0, 0.0, 0.0, 1.0};
+  const double inv = 1.0 / det;
+  return {m.d * inv, -m.b * inv, -m.c * inv, m.a * inv};
+}
 
 }  // namespace caldera::sph::ops

@@ -353,7 +353,15 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       catalog::Catalog* c = &*catalog;
       const std::string id = report.id;
       ro.checkpoints.saved = [c, id](const CheckpointRecord& added, const std::vector<std::string>& removed) {
-        c->record_checkpoint(id, added.path, added.step, added.sha256, removed);
+        // Records of files gone by other ways (set aside as damaged, or removed by a build that
+        // deleted before it recorded) go with the ones this save removes.
+        std::vector<std::string> gone = removed;
+        for (const catalog::Catalog::CheckpointRow& row : c->checkpoints_of(id)) {
+          if (io::gone_beside(row.path, added.path) &&
+              std::find(gone.begin(), gone.end(), row.path) == gone.end())
+            gone.push_back(row.path);
+        }
+        c->record_checkpoint(id, added.path, added.step, added.sha256, gone);
       };
     } else if (ledger) {
       ro.checkpoints.saved = [l = &*ledger](const CheckpointRecord& added, const std::vector<std::string>& removed) {

@@ -147,7 +147,8 @@ void RunDirectoryLedger::heartbeat(const stage::ProgressInfo& info) {
 void RunDirectoryLedger::checkpoint(const CheckpointRecord& added, const std::vector<std::string>& removed) {
   std::vector<catalog::CheckpointRow>& kept = state_.record.checkpoints;
   std::erase_if(kept, [&](const catalog::CheckpointRow& c) {
-    return c.path == added.path || std::find(removed.begin(), removed.end(), c.path) != removed.end();
+    return c.path == added.path || std::find(removed.begin(), removed.end(), c.path) != removed.end() ||
+           io::gone_beside(c.path, added.path);
   });
   kept.push_back({added.path, added.step, added.sha256, catalog::utc_now()});
   write_run_state(dir_, state_);

@@ -219,12 +219,16 @@ class Checkpointer final : public stage::CheckpointHook {
     std::vector<std::string> all = list_checkpoints(policy_.directory), removed;
     const std::size_t keep = static_cast<std::size_t>(std::max(1, policy_.kept));
     for (std::size_t k = 0; k + keep < all.size(); ++k) {
-      if (all[k] == path) continue;
-      std::filesystem::remove(all[k], ec);  // the file first: it is never left without its sidecar
-      std::filesystem::remove(io::checksum_name(all[k]), ec);
-      removed.push_back(all[k]);
+      if (all[k] != path) removed.push_back(all[k]);
     }
+    // The new checkpoint is recorded (and the old ones' records dropped, in the same
+    // transaction) before the old files go: killed in between, the catalogue lists only files
+    // that exist, and the next save removes the files left over.
     if (policy_.saved) policy_.saved({path, sim.steps(), digest}, removed);
+    for (const std::string& old : removed) {
+      std::filesystem::remove(old, ec);  // the file first: it is never left without its sidecar
+      std::filesystem::remove(io::checksum_name(old), ec);
+    }
     ++count_;
     seconds_ += seconds_since(t0);
     last_time_ = Clock::now();

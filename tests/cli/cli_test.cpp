@@ -1483,6 +1483,14 @@ TEST_F(CliResumeTest, SigtermCheckpointsAndTheNextRunResumesToTheSameBytes) {
   EXPECT_NE(catalogued("error").find("interrupted by SIGTERM"), std::string::npos);
   EXPECT_EQ(results_status(), "interrupted");
   EXPECT_LE(checkpoints().size(), 2u);  // output.checkpoints_kept
+  {
+    // A record of a checkpoint gone from the folder, as a build that removed the old files
+    // before it recorded the new one could leave after a kill: the next save drops it.
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement add = db.prepare(
+        "INSERT INTO checkpoints (run_id, path, step, sha256, created_at) VALUES (?1, ?2, 1, 'x', 'now')");
+    add.bind(1, id_).bind(2, "runs/" + id_ + "/checkpoints/ckpt_000000000001_01.h5").run();
+  }
 
   const Outcome o = run({"run", path_, "--format", "json"});
   ASSERT_EQ(o.status, 0) << o.err;

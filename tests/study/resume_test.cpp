@@ -228,6 +228,28 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown)
   for (const stage::LoadSample& x : resumed.curve.samples) EXPECT_TRUE(std::isnan(x.work_viscous));
 }
 
+TEST_F(ResumeTest, ANewCheckpointIsRecordedBeforeTheOldOnesGo) {
+  // Killed between the two, the record names only files that exist.
+  Study s = tiny_study();
+  s.params.set("output.checkpoints_kept", std::int64_t{2}, {"test", 0});
+  RunOptions o;
+  o.results_dir = (dir_ / "run").string();
+  o.checkpoints = checkpoint_policy(s.params, o.results_dir, "tiny-run");
+  int saves = 0, with_removals = 0;
+  o.checkpoints.saved = [&](const CheckpointRecord& added, const std::vector<std::string>& removed) {
+    ++saves;
+    EXPECT_TRUE(fs::exists(added.path)) << added.path;
+    if (!removed.empty()) ++with_removals;
+    for (const std::string& r : removed) {
+      EXPECT_TRUE(fs::exists(r)) << r << " went before " << added.path << " was recorded";
+      EXPECT_TRUE(fs::exists(io::checksum_name(r))) << r;
+    }
+  };
+  run_study(s, o);
+  EXPECT_GT(with_removals, 0) << saves << " saves";
+  EXPECT_EQ(list_checkpoints(o.checkpoints.directory).size(), 2u);
+}
+
 TEST_F(ResumeTest, TwoThreadsGiveTheSameBytesAsOne) {
   for (const char* integrator : {"paper", "symplectic"}) {
     SCOPED_TRACE(integrator);
