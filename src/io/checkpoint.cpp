@@ -1,7 +1,10 @@
 #include "io/checkpoint.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include "core/error.hpp"
 #include "io/files.hpp"
@@ -171,10 +174,25 @@ std::string write_checkpoint(const std::string& path, const Checkpoint& c) {
 }
 
 std::string checkpoint_damage(const std::string& path) {
+  // No sidecar means the checkpoint was never completed (it goes first), and an empty one cannot
+  // come from a kill (it is committed whole): both are damage. A sidecar that is there but cannot
+  // be read is neither, and says nothing of the checkpoint: an error, which stops the resume.
+  const std::string sidecar = checksum_name(path);
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(sidecar, ec);
+  if (!std::filesystem::exists(st)) {
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      throw RunError(sidecar + ": cannot look for the checkpoint's checksum sidecar: " + ec.message());
+    return path + ": checkpoint has no checksum sidecar (it was never completed)";
+  }
+  if (!std::filesystem::is_regular_file(st))
+    throw RunError(sidecar + ": the checkpoint's checksum sidecar is not a file");
   std::string expected;
   {
-    std::ifstream in(checksum_name(path));
-    if (!in || !(in >> expected)) return path + ": checkpoint has no checksum sidecar (it was never completed)";
+    std::ifstream in(sidecar);
+    if (!in)
+      throw RunError(sidecar + ": cannot open the checkpoint's checksum sidecar: " + std::strerror(errno));
+    if (!(in >> expected)) return path + ": checkpoint's checksum sidecar is empty";
   }
   if (file_sha256(path) != expected)
     return path + ": checkpoint is damaged: its SHA-256 does not match " + checksum_name(path);

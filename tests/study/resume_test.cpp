@@ -370,6 +370,28 @@ TEST_F(ResumePointTest, ACheckpointWithoutItsChecksumWasNeverCompleted) {
   EXPECT_NE(p.notices[0].find("no checksum sidecar"), std::string::npos) << p.notices[0];
 }
 
+TEST_F(ResumePointTest, ASidecarThatCannotBeReadStopsTheResumeAndSetsNothingAside) {
+  // (A directory in its place: the tests run as root too, which no permission stops.)
+  const std::string sidecar = io::checksum_name(files_.back());
+  fs::remove(sidecar);
+  fs::create_directory(sidecar);
+  try {
+    find_resume_point(ckdir_, "tiny-run");
+    ADD_FAILURE() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find(sidecar + ": the checkpoint's checksum sidecar is not a file"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(list_checkpoints(ckdir_), files_);
+  EXPECT_FALSE(fs::exists(files_.back() + ".damaged"));
+}
+
+TEST_F(ResumePointTest, AnEmptySidecarIsDamage) {
+  std::ofstream(io::checksum_name(files_.back()), std::ios::trunc).flush();
+  expect_newest_set_aside();
+}
+
 TEST_F(ResumePointTest, NoUsableCheckpointMeansAFreshStart) {
   for (const std::string& f : files_) fs::resize_file(f, 100);
   std::ofstream(ckdir_ + "/ckpt_000000000099_01.h5.tmp") << "half written";
