@@ -6,10 +6,11 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
-#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/sha256.hpp"
@@ -106,6 +107,27 @@ std::string file_sha256(const std::string& path) {
   }
   if (in.bad()) fail(path, "read it", errno);
   return h.hex();
+}
+
+void create_directories_durably(const std::string& dir, const std::string& what) {
+  namespace fs = std::filesystem;
+  // The missing levels, outermost first.
+  std::vector<fs::path> missing;
+  std::error_code ec;
+  for (fs::path p = fs::path(dir); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw RunError(dir + ": cannot create the " + what + ": " + ec.message());
+  try {
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+      const std::string parent = it->parent_path().string();
+      fsync_path(parent.empty() ? "." : parent, true);
+    }
+  } catch (const RunError& e) {
+    throw RunError(dir + ": cannot create the " + what + ": " + e.what());
+  }
 }
 
 bool gone_beside(const std::string& path, const std::string& beside) {

@@ -21,6 +21,11 @@ void write_bytes_durably(const std::string& path, const void* bytes, std::size_t
 /// Writes `text` to `path` durably (temporary name, fsync, rename, fsync the directory).
 void write_file_durably(const std::string& path, const std::string& text);
 
+/// Creates the folder `dir` and any missing parents, flushing each new entry into its parent
+/// so that the folder survives a power loss as the files committed into it do. Throws RunError
+/// "<dir>: cannot create the <what>: <reason>".
+void create_directories_durably(const std::string& dir, const std::string& what);
+
 /// Whether `path`, named in the same folder as `beside` (an existing file, written by this
 /// process), is gone from it: a record of a file there that no longer exists. Paths in another
 /// folder are never judged, since a relative one may have been written from another directory.

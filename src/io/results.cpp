@@ -62,9 +62,7 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
     kinds_ += (k > 0 ? "; " : "") + std::to_string(k) + " " + kinds[k];
   }
   quiet_hdf5_errors();
-  std::error_code ec;
-  std::filesystem::create_directories(directory, ec);
-  if (ec) throw RunError(directory + ": cannot create the results directory: " + ec.message());
+  create_directories_durably(directory, "results directory");
   path_ = (std::filesystem::path(directory) / "results.h5").string();
   xdmf_ = (std::filesystem::path(directory) / "results.xdmf").string();
   std::vector<std::uint8_t> image;
@@ -83,6 +81,7 @@ ResultsWriter::ResultsWriter(const std::string& directory, const std::string& st
     image = file_image(f, path_);
   }
   write_bytes_durably(path_, image.data(), image.size());
+  std::error_code ec;
   std::filesystem::remove(xdmf_, ec);  // a sidecar of an earlier run would point at nothing
 }
 

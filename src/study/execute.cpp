@@ -172,17 +172,30 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   // A run that may not start over what another attempt left in its directory: it is not run,
   // and counts as a failure. The catalogue records it failed, with no attempt, so that a --jobs
   // process reports it once and its siblings do not refuse it again.
-  const auto refuse = [&](RunReport& report, const std::string& problem, const std::string& why) {
-    const std::string msg =
-        problem + ", and " + why +
-        "; nothing was run or overwritten. Write this run elsewhere (--output DIR), or run "
-        "it over them with `caldera run --fresh`";
+  // A run stopped before its attempt began: recorded failed with the reason and no attempt.
+  const auto not_run = [&](RunReport& report, const std::string& msg) {
     if (catalog) catalog->stop(report.id, "failed", msg);
     if (runs.size() == 1 && !worker) throw RunError(msg);
     report.outcome = Outcome::not_run;
     report.error = msg;
     failures.push_back(report.id + " (" + msg + ")");
     if (options.report) options.report(report);
+  };
+  const auto refuse = [&](RunReport& report, const std::string& problem, const std::string& why) {
+    not_run(report, problem + ", and " + why +
+                        "; nothing was run or overwritten. Write this run elsewhere (--output DIR), or run "
+                        "it over them with `caldera run --fresh`");
+  };
+  // The run directory's lock; a lock file that cannot be opened (an unwritable folder) or
+  // locked fails the run before its attempt. Sets `taken`; false when `failed` was reported.
+  const auto lock_dir = [&](RunReport& report, const std::string& dir, DirectoryLock& lock, bool& taken) {
+    try {
+      taken = lock.take(dir);
+      return true;
+    } catch (const RunError& e) {
+      not_run(report, e.what());
+      return false;
+    }
   };
   std::map<std::string, slurm::TaskState> slurm_states;  // asked once, when a run was given to Slurm
   bool slurm_known = false;
@@ -259,8 +272,8 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       }
       std::error_code exists_ec;
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
-        elsewhere = !dir_lock.take(dir);  // a task on this host has it
-        dir_locked = !elsewhere;
+        if (!lock_dir(report, dir, dir_lock, dir_locked)) continue;
+        elsewhere = !dir_locked;  // a task on this host has it
       }
       if (elsewhere) {
         report.outcome = Outcome::running_elsewhere;
@@ -318,12 +331,12 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // Without a catalogue the directory's lock is all that keeps two processes out of it.
       std::error_code exists_ec;
       if (std::filesystem::exists(dir, exists_ec)) {
-        if (!dir_lock.take(dir)) {
+        if (!lock_dir(report, dir, dir_lock, dir_locked)) continue;
+        if (!dir_locked) {
           report.outcome = Outcome::running_elsewhere;
           if (options.report) options.report(report);
           continue;
         }
-        dir_locked = true;
       }
       const LeftBehind left = left_behind(dir);
       if (const std::string problem = overwrite_problem(left, dir, report.id);
@@ -398,9 +411,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
           if (ledger) ledger->forget_checkpoints();
         }
         if (!from) {
-          std::error_code ec;
-          std::filesystem::create_directories(dir, ec);
-          if (ec) throw RunError(dir + ": cannot create the run directory: " + ec.message());
+          io::create_directories_durably(dir, "run directory");
           if (!ledger && !dir_locked && !dir_lock.take(dir))
             throw RunError(dir + ": another process took the run directory meanwhile");
           io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));

@@ -210,9 +210,8 @@ class Checkpointer final : public stage::CheckpointHook {
     c.ref_y = list.ref_y;
     for (const sph::Body& b : sim.bodies()) c.bodies.push_back({b.name, b.vx, b.vy, b.fx, b.fy});
 
+    io::create_directories_durably(policy_.directory, "checkpoint directory");
     std::error_code ec;
-    std::filesystem::create_directories(policy_.directory, ec);
-    if (ec) throw RunError(policy_.directory + ": cannot create the checkpoint directory: " + ec.message());
     const std::string path =
         (std::filesystem::path(policy_.directory) / checkpoint_name(sim.steps(), stage_index_)).string();
     const std::string digest = io::write_checkpoint(path, c);

@@ -1327,6 +1327,36 @@ material.E = [1.0e6, 2.0e6]
   EXPECT_NE(again.err.find("holds the finished results of run "), std::string::npos) << again.err;
 }
 
+// A run directory whose lock cannot be taken (here a folder where the lock file goes; an
+// unwritable run directory does the same for another user) fails the run before its attempt:
+// catalogued failed with the reason, and a sweep's other runs go on.
+TEST_F(CliCatalogTest, ARunDirectoryThatCannotBeLockedFailsTheRunInTheCatalogue) {
+  write(std::string(kSmallBox) + R"([material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[numerics]
+threads = 1
+[sweep]
+material.E = [1.0e6, 2.0e6]
+)");
+  const Outcome plan = run({"run", path_, "--dry-run", "--format", "json"});
+  ASSERT_EQ(plan.status, 0) << plan.err;
+  const std::string id = json::parse(plan.out)[0]["id"];
+  fs::create_directories(dir_ / "runs" / id / ".lock");
+  const Outcome o = run({"run", path_});
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("runs/" + id + "/.lock: cannot open the run's lock file: Is a directory"),
+            std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find("1 of 2 runs failed"), std::string::npos) << o.err;
+  std::vector<std::pair<std::string, std::int64_t>> got = runs_in_catalogue();
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, (std::vector<std::pair<std::string, std::int64_t>>{{"done", 1}, {"failed", 0}}));
+  const Outcome show = run({"show", id});
+  EXPECT_NE(show.out.find("cannot open the run's lock file"), std::string::npos) << show.out;
+}
+
 // A Slurm task (here run by hand) refuses a directory where a run finished without it.
 TEST_F(CliCatalogTest, ATaskDoesNotRunOverWhatARunLeft) {
   write(std::string(kSmallBox) + "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n");
