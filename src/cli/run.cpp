@@ -253,6 +253,24 @@ int run_command(const RunArgs& args, char** argv) {
         all.push_back(run_json(r.id, *r.run, r.outcome == caldera::Outcome::cache_hit, stages, params,
                                r.metrics, r.results_file, r.curve));
       }
+      if (r.outcome == caldera::Outcome::failed || r.outcome == caldera::Outcome::not_run ||
+          r.outcome == caldera::Outcome::running_elsewhere) {
+        // A sweep's runs that gave no results are in the array too, with why.
+        nlohmann::ordered_json out;
+        out["id"] = r.id;
+        out["study"] = r.run->name;
+        out["file"] = r.run->path;
+        out["status"] = r.outcome == caldera::Outcome::failed    ? "failed"
+                        : r.outcome == caldera::Outcome::not_run ? "not run"
+                                                                 : "running elsewhere";
+        if (!r.run->swept.empty()) {
+          nlohmann::ordered_json swept = nlohmann::ordered_json::object();
+          for (const auto& [key, value] : r.run->swept) swept[key] = to_json(value);
+          out["swept"] = swept;
+        }
+        if (!r.error.empty()) out["error"] = r.error;
+        all.push_back(out);
+      }
       return;
     }
     if (!first) std::printf("\n");
@@ -277,21 +295,27 @@ int run_command(const RunArgs& args, char** argv) {
         break;
     }
   };
+  const auto print_json = [&] {
+    // One run prints one object; a sweep prints the array of its runs.
+    if (args.format == "json")
+      std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';
+  };
   try {
     caldera::execute_study(runs, options);
   } catch (const caldera::RunsFailed&) {
     // A --jobs worker's failures are in the catalogue, or it said them itself, and the --jobs
-    // process reports every run's from there, once.
-    if (args.failed_since.empty()) throw;
+    // process reports every run's from there, once. A sweep's runs that finished are printed
+    // still; the exit status says some did not.
+    if (args.failed_since.empty()) {
+      print_json();
+      throw;
+    }
     return 1;
   }
   if (!workers_ok) {
     throw caldera::RunError("--jobs: a worker process ended with an error (its message is above)");
   }
-  // One run prints one object; a sweep prints the array of its runs.
-  if (args.format == "json") {
-    std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';
-  }
+  print_json();
   return 0;
 }
 

@@ -1355,6 +1355,18 @@ material.E = [1.0e6, 2.0e6]
   EXPECT_EQ(got, (std::vector<std::pair<std::string, std::int64_t>>{{"done", 1}, {"failed", 0}}));
   const Outcome show = run({"show", id});
   EXPECT_NE(show.out.find("cannot open the run's lock file"), std::string::npos) << show.out;
+  // As JSON the sweep's array holds both: the finished run, and the other with why it did not run.
+  const Outcome j = run({"run", path_, "--format", "json"});
+  EXPECT_EQ(j.status, 1);
+  const json runs = json::parse(j.out);
+  ASSERT_EQ(runs.size(), 2u) << j.out;
+  EXPECT_EQ(runs[0]["id"], id);
+  EXPECT_EQ(runs[0]["status"], "not run");
+  EXPECT_EQ(runs[0]["swept"], json({{"material.E", 1.0e6}}));
+  EXPECT_NE(runs[0]["error"].get<std::string>().find("cannot open the run's lock file"), std::string::npos);
+  EXPECT_EQ(runs[1]["status"], "done");
+  EXPECT_EQ(runs[1]["cache_hit"], true);
+  EXPECT_TRUE(runs[1]["metrics"].contains("F0"));
 }
 
 // A Slurm task (here run by hand) refuses a directory where a run finished without it.
