@@ -106,8 +106,8 @@ class Formula {
   // Every nesting (a parenthesis, a function's argument, a sign, an exponent) passes through
   // here, so this bounds the recursion: a formula nested deeper is refused, not a stack overflow.
   double unary() {
-    static constexpr int kMaxDepth = 64;
-    if (++depth_ > kMaxDepth) fail("nested more than " + std::to_string(kMaxDepth) + " deep");
+    static constexpr int kMaxDepth = 64;  // levels below the formula's own
+    if (++depth_ > kMaxDepth + 1) fail("nested more than " + std::to_string(kMaxDepth) + " deep");
     const double v = eat('-') ? -unary() : power();
     --depth_;
     return v;
@@ -340,7 +340,9 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
     const std::string id = display(row[0]);
     std::vector<std::string> line;
     for (std::size_t c = first; c < row.size(); ++c) {
-      line.push_back(c < first + n_rows ? display(row[c]) : number(key(row[c])));
+      // Integers (the counts, select_runs gives them so) whole; reals to four figures.
+      const bool whole = std::holds_alternative<std::int64_t>(row[c]);
+      line.push_back(c < first + n_rows || whole ? display(row[c]) : number(key(row[c])));
     }
     for (std::size_t r = 0; r < spec.references.size(); ++r) {
       const double ref = evaluate_formula(spec.references[r].formula,

@@ -380,7 +380,13 @@ std::vector<Axis> read_sweep(const toml::table& sweep, const std::string& path) 
                            axis.keys[0] + " in the same group, got " + std::to_string(axis.values[k].size()));
         }
       }
-      if (!axis.keys.empty()) axes.push_back(std::move(axis));
+      if (axis.keys.empty()) {
+        // An empty group sweeps nothing: most likely its keys went under another table.
+        throw InputError(
+            path + ":" + std::to_string(group.source().begin.line) +
+            ": sweep.zip: expected a [[sweep.zip]] table of equally long arrays, got an empty table");
+      }
+      axes.push_back(std::move(axis));
     }
   }
   // A key swept twice would make the product ambiguous.
@@ -466,6 +472,7 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
   // The Cartesian product of the axes, the last axis varying fastest.
   std::vector<Study> runs;
   std::map<std::string, std::size_t> ids;  // run id -> its point
+  std::vector<std::vector<std::size_t>> points;  // each run's index on each axis
   std::vector<std::size_t> index(axes.size(), 0);
   while (true) {
     Study run = base;
@@ -486,10 +493,16 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
         a += (a.empty() ? "" : ", ") + key + " = " + format_value(value);
       for (const auto& [key, value] : run.swept)
         b += (b.empty() ? "" : ", ") + key + " = " + format_value(value);
-      throw InputError(path + ": sweep: the points (" + a + ") and (" + b + ") are the same run " + id +
+      // The line of the first axis on which the two points lie apart.
+      std::size_t axis = 0;
+      while (axis + 1 < axes.size() && points[seen->second][axis] == index[axis]) ++axis;
+      const std::string line = axes.empty() ? "" : ":" + std::to_string(axes[axis].lines.front());
+      throw InputError(path + line + ": sweep: the points (" + a + ") and (" + b + ") are the same run " +
+                       id +
                        " (they differ in no physics parameter); expected each point to be a run of its own");
     }
     ids.emplace(id, runs.size());
+    points.push_back(index);
     runs.push_back(std::move(run));
     std::size_t a = axes.size();
     while (a > 0) {

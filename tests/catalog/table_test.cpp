@@ -34,14 +34,15 @@ TEST(Formula, ArithmeticFunctionsAndNames) {
   EXPECT_THROW(evaluate_formula("phi0", names), InputError);
   // Nesting is bounded: deep enough for any formula, and past it an error, not a stack overflow.
   const auto nested = [](int n) { return std::string(n, '(') + "psi0" + std::string(n, ')'); };
-  EXPECT_DOUBLE_EQ(evaluate_formula(nested(60), names), 30.0);
-  for (const int n : {70, 30000}) {
+  EXPECT_DOUBLE_EQ(evaluate_formula(nested(64), names), 30.0);
+  EXPECT_DOUBLE_EQ(evaluate_formula(std::string(64, '-') + "psi0", names), 30.0);
+  for (const int n : {65, 70, 30000}) {
     try {
       evaluate_formula(nested(n), names);
       ADD_FAILURE() << n << " levels: no error";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(": nested more than 64 deep at column 65"), std::string::npos)
-          << n;
+      EXPECT_NE(std::string(e.what()).find(": nested more than 64 deep at column 66"), std::string::npos)
+          << n << ": " << e.what();
     }
   }
   EXPECT_THROW(evaluate_formula(std::string(100000, '-') + "1", names), InputError);

@@ -173,12 +173,19 @@ TEST_F(CliBadInputTest, TwoSweepPointsThatAreOneRunAreRefused) {
   write("[scene]\ndx = 0.01\n[sweep]\nstudy.name = [\"a\", \"b\"]\n");
   const Outcome o = run({"run", path_, "--catalog", "c.db"});
   EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.err.find(": sweep: the points (study.name = \"a\") and (study.name = \"b\") are the same run "),
-            std::string::npos)
+  EXPECT_NE(
+      o.err.find(path_ +
+                 ":4: sweep: the points (study.name = \"a\") and (study.name = \"b\") are the same run "),
+      std::string::npos)
       << o.err;
   EXPECT_FALSE(fs::exists(dir_ / "c.db"));
-  write("[scene]\ndx = 0.01\n[sweep]\nmaterial.nu = [0.3, 0.30]\n");
-  EXPECT_EQ(run({"run", path_, "--dry-run"}).status, 2);
+  // The line is the axis's on which the two points lie apart.
+  write("[scene]\ndx = 0.01\n[sweep]\nmaterial.E = [1.0e6, 2.0e6]\nmaterial.nu = [0.3, 0.30]\n");
+  const Outcome twice = run({"run", path_, "--dry-run"});
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.err.find(path_ + ":5: sweep: the points (material.E = 1e+06, material.nu = 0.3) and "),
+            std::string::npos)
+      << twice.err;
 }
 
 TEST_F(CliBadInputTest, ACataloguePathThatCannotBeOneIsRefusedBeforeAnyRun) {

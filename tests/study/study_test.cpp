@@ -494,6 +494,9 @@ TEST_F(StudyTest, SweepErrorsNameTheLineAndTheKey) {
                 ":2 sweeps it)");
   EXPECT_EQ(sweep_error(*this, "[sweep]\nmaterial.nu = [0.2]\n[[sweep.zip]]\nmaterial.nu = [0.3]\n"),
             path_ + ":4: sweep: material.nu: swept twice (first at line 2)");
+  EXPECT_EQ(
+      sweep_error(*this, "[[sweep.zip]]\nmaterial.nu = [0.2, 0.3]\n[[sweep.zip]]\n"),
+      path_ + ":3: sweep.zip: expected a [[sweep.zip]] table of equally long arrays, got an empty table");
 }
 
 }  // namespace
