@@ -130,6 +130,26 @@ TEST(TableSpec, RowsSortByTextParametersToo) {
   fs::remove_all(dir);
 }
 
+TEST(TableSpec, CountsPrintWholeAndRealsToFourFigures) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_count_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    c.add_run({"a", "s", "s.toml", "runs/a", {{"material.psi0", 30.0, "real"}}});
+    Provenance me;
+    me.pid = getpid();
+    c.claim("a", me, 60);
+    c.finish("a", "", {{"steps", 10110.0, ""}, {"theta", 31.23456, "degrees"}}, {});
+  }
+  std::ofstream(dir / "spec.toml")
+      << "[table]\ntitle = \"t\"\nrows = [\"psi0\"]\ncolumns = [\"steps\", \"theta\"]\n";
+  Catalog c((dir / "c.db").string());
+  EXPECT_EQ(render_table(c.db(), load_table_spec((dir / "spec.toml").string()), "csv", {}),
+            "material.psi0,steps,theta,run\n30.0,10110,31.23,a\n");
+  fs::remove_all(dir);
+}
+
 TEST(TableSpec, ARunWithoutARowTakesTheDeclaredDefaultInRowsAndFormulas) {
   // "old" was catalogued before material.c existed; "new" holds it. The formula and the row
   // take old's c at its declared default, 2.
