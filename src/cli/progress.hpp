@@ -8,6 +8,11 @@
 
 namespace caldera::cli {
 
+/// Seconds left of a stage that has gone from `fraction_at_start` (where this process took it
+/// up: above 0 after a resume) to `fraction` in `elapsed` seconds, at that pace; NaN until it
+/// has moved.
+double eta_seconds(double elapsed, double fraction_at_start, double fraction);
+
 class TerminalProgress final : public stage::ProgressSink {
  public:
   /// Active only when `enabled` (normally: stderr is a terminal).
@@ -21,6 +26,7 @@ class TerminalProgress final : public stage::ProgressSink {
   bool enabled_;
   bool dirty_ = false;
   std::chrono::steady_clock::time_point stage_start_;
+  double fraction_at_start_ = 0.0;
   std::string stage_;
 };
 
