@@ -36,7 +36,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from catalogue import done_runs, fail, open_results  # noqa: E402
 from fields import results_file  # noqa: E402
-from ringing import describe, usual_settings  # noqa: E402
+from ringing import describe, residual_friction, usual_settings  # noqa: E402
 
 
 def norm(t):
@@ -51,7 +51,7 @@ def softening_modulus(p, g, unit_dev, alpha_psi, i1):
     if not int(p["material.softening"]):
         return np.zeros(len(i1))
     phi = g["phi"]
-    phir, eta, c = float(p["material.phir"]), float(p["material.eta_c"]), float(p["material.c"])
+    phir, eta, c = residual_friction(p), float(p["material.eta_c"]), float(p["material.c"])
     t = np.tan(np.radians(phi))
     root = np.sqrt(9.0 + 12.0 * t * t)
     dt_r3 = (1.0 + t * t) * (math.pi / 180.0) / root ** 3  # d tan(phi)/d phi / root^3, per degree

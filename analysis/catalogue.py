@@ -24,6 +24,14 @@ def fail(message):
     sys.exit(f"error: {message}")
 
 
+def exit_on_help(doc):
+    """For the scripts that read sys.argv themselves: -h or --help prints `doc` (the script's
+    usage) on stdout and ends with status 0, as argparse does."""
+    if any(a in ("-h", "--help") for a in sys.argv[1:]):
+        print(doc.strip())
+        sys.exit(0)
+
+
 def check_catalogue(db):
     """Fails unless `db` is a caldera catalogue: an SQLite file with a runs table."""
     if not os.path.exists(db):

@@ -65,8 +65,13 @@ def main():
     draw_strain_panels(args.catalog, runs, order, args.out, f"{args.study}: Eq. 36, bands meeting below the surface?",
                        describe)
     psi0 = float(runs[order[0]]["params"]["material.psi0"])
-    print(f"Eq. 36 with theta = psi0 = {psi0:g} degrees: the bands meet below the surface for H/B > "
-          f"{1 / (2 * math.tan(math.radians(psi0))):.3f}.")
+    # Eq. 36: bands from the trapdoor's edges at psi0 from the vertical meet at H/B = 1/(2 tan psi0);
+    # vertical ones (psi0 = 0) never do.
+    limit = 1 / (2 * math.tan(math.radians(psi0))) if psi0 > 0 else math.inf
+    if math.isinf(limit):
+        print(f"Eq. 36 with theta = psi0 = {psi0:g} degrees: vertical bands never meet below the surface.")
+    else:
+        print(f"Eq. 36 with theta = psi0 = {psi0:g} degrees: the bands meet below the surface for H/B > {limit:.3f}.")
     print("")
     print("| run | H/B | θ top-20 (°) | meet at (top-20) | θ extent (°) | meet at (extent) | below the surface (top-20 / extent) | Eq. 36 with θ = ψ0 | centre-line peak below 0.8 of the surface (share of the largest strain, at) |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -75,7 +80,7 @@ def main():
         H, B = float(r["params"]["scene.H"]), float(r["params"]["scene.B"])
         t20, tex = r["metrics"]["theta"], r["metrics"]["theta_extent"]
         m20, mex = meeting(B, t20), meeting(B, tex)
-        pred = H / B > 1 / (2 * math.tan(math.radians(psi0)))
+        pred = H / B > limit
         share, at = centre_peak(args.catalog, rid, r["params"])
         print(f"| {rid} | {H / B:g} | {t20:.1f} | {m20 / H:.2f} H | {tex:.1f} | {mex / H:.2f} H | "
               f"{'yes' if m20 < H else 'no'} / {'yes' if mex < H else 'no'} | {'yes' if pred else 'no'} | "

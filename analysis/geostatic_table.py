@@ -16,7 +16,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import fail  # noqa: E402
+from catalogue import exit_on_help, fail  # noqa: E402
 
 BOUNDS = {"F0": 0.01, "sigma": 0.01, "K0": 0.03}
 
@@ -36,6 +36,7 @@ def row(report):
 
 
 def main(paths):
+    exit_on_help(__doc__)
     if not paths:
         sys.exit(__doc__)
     rows = [row_of(path) for path in paths]  # every report read before the table is printed

@@ -19,7 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from catalogue import check_output, done_runs, fail, save_figure  # noqa: E402
+from catalogue import check_output, done_runs, exit_on_help, fail, save_figure  # noqa: E402
 
 
 def terzaghi(phi_degrees, h, b):
@@ -28,6 +28,7 @@ def terzaghi(phi_degrees, h, b):
 
 
 def main():
+    exit_on_help(__doc__)
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     db, out = sys.argv[1], sys.argv[2]
@@ -41,7 +42,7 @@ def main():
         fail(f"{db}: no run of study {study} is done")
 
     def material(r):
-        return (0.0, r["p"]["material.phi0"]) if not r["p"]["material.softening"] else (1.0, r["p"]["material.phir"])
+        return (0.0, r["p"]["material.phi0"]) if not r["p"]["material.softening"] else (1.0, r["p"].get("material.phir", r["p"]["material.phi0"]))
 
     groups = sorted({material(r) for r in runs})
     heights = sorted({r["p"]["scene.H"] for r in runs})
@@ -57,8 +58,8 @@ def main():
                     label=f"H = {h:g} m")
             ax.axhline(terzaghi(p["material.phi0"], h, b), color=c, ls="--", lw=0.8)
             if p["material.softening"]:
-                ax.axhline(terzaghi(p["material.phir"], h, b), color=c, ls=":", lw=0.8)
-            name = "constant" if not p["material.softening"] else f"critical state, phir {p['material.phir']:g}"
+                ax.axhline(terzaghi(p.get("material.phir", p["material.phi0"]), h, b), color=c, ls=":", lw=0.8)
+            name = "constant" if not p["material.softening"] else f"critical state, phir {p.get('material.phir', p['material.phi0']):g}"
             print(f"{name:>22} {h:5.2f} {m['Fy_min_ratio']:9.3f} {1e3 * m['delta_at_Fy_min']:6.2f} "
                   f"{m['Fy_final_ratio']:11.3f} {m.get('wall_seconds', float('nan')):7.0f}  {r['id']}")
         soft, phi = g

@@ -42,11 +42,16 @@ def quarter_wave(p):
 VARIED = (("scene.H", "H", "m", 1.0), ("scene.dx", "dx", "mm", 1e3), ("stages.lowering.speed", "V", "cm/s", 1e2))
 
 
+def residual_friction(p):
+    """material.phir, or phi0 where the run left it to its derived default (no softening)."""
+    return float(p.get("material.phir", p["material.phi0"]))
+
+
 def describe(p, usual=None):
     """A run's settings; `usual` ({key: value}, from usual_settings) adds the depth, dx and the
     trapdoor's speed where the run's differ from the most common among the runs shown."""
     text = (f"E = {float(p['material.E']) / 1e6:g} MPa, α = {float(p['numerics.alpha_visc']):g}, "
-            f"repulsion {float(p['numerics.wall_repulsion']):g}, φr = {float(p['material.phir']):g}°, "
+            f"repulsion {float(p['numerics.wall_repulsion']):g}, φr = {residual_friction(p):g}°, "
             f"ψ0 = {float(p['material.psi0']):g}°" + softening(p))
     for key, name, unit, scale in VARIED:
         if usual and key in p and float(p[key]) != usual.get(key):

@@ -20,7 +20,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import fail, load_runs, study_ids  # noqa: E402
+from catalogue import exit_on_help, fail, load_runs, study_ids  # noqa: E402
 
 # What a failed run's recorded error says (src/stage/stage.cpp): "step N, t = T s, delta = D m:
 # particle I at (X, Y) failed the 'CHECK' check: ...".
@@ -62,6 +62,7 @@ def rows(db, study):
 
 
 def main():
+    exit_on_help(__doc__)
     if len(sys.argv) < 3:
         sys.exit(__doc__.split("\n\n")[1].strip())
     db = sys.argv[1]

@@ -18,6 +18,13 @@ build=${BUILD:-build}
 export CALDERA=${CALDERA:-$(realpath "$build")/caldera}
 db=${1:-caldera.db}
 cores=$(nproc)
+# A table or listing is written under a temporary name and moved over the old one only when its
+# script succeeds: a script that fails leaves the shipped file as it was.
+into() {
+  local target=$1 tmp="$1.tmp"
+  shift
+  if "$@" > "$tmp"; then mv "$tmp" "$target"; else rm -f "$tmp"; return 1; fi
+}
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
   for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
@@ -40,64 +47,76 @@ mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
 for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_e100 theta_psi_e100_slow theta_psi_shallow theta_psi_dx2 \
     theta_psi_viscosity theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full; do
-  "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown > "analysis/results/$spec.md"
+  into "analysis/results/$spec.md" \
+    "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown
 done
 for study in paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 paper_theta_psi_e100_slow \
     paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx1_full; do
   name=${study#paper_}
-  /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png" \
-    > "analysis/results/${name}_runs.txt"
-  /usr/bin/python3 analysis/surface_flow.py "$db" "$study" > "analysis/results/${name}_surface.txt"
+  into "analysis/results/${name}_runs.txt" \
+    /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/$name.png" "$study" --fields "docs/figures/${name}_fields.png"
+  into "analysis/results/${name}_surface.txt" /usr/bin/python3 analysis/surface_flow.py "$db" "$study"
 done
 # Where the artificial viscosity dissipates, at the study's and at 100 MPa's alpha c_s V.
 for study in paper_theta_psi paper_theta_psi_e100; do
-  /usr/bin/python3 analysis/viscous_where.py "$db" "$study" > "analysis/results/${study#paper_}_viscous_where.txt"
+  into "analysis/results/${study#paper_}_viscous_where.txt" \
+    /usr/bin/python3 analysis/viscous_where.py "$db" "$study"
 done
 # The half boxes: their rows, to set beside the full boxes' (README, "The half box").
 for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
-  /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study" \
-    > "analysis/results/${study#paper_}_runs.txt"
+  into "analysis/results/${study#paper_}_runs.txt" \
+    /usr/bin/python3 analysis/theta_psi.py "$db" "docs/figures/${study#paper_}.png" "$study"
 done
 # How each theta-psi run ended: the failures' depths and checks, the full boxes' asymmetry.
-/usr/bin/python3 analysis/run_health.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 \
+into analysis/results/theta_psi_health.txt \
+  /usr/bin/python3 analysis/run_health.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 \
   paper_theta_psi_e100_slow \
-  paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx2_half paper_theta_psi_dx1_full paper_theta_psi_dx1 \
-  > analysis/results/theta_psi_health.txt
+  paper_theta_psi_shallow paper_theta_psi_dx2 paper_theta_psi_dx2_half paper_theta_psi_dx1_full paper_theta_psi_dx1
 /usr/bin/python3 analysis/surface_flow.py "$db" paper_theta_psi --figure docs/figures/theta_psi_surface.png > /dev/null
-/usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
+into analysis/results/theta_measures.md \
+  /usr/bin/python3 analysis/theta_measures.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
-  --runs analysis/results/theta_measures_runs.txt > analysis/results/theta_measures.md
-/usr/bin/python3 analysis/theta_readings.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
+  --runs analysis/results/theta_measures_runs.txt
+into analysis/results/theta_readings.md \
+  /usr/bin/python3 analysis/theta_readings.py "$db" paper_theta_psi paper_theta_psi_e5 paper_theta_psi_e20 \
   paper_theta_psi_dx2 paper_theta_psi_dx1_full paper_theta_psi_shallow \
-  --runs analysis/results/theta_readings_runs.txt > analysis/results/theta_readings.md
+  --runs analysis/results/theta_readings_runs.txt
 # theta from off-lattice starts beside the lattice's (README, "Where the particles started").
-/usr/bin/python3 analysis/theta_jitter.py "$db" --figure docs/figures/theta_psi_jitter.png \
-  > analysis/results/theta_psi_jitter.md
-/usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_small \
-  --figure docs/figures/theta_psi_jitter_small.png > analysis/results/theta_psi_jitter_small.md
-/usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_dx2 --lattice paper_theta_psi_dx2 \
-  --figure docs/figures/theta_psi_jitter_dx2.png > analysis/results/theta_psi_jitter_dx2.md
+into analysis/results/theta_psi_jitter.md \
+  /usr/bin/python3 analysis/theta_jitter.py "$db" --figure docs/figures/theta_psi_jitter.png
+into analysis/results/theta_psi_jitter_small.md \
+  /usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_small \
+  --figure docs/figures/theta_psi_jitter_small.png
+into analysis/results/theta_psi_jitter_dx2.md \
+  /usr/bin/python3 analysis/theta_jitter.py "$db" --jitter theta_psi_jitter_dx2 --lattice paper_theta_psi_dx2 \
+  --figure docs/figures/theta_psi_jitter_dx2.png
 # The speed-accuracy chart's 4 mm run from off-lattice starts (README, "The speed-accuracy chart").
-/usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts --theta-at 1 \
-  > analysis/results/speed_accuracy_cs_starts.md
-/usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts > analysis/results/speed_accuracy_cs_starts_final.md
-/usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
-  theta_psi_viscosity_dx2 > analysis/results/theta_psi_viscosity_runs.txt
-/usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png > analysis/results/load_depths_runs.txt
-/usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png --fields docs/figures/load_ringing_fields.png \
-  > analysis/results/load_ringing.txt
-/usr/bin/python3 analysis/acoustic.py "$db" > analysis/results/load_ringing_acoustic.txt
-/usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing_ell.png load_ringing_ell \
-  --fields docs/figures/load_ringing_ell_fields.png > analysis/results/load_ringing_ell.txt
-/usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths > analysis/results/load_depths_ringing.txt
-/usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff \
-  > analysis/results/load_depths_cutoff_runs.txt
-/usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png > analysis/results/critical_state_fields.txt
-/usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields_symplectic.png paper_half_box --symmetry full \
-  > analysis/results/critical_state_fields_symplectic.txt
-/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png --recovery 0.001 0.01 > analysis/results/smoothing.txt
-/usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing_dx.png --series dx --recovery 0.001 0.01 \
-  > analysis/results/smoothing_dx.txt
+into analysis/results/speed_accuracy_cs_starts.md \
+  /usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts --theta-at 1
+into analysis/results/speed_accuracy_cs_starts_final.md \
+  /usr/bin/python3 analysis/start_spread.py "$db" speed_accuracy_cs_starts
+into analysis/results/theta_psi_viscosity_runs.txt \
+  /usr/bin/python3 analysis/theta_viscosity.py "$db" docs/figures/theta_psi_viscosity.png theta_psi_viscosity \
+  theta_psi_viscosity_dx2
+into analysis/results/load_depths_runs.txt \
+  /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths.png
+into analysis/results/load_ringing.txt \
+  /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing.png --fields docs/figures/load_ringing_fields.png
+into analysis/results/load_ringing_acoustic.txt /usr/bin/python3 analysis/acoustic.py "$db"
+into analysis/results/load_ringing_ell.txt \
+  /usr/bin/python3 analysis/ringing.py "$db" docs/figures/load_ringing_ell.png load_ringing_ell \
+  --fields docs/figures/load_ringing_ell_fields.png
+into analysis/results/load_depths_ringing.txt /usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths
+into analysis/results/load_depths_cutoff_runs.txt \
+  /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff
+into analysis/results/critical_state_fields.txt \
+  /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png
+into analysis/results/critical_state_fields_symplectic.txt \
+  /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields_symplectic.png paper_half_box --symmetry full
+into analysis/results/smoothing.txt \
+  /usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing.png --recovery 0.001 0.01
+into analysis/results/smoothing_dx.txt \
+  /usr/bin/python3 analysis/smoothing.py "$db" docs/figures/smoothing_dx.png --series dx --recovery 0.001 0.01
 # F/F0 over every displacement; theta at delta/H = 0.05 in both charts (1 cm in the sandbox, the
 # paper's Fig. 4 displacement, and 50 m at Kilauea), and at the final displacement beside it
 # (README, "The speed-accuracy chart").
@@ -109,13 +128,14 @@ done
   --theta-at 0 --table analysis/results/speed_accuracy_kilauea.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null speed_accuracy_kilauea \
   --table analysis/results/speed_accuracy_kilauea_final.md > /dev/null
-/usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png > analysis/results/scaling.txt
+into analysis/results/scaling.txt /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png
 # The psi = 30 Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot it
 # wrote. The second figure is every run at 200 m, its second snapshot.
-/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed > analysis/results/kilauea.txt
-/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_200m.png --include-failed --snapshot 1 \
-  > analysis/results/kilauea_200m.txt
-/usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_cutoff.png dilatancy_cutoff_kilauea --snapshot 1 \
-  > analysis/results/kilauea_cutoff.txt
-/usr/bin/python3 analysis/eq36.py "$db" docs/figures/eq36.png > analysis/results/eq36.md
+into analysis/results/kilauea.txt \
+  /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea.png --include-failed
+into analysis/results/kilauea_200m.txt \
+  /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_200m.png --include-failed --snapshot 1
+into analysis/results/kilauea_cutoff.txt \
+  /usr/bin/python3 analysis/kilauea.py "$db" docs/figures/kilauea_cutoff.png dilatancy_cutoff_kilauea --snapshot 1
+into analysis/results/eq36.md /usr/bin/python3 analysis/eq36.py "$db" docs/figures/eq36.png
 ls docs/figures analysis/results

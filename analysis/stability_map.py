@@ -28,7 +28,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from catalogue import check_output_folder, fail, load_runs, save_figure, study_ids, write_text  # noqa: E402
+from catalogue import check_output_folder, exit_on_help, fail, load_runs, save_figure, study_ids, write_text  # noqa: E402
 
 OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
 
@@ -160,6 +160,7 @@ def render(name, title, panels, xs, ys, labels, cell, fig_dir, table_dir):
 
 
 def main():
+    exit_on_help(__doc__)
     if len(sys.argv) != 4:
         sys.exit(__doc__)
     db, fig_dir, table_dir = sys.argv[1:]

@@ -52,13 +52,18 @@ def surface_flow(path, params):
     # its slot shears along the slot walls, not in the band), as the analysis takes it.
     left = (x < centre) & (y >= 0.0)
     threshold = float(params["analysis.extent_fraction"]) * es[left].max()
-    mean_exx, mean_eyy = float(exx[patch].mean()), float(eyy[patch].mean())
+
+    def mean(a):  # NaN for a region the box is too small to hold (no particle within 0.05 B of the axis)
+        return float(a.mean()) if a.size else float("nan")
+
+    mean_exx, mean_eyy = mean(exx[patch]), mean(eyy[patch])
     shallow = y > top - 0.05 * height
     inward = np.where(x < centre, vx, -vx)[shallow]
-    return {"ratio": float(es[patch].mean()) / es[left].max(), "n_ext": int((patch & left & (es > threshold)).sum()),
+    spread = abs(mean_eyy - mean_exx)
+    return {"ratio": mean(es[patch]) / es[left].max(), "n_ext": int((patch & left & (es > threshold)).sum()),
             "n_left": int((left & (es > threshold)).sum()), "exx": mean_exx, "eyy": mean_eyy,
-            "dil": (mean_exx + mean_eyy) / abs(mean_eyy - mean_exx), "vy_top": float(vy[patch].mean()),
-            "vy_mid": float(vy[middle].mean()), "vx_in": float(inward.max())}
+            "dil": (mean_exx + mean_eyy) / spread if spread > 0 else float("nan"), "vy_top": mean(vy[patch]),
+            "vy_mid": mean(vy[middle]), "vx_in": float(inward.max()) if inward.size else float("nan")}
 
 
 def draw(db, chosen, out):

@@ -55,6 +55,8 @@ def viscous_where(path, params):
     total = power[left].sum()
 
     def weight(region):
+        if not region.any():  # a box too small for the region (the patch wants a particle within 0.05 B of the axis)
+            return float("nan")
         return float(visc[region].mean() / ((pressure[region] * es[region]).mean() / t))
 
     return {"share_patch": power[patch].sum() / total, "share_band": power[band].sum() / total,

@@ -64,4 +64,21 @@ expect_refused "error: text.db: not a results file" load_curves.py out/f.png tex
 expect_refused "error: report.json: missing key 'parameters'; expected a \`caldera run --format json\` report" \
   geostatic_table.py report.json
 expect_refused "error: text.db: cannot read a \`caldera run --format json\` report" geostatic_table.py text.db
+# The scripts that read their arguments themselves answer --help as argparse does: usage, status 0.
+for script in geostatic_table.py load_depths.py run_health.py stability_map.py; do
+  status=0
+  /usr/bin/python3 "$source_dir/analysis/$script" --help > stdout.txt 2> stderr.txt || status=$?
+  [[ $status == 0 ]] || fail "$script --help: exit status $status: $(cat stderr.txt)"
+  grep -q . stdout.txt || fail "$script --help: no usage printed"
+done
+# Settings a figure script must take though its paper study does not use them: a residual friction
+# angle left to its derived default (phi0), and psi0 = 0, whose bands Eq. 36 never has meet.
+printf '[scene]\nL = 0.1\nH = 0.05\nB = 0.04\ndx = 0.005\n[material]\nmodel = "drucker-prager"\n[stages.lowering]\ndelta_max = 0.001\n[numerics]\nthreads = 1\n' > dp.toml
+"$caldera" run dp.toml --catalog c.db --output dp_runs --no-progress > /dev/null || fail "the Drucker-Prager run failed"
+/usr/bin/python3 "$source_dir/analysis/eq36.py" c.db out/eq36.png dp.toml > stdout.txt 2> stderr.txt ||
+  fail "eq36.py at psi0 = 0: $(cat stderr.txt)"
+grep -q "vertical bands never meet" stdout.txt || fail "eq36.py at psi0 = 0: $(cat stdout.txt)"
+/usr/bin/python3 "$source_dir/analysis/acoustic.py" c.db dp.toml > stdout.txt 2> stderr.txt ||
+  fail "acoustic.py without material.phir: $(cat stderr.txt)"
+grep -q "φr = 30°" stdout.txt || fail "acoustic.py: the residual angle is not phi0's: $(cat stdout.txt)"
 echo "every bad input refused"
