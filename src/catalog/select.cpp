@@ -66,6 +66,27 @@ Table select_runs(Database& db, const std::string& query, const std::vector<std:
   return t;
 }
 
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string markdown_cell(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '|') {
+      out += "\\|";
+    } else if (c == '\n' || c == '\r') {
+      out += ' ';  // a table row is one line
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string format_table(const Table& t, const std::string& format) {
   std::string out;
   if (format == "json") {
@@ -100,24 +121,20 @@ std::string format_table(const Table& t, const std::string& format) {
     return rows.dump(2) + "\n";
   }
   if (format == "csv") {
-    const auto field = [](const std::string& s) {
-      if (s.find_first_of(",\"\n") == std::string::npos) return s;
-      std::string q = "\"";
-      for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-      return q + "\"";
-    };
-    for (std::size_t c = 0; c < t.header.size(); ++c) out += (c ? "," : "") + field(t.header[c]);
+    for (std::size_t c = 0; c < t.header.size(); ++c) out += (c ? "," : "") + csv_field(t.header[c]);
     out += "\n";
     for (const auto& row : t.rows) {
-      for (std::size_t c = 0; c < row.size(); ++c) out += (c ? "," : "") + field(display(row[c]));
+      for (std::size_t c = 0; c < row.size(); ++c) out += (c ? "," : "") + csv_field(display(row[c]));
       out += "\n";
     }
     return out;
   }
+  // A markdown cell's text escaped; the aligned table's as it is.
+  const auto text = [&](const std::string& s) { return format == "markdown" ? markdown_cell(s) : s; };
   std::vector<std::size_t> width(t.header.size());
-  for (std::size_t c = 0; c < t.header.size(); ++c) width[c] = t.header[c].size();
+  for (std::size_t c = 0; c < t.header.size(); ++c) width[c] = text(t.header[c]).size();
   for (const auto& row : t.rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], display(row[c]).size());
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], text(display(row[c])).size());
   }
   const auto line = [&](const std::vector<std::string>& cells) {
     std::string s = format == "markdown" ? "|" : "";
@@ -128,7 +145,9 @@ std::string format_table(const Table& t, const std::string& format) {
     while (format != "markdown" && !s.empty() && s.back() == ' ') s.pop_back();
     return s + "\n";
   };
-  out += line(t.header);
+  std::vector<std::string> head;
+  for (const std::string& h : t.header) head.push_back(text(h));
+  out += line(head);
   if (format == "markdown") {
     std::vector<std::string> rule;
     for (const std::size_t w : width) rule.push_back(std::string(w, '-'));
@@ -136,7 +155,7 @@ std::string format_table(const Table& t, const std::string& format) {
   }
   for (const auto& row : t.rows) {
     std::vector<std::string> cells;
-    for (const Value& v : row) cells.push_back(display(v));
+    for (const Value& v : row) cells.push_back(text(display(v)));
     out += line(cells);
   }
   return out;

@@ -26,6 +26,13 @@ struct Table {
 Table select_runs(Database& db, const std::string& query, const std::vector<std::string>& columns,
                   const Declared& declared);
 
+/// A csv field: as it is, or in double quotes (quotes doubled) where it holds a comma, a quote
+/// or a line break (RFC 4180).
+std::string csv_field(const std::string& s);
+
+/// A markdown table cell's text: '|' escaped, line breaks as spaces.
+std::string markdown_cell(const std::string& s);
+
 /// Writes `table` as "table" (aligned columns), "csv", "json" (an array of objects) or
 /// "markdown".
 std::string format_table(const Table& table, const std::string& format);

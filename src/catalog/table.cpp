@@ -292,9 +292,13 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
     const Column& c = formula_columns.at(name);
     q.reset();
     q.bind(1, id).bind(2, c.name);
-    if (q.step()) return q.is_null(0) ? std::nan("") : q.real(0);
-    if (const auto* d = std::get_if<double>(&c.fallback)) return *d;
-    if (const auto* i = std::get_if<std::int64_t>(&c.fallback)) return static_cast<double>(*i);
+    const Value value = q.step() ? q.value(0) : c.fallback;
+    if (const auto* d = std::get_if<double>(&value)) return *d;
+    if (const auto* i = std::get_if<std::int64_t>(&value)) return static_cast<double>(*i);
+    if (const auto* text = std::get_if<std::string>(&value)) {
+      throw InputError(spec.path + ": table.reference: formula name '" + name + "' is " + c.name +
+                       ", a text parameter (\"" + *text + "\" in run " + id + "); expected a numeric one");
+    }
     return std::nan("");
   };
 
@@ -356,10 +360,10 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
 
   std::string out;
   if (format == "csv") {
-    for (std::size_t c = 0; c < header.size(); ++c) out += (c ? "," : "") + header[c];
+    for (std::size_t c = 0; c < header.size(); ++c) out += (c ? "," : "") + csv_field(header[c]);
     out += "\n";
     for (const auto& line : cells) {
-      for (std::size_t c = 0; c < line.size(); ++c) out += (c ? "," : "") + line[c];
+      for (std::size_t c = 0; c < line.size(); ++c) out += (c ? "," : "") + csv_field(line[c]);
       out += "\n";
     }
     return out;
@@ -377,13 +381,13 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   }
   if (!spec.title.empty()) out += "**" + spec.title + "**\n\n";
   out += "|";
-  for (const auto& h : header) out += " " + h + " |";
+  for (const auto& h : header) out += " " + markdown_cell(h) + " |";
   out += "\n|";
   for (std::size_t c = 0; c < header.size(); ++c) out += " ---: |";
   out += "\n";
   for (const auto& line : cells) {
     out += "|";
-    for (const auto& x : line) out += " " + x + " |";
+    for (const auto& x : line) out += " " + markdown_cell(x) + " |";
     out += "\n";
   }
   return out;

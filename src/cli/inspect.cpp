@@ -206,7 +206,9 @@ int status_command(const std::string& catalog, const std::string& study) {
   std::string summary;
   for (const auto& [status, n] : counts)
     summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + status;
-  std::cout << "\n" << t.rows.size() << " runs" << (summary.empty() ? "" : ": " + summary) << "\n";
+  std::cout << "\n"
+            << t.rows.size() << (t.rows.size() == 1 ? " run" : " runs")
+            << (summary.empty() ? "" : ": " + summary) << "\n";
   if (t.rows.empty() && !study.empty()) {  // a misspelt name, most likely: say which there are
     std::string names;
     caldera::catalog::Statement n = c.db().prepare("SELECT DISTINCT study FROM study_runs ORDER BY study");

@@ -150,6 +150,44 @@ TEST(TableSpec, CountsPrintWholeAndRealsToFourFigures) {
   fs::remove_all(dir);
 }
 
+TEST(TableSpec, TextWithCommasQuotesAndBarsStaysInItsCell) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "caldera_table_text_cells_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Catalog c((dir / "c.db").string());
+    add_done_runs(c, {{"a", {{"study.description", std::string("a, \"b\" | c"), "text"}}}});
+  }
+  std::ofstream(dir / "spec.toml")
+      << "[table]\ntitle = \"t\"\nrows = [\"study.description\"]\ncolumns = [\"F0\"]\n";
+  const TableSpec spec = load_table_spec((dir / "spec.toml").string());
+  Catalog c((dir / "c.db").string());
+  EXPECT_EQ(render_table(c.db(), spec, "csv", {}), "study.description,F0,run\n\"a, \"\"b\"\" | c\",1,a\n");
+  EXPECT_EQ(
+      render_table(c.db(), spec, "markdown", {}),
+      "**t**\n\n| study.description | F0 | run |\n| ---: | ---: | ---: |\n| a, \"b\" \\| c | 1 | a |\n");
+  // The same in the query's own formats.
+  const Table t = select_runs(c.db(), "", {"description"}, {});
+  EXPECT_EQ(format_table(t, "csv"), "id,study,status,study.description\na,s,done,\"a, \"\"b\"\" | c\"\n");
+  EXPECT_NE(format_table(t, "markdown").find("| a  | s     | done   | a, \"b\" \\| c       |\n"),
+            std::string::npos)
+      << format_table(t, "markdown");
+  // A reference formula takes numbers only: a text parameter is refused, not read as 0.
+  std::ofstream(dir / "ref.toml")
+      << "[table]\ntitle = \"t\"\nrows = [\"description\"]\ncolumns = [\"F0\"]\n[[table.reference]]\n"
+         "name = \"d\"\nformula = \"description\"\ncompare = \"F0\"\n";
+  try {
+    render_table(c.db(), load_table_spec((dir / "ref.toml").string()), "csv", {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ref.toml: table.reference: formula name 'description' is "
+                                         "study.description, a text parameter"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(TableSpec, ARunWithoutARowTakesTheDeclaredDefaultInRowsAndFormulas) {
   // "old" was catalogued before material.c existed; "new" holds it. The formula and the row
   // take old's c at its declared default, 2.
