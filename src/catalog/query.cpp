@@ -221,9 +221,11 @@ class Parser {
     }
   }
   // A parameter whose declared default is a number holds numbers, and one whose default is a
-  // name holds names: a value of the other kind would match no run without a word.
+  // name holds names; a metric is always a number: a value of the other kind would match no run
+  // without a word.
   void check_kind(const Token& name, const Column& column, const std::vector<Value>& values) {
-    const bool number = std::holds_alternative<double>(column.fallback) ||
+    const bool number = column.kind == Column::Kind::metric ||
+                        std::holds_alternative<double>(column.fallback) ||
                         std::holds_alternative<std::int64_t>(column.fallback);
     const bool text = std::holds_alternative<std::string>(column.fallback);
     for (const Value& v : values) {
@@ -302,7 +304,7 @@ class Parser {
       values.push_back(literal(op == "<>" ? "!=" : op, text));
     }
     if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
-    if (column.kind == Column::Kind::parameter) check_kind(name, column, values);
+    if (column.kind != Column::Kind::run) check_kind(name, column, values);
     // The comparison, every value bound.
     std::string rhs;
     if (op == "IN") {

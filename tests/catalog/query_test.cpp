@@ -224,6 +224,9 @@ TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault)
   EXPECT_EQ(
       refused("psi0 = 0 and wall = 3").rfind("query: scene.wall is a name, such as no-slip, not 3.0", 0), 0u);
   EXPECT_EQ(refused("phir = abc"), "(no error)");  // no plain default, so no kind to hold it to
+  EXPECT_EQ(refused("theta > 1 or theta = abc").rfind("query: theta is a number, not 'abc' at column 14", 0),
+            0u)
+      << refused("theta > 1 or theta = abc");  // a metric is always one
   EXPECT_EQ(select("not jitter > 0"), (Ids{"r0", "r2", "r3", "r4", "r5", "r6"}));
   EXPECT_EQ(select("not jitter = 0"), (Ids{"r1"}));
   EXPECT_EQ(select("not (jitter = 0 and wall = no-slip)"), (Ids{"r1", "r6"}));
