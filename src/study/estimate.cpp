@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
+#include <string_view>
 #include <tuple>
 
 #include "catalog/select.hpp"
@@ -27,6 +29,19 @@ double metric_or_nan(catalog::Catalog& c, const std::string& id, const std::stri
   catalog::Statement q = c.db().prepare("SELECT value FROM metrics WHERE run_id = ?1 AND name = ?2");
   q.bind(1, id).bind(2, name);
   return q.step() && !q.is_null(0) ? q.real(0) : kNaN;
+}
+
+/// k of a metric named snapshot_k.<name>; none for another metric.
+std::optional<int> snapshot_index(const std::string& name) {
+  constexpr std::string_view kPrefix = "snapshot_";
+  const std::size_t dot = name.find('.');
+  if (name.rfind(kPrefix, 0) != 0 || dot == std::string::npos || dot == kPrefix.size()) return std::nullopt;
+  int k = 0;
+  for (std::size_t i = kPrefix.size(); i < dot; ++i) {
+    if (name[i] < '0' || name[i] > '9' || k > 100000) return std::nullopt;
+    k = 10 * k + (name[i] - '0');
+  }
+  return k;
 }
 
 /// Whether a metric is one of the angles estimated by default: theta, theta_extent,
@@ -57,8 +72,14 @@ SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
   while (m.step()) {
     const std::string name = m.text(0);
     const std::string unit = m.text(2);
-    const bool wanted =
-        names.empty() ? default_measure(name) : std::find(names.begin(), names.end(), name) != names.end();
+    if (const auto k = snapshot_index(name); k && name.substr(name.find('.') + 1) == "delta")
+      r.snapshot_delta.emplace(*k, m.real(1));
+    // A snapshot's metric is asked for at a displacement, whichever index it has in this run.
+    const auto same = [&](const std::string& n) {
+      return n == name || (snapshot_index(n) && snapshot_index(name) &&
+                           n.substr(n.find('.')) == name.substr(name.find('.')));
+    };
+    const bool wanted = names.empty() ? default_measure(name) : std::any_of(names.begin(), names.end(), same);
     if (!wanted) continue;
     r.metrics.push_back({name, unit, m.real(1)});
   }
@@ -202,9 +223,25 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
   const SeriesRun& run = e.series[self];
   e.load.vs_finest = self == 0 ? 0.0 : curve_difference(e.series[0], run);
   e.load.finest_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
-  const auto metric_of = [](const SeriesRun& r, const std::string& name) -> std::optional<double> {
+  // A snapshot's metric is set beside the other run's snapshot at the same displacement (to
+  // within 1 %: the snapshot is taken at the first step that reaches it), not the one of the
+  // same index; without one the metric has no estimate.
+  const auto metric_of = [&](const SeriesRun& r, const std::string& name) -> std::optional<double> {
+    std::string wanted = name;
+    if (const auto k = snapshot_index(name)) {
+      const auto at = run.snapshot_delta.find(*k);
+      if (at == run.snapshot_delta.end()) return std::nullopt;
+      std::optional<int> match;
+      for (const auto& [j, d] : r.snapshot_delta) {
+        if (std::abs(d - at->second) <= 0.01 * std::abs(at->second) &&
+            (!match || std::abs(d - at->second) < std::abs(r.snapshot_delta.at(*match) - at->second)))
+          match = j;
+      }
+      if (!match) return std::nullopt;
+      wanted = "snapshot_" + std::to_string(*match) + name.substr(name.find('.'));
+    }
     for (const SeriesRun::Metric& m : r.metrics)
-      if (m.name == name) return m.value;
+      if (m.name == wanted) return m.value;
     return std::nullopt;
   };
   for (const SeriesRun::Metric& m : run.metrics) {

@@ -40,6 +40,10 @@ struct SeriesRun {
   };
   /// The run's metrics that the estimate measures (estimate_dx's `names`), by name.
   std::vector<Metric> metrics;
+  /// snapshot_k.delta of each snapshot k, for setting a snapshot's metrics beside those of
+  /// another run's snapshot at the same displacement (the snapshots are not physics, so runs
+  /// of a series may have other ones).
+  std::map<int, double> snapshot_delta;
 };
 
 /// The estimate for one measure of one run.

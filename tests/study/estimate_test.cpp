@@ -70,6 +70,7 @@ class SeriesCatalog : public ::testing::Test {
     c.finish(id, "",
              {{"F0", 100.0, "N/m"},
               {"theta", 30.0 + 100.0 * dx, "degrees"},
+              {"snapshot_1.delta", 0.01, "m"},
               {"snapshot_1.theta", 20.0, "degrees"},
               {"theta_left", 30.0 + 100.0 * dx, "degrees"},
               {"theta_velocity", 25.0, "degrees"},
@@ -130,6 +131,45 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
 
   EXPECT_FALSE(estimate_dx(c, "e4").has_value());  // no companion
   EXPECT_FALSE(estimate_dx(c, "d1").has_value());  // not done
+}
+
+TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacement) {
+  // The snapshots are not physics: a4 has them at 1 and 2 mm, the finer b2 at 2 mm only, so
+  // a4's snapshot_1 meets b2's snapshot_0, and a4's snapshot_0 has nothing to meet.
+  catalog::Catalog c(path_);
+  const auto done = [&](const std::string& id, double dx, const std::vector<catalog::MetricRow>& snapshots) {
+    c.add_run({id, "s", "s.toml", "runs/" + id, {{"scene.dx", dx, "real"}, {"scene.H", 0.2, "real"}}});
+    catalog::Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    std::vector<catalog::MetricRow> metrics = {{"F0", 100.0, "N/m"}, {"theta", 30.0, "degrees"}};
+    metrics.insert(metrics.end(), snapshots.begin(), snapshots.end());
+    c.finish(id, "", metrics, {});
+  };
+  done("a4", 0.004,
+       {{"snapshot_0.delta", 0.001, "m"},
+        {"snapshot_0.theta", -0.5, "degrees"},
+        {"snapshot_1.delta", 0.002, "m"},
+        {"snapshot_1.theta", 10.0, "degrees"}});
+  done("b2", 0.002, {{"snapshot_0.delta", 0.002000004, "m"}, {"snapshot_0.theta", 9.5, "degrees"}});
+  for (const std::vector<std::string>& names :
+       {std::vector<std::string>{}, std::vector<std::string>{"snapshot_1.theta", "snapshot_0.theta"}}) {
+    const std::optional<DxEstimate> e = estimate_dx(c, "a4", names);
+    ASSERT_TRUE(e.has_value());
+    std::vector<std::string> got;
+    for (const auto& m : e->metrics) got.push_back(m.name);
+    const std::vector<std::string> expected = names.empty()
+                                                  ? std::vector<std::string>{"snapshot_1.theta", "theta"}
+                                                  : std::vector<std::string>{"snapshot_1.theta"};
+    EXPECT_EQ(got, expected) << names.size() << " names";
+    EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.5, 1e-12);
+    EXPECT_NEAR(e->metrics[0].estimate.finest_error, 0.5, 1e-12);  // the partner is a4 itself
+  }
+  const std::optional<DxEstimate> fine = estimate_dx(c, "b2", {"snapshot_0.theta"});
+  ASSERT_TRUE(fine.has_value());
+  ASSERT_EQ(fine->metrics.size(), 1u);
+  EXPECT_EQ(fine->metrics[0].name, "snapshot_0.theta");
+  EXPECT_NEAR(fine->metrics[0].estimate.finest_error, 0.5, 1e-12);
 }
 
 TEST_F(SeriesCatalog, AParameterARunLacksIsTakenAtItsDefaultBothWays) {
