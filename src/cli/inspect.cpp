@@ -325,9 +325,12 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
   caldera::catalog::Table t;
   t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
   for (const std::string& n : names) t.header.push_back(n + "_error");
-  const auto number = [](double v) -> caldera::catalog::Value {
+  // Four significant digits for a reader (table, markdown); csv and json keep every digit, for
+  // the scripts that read them.
+  const bool rounded = format == "table" || format == "markdown";
+  const auto number = [rounded](double v) -> caldera::catalog::Value {
     if (std::isnan(v)) return {};
-    return std::stod(format_number(v));
+    return rounded ? std::stod(format_number(v)) : v;
   };
   for (const auto& row : selected.rows) {
     const std::string id = std::get<std::string>(row[0]);

@@ -860,8 +860,9 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   EXPECT_EQ(std::stod(fine[6]), 0.0);
   const double d = std::stod(fine[5]);
   EXPECT_GT(d, 0.0);
-  EXPECT_NEAR(std::stod(coarse[6]), d, 1e-3 * d);       // vs finest: the same difference
-  EXPECT_NEAR(std::stod(coarse[5]), 2.0 * d, 2e-3 * d);  // plus the finest's error
+  // csv keeps every digit: vs finest is the very same difference, and the error adds the finest's.
+  EXPECT_EQ(std::stod(coarse[6]), d);
+  EXPECT_EQ(std::stod(coarse[5]), 2.0 * d);
   ASSERT_EQ(fine.size(), 9u) << e.out;
   ASSERT_EQ(coarse.size(), 9u) << e.out;
   // theta: the finest's error is its difference to the partner, the coarser run's twice that.
@@ -896,8 +897,8 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   ASSERT_EQ(error_at.size(), 2u) << named.out;
   const double step = std::abs(ratio_at.at("0.0025") - ratio_at.at("0.005"));
   EXPECT_GT(step, 0.0);
-  EXPECT_NEAR(error_at.at("0.0025"), step, 1e-3 * step);  // printed to four digits
-  EXPECT_NEAR(error_at.at("0.005"), 2.0 * step, 2e-3 * step);
+  EXPECT_EQ(error_at.at("0.0025"), step);
+  EXPECT_EQ(error_at.at("0.005"), 2.0 * step);
   const Outcome bad = run({"estimate", "study = lowering", "--thetas", "theta,theta_extnt"});
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.out, "");
