@@ -36,7 +36,11 @@ namespace {
 BandFit fit_points(const std::vector<double>& x, const std::vector<double>& y, bool left) {
   BandFit f;
   f.count = x.size();
-  if (x.empty()) return f;
+  // A line needs two points: through one, or none, the band has no angle.
+  if (x.size() < 2) {
+    f.angle = f.a = f.b = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
   double my = 0.0, mx = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     my += y[k];

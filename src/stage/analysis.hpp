@@ -23,7 +23,9 @@ std::vector<double> xy_shear_strain(const sph::Particles& p);
 
 /// A least-squares line x = a + b y through a set of particles on one side of the trapdoor.
 struct BandFit {
-  double angle = 0.0;  ///< atan|b| in degrees, positive when the band leans over the trapdoor
+  /// atan|b| in degrees, positive when the band leans over the trapdoor; 90 for points on one
+  /// horizontal line, NaN for fewer than two points
+  double angle = 0.0;
   double a = 0.0, b = 0.0;
   std::size_t count = 0;  ///< particles in the fit
 };

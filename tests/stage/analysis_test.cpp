@@ -136,6 +136,18 @@ TEST(ShearBands, AHorizontalRowIsNinetyDegrees) {
   const ShearBands b = measure_shear_bands(p, eps, 0.5, 20, 0.25);
   EXPECT_EQ(b.left.angle, 90.0);
   EXPECT_EQ(b.right.count, 0u);
+  EXPECT_TRUE(std::isnan(b.right.angle));  // no particle on that side: no line
+}
+
+TEST(ShearBands, OneParticleAboveTheThresholdGivesNoAngle) {
+  std::vector<double> eps;
+  const sph::Particles p = two_bands(25.0, 35.0, eps);
+  // 0.999 of each side's largest: only the most strained particle of each band is above it.
+  const ShearBands b = measure_shear_bands(p, eps, 0.5, 20, 0.999);
+  EXPECT_EQ(b.extent_left.count, 1u);
+  EXPECT_TRUE(std::isnan(b.extent_left.angle));
+  EXPECT_TRUE(std::isnan(b.extent_right.angle));
+  EXPECT_NEAR(b.left.angle, 25.0, 1e-9);  // the top-20 fit is untouched
 }
 
 /// A lattice (spacing 0.01, rows half a spacing off the base as the trapdoor scene lays them) of
