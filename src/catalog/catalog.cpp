@@ -470,6 +470,17 @@ void Catalog::stop(const std::string& id, const std::string& status, const std::
   });
 }
 
+bool Catalog::withdraw(const std::string& id) {
+  bool removed = false;
+  db_.write([&] {
+    Statement d = db_.prepare(
+        "DELETE FROM runs WHERE id = ?1 AND status = 'pending' AND attempts = 0 AND slurm_job IS NULL");
+    d.bind(1, id).run();
+    removed = db_.changes() > 0;
+  });
+  return removed;
+}
+
 void Catalog::refresh_wide_view() {
   // run_table: one row per run, one column per parameter and per metric name in the catalogue.
   // SQLite has no pivot, so the view is rebuilt (inside the caller's transaction) when a name

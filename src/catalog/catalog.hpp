@@ -152,6 +152,10 @@ class Catalog {
               const std::vector<LoadRow>& curve);
   /// Marks the run failed or interrupted with the error.
   void stop(const std::string& id, const std::string& status, const std::string& error);
+  /// Takes back a run added by a command that then failed before anything ran it (a submit whose
+  /// sbatch refused): removed with its rows, but only while it is pending, never attempted and
+  /// given to no Slurm job. Whether it was removed.
+  bool withdraw(const std::string& id);
 
   /// Records a committed checkpoint file and forgets the removed ones, in one transaction.
   void record_checkpoint(const std::string& id, const std::string& path, std::int64_t step,

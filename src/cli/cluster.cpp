@@ -80,7 +80,8 @@ int task_command(const std::vector<std::string>& run_dirs) {
   int status = 0;
   for (const std::string& dir : run_dirs) {
     const std::string file = (fs::path(dir) / "run.toml").string();
-    if (!fs::exists(file)) throw InputError(file + ": missing: `caldera submit` writes each run's study file there");
+    if (!fs::exists(file))
+      throw InputError(file + ": missing: `caldera submit` writes each run's study file there");
     const std::vector<Study> runs = expand_study(file);
     ExecuteOptions options;
     options.output = dir;
@@ -119,17 +120,29 @@ int submit_command(const SubmitArgs& args) {
   if (args.runs_per_task < 1) throw InputError("--runs-per-task: expected at least 1");
   const long limit = slurm::time_limit_seconds(args.time);
   if (limit < 0) {
-    throw InputError("--time: expected a time limit as sbatch takes it (minutes, minutes:seconds, hours:minutes:seconds, "
-                     "days-hours, days-hours:minutes or days-hours:minutes:seconds), got '" + args.time + "'");
+    throw InputError(
+        "--time: expected a time limit as sbatch takes it (minutes, minutes:seconds, hours:minutes:seconds, "
+        "days-hours, days-hours:minutes or days-hours:minutes:seconds), got '" +
+        args.time + "'");
   }
   if (limit <= args.signal_lead + 60) {
     // The SIGTERM would come before a task does any work, and every requeue would repeat it.
-    throw InputError("--time: expected more than --signal-lead + 60 s = " + std::to_string(args.signal_lead + 60) +
-                     " s, got '" + args.time + "' (" + std::to_string(limit) + " s)");
+    throw InputError(
+        "--time: expected more than --signal-lead + 60 s = " + std::to_string(args.signal_lead + 60) +
+        " s, got '" + args.time + "' (" + std::to_string(limit) + " s)");
   }
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
+  // A study's own numerics.threads wins over the tasks' CPUs (OMP_NUM_THREADS): say so where
+  // they differ, since the CPUs asked for would then sit idle or be oversubscribed.
+  if (!runs.empty() && runs.front().params.is_set("numerics.threads") &&
+      runs.front().params.integer("numerics.threads") != args.cpus) {
+    std::cerr << "caldera: note: " << runs.front().params.origin("numerics.threads").where()
+              << " sets numerics.threads = " << runs.front().params.integer("numerics.threads")
+              << ", which each run uses instead of the --cpus " << args.cpus << " each task is given\n";
+  }
   const fs::path workdir = fs::current_path();
-  const fs::path base = fs::absolute(args.output.empty() ? fs::path("runs") : fs::path(args.output)).lexically_normal();
+  const fs::path base =
+      fs::absolute(args.output.empty() ? fs::path("runs") : fs::path(args.output)).lexically_normal();
   if (has_space(base.string()) || has_space(workdir.string()))
     throw InputError(base.string() + ": run directories for Slurm tasks may not contain spaces or quotes");
 
@@ -139,18 +152,25 @@ int submit_command(const SubmitArgs& args) {
     catalog.emplace(args.catalog);
   } else if (fs::exists(args.catalog) && fs::file_size(args.catalog) > 0) {
     catalog.emplace(args.catalog, catalog::Access::read_only);
+    // What a real submit would see: the run directories' records taken in first, here into a
+    // copy of the catalogue in memory, which the file never sees.
+    catalog->db().copy_into_memory();
+    catalog->db().exec("PRAGMA query_only = 0");
+    for (const std::string& p : sync_catalog(*catalog).problems) std::cerr << "caldera: sync: " << p << '\n';
   }
   if (catalog && !args.dry_run) sync_quietly(*catalog);
 
   std::vector<std::string> jobs;
   if (catalog) {
-    catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
+    catalog::Statement q =
+        catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
     while (q.step()) jobs.push_back(q.text(0));
   }
   std::string slurm_error;
   const std::map<std::string, slurm::TaskState> states = slurm::task_states(jobs, &slurm_error);
   // Without Slurm's word on the earlier tasks, a run could be submitted twice.
-  if (!slurm_error.empty()) throw RunError("Slurm does not say what became of the earlier tasks: " + slurm_error);
+  if (!slurm_error.empty())
+    throw RunError("Slurm does not say what became of the earlier tasks: " + slurm_error);
 
   struct Chosen {
     const Study* run;
@@ -171,7 +191,8 @@ int submit_command(const SubmitArgs& args) {
       const auto it = states.find(row->slurm_job + "_" + std::to_string(row->slurm_task));
       if (it != states.end() && slurm::active(it->second.state)) {
         std::printf("run %s: already in Slurm as %s_%lld (%s); not submitted again\n", id.c_str(),
-                    row->slurm_job.c_str(), static_cast<long long>(row->slurm_task), it->second.state.c_str());
+                    row->slurm_job.c_str(), static_cast<long long>(row->slurm_task),
+                    it->second.state.c_str());
         ++queued;
         continue;
       }
@@ -179,21 +200,22 @@ int submit_command(const SubmitArgs& args) {
     if (row && row->slurm_job.empty() && row->status == "running" &&
         ((row->host == catalog::this_host() && catalog::process_alive(row->pid)) ||
          (row->host != catalog::this_host() && catalog::age_seconds(row->heartbeat_at) < 60))) {
-      std::printf("run %s: running in another caldera process (%s:%lld); not submitted\n", id.c_str(), row->host.c_str(),
-                  static_cast<long long>(row->pid));
+      std::printf("run %s: running in another caldera process (%s:%lld); not submitted\n", id.c_str(),
+                  row->host.c_str(), static_cast<long long>(row->pid));
       ++queued;
       continue;
     }
     // A run catalogued before keeps its directory (its checkpoints are there), made absolute
     // against this working directory, where a relative one was made.
-    const std::string dir = row && !row->run_dir.empty() ? fs::absolute(row->run_dir).lexically_normal().string()
-                                                        : (base / id).string();
+    const std::string dir = row && !row->run_dir.empty()
+                                ? fs::absolute(row->run_dir).lexically_normal().string()
+                                : (base / id).string();
     if (has_space(dir)) throw InputError(dir + ": a run directory may not contain spaces or quotes");
     chosen.push_back({&run, id, dir});
   }
   if (chosen.empty()) {
-    std::printf("nothing to submit: of %zu runs, %zu done and %zu in Slurm or another process already\n", runs.size(),
-                done, queued);
+    std::printf("nothing to submit: of %zu runs, %zu done and %zu in Slurm or another process already\n",
+                runs.size(), done, queued);
     return 0;
   }
 
@@ -227,9 +249,10 @@ int submit_command(const SubmitArgs& args) {
   };
   place(folder);
   if (args.dry_run) {
-    std::printf("# %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already); the script %s "
-                "would hold:\n",
-                chosen.size(), tasks, done, queued, (folder / "job.sbatch").c_str());
+    std::printf(
+        "# %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already); the script %s "
+        "would hold:\n",
+        chosen.size(), tasks, done, queued, (folder / "job.sbatch").c_str());
     std::printf("%s", slurm::batch_script(job).c_str());
     std::printf("# and %s, one line per task:\n%s", job.manifest.c_str(), manifest.c_str());
     return 0;
@@ -238,40 +261,64 @@ int submit_command(const SubmitArgs& args) {
   fs::create_directories(folder.parent_path(), ec);
   if (ec) throw RunError(folder.parent_path().string() + ": cannot create the folder: " + ec.message());
   for (int n = 2; !fs::create_directory(folder, ec); ++n) {
-    if (ec || n > 1000) throw RunError(folder.string() + ": cannot create the submission folder" + (ec ? ": " + ec.message() : ""));
+    if (ec || n > 1000)
+      throw RunError(folder.string() + ": cannot create the submission folder" +
+                     (ec ? ": " + ec.message() : ""));
     folder = workdir / "slurm" / (stem + "-" + std::to_string(n));
   }
   place(folder);
   const std::string script = slurm::batch_script(job);
-
-  // Each run's directory and its own study file, which the task reads; --fresh discards what
-  // earlier attempts left there.
-  for (const Chosen& c : chosen) {
-    catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)});
-    fs::create_directories(c.dir, ec);
-    if (ec) throw RunError(c.dir + ": cannot create the run directory: " + ec.message());
-    if (args.fresh) {
-      remove_checkpoints((fs::path(c.dir) / "checkpoints").string());
-      catalog->forget_checkpoints(c.id);
-      fs::remove(run_state_path(c.dir), ec);
-      fs::remove(fs::path(c.dir) / "results.h5", ec);
-      fs::remove(fs::path(c.dir) / "results.xdmf", ec);
-    }
-    const std::string file = (fs::path(c.dir) / "run.toml").string();
-    if (!fs::exists(file)) io::write_file_durably(file, run_study_file(*c.run));
-  }
-  fs::create_directories(job.log_dir, ec);
-  if (ec) throw RunError(job.log_dir + ": cannot create the folder: " + ec.message());
-  fs::copy_file(fs::read_symlink("/proc/self/exe"), job.caldera, fs::copy_options::overwrite_existing, ec);
-  if (ec) throw RunError(job.caldera + ": cannot copy the caldera binary there: " + ec.message());
-  io::write_file_durably(job.manifest, manifest);
   const std::string script_path = (folder / "job.sbatch").string();
-  io::write_file_durably(script_path, script);
-  const std::string id = slurm::submit(script_path);
+  std::string id;  // the job's, once Slurm has it
+
+  // What this submit adds, taken back if it fails before Slurm has the job: the runs new to the
+  // catalogue, the run directories it made (holding only their run.toml) and its folder.
+  std::vector<std::string> added_runs, made_dirs;
+  const auto undo = [&] {
+    std::error_code e;
+    for (const std::string& run : added_runs) catalog->withdraw(run);
+    for (const std::string& d : made_dirs) {
+      fs::remove(fs::path(d) / "run.toml", e);
+      fs::remove(d, e);  // only if empty: nothing else is touched
+    }
+    fs::remove_all(folder, e);
+  };
+  try {
+    // Each run's directory and its own study file, which the task reads; --fresh discards what
+    // earlier attempts left there.
+    for (const Chosen& c : chosen) {
+      if (!catalog->find(c.id)) added_runs.push_back(c.id);
+      catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)});
+      if (!fs::exists(c.dir, ec)) made_dirs.push_back(c.dir);
+      fs::create_directories(c.dir, ec);
+      if (ec) throw RunError(c.dir + ": cannot create the run directory: " + ec.message());
+      if (args.fresh) {
+        remove_checkpoints((fs::path(c.dir) / "checkpoints").string());
+        catalog->forget_checkpoints(c.id);
+        fs::remove(run_state_path(c.dir), ec);
+        fs::remove(fs::path(c.dir) / "results.h5", ec);
+        fs::remove(fs::path(c.dir) / "results.xdmf", ec);
+      }
+      const std::string file = (fs::path(c.dir) / "run.toml").string();
+      if (!fs::exists(file)) io::write_file_durably(file, run_study_file(*c.run));
+    }
+    fs::create_directories(job.log_dir, ec);
+    if (ec) throw RunError(job.log_dir + ": cannot create the folder: " + ec.message());
+    fs::copy_file(fs::read_symlink("/proc/self/exe"), job.caldera, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw RunError(job.caldera + ": cannot copy the caldera binary there: " + ec.message());
+    io::write_file_durably(job.manifest, manifest);
+    io::write_file_durably(script_path, script);
+    id = slurm::submit(script_path);
+  } catch (const std::exception& e) {
+    undo();
+    throw RunError(std::string(e.what()) +
+                   " (nothing was submitted; the runs and folders this submit had added are taken back)");
+  }
   for (std::size_t k = 0; k < chosen.size(); ++k)
     catalog->set_slurm(chosen[k].id, id, static_cast<std::int64_t>(k / per), chosen[k].dir);
-  std::printf("submitted job %s: %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already)\n",
-              id.c_str(), chosen.size(), tasks, done, queued);
+  std::printf(
+      "submitted job %s: %zu runs in %zu array tasks (%zu done, %zu in Slurm or another process already)\n",
+      id.c_str(), chosen.size(), tasks, done, queued);
   std::printf("script %s\nlogs   %s/\n", script_path.c_str(), job.log_dir.c_str());
   return 0;
 }

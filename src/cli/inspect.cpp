@@ -125,7 +125,9 @@ int status_command(const std::string& catalog, const std::string& study) {
   std::string slurm_error;
   const auto slurm_states = caldera::slurm::task_states(jobs, &slurm_error);
   if (!slurm_error.empty())
-    std::cerr << "caldera: status: Slurm does not answer, so its column is empty: " << slurm_error << '\n';
+    std::cerr
+        << "caldera: status: Slurm does not answer, so its column gives the tasks without their states: "
+        << slurm_error << '\n';
   caldera::catalog::Statement q = c.db().prepare(
       "SELECT id, study, status, attempts, stage, delta, fraction, heartbeat_at, started_at, ended_at, host, "
       "pid, error, slurm_job, slurm_task, slurm_restarts FROM runs "
@@ -142,8 +144,10 @@ int status_command(const std::string& catalog, const std::string& study) {
     if (!q.is_null(13)) {
       const std::string task = q.text(13) + "_" + std::to_string(q.integer(14));
       const auto it = slurm_states.find(task);
-      slurm = task + " " +
-              (it == slurm_states.end() ? std::string("(not known to Slurm now)") : it->second.state);
+      // Without Slurm's answer only the task is known, not its state.
+      slurm = task + (!slurm_error.empty()       ? std::string()
+                      : it == slurm_states.end() ? std::string(" (not known to Slurm now)")
+                                                 : " " + it->second.state);
       if (it != slurm_states.end()) {
         slurm_active = caldera::slurm::active(it->second.state);
         const std::int64_t restarts = std::max(it->second.restarts, q.integer(15));

@@ -148,6 +148,10 @@ int main(int argc, char** argv) {
   run->add_flag("--fresh", args.fresh,
                 "Discard the runs' checkpoints and start them from their first stage (instead of resuming "
                 "interrupted ones)");
+  run->add_flag(
+      "--without-slurm", args.without_slurm,
+      "Run the runs given to Slurm without asking it whether their tasks are queued or running (for a "
+      "catalogue taken off its cluster, whose jobs will not run again)");
   run->add_option("--failed-since", args.failed_since,
                   "(for the worker processes of --jobs) leave runs that failed at or after this UTC time "
                   "failed instead of resuming them")
@@ -159,6 +163,8 @@ int main(int argc, char** argv) {
   resume->add_option("--format", args.format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
   resume->add_option("--catalog", args.catalog, "The run catalogue (default ./caldera.db)");
   resume->add_flag("--no-progress", no_progress, "Never show the progress line");
+  resume->add_flag("--without-slurm", args.without_slurm,
+                   "Resume a run given to Slurm without asking it whether its task is queued or running");
 
   CLI::App* submit = app.add_subcommand("submit", "Submit a study's runs that are not done as a Slurm job array");
   cli::SubmitArgs submit_args;

@@ -224,6 +224,7 @@ int run_command(const RunArgs& args, char** argv) {
   options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
   options.fresh = args.fresh;
   options.resume_any = args.resume_any;
+  options.without_slurm = args.without_slurm;
   options.failed_since = args.failed_since;
   options.notice = [&](const std::string& text) {
     if (progress) progress->finish();
@@ -285,7 +286,8 @@ int run_command(const RunArgs& args, char** argv) {
         print_cached_text(r);
         break;
       case caldera::Outcome::running_elsewhere:
-        std::printf("run     %s: running in another process; skipped\n", r.id.c_str());
+        std::printf("run     %s: %s; skipped\n", r.id.c_str(),
+                    r.error.empty() ? "running in another process" : r.error.c_str());
         break;
       case caldera::Outcome::failed:
         std::printf("run     %s: failed: %s\n", r.id.c_str(), r.error.c_str());

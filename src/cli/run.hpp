@@ -18,6 +18,7 @@ struct RunArgs {
   bool progress = true;
   bool fresh = false;        ///< discard checkpoints, start over
   bool resume_any = false;   ///< `caldera resume`: continue whatever the status
+  bool without_slurm = false;  ///< run the runs given to Slurm without asking it (ExecuteOptions)
   std::string failed_since;  ///< a `--jobs` worker's: runs failed since then are not retried
 };
 

@@ -199,6 +199,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   };
   std::map<std::string, slurm::TaskState> slurm_states;  // asked once, when a run was given to Slurm
   bool slurm_known = false;
+  std::string slurm_error;  // what scontrol said when it could not answer
   for (const Study& run : runs) {
     who.threads = make_numerics(run.params).threads;
     RunReport report;
@@ -258,17 +259,31 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       }
       if (row) prior = row->status;
       bool elsewhere = false;
-      if (row && row->status != "done" && !row->slurm_job.empty()) {
-        // Given to Slurm: not while its task is queued or running.
+      if (row && row->status != "done" && !row->slurm_job.empty() && !options.without_slurm) {
+        // Given to Slurm: not while its task is queued or running, nor while Slurm cannot say.
         if (!slurm_known) {
           std::vector<std::string> jobs;
           catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
           while (q.step()) jobs.push_back(q.text(0));
-          slurm_states = slurm::task_states(jobs);
+          slurm_states = slurm::task_states(jobs, &slurm_error);
           slurm_known = true;
         }
-        const auto it = slurm_states.find(row->slurm_job + "_" + std::to_string(row->slurm_task));
+        const std::string task = row->slurm_job + "_" + std::to_string(row->slurm_task);
+        if (!slurm_error.empty()) {
+          not_run(report, "given to Slurm as task " + task + ", and Slurm does not answer (" + slurm_error +
+                              "), so whether that task is queued or running is not known; run it once Slurm "
+                              "answers, or, if no task of that job will run again (a catalogue taken off its "
+                              "cluster), with `caldera run --without-slurm`");
+          continue;
+        }
+        const auto it = slurm_states.find(task);
         elsewhere = it != slurm_states.end() && slurm::active(it->second.state);
+        if (elsewhere) {
+          report.outcome = Outcome::running_elsewhere;
+          report.error = "queued or running in Slurm as task " + task + " (" + it->second.state + ")";
+          if (options.report) options.report(report);
+          continue;
+        }
       }
       std::error_code exists_ec;
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {

@@ -78,6 +78,10 @@ struct ExecuteOptions {
   /// Resume from the newest usable checkpoint whatever the run's status (unless done);
   /// otherwise only interrupted runs and stale running ones resume.
   bool resume_any = false;
+  /// Run the runs given to Slurm without asking it whether their tasks are queued or running (a
+  /// catalogue taken off its cluster); otherwise such a run is left alone while its task is, or
+  /// while Slurm does not answer.
+  bool without_slurm = false;
   /// Receives what a user should be told on the side (resumed from, checkpoint skipped, ...).
   std::function<void(const std::string&)> notice;
   /// Record each run in its run directory (state.json, see study/run_state.hpp) instead of the

@@ -414,6 +414,73 @@ TEST_F(SyncTest, ALocalRunAfterATaskFinishedIsACacheHitNotASecondExecution) {
   EXPECT_EQ(slurp(dirs[0] / "results.h5"), before);
 }
 
+TEST_F(SyncTest, ALocalRunLeavesRunsGivenToSlurmAloneWhileSlurmHasThemOrCannotSay) {
+  write(kSweep);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const auto scontrol = [&](const std::string& body) {
+    std::ofstream(root_ / "bin" / "scontrol", std::ios::trunc) << "#!/bin/sh\n" << body;
+  };
+  // Every task still queued: each run is skipped, saying where it is.
+  scontrol("echo 'JobId=4243 ArrayJobId=4242 ArrayTaskId=0-5 JobState=PENDING Restarts=0'\n");
+  const Outcome queued = run_env({"run", path_}, env_, "queued");
+  EXPECT_EQ(queued.status, 0) << queued.err;
+  EXPECT_NE(queued.out.find(": queued or running in Slurm as task 4242_0 (PENDING); skipped"),
+            std::string::npos)
+      << queued.out;
+  // A controller that does not answer: whether the tasks run is not known, so nothing runs, and
+  // the run says so and fails.
+  scontrol(
+      "echo 'slurm_load_jobs error: Unable to contact slurm controller (connect failure)' >&2\nexit 1\n");
+  const Outcome unknown = run_env({"run", path_}, env_, "unknown");
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_NE(
+      unknown.err.find("given to Slurm as task 4242_0, and Slurm does not answer (scontrol show job 4242: "
+                       "slurm_load_jobs error: Unable to contact slurm controller"),
+      std::string::npos)
+      << unknown.err;
+  EXPECT_NE(unknown.err.find("`caldera run --without-slurm`"), std::string::npos) << unknown.err;
+  for (const Row& r : rows()) EXPECT_EQ(r.attempts, 0) << "a run given to Slurm was run";
+  // Taken off the cluster: --without-slurm runs them.
+  const Outcome off = run_env({"run", path_, "--without-slurm"}, env_, "off");
+  EXPECT_EQ(off.status, 0) << off.err;
+  for (const Row& r : rows()) {
+    EXPECT_EQ(r.status, "done");
+    EXPECT_EQ(r.attempts, 1);
+  }
+}
+
+TEST_F(SyncTest, ASubmitSbatchRefusesTakesBackWhatItAdded) {
+  write(kSweep);
+  std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
+      << "#!/bin/sh\necho 'sbatch: error: invalid partition specified: long' >&2\nexit 1\n";
+  const Outcome o = run_env({"submit", path_}, env_, "refused");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("invalid partition specified: long"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("nothing was submitted; the runs and folders this submit had added are taken back"),
+            std::string::npos)
+      << o.err;
+  EXPECT_TRUE(rows().empty());
+  EXPECT_TRUE(run_dirs().empty());
+  std::error_code ec;
+  EXPECT_TRUE(fs::is_empty(dir_ / "slurm", ec) || !fs::exists(dir_ / "slurm"))
+      << "a submission folder is left";
+}
+
+TEST_F(SyncTest, ADryRunShowsWhatASubmitWouldSubmitAndLeavesTheCatalogueAsItWas) {
+  write(kSweep);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const std::vector<fs::path> dirs = run_dirs();
+  ASSERT_EQ(task(dirs[0], 0).status, 0);  // one task's run finishes, not yet taken in
+  const std::string before = slurp(dir_ / "caldera.db");
+  const Outcome dry = run_env({"submit", path_, "--dry-run"}, env_, "dry");
+  ASSERT_EQ(dry.status, 0) << dry.err;
+  EXPECT_NE(dry.out.find("# 5 runs in 5 array tasks (1 done, "), std::string::npos) << dry.out;
+  EXPECT_EQ(slurp(dir_ / "caldera.db"), before) << "a dry run wrote the catalogue";
+  const Outcome real = run_env({"submit", path_}, env_, "real");
+  ASSERT_EQ(real.status, 0) << real.err;
+  EXPECT_NE(real.out.find(": 5 runs in 5 array tasks (1 done, "), std::string::npos) << real.out;
+}
+
 TEST_F(SyncTest, ARunDirectoryThatStartsOverIsStillTakenIn) {
   write(kLowering);
   ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
