@@ -271,10 +271,16 @@ int show_command(const std::string& catalog, const std::string& id) {
   }
   std::printf("\nparameters\n");
   caldera::catalog::Statement p =
-      c.db().prepare("SELECT key, value FROM parameters WHERE run_id = ?1 ORDER BY key");
+      c.db().prepare("SELECT key, value, kind FROM parameters WHERE run_id = ?1 ORDER BY key");
   p.bind(1, full);
-  while (p.step())
-    std::printf("  %-34s %s\n", p.text(0).c_str(), caldera::catalog::display(p.value(1)).c_str());
+  while (p.step()) {
+    // A boolean as the study file writes it, as query's json gives it.
+    const caldera::catalog::Value v = p.value(1);
+    const auto* flag = std::get_if<std::int64_t>(&v);
+    const std::string text = p.text(2) == "boolean" && flag != nullptr ? (*flag != 0 ? "true" : "false")
+                                                                       : caldera::catalog::display(v);
+    std::printf("  %-34s %s\n", p.text(0).c_str(), text.c_str());
+  }
   std::printf("\nmetrics\n");
   for (const auto& m : c.metrics_of(full)) {
     std::printf("  %-34s %.10g %s\n", m.name.c_str(), m.value, m.unit.c_str());

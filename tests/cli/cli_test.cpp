@@ -19,6 +19,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <variant>
@@ -1363,6 +1364,8 @@ material.E = [1.0e6, 2.0e6]
   EXPECT_EQ(got, (std::vector<std::pair<std::string, std::int64_t>>{{"done", 1}, {"failed", 0}}));
   const Outcome show = run({"show", id});
   EXPECT_NE(show.out.find("cannot open the run's lock file"), std::string::npos) << show.out;
+  EXPECT_TRUE(std::regex_search(show.out, std::regex("\n  stages\\.lowering\\.enabled +false\n")))
+      << show.out;
   // As JSON the sweep's array holds both: the finished run, and the other with why it did not run.
   const Outcome j = run({"run", path_, "--format", "json"});
   EXPECT_EQ(j.status, 1);
