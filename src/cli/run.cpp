@@ -19,6 +19,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 
 #include "catalog/catalog.hpp"
 #include "cli/inspect.hpp"
@@ -142,9 +143,17 @@ int run_command(const RunArgs& args, char** argv) {
     throw caldera::InputError("--output " + args.output + ": is a file; expected a folder for the results");
   }
   bool workers_ok = true;
+  std::set<std::string> done_before;  // with --jobs: the runs the catalogue held done already
   if (args.jobs > 1 && !args.dry_run) {
     if (args.catalog == "none")
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
+    if (std::filesystem::exists(args.catalog) && std::filesystem::file_size(args.catalog) > 0) {
+      caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(args.catalog);
+      for (const caldera::Study& run : runs) {
+        const std::string id = caldera::run_id(run.params);
+        if (const auto row = c.find(id); row && row->status == "done") done_before.insert(id);
+      }
+    }
     if (!run_copies(args.jobs, argv, workers_ok))
       throw caldera::RunError("--jobs: cannot start the worker processes");
     if (const int sig = caldera::pending_stop_signal(); sig != 0) {
@@ -222,6 +231,7 @@ int run_command(const RunArgs& args, char** argv) {
   options.catalog_path = args.catalog == "none" ? "" : args.catalog;
   options.output = args.output;
   options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
+  options.done_before = done_before;
   options.fresh = args.fresh;
   options.resume_any = args.resume_any;
   options.without_slurm = args.without_slurm;

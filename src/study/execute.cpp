@@ -209,7 +209,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     if (catalog && !options.execute) {
       const std::optional<catalog::RunRow> row = catalog->find(report.id);
       const std::string status = row ? row->status : "absent";
-      report.outcome = status == "done" ? Outcome::catalogued : status == "failed" ? Outcome::failed : Outcome::not_run;
+      report.outcome = status == "done"     ? (options.done_before.count(report.id) != 0 ? Outcome::cache_hit
+                                                                                         : Outcome::catalogued)
+                       : status == "failed" ? Outcome::failed
+                                            : Outcome::not_run;
       if (row) report.error = status == "failed" ? row->error : status;
       if (status == "done") {
         report.metrics = catalog->metrics_of(report.id);

@@ -5,6 +5,7 @@
 // left to it. Many processes may execute the same study at once.
 
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,9 @@ struct ExecuteOptions {
   /// catalogue taken off its cluster); otherwise such a run is left alone while its task is, or
   /// while Slurm does not answer.
   bool without_slurm = false;
+  /// In report-only mode (execute false): the runs that were done before the workers started,
+  /// reported as cache hits; the others done since as catalogued.
+  std::set<std::string> done_before;
   /// Receives what a user should be told on the side (resumed from, checkpoint skipped, ...).
   std::function<void(const std::string&)> notice;
   /// Record each run in its run directory (state.json, see study/run_state.hpp) instead of the

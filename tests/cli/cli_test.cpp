@@ -1242,6 +1242,19 @@ material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6]
     ++rows;
   }
   EXPECT_EQ(rows, 4);
+  // Run again, with one more point: the four done before are cache hits, the new one is not.
+  write(std::string(kSmallBox) + R"([material]
+model = "elastic"
+[stages.lowering]
+enabled = false
+[sweep]
+material.E = [1.0e6, 2.0e6, 3.0e6, 4.0e6, 5.0e6]
+)");
+  const Outcome again = run({"run", path_, "--jobs", "2", "--format", "json"});
+  ASSERT_EQ(again.status, 0) << again.err;
+  const json runs = json::parse(again.out);
+  ASSERT_EQ(runs.size(), 5u) << again.out;
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(runs[k]["cache_hit"], k < 4) << k;
 }
 
 // The first run takes a few seconds; the other five fail within a few steps (the time step far
