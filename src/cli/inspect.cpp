@@ -299,14 +299,18 @@ int show_command(const std::string& catalog, const std::string& id) {
     std::printf("\ndx error estimate (study/estimate.hpp): series in scene.dx");
     for (const caldera::SeriesRun& s : e->series) std::printf(" %.6g", s.dx);
     std::printf(" m, the finest's partner %.6g m\n", e->series[e->partner].dx);
-    std::printf("  %-34s %-12s %-12s %s\n", "measure", "estimate", "vs finest", "finest's error");
-    const auto line = [](const std::string& what, const caldera::MeasureEstimate& m) {
-      std::printf("  %-34s %-12s %-12s %s\n", what.c_str(), format_number(m.error()).c_str(),
+    const auto label = [](const caldera::DxEstimate::Metric& m) {
+      return m.name + (m.unit.empty() ? "" : " (" + m.unit + ")");
+    };
+    int width = 34;  // the measures' column, as wide as its longest name
+    for (const caldera::DxEstimate::Metric& m : e->metrics) width = std::max(width, static_cast<int>(label(m).size()));
+    std::printf("  %-*s %-12s %-12s %s\n", width, "measure", "estimate", "vs finest", "finest's error");
+    const auto line = [width](const std::string& what, const caldera::MeasureEstimate& m) {
+      std::printf("  %-*s %-12s %-12s %s\n", width, what.c_str(), format_number(m.error()).c_str(),
                   format_number(m.vs_finest).c_str(), format_number(m.finest_error).c_str());
     };
     line("F/F0 curve (RMS over delta)", e->load);
-    for (const caldera::DxEstimate::Metric& m : e->metrics)
-      line(m.name + (m.unit.empty() ? "" : " (" + m.unit + ")"), m.estimate);
+    for (const caldera::DxEstimate::Metric& m : e->metrics) line(label(m), m.estimate);
   }
   return 0;
 }
