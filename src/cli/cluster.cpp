@@ -134,7 +134,9 @@ int submit_command(const SubmitArgs& args) {
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
   // A study's own numerics.threads wins over the tasks' CPUs (OMP_NUM_THREADS): say so where
   // they differ, since the CPUs asked for would then sit idle or be oversubscribed.
+  // (0, every core, follows OMP_NUM_THREADS and so --cpus.)
   if (!runs.empty() && runs.front().params.is_set("numerics.threads") &&
+      runs.front().params.integer("numerics.threads") != 0 &&
       runs.front().params.integer("numerics.threads") != args.cpus) {
     std::cerr << "caldera: note: " << runs.front().params.origin("numerics.threads").where()
               << " sets numerics.threads = " << runs.front().params.integer("numerics.threads")
@@ -274,24 +276,31 @@ int submit_command(const SubmitArgs& args) {
   // What this submit adds, taken back if it fails before Slurm has the job: the runs new to the
   // catalogue, the run directories it made (holding only their run.toml) and its folder.
   std::vector<std::string> added_runs, made_dirs;
+  // Best effort: a step that fails here leaves the rest, and the error that stopped the submit
+  // is the one reported.
   const auto undo = [&] {
     std::error_code e;
-    for (const std::string& run : added_runs) catalog->withdraw(run);
+    for (const std::string& run : added_runs) {
+      try {
+        catalog->withdraw(run);
+      } catch (const std::exception&) {
+      }
+    }
     for (const std::string& d : made_dirs) {
       fs::remove(fs::path(d) / "run.toml", e);
       fs::remove(d, e);  // only if empty: nothing else is touched
     }
     fs::remove_all(folder, e);
   };
+  bool asked_slurm = false;  // past this, only sbatch's own refusal means no job was taken
   try {
     // Each run's directory and its own study file, which the task reads; --fresh discards what
     // earlier attempts left there.
     for (const Chosen& c : chosen) {
-      if (!catalog->find(c.id)) added_runs.push_back(c.id);
-      catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)});
+      if (catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)}))
+        added_runs.push_back(c.id);
       if (!fs::exists(c.dir, ec)) made_dirs.push_back(c.dir);
-      fs::create_directories(c.dir, ec);
-      if (ec) throw RunError(c.dir + ": cannot create the run directory: " + ec.message());
+      io::create_directories_durably(c.dir, "run directory");
       if (args.fresh) {
         remove_checkpoints((fs::path(c.dir) / "checkpoints").string());
         catalog->forget_checkpoints(c.id);
@@ -308,11 +317,16 @@ int submit_command(const SubmitArgs& args) {
     if (ec) throw RunError(job.caldera + ": cannot copy the caldera binary there: " + ec.message());
     io::write_file_durably(job.manifest, manifest);
     io::write_file_durably(script_path, script);
+    asked_slurm = true;
     id = slurm::submit(script_path);
   } catch (const std::exception& e) {
+    if (asked_slurm && dynamic_cast<const slurm::SbatchRefused*>(&e) == nullptr)
+      throw;  // a job may be queued
     undo();
-    throw RunError(std::string(e.what()) +
-                   " (nothing was submitted; the runs and folders this submit had added are taken back)");
+    throw RunError(
+        std::string(e.what()) +
+        " (nothing was submitted; the catalogue's runs and the folders this submit had made are taken "
+        "back)");
   }
   for (std::size_t k = 0; k < chosen.size(); ++k)
     catalog->set_slurm(chosen[k].id, id, static_cast<std::int64_t>(k / per), chosen[k].dir);

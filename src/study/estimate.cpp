@@ -245,6 +245,9 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
     return std::nullopt;
   };
   for (const SeriesRun::Metric& m : run.metrics) {
+    // The runs hold every snapshot's form of a named snapshot metric, to meet the others' at one
+    // displacement; the estimate is of the names asked for.
+    if (!names.empty() && std::find(names.begin(), names.end(), m.name) == names.end()) continue;
     const std::optional<double> first = metric_of(e.series[0], m.name),
                                 partner = metric_of(e.series[e.partner], m.name);
     if (!first || !partner) continue;

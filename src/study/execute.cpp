@@ -172,9 +172,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   // A run that may not start over what another attempt left in its directory: it is not run,
   // and counts as a failure. The catalogue records it failed, with no attempt, so that a --jobs
   // process reports it once and its siblings do not refuse it again.
-  // A run stopped before its attempt began: recorded failed with the reason and no attempt.
-  const auto not_run = [&](RunReport& report, const std::string& msg) {
-    if (catalog) catalog->stop(report.id, "failed", msg);
+  // A run stopped before its attempt began: recorded failed with the reason and no attempt,
+  // unless `record` is false (its row may belong to a live attempt, or to a Slurm task).
+  const auto not_run = [&](RunReport& report, const std::string& msg, bool record = true) {
+    if (catalog && record) catalog->stop(report.id, "failed", msg);
     if (runs.size() == 1 && !worker) throw RunError(msg);
     report.outcome = Outcome::not_run;
     report.error = msg;
@@ -188,18 +189,24 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   };
   // The run directory's lock; a lock file that cannot be opened (an unwritable folder) or
   // locked fails the run before its attempt. Sets `taken`; false when `failed` was reported.
-  const auto lock_dir = [&](RunReport& report, const std::string& dir, DirectoryLock& lock, bool& taken) {
+  // A run another process may be running (its row says running) is reported, not recorded.
+  const auto lock_dir = [&](RunReport& report, const std::string& dir, DirectoryLock& lock, bool& taken,
+                            bool record) {
     try {
       taken = lock.take(dir);
       return true;
     } catch (const RunError& e) {
-      not_run(report, e.what());
+      not_run(report, e.what(), record);
       return false;
     }
   };
-  std::map<std::string, slurm::TaskState> slurm_states;  // asked once, when a run was given to Slurm
-  bool slurm_known = false;
-  std::string slurm_error;  // what scontrol said when it could not answer
+  // What Slurm said of each job that runs of this study were given to (asked when first met):
+  // its tasks' states, or what scontrol said when it could not answer.
+  struct SlurmJob {
+    std::map<std::string, slurm::TaskState> tasks;
+    std::string error;
+  };
+  std::map<std::string, SlurmJob> slurm_jobs;
   for (const Study& run : runs) {
     who.threads = make_numerics(run.params).threads;
     RunReport report;
@@ -264,23 +271,27 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       bool elsewhere = false;
       if (row && row->status != "done" && !row->slurm_job.empty() && !options.without_slurm) {
         // Given to Slurm: not while its task is queued or running, nor while Slurm cannot say.
-        if (!slurm_known) {
-          std::vector<std::string> jobs;
-          catalog::Statement q = catalog->db().prepare("SELECT DISTINCT slurm_job FROM runs WHERE slurm_job IS NOT NULL");
-          while (q.step()) jobs.push_back(q.text(0));
-          slurm_states = slurm::task_states(jobs, &slurm_error);
-          slurm_known = true;
+        // Each job is asked once, on its own, so that one job Slurm cannot answer for holds
+        // back only its own runs.
+        auto known = slurm_jobs.find(row->slurm_job);
+        if (known == slurm_jobs.end()) {
+          SlurmJob job;
+          job.tasks = slurm::task_states({row->slurm_job}, &job.error);
+          known = slurm_jobs.emplace(row->slurm_job, std::move(job)).first;
         }
         const std::string task = row->slurm_job + "_" + std::to_string(row->slurm_task);
-        if (!slurm_error.empty()) {
-          not_run(report, "given to Slurm as task " + task + ", and Slurm does not answer (" + slurm_error +
-                              "), so whether that task is queued or running is not known; run it once Slurm "
-                              "answers, or, if no task of that job will run again (a catalogue taken off its "
-                              "cluster), with `caldera run --without-slurm`");
+        if (!known->second.error.empty()) {
+          // Not recorded: the task may yet run it, and Slurm's answer decides.
+          not_run(report,
+                  "given to Slurm as task " + task + ", and Slurm does not answer (" + known->second.error +
+                      "), so whether that task is queued or running is not known; run it once Slurm answers, "
+                      "or, if no task of that job will run again (a catalogue taken off its cluster), with "
+                      "`caldera run --without-slurm`",
+                  false);
           continue;
         }
-        const auto it = slurm_states.find(task);
-        elsewhere = it != slurm_states.end() && slurm::active(it->second.state);
+        const auto it = known->second.tasks.find(task);
+        elsewhere = it != known->second.tasks.end() && slurm::active(it->second.state);
         if (elsewhere) {
           report.outcome = Outcome::running_elsewhere;
           report.error = "queued or running in Slurm as task " + task + " (" + it->second.state + ")";
@@ -290,7 +301,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       }
       std::error_code exists_ec;
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
-        if (!lock_dir(report, dir, dir_lock, dir_locked)) continue;
+        if (!lock_dir(report, dir, dir_lock, dir_locked, row->status != "running")) continue;
         elsewhere = !dir_locked;  // a task on this host has it
       }
       if (elsewhere) {
@@ -349,7 +360,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // Without a catalogue the directory's lock is all that keeps two processes out of it.
       std::error_code exists_ec;
       if (std::filesystem::exists(dir, exists_ec)) {
-        if (!lock_dir(report, dir, dir_lock, dir_locked)) continue;
+        if (!lock_dir(report, dir, dir_lock, dir_locked, true)) continue;
         if (!dir_locked) {
           report.outcome = Outcome::running_elsewhere;
           if (options.report) options.report(report);

@@ -102,9 +102,7 @@ RunDirectoryLedger::RunDirectoryLedger(std::string dir, const Study& run, std::s
 catalog::Claim RunDirectoryLedger::claim(const catalog::Provenance& who, std::string& prior,
                                          std::vector<catalog::MetricRow>& metrics,
                                          std::vector<catalog::LoadRow>& curve, std::string& results_file) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw RunError(dir_ + ": cannot create the run directory: " + ec.message());
+  io::create_directories_durably(dir_, "run directory");
   if (!lock_.take(dir_)) return catalog::Claim::running_elsewhere;
   catalog::RunRecord& r = state_.record;
   if (std::optional<RunState> old = read_run_state(dir_)) {

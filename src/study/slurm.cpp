@@ -88,12 +88,14 @@ std::string submit(const std::string& script_path) {
   std::string out;
   const int rc = shell("sbatch --parsable " + shell_quote(script_path), out);
   while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-  if (rc != 0) throw RunError("sbatch refused " + script_path + ": " + (out.empty() ? "(no message)" : out));
+  if (rc != 0)
+    throw SbatchRefused("sbatch refused " + script_path + ": " + (out.empty() ? "(no message)" : out));
   // --parsable prints "jobid" or "jobid;cluster".
   const std::string id = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
   const std::string job = id.substr(0, id.find(';'));
   if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
-    throw RunError("sbatch: expected a job id, got '" + out + "'");
+    throw RunError("sbatch: expected a job id, got '" + out +
+                   "'; it exited 0, so the job may be queued: see squeue");
   return job;
 }
 

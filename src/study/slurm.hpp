@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace caldera::slurm {
 
 struct ArrayJob {
@@ -31,8 +33,14 @@ struct ArrayJob {
 /// checkpoint, while a cancelled one, or one at its time limit, is left alone.
 std::string batch_script(const ArrayJob& job);
 
-/// Submits the script with `sbatch --parsable`; returns the job id. Throws RunError with what
-/// sbatch said when it refuses.
+/// sbatch exited with an error: it took no job.
+struct SbatchRefused : RunError {
+  using RunError::RunError;
+};
+
+/// Submits the script with `sbatch --parsable`; returns the job id. Throws SbatchRefused with
+/// what sbatch said when it exits with an error, and RunError when it exits 0 but prints no job
+/// id it can be held to (the job may then be queued).
 std::string submit(const std::string& script_path);
 
 struct TaskState {

@@ -1391,6 +1391,21 @@ material.E = [1.0e6, 2.0e6]
   EXPECT_EQ(runs[1]["status"], "done");
   EXPECT_EQ(runs[1]["cache_hit"], true);
   EXPECT_TRUE(runs[1]["metrics"].contains("F0"));
+  // A run another live process holds is only reported: its row is that process's to write.
+  {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement u = db.prepare(
+        "UPDATE runs SET status = 'running', host = ?2, pid = ?3, heartbeat_at = ?4 WHERE id = ?1");
+    u.bind(1, id)
+        .bind(2, catalog::this_host())
+        .bind(3, static_cast<std::int64_t>(getpid()))
+        .bind(4, catalog::utc_now());
+    u.run();
+  }
+  EXPECT_EQ(run({"run", path_}).status, 1);
+  got = runs_in_catalogue();
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, (std::vector<std::pair<std::string, std::int64_t>>{{"done", 1}, {"running", 0}}));
 }
 
 // A Slurm task (here run by hand) refuses a directory where a run finished without it.

@@ -439,7 +439,10 @@ TEST_F(SyncTest, ALocalRunLeavesRunsGivenToSlurmAloneWhileSlurmHasThemOrCannotSa
       std::string::npos)
       << unknown.err;
   EXPECT_NE(unknown.err.find("`caldera run --without-slurm`"), std::string::npos) << unknown.err;
-  for (const Row& r : rows()) EXPECT_EQ(r.attempts, 0) << "a run given to Slurm was run";
+  for (const Row& r : rows()) {
+    EXPECT_EQ(r.attempts, 0) << "a run given to Slurm was run";
+    EXPECT_EQ(r.status, "pending") << "recorded though its task may yet run it";
+  }
   // Taken off the cluster: --without-slurm runs them.
   const Outcome off = run_env({"run", path_, "--without-slurm"}, env_, "off");
   EXPECT_EQ(off.status, 0) << off.err;
@@ -456,14 +459,26 @@ TEST_F(SyncTest, ASubmitSbatchRefusesTakesBackWhatItAdded) {
   const Outcome o = run_env({"submit", path_}, env_, "refused");
   EXPECT_EQ(o.status, 1);
   EXPECT_NE(o.err.find("invalid partition specified: long"), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("nothing was submitted; the runs and folders this submit had added are taken back"),
-            std::string::npos)
+  EXPECT_NE(
+      o.err.find(
+          "nothing was submitted; the catalogue's runs and the folders this submit had made are taken back"),
+      std::string::npos)
       << o.err;
   EXPECT_TRUE(rows().empty());
   EXPECT_TRUE(run_dirs().empty());
   std::error_code ec;
   EXPECT_TRUE(fs::is_empty(dir_ / "slurm", ec) || !fs::exists(dir_ / "slurm"))
       << "a submission folder is left";
+  // An sbatch that exits 0 but says more than a job id may have queued the job: nothing is taken
+  // back, and the error says to look.
+  std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
+      << "#!/bin/sh\necho 4242\necho 'sbatch: warning: the partition is busy' >&2\n";
+  const Outcome unclear = run_env({"submit", path_}, env_, "unclear");
+  EXPECT_EQ(unclear.status, 1);
+  EXPECT_NE(unclear.err.find("it exited 0, so the job may be queued"), std::string::npos) << unclear.err;
+  EXPECT_EQ(rows().size(), 6u);
+  EXPECT_EQ(run_dirs().size(), 6u);
+  EXPECT_FALSE(fs::is_empty(dir_ / "slurm", ec));
 }
 
 TEST_F(SyncTest, ADryRunShowsWhatASubmitWouldSubmitAndLeavesTheCatalogueAsItWas) {

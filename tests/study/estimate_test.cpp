@@ -165,6 +165,24 @@ TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacem
     EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.5, 1e-12);
     EXPECT_NEAR(e->metrics[0].estimate.finest_error, 0.5, 1e-12);  // the partner is a4 itself
   }
+  // Asked for one snapshot's theta, the estimate is of that one alone, though the runs hold
+  // every snapshot's to meet the other's at one displacement.
+  const std::vector<catalog::MetricRow> both = {{"snapshot_0.delta", 0.001, "m"},
+                                                {"snapshot_0.theta", 1.0, "degrees"},
+                                                {"snapshot_1.delta", 0.002, "m"},
+                                                {"snapshot_1.theta", 2.0, "degrees"}};
+  c.add_run({"x4", "t", "t.toml", "runs/x4", {{"scene.dx", 0.004, "real"}, {"scene.H", 0.3, "real"}}});
+  c.add_run({"y2", "t", "t.toml", "runs/y2", {{"scene.dx", 0.002, "real"}, {"scene.H", 0.3, "real"}}});
+  for (const char* id : {"x4", "y2"}) {
+    catalog::Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    c.finish(id, "", both, {});
+  }
+  const std::optional<DxEstimate> one = estimate_dx(c, "x4", {"snapshot_1.theta"});
+  ASSERT_TRUE(one.has_value());
+  ASSERT_EQ(one->metrics.size(), 1u);
+  EXPECT_EQ(one->metrics[0].name, "snapshot_1.theta");
   const std::optional<DxEstimate> fine = estimate_dx(c, "b2", {"snapshot_0.theta"});
   ASSERT_TRUE(fine.has_value());
   ASSERT_EQ(fine->metrics.size(), 1u);
