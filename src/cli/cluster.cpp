@@ -134,13 +134,16 @@ int submit_command(const SubmitArgs& args) {
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
   // A study's own numerics.threads wins over the tasks' CPUs (OMP_NUM_THREADS): say so where
   // they differ, since the CPUs asked for would then sit idle or be oversubscribed.
-  // (0, every core, follows OMP_NUM_THREADS and so --cpus.)
-  if (!runs.empty() && runs.front().params.is_set("numerics.threads") &&
-      runs.front().params.integer("numerics.threads") != 0 &&
-      runs.front().params.integer("numerics.threads") != args.cpus) {
-    std::cerr << "caldera: note: " << runs.front().params.origin("numerics.threads").where()
-              << " sets numerics.threads = " << runs.front().params.integer("numerics.threads")
-              << ", which each run uses instead of the --cpus " << args.cpus << " each task is given\n";
+  // (0, every core, follows OMP_NUM_THREADS and so --cpus.) Said once, for the first such run.
+  for (const Study& run : runs) {
+    if (!run.params.is_set("numerics.threads")) continue;
+    const std::int64_t threads = run.params.integer("numerics.threads");
+    if (threads == 0 || threads == args.cpus) continue;
+    std::cerr << "caldera: note: " << run.params.origin("numerics.threads").where()
+              << " sets numerics.threads = " << threads << ", which "
+              << (runs.size() == 1 ? "the run" : "such a run") << " uses instead of the --cpus " << args.cpus
+              << " each task is given\n";
+    break;
   }
   const fs::path workdir = fs::current_path();
   const fs::path base =
@@ -318,7 +321,9 @@ int submit_command(const SubmitArgs& args) {
     io::write_file_durably(job.manifest, manifest);
     io::write_file_durably(script_path, script);
     asked_slurm = true;
-    id = slurm::submit(script_path);
+    std::string said;
+    id = slurm::submit(script_path, &said);
+    if (!said.empty()) std::cerr << "caldera: note: " << said << '\n';
   } catch (const std::exception& e) {
     if (asked_slurm && dynamic_cast<const slurm::SbatchRefused*>(&e) == nullptr)
       throw;  // a job may be queued

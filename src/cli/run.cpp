@@ -22,6 +22,7 @@
 #include <set>
 
 #include "catalog/catalog.hpp"
+#include "cli/cluster.hpp"
 #include "cli/inspect.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
@@ -149,6 +150,7 @@ int run_command(const RunArgs& args, char** argv) {
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
     if (std::filesystem::exists(args.catalog) && std::filesystem::file_size(args.catalog) > 0) {
       caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(args.catalog);
+      caldera::cli::sync_quietly(c);  // a run a Slurm task finished is done before, as a worker will find it
       for (const caldera::Study& run : runs) {
         const std::string id = caldera::run_id(run.params);
         if (const auto row = c.find(id); row && row->status == "done") done_before.insert(id);

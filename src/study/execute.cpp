@@ -176,6 +176,9 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   // unless `record` is false (its row may belong to a live attempt, or to a Slurm task).
   const auto not_run = [&](RunReport& report, const std::string& msg, bool record = true) {
     if (catalog && record) catalog->stop(report.id, "failed", msg);
+    // A --jobs worker's reports go nowhere, and the --jobs process reads what the catalogue
+    // holds: what is not recorded there, the worker says itself.
+    if (!record && worker) notify(report.id + ": not run: " + msg);
     if (runs.size() == 1 && !worker) throw RunError(msg);
     report.outcome = Outcome::not_run;
     report.error = msg;

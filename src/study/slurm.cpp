@@ -84,19 +84,31 @@ exit $rc
   return s.str();
 }
 
-std::string submit(const std::string& script_path) {
+std::string submit(const std::string& script_path, std::string* notice) {
   std::string out;
   const int rc = shell("sbatch --parsable " + shell_quote(script_path), out);
   while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-  if (rc != 0)
-    throw SbatchRefused("sbatch refused " + script_path + ": " + (out.empty() ? "(no message)" : out));
-  // --parsable prints "jobid" or "jobid;cluster".
-  const std::string id = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
-  const std::string job = id.substr(0, id.find(';'));
-  if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
-    throw RunError("sbatch: expected a job id, got '" + out +
-                   "'; it exited 0, so the job may be queued: see squeue");
-  return job;
+  // --parsable prints "jobid" or "jobid;cluster" on a line of its own; the output also holds
+  // what sbatch wrote to stderr (warnings), on other lines.
+  std::string job;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    const std::string id = line.substr(0, line.find(';'));
+    if (!id.empty() && id.find_first_not_of("0123456789") == std::string::npos) {
+      job = id;
+      break;
+    }
+  }
+  const std::string said = out.empty() ? "(no message)" : out;
+  // A job id is given once Slurm has taken the job, whatever else sbatch says or how it ends.
+  if (!job.empty()) {
+    if (notice != nullptr && (rc != 0 || out != job)) *notice = "sbatch " + script_path + ": " + said;
+    return job;
+  }
+  // Only an sbatch that exited with an error and named no job has surely taken none.
+  if (rc > 0) throw SbatchRefused("sbatch refused " + script_path + ": " + said);
+  throw RunError("sbatch " + script_path + (rc < 0 ? " ended without an exit status" : " exited 0") +
+                 " but named no job id: " + said + "; the job may be queued: see squeue");
 }
 
 namespace {

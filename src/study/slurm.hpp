@@ -38,10 +38,11 @@ struct SbatchRefused : RunError {
   using RunError::RunError;
 };
 
-/// Submits the script with `sbatch --parsable`; returns the job id. Throws SbatchRefused with
-/// what sbatch said when it exits with an error, and RunError when it exits 0 but prints no job
-/// id it can be held to (the job may then be queued).
-std::string submit(const std::string& script_path);
+/// Submits the script with `sbatch --parsable`; returns the job id, which sbatch prints once
+/// Slurm has the job (`notice`, if given, receives what else it said, or how it ended badly).
+/// Without a job id: throws SbatchRefused with what sbatch said when it exited with an error,
+/// and RunError when it exited 0 or was killed (the job may then be queued).
+std::string submit(const std::string& script_path, std::string* notice = nullptr);
 
 struct TaskState {
   std::string state;  ///< PENDING, RUNNING, COMPLETED, CANCELLED, TIMEOUT, FAILED, ...

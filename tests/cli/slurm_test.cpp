@@ -439,6 +439,10 @@ TEST_F(SyncTest, ALocalRunLeavesRunsGivenToSlurmAloneWhileSlurmHasThemOrCannotSa
       std::string::npos)
       << unknown.err;
   EXPECT_NE(unknown.err.find("`caldera run --without-slurm`"), std::string::npos) << unknown.err;
+  // With --jobs the workers, whose reports go nowhere, say it themselves.
+  const Outcome jobs = run_env({"run", path_, "--jobs", "2"}, env_, "unknown_jobs");
+  EXPECT_EQ(jobs.status, 1);
+  EXPECT_NE(jobs.err.find(": not run: given to Slurm as task 4242_"), std::string::npos) << jobs.err;
   for (const Row& r : rows()) {
     EXPECT_EQ(r.attempts, 0) << "a run given to Slurm was run";
     EXPECT_EQ(r.status, "pending") << "recorded though its task may yet run it";
@@ -469,16 +473,25 @@ TEST_F(SyncTest, ASubmitSbatchRefusesTakesBackWhatItAdded) {
   std::error_code ec;
   EXPECT_TRUE(fs::is_empty(dir_ / "slurm", ec) || !fs::exists(dir_ / "slurm"))
       << "a submission folder is left";
-  // An sbatch that exits 0 but says more than a job id may have queued the job: nothing is taken
-  // back, and the error says to look.
+  // An sbatch that exits 0 naming no job may have queued one: nothing is taken back, and the
+  // error says to look.
   std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
-      << "#!/bin/sh\necho 4242\necho 'sbatch: warning: the partition is busy' >&2\n";
+      << "#!/bin/sh\necho 'sbatch: the controller is slow'\n";
   const Outcome unclear = run_env({"submit", path_}, env_, "unclear");
   EXPECT_EQ(unclear.status, 1);
-  EXPECT_NE(unclear.err.find("it exited 0, so the job may be queued"), std::string::npos) << unclear.err;
+  EXPECT_NE(unclear.err.find("exited 0 but named no job id"), std::string::npos) << unclear.err;
+  EXPECT_NE(unclear.err.find("the job may be queued: see squeue"), std::string::npos) << unclear.err;
   EXPECT_EQ(rows().size(), 6u);
   EXPECT_EQ(run_dirs().size(), 6u);
   EXPECT_FALSE(fs::is_empty(dir_ / "slurm", ec));
+  // A job id among warnings, or before a bad end, is the job Slurm took: the runs are its.
+  std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
+      << "#!/bin/sh\necho 'sbatch: warning: the partition is busy' >&2\necho 4243\nkill -TERM $$\n";
+  const Outcome named = run_env({"submit", path_}, env_, "named");
+  EXPECT_EQ(named.status, 0) << named.err;
+  EXPECT_NE(named.err.find("caldera: note: sbatch "), std::string::npos) << named.err;
+  EXPECT_NE(named.out.find("submitted job 4243: 6 runs"), std::string::npos) << named.out;
+  for (const Row& r : rows()) EXPECT_EQ(r.slurm_job, "4243");
 }
 
 TEST_F(SyncTest, ADryRunShowsWhatASubmitWouldSubmitAndLeavesTheCatalogueAsItWas) {
@@ -494,6 +507,20 @@ TEST_F(SyncTest, ADryRunShowsWhatASubmitWouldSubmitAndLeavesTheCatalogueAsItWas)
   const Outcome real = run_env({"submit", path_}, env_, "real");
   ASSERT_EQ(real.status, 0) << real.err;
   EXPECT_NE(real.out.find(": 5 runs in 5 array tasks (1 done, "), std::string::npos) << real.out;
+}
+
+TEST_F(SyncTest, RunWithJobsCallsWhatATaskFinishedACacheHit) {
+  write(kSweep);
+  ASSERT_EQ(run_env({"submit", path_}, env_, "submit").status, 0);
+  const std::vector<fs::path> dirs = run_dirs();
+  for (std::size_t k = 0; k < dirs.size(); ++k) ASSERT_EQ(task(dirs[k], static_cast<int>(k)).status, 0);
+  // Not synced yet: the --jobs process takes the tasks' records in before it looks.
+  const Outcome o = run_env({"run", path_, "--jobs", "2", "--format", "json"}, env_, "jobs");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json runs = nlohmann::json::parse(o.out);
+  ASSERT_EQ(runs.size(), 6u) << o.out;
+  for (const auto& r : runs) EXPECT_EQ(r["cache_hit"], true) << r["id"];
+  for (const Row& r : rows()) EXPECT_EQ(r.attempts, 1) << "a run executed twice";
 }
 
 TEST_F(SyncTest, ARunDirectoryThatStartsOverIsStillTakenIn) {
