@@ -159,6 +159,12 @@ std::vector<ParamSpec> make_declarations() {
   d.push_back(
       boolean("numerics.kernel_correction", true,
               "correct the kernel gradient in the velocity gradient and continuity (Eqs. A.11-A.12)"));
+  d.push_back(boolean("numerics.boundary_tension", true,
+                      "let a dummy particle's extrapolated stress (Eq. A.13) go into tension, as the paper's "
+                      "does; false caps its normal stresses at zero, so that dummies above the soil's free "
+                      "surface (a wall's top, a half box's mirror), which the weight term makes tensile, do "
+                      "not pull on it"));
+  d.back().identity_when_set = true;
   d.push_back(real("numerics.wall_repulsion", "", closed(0), closed(100), 0.0,
                    "strength of a short-range repulsion that each boundary particle exerts on the soil "
                    "particles closer than 0.75 dx (Monaghan 1994), as a multiple of g H; it acts only on "

@@ -1,5 +1,6 @@
 #include "sph/boundary.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sph/parallel.hpp"
@@ -32,6 +33,11 @@ void extrapolate_boundary(Particles& p, const NeighbourList& nl, const std::vect
       p.sxx[b] = sxx * inv;
       p.syy[b] = syy * inv;
       p.szz[b] = szz * inv;
+      if (!num.boundary_tension) {
+        p.sxx[b] = std::min(p.sxx[b], 0.0);
+        p.syy[b] = std::min(p.syy[b], 0.0);
+        p.szz[b] = std::min(p.szz[b], 0.0);
+      }
       p.sxy[b] = body.free_slip ? -sxy * inv : sxy * inv;
       if (body.free_slip) {
         const double vt = (vx * body.ny - vy * body.nx) * inv;  // tangent (ny, -nx)

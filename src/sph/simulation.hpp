@@ -49,6 +49,10 @@ struct Numerics {
   double alpha_visc = 0.4;  ///< Eq. A.9
   double beta_visc = 0.0;   ///< Eq. A.9
   bool kernel_correction = true;
+  /// Let a dummy particle's extrapolated stress (Eq. A.13) go into tension, as the paper's does;
+  /// false caps its normal stresses at zero, so that dummies above the soil's free surface (a
+  /// wall's top, a half box's mirror), whose weight term makes them tensile, do not pull on it.
+  bool boundary_tension = true;
   int threads = 1;
   int sort_every = 20;      ///< steps between spatial sorts, at the first list rebuild once due
   double skin = 0.0;        ///< Verlet skin (m): pairs are listed to 2h + skin; 0 rebuilds every step

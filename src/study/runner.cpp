@@ -31,6 +31,7 @@ sph::Numerics make_numerics(const ParamSet& params) {
   n.alpha_visc = params.real("numerics.alpha_visc");
   n.beta_visc = params.real("numerics.beta_visc");
   n.kernel_correction = params.boolean("numerics.kernel_correction");
+  n.boundary_tension = params.boolean("numerics.boundary_tension");
   const auto threads = params.integer("numerics.threads");
   // Oversubscribing a core gains nothing, and thousands of threads can exhaust a job's memory
   // limit in the OpenMP runtime's stacks; four a core still lets a 2-thread run on one core check
