@@ -169,11 +169,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   std::vector<std::string> failures;
   // A --jobs worker: the --jobs process reports from the catalogue what its workers did.
   const bool worker = !options.failed_since.empty();
-  // A run that may not start over what another attempt left in its directory: it is not run,
-  // and counts as a failure. The catalogue records it failed, with no attempt, so that a --jobs
-  // process reports it once and its siblings do not refuse it again.
-  // A run stopped before its attempt began: recorded failed with the reason and no attempt,
-  // unless `record` is false (its row may belong to a live attempt, or to a Slurm task).
+  // A run stopped before its attempt began: it counts as a failure, recorded failed with the
+  // reason and no attempt (so that a --jobs process reports it once and its siblings do not
+  // take it again), unless `record` is false (its row may belong to a live attempt, or to a
+  // Slurm task).
   const auto not_run = [&](RunReport& report, const std::string& msg, bool record = true) {
     if (catalog && record) catalog->stop(report.id, "failed", msg);
     // A --jobs worker's reports go nowhere, and the --jobs process reads what the catalogue
@@ -185,13 +184,14 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     failures.push_back(report.id + " (" + msg + ")");
     if (options.report) options.report(report);
   };
+  // A run that may not start over what another attempt left in its directory.
   const auto refuse = [&](RunReport& report, const std::string& problem, const std::string& why) {
     not_run(report, problem + ", and " + why +
                         "; nothing was run or overwritten. Write this run elsewhere (--output DIR), or run "
                         "it over them with `caldera run --fresh`");
   };
   // The run directory's lock; a lock file that cannot be opened (an unwritable folder) or
-  // locked fails the run before its attempt. Sets `taken`; false when `failed` was reported.
+  // locked fails the run before its attempt. Sets `taken`; false when the run was reported not run.
   // A run another process may be running (its row says running) is reported, not recorded.
   const auto lock_dir = [&](RunReport& report, const std::string& dir, DirectoryLock& lock, bool& taken,
                             bool record) {
