@@ -983,6 +983,12 @@ TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst
   const std::string shared_id = shared_line.substr(0, shared_line.find(','));
   ASSERT_EQ(shared_id.size(), 16u) << shared.out;
   EXPECT_NE(st.out.find(shared_id), std::string::npos) << st.out;
+  // A study the catalogue does not know, a misspelt name most likely, is an error naming those it has.
+  const Outcome unknown = run({"status", "secnod"});
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_EQ(unknown.out, "");
+  EXPECT_NE(unknown.err.find("no study 'secnod' in "), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("; its studies: first, second\n"), std::string::npos) << unknown.err;
   // status and sync take a study's name; its file is refused with the name to give instead.
   for (const char* command : {"status", "sync"}) {
     const Outcome file = run({command, second});
