@@ -312,15 +312,75 @@ int show_command(const std::string& catalog, const std::string& id) {
     line("F/F0 curve (RMS over delta)", e->load);
     for (const caldera::DxEstimate::Metric& m : e->metrics) line(label(m), m.estimate);
   }
+  // Each shortcut the run takes against a reference the catalogue holds: what it cost here.
+  for (const auto& [key, reference] : caldera::shortcut_keys()) {
+    const std::optional<caldera::ShortcutEstimate> e =
+        caldera::estimate_shortcut(c, caldera::SeriesIndex(c, key), full);
+    if (!e) continue;
+    std::printf("\n%s shortcut (study/estimate.hpp): %s against run %s, %s (%s = %s)\n", key.c_str(),
+                caldera::catalog::display(e->value).c_str(), e->reference.c_str(), reference.c_str(),
+                key.c_str(), caldera::catalog::display(e->reference_value).c_str());
+    const auto label = [](const caldera::ShortcutEstimate::Metric& m) {
+      return m.name + (m.unit.empty() ? "" : " (" + m.unit + ")");
+    };
+    int width = 34;
+    for (const auto& m : e->metrics) width = std::max(width, static_cast<int>(label(m).size()));
+    std::printf("  %-*s %s\n", width, "measure", "difference");
+    std::printf("  %-*s %s\n", width, "F/F0 curve (RMS over delta)", format_number(e->load).c_str());
+    for (const auto& m : e->metrics)
+      std::printf("  %-*s %s\n", width, label(m).c_str(), format_number(m.difference).c_str());
+  }
   return 0;
 }
+
+namespace {
+
+/// `caldera estimate EXPR --against KEY`: each selected done run's shortcut estimate along KEY
+/// (study/estimate.hpp), one row a run; "none" where the run is at the reference or has none.
+int shortcut_table(caldera::catalog::Catalog& c, const std::string& expr,
+                   const std::vector<std::string>& names, const std::string& format, const std::string& key) {
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {key}, query_declarations());
+  const caldera::SeriesIndex index(c, key);
+  caldera::catalog::Table t;
+  t.header = {"id", "study", key, "reference", "reference_value", "F_difference"};
+  for (const std::string& n : names) t.header.push_back(n + "_difference");
+  const bool rounded = format == "table" || format == "markdown";
+  const auto number = [rounded](double v) -> caldera::catalog::Value {
+    if (std::isnan(v)) return {};
+    return rounded ? std::stod(format_number(v)) : v;
+  };
+  for (const auto& row : selected.rows) {
+    const std::string id = std::get<std::string>(row[0]);
+    if (std::get<std::string>(row[2]) != "done") continue;
+    std::vector<caldera::catalog::Value> out = {id, row[1], row[3]};
+    const std::optional<caldera::ShortcutEstimate> e = caldera::estimate_shortcut(c, index, id, names);
+    if (!e) {
+      out.emplace_back(std::string("none"));
+      out.resize(t.header.size());
+      t.rows.push_back(std::move(out));
+      continue;
+    }
+    out.insert(out.end(), {e->reference, e->reference_value, number(e->load)});
+    for (const std::string& n : names) {
+      caldera::catalog::Value v;
+      for (const auto& m : e->metrics)
+        if (m.name == n) v = number(m.difference);
+      out.push_back(v);
+    }
+    t.rows.push_back(std::move(out));
+  }
+  std::cout << caldera::catalog::format_table(t, format);
+  return 0;
+}
+
+}  // namespace
 
 /// `caldera estimate [EXPR]`: each selected done run's dx error estimate (study/estimate.hpp),
 /// for the F/F0 curve and the metrics named in `metrics`. A name given (`named`) that no
 /// catalogued run has as a metric is refused: its column would be empty for a misspelling. The
 /// default names are not checked, so that a catalogue without a theta yet gives empty columns.
 int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
-                     bool named, const std::string& format) {
+                     bool named, const std::string& format, const std::string& against) {
   caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::sync_quietly(c);
   const std::vector<std::string> names = split_list(metrics);
@@ -334,6 +394,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
         "; expected metric names as `caldera show RUN` lists them (theta, theta_extent, "
         "theta_velocity, snapshot_1.theta, Fy_final_ratio, ...)");
   }
+  if (!against.empty()) return shortcut_table(c, expr, names, format, against);
   const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, query_declarations());
   const caldera::SeriesIndex index(c, "scene.dx");
   caldera::catalog::Table t;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
@@ -84,6 +85,35 @@ SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
     r.metrics.push_back({name, unit, m.real(1)});
   }
   return r;
+}
+
+/// `run`'s metric `name` as `other` has it. A snapshot's metric is set beside the other run's
+/// snapshot at the same displacement (to within 1 %: the snapshot is taken at the first step
+/// that reaches it), not the one of the same index; without one there is none.
+std::optional<double> metric_beside(const SeriesRun& run, const SeriesRun& other, const std::string& name) {
+  std::string wanted = name;
+  if (const auto k = snapshot_index(name)) {
+    const auto at = run.snapshot_delta.find(*k);
+    if (at == run.snapshot_delta.end()) return std::nullopt;
+    std::optional<int> match;
+    for (const auto& [j, d] : other.snapshot_delta) {
+      if (std::abs(d - at->second) <= 0.01 * std::abs(at->second) &&
+          (!match || std::abs(d - at->second) < std::abs(other.snapshot_delta.at(*match) - at->second)))
+        match = j;
+    }
+    if (!match) return std::nullopt;
+    wanted = "snapshot_" + std::to_string(*match) + name.substr(name.find('.'));
+  }
+  for (const SeriesRun::Metric& m : other.metrics)
+    if (m.name == wanted) return m.value;
+  return std::nullopt;
+}
+
+/// The value numbers compare by (NaN for text).
+double as_number(const catalog::Value& v) {
+  if (const double* d = std::get_if<double>(&v)) return *d;
+  if (const std::int64_t* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+  return kNaN;
 }
 
 }  // namespace
@@ -170,6 +200,11 @@ double SeriesIndex::value(const std::string& id) const {
   return d != nullptr ? *d : kNaN;
 }
 
+catalog::Value SeriesIndex::raw_value(const std::string& id) const {
+  const auto it = value_.find(id);
+  return it == value_.end() ? catalog::Value{} : it->second;
+}
+
 std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, const std::string& key) {
   return SeriesIndex(c, key).companions(id);
 }
@@ -223,26 +258,8 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
   const SeriesRun& run = e.series[self];
   e.load.vs_finest = self == 0 ? 0.0 : curve_difference(e.series[0], run);
   e.load.finest_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
-  // A snapshot's metric is set beside the other run's snapshot at the same displacement (to
-  // within 1 %: the snapshot is taken at the first step that reaches it), not the one of the
-  // same index; without one the metric has no estimate.
-  const auto metric_of = [&](const SeriesRun& r, const std::string& name) -> std::optional<double> {
-    std::string wanted = name;
-    if (const auto k = snapshot_index(name)) {
-      const auto at = run.snapshot_delta.find(*k);
-      if (at == run.snapshot_delta.end()) return std::nullopt;
-      std::optional<int> match;
-      for (const auto& [j, d] : r.snapshot_delta) {
-        if (std::abs(d - at->second) <= 0.01 * std::abs(at->second) &&
-            (!match || std::abs(d - at->second) < std::abs(r.snapshot_delta.at(*match) - at->second)))
-          match = j;
-      }
-      if (!match) return std::nullopt;
-      wanted = "snapshot_" + std::to_string(*match) + name.substr(name.find('.'));
-    }
-    for (const SeriesRun::Metric& m : r.metrics)
-      if (m.name == wanted) return m.value;
-    return std::nullopt;
+  const auto metric_of = [&](const SeriesRun& r, const std::string& name) {
+    return metric_beside(run, r, name);
   };
   for (const SeriesRun::Metric& m : run.metrics) {
     // The runs hold every snapshot's form of a named snapshot metric, to meet the others' at one
@@ -252,6 +269,60 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& in
                                 partner = metric_of(e.series[e.partner], m.name);
     if (!first || !partner) continue;
     e.metrics.push_back({m.name, m.unit, {std::abs(m.value - *first), std::abs(*first - *partner) * factor}});
+  }
+  return e;
+}
+
+const std::vector<std::pair<std::string, std::string>>& shortcut_keys() {
+  static const std::vector<std::pair<std::string, std::string>> keys = {
+      {"scene.symmetry", "the full box"},
+      {"numerics.cfl", "the smallest CFL coefficient"},
+      {"stages.lowering.speed", "the slowest trapdoor"},
+      {"material.E", "the stiffest E"},
+  };
+  return keys;
+}
+
+std::optional<ShortcutEstimate> estimate_shortcut(catalog::Catalog& c, const SeriesIndex& index,
+                                                  const std::string& id,
+                                                  const std::vector<std::string>& names) {
+  const std::string& key = index.key();
+  // Whether a value is nearer the reference than b: the full box; the smaller CFL coefficient or
+  // speed; the larger E.
+  const auto nearer = [&key](const catalog::Value& a, const catalog::Value& b) {
+    if (key == "scene.symmetry") {
+      const auto* sa = std::get_if<std::string>(&a);
+      const auto* sb = std::get_if<std::string>(&b);
+      return sa != nullptr && *sa == "full" && (sb == nullptr || *sb != "full");
+    }
+    const double x = as_number(a), y = as_number(b);
+    if (std::isnan(x)) return false;
+    if (std::isnan(y)) return true;
+    return key == "material.E" ? x > y : x < y;
+  };
+  if (std::none_of(shortcut_keys().begin(), shortcut_keys().end(),
+                   [&](const auto& k) { return k.first == key; }))
+    return std::nullopt;
+  const std::vector<std::string> others = index.companions(id);  // by id; empty unless the run is done
+  std::optional<std::string> reference;
+  for (const std::string& other : others) {
+    if (!reference || nearer(index.raw_value(other), index.raw_value(*reference))) reference = other;
+  }
+  const catalog::Value mine = index.raw_value(id);
+  if (!reference || !nearer(index.raw_value(*reference), mine)) return std::nullopt;
+  ShortcutEstimate e;
+  e.id = id;
+  e.key = key;
+  e.value = mine;
+  e.reference = *reference;
+  e.reference_value = index.raw_value(*reference);
+  const SeriesRun run = load_series_run(c, id, kNaN, names);
+  const SeriesRun ref = load_series_run(c, *reference, kNaN, names);
+  e.load = curve_difference(ref, run);
+  for (const SeriesRun::Metric& m : run.metrics) {
+    if (!names.empty() && std::find(names.begin(), names.end(), m.name) == names.end()) continue;
+    if (const std::optional<double> r = metric_beside(run, ref, m.name))
+      e.metrics.push_back({m.name, m.unit, std::abs(m.value - *r)});
   }
   return e;
 }

@@ -86,6 +86,9 @@ class SeriesIndex {
   std::vector<std::string> companions(const std::string& id) const;
   /// The run's value of the key (NaN when it is not a real or the run is not a done one).
   double value(const std::string& id) const;
+  /// The run's value of the key as catalogued (empty when the run is not a done one).
+  catalog::Value raw_value(const std::string& id) const;
+  const std::string& key() const { return key_; }
 
  private:
   std::string signature(const std::map<std::string, catalog::Value>& params) const;
@@ -108,6 +111,36 @@ std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::stri
                                       const std::vector<std::string>& names = {});
 std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index,
                                       const std::string& id, const std::vector<std::string>& names = {});
+
+/// What a shortcut costs one run, measured: the difference between the run and its reference,
+/// the done run the same but for the shortcut's key, at the value the shortcut departs from
+/// (the full box for the half, the smallest CFL coefficient or trapdoor speed, the stiffest E).
+/// It is the error the shortcut made at this point of the parameters, not a bound: a sweep's
+/// other runs carry it only where they have a reference of their own.
+struct ShortcutEstimate {
+  std::string id, key;
+  catalog::Value value, reference_value;
+  std::string reference;  ///< the reference run's id
+  double load = 0.0;      ///< the F/F0 curve's difference (RMS over delta, curve_difference)
+  struct Metric {
+    std::string name, unit;
+    double difference = 0.0;  ///< |X - X_reference|
+  };
+  /// Each measured metric the reference has too (a snapshot's at the same displacement).
+  std::vector<Metric> metrics;
+};
+
+/// The keys a shortcut estimate is made for, with the reference each takes, as text (for help
+/// and errors): scene.symmetry, numerics.cfl, stages.lowering.speed, material.E.
+const std::vector<std::pair<std::string, std::string>>& shortcut_keys();
+
+/// The shortcut estimate of a done run along index.key() (one of shortcut_keys()), or nothing
+/// when the run is not done, is itself at the reference value, or has no reference run. Of
+/// several reference runs (catalogued by different builds) the first by id counts. `names` as
+/// for estimate_dx.
+std::optional<ShortcutEstimate> estimate_shortcut(catalog::Catalog& catalog, const SeriesIndex& index,
+                                                  const std::string& id,
+                                                  const std::vector<std::string>& names = {});
 
 /// The names in `names` that no run of the catalogue has as a metric, in their order.
 std::vector<std::string> unknown_metrics(catalog::Catalog& catalog, const std::vector<std::string>& names);

@@ -915,6 +915,65 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   EXPECT_EQ(s.out.find("theta_left (degrees)"), std::string::npos) << s.out;
 }
 
+TEST_F(CliCatalogTest, EstimateAgainstAShortcutsKeyGivesEachRunItsDifferenceFromItsReference) {
+  // The small box lowered 1.5 mm in the full and the half box: the half run is measured against
+  // the full one, which is its own reference and has no estimate.
+  write(std::string(testing::kLowering) + "[sweep]\nscene.symmetry = [\"full\", \"half\"]\n");
+  const Outcome r = run({"run", path_, "--no-progress", "--set", "scene.dx=0.005", "--set",
+                         "stages.lowering.delta_max=0.0015", "--set", "output.snapshots=[0.001]"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Outcome ids = run({"query", "study = lowering", "--columns", "symmetry", "--format", "csv"});
+  ASSERT_EQ(ids.status, 0) << ids.err;
+  std::map<std::string, std::string> id_of;  // by symmetry
+  {
+    std::istringstream rows(ids.out);
+    std::string row;
+    std::getline(rows, row);
+    while (std::getline(rows, row)) id_of[row.substr(row.rfind(',') + 1)] = row.substr(0, row.find(','));
+  }
+  ASSERT_EQ(id_of.size(), 2u) << ids.out;
+  const Outcome e = run({"estimate", "study = lowering", "--against", "scene.symmetry", "--format", "csv"});
+  ASSERT_EQ(e.status, 0) << e.err;
+  std::istringstream lines(e.out);
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(header,
+            "id,study,scene.symmetry,reference,reference_value,F_difference,theta_difference,"
+            "theta_extent_difference");
+  std::map<std::string, std::vector<std::string>> by_id;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    by_id[cells[0]] = cells;
+  }
+  ASSERT_EQ(by_id.size(), 2u) << e.out;
+  const auto& half = by_id.at(id_of.at("half"));
+  ASSERT_EQ(half.size(), 8u) << e.out;
+  EXPECT_EQ(half[2], "half");
+  EXPECT_EQ(half[3], id_of.at("full"));
+  EXPECT_EQ(half[4], "full");
+  // The mirror holds the solution symmetric: the half box's load is the full box's to round-off
+  // and a little more (its sums run in another order), far inside the 1 % of the chart's test.
+  const double f = std::stod(half[5]);
+  EXPECT_GE(f, 0.0);
+  EXPECT_LT(f, 0.01);
+  EXPECT_EQ(by_id.at(id_of.at("full"))[3], "none");
+  const Outcome s = run({"show", id_of.at("half")});
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.find("scene.symmetry shortcut (study/estimate.hpp): half against run " + id_of.at("full") +
+                       ", the full box (scene.symmetry = full)"),
+            std::string::npos)
+      << s.out;
+  const Outcome full = run({"show", id_of.at("full")});
+  ASSERT_EQ(full.status, 0) << full.err;
+  EXPECT_EQ(full.out.find("shortcut"), std::string::npos) << full.out;
+  // A key that is no shortcut is refused.
+  const Outcome bad = run({"estimate", "--against", "scene.H"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.out, "");
+}
+
 TEST_F(CliCatalogTest, AQueryTakesARunWithoutAParametersRowAtItsDefaultAndEstimateChecksOnlyNamesGiven) {
   // One run that stops after the geostatic stage: no theta in the catalogue.
   write(std::string(kSmallBox) + "[material]\nmodel = \"elastic\"\n[stages.lowering]\nenabled = false\n");

@@ -249,5 +249,76 @@ TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.25, 1e-12);
 }
 
+TEST_F(SeriesCatalog, AShortcutIsMeasuredAgainstTheRunTheSameButForItsKeyAtTheReference) {
+  catalog::Catalog c(path_);
+  // Runs of one scene: F/F0 = 1 + s delta/0.02 and theta = t, in a full and a half box, at two
+  // CFL coefficients, two speeds and two E.
+  const auto done = [&](const std::string& id, std::vector<catalog::ParameterRow> params, double s,
+                        double t) {
+    params.push_back({"scene.dx", 0.004, "real"});
+    c.add_run({id, "s", "s.toml", "runs/" + id, params});
+    catalog::Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    std::vector<catalog::LoadRow> curve;
+    for (int k = 0; k <= 20; ++k) {
+      catalog::LoadRow r;
+      r.delta = 0.001 * k;
+      r.fy = 100.0 * (1.0 + s * r.delta / 0.02);
+      curve.push_back(r);
+    }
+    c.finish(id, "",
+             {{"F0", 100.0, "N/m"},
+              {"theta", t, "degrees"},
+              {"snapshot_0.delta", 0.01, "m"},
+              {"snapshot_0.theta", t + 1.0, "degrees"}},
+             curve);
+  };
+  done("full", {{"scene.symmetry", std::string("full"), "text"}}, 0.0, 20.0);
+  done("half", {{"scene.symmetry", std::string("half"), "text"}}, 0.01, 20.5);
+  done("cfl1", {{"numerics.cfl", 0.1, "real"}, {"scene.H", 0.3, "real"}}, 0.0, 10.0);
+  done("cfl5", {{"numerics.cfl", 0.5, "real"}, {"scene.H", 0.3, "real"}}, 0.02, 11.0);
+  done("cfl9", {{"numerics.cfl", 0.9, "real"}, {"scene.H", 0.3, "real"}}, 0.04, 13.0);
+  done("soft", {{"material.E", 1e6, "real"}, {"scene.H", 0.4, "real"}}, 0.03, 5.0);
+  done("stiff", {{"material.E", 1e8, "real"}, {"scene.H", 0.4, "real"}}, 0.0, 4.0);
+
+  double g = 0.0;  // the RMS of delta/0.02 over the 21 samples
+  for (int k = 0; k <= 20; ++k) g += (k / 20.0) * (k / 20.0);
+  g = std::sqrt(g / 21.0);
+
+  const SeriesIndex symmetry(c, "scene.symmetry");
+  const std::optional<ShortcutEstimate> half = estimate_shortcut(c, symmetry, "half");
+  ASSERT_TRUE(half.has_value());
+  EXPECT_EQ(half->reference, "full");
+  EXPECT_EQ(std::get<std::string>(half->reference_value), "full");
+  EXPECT_NEAR(half->load, 0.01 * g, 1e-14);
+  ASSERT_EQ(half->metrics.size(), 2u);  // the default angles the reference has too
+  EXPECT_EQ(half->metrics[0].name, "snapshot_0.theta");
+  EXPECT_NEAR(half->metrics[0].difference, 0.5, 1e-12);
+  EXPECT_EQ(half->metrics[1].name, "theta");
+  EXPECT_NEAR(half->metrics[1].difference, 0.5, 1e-12);
+  EXPECT_FALSE(estimate_shortcut(c, symmetry, "full").has_value());  // the reference itself
+
+  // The CFL coefficient's reference is the smallest; E's the stiffest.
+  const SeriesIndex cfl(c, "numerics.cfl");
+  const std::optional<ShortcutEstimate> big = estimate_shortcut(c, cfl, "cfl9", {"theta"});
+  ASSERT_TRUE(big.has_value());
+  EXPECT_EQ(big->reference, "cfl1");
+  EXPECT_NEAR(big->load, 0.04 * g, 1e-14);
+  ASSERT_EQ(big->metrics.size(), 1u);
+  EXPECT_NEAR(big->metrics[0].difference, 3.0, 1e-12);
+  ASSERT_TRUE(estimate_shortcut(c, cfl, "cfl5").has_value());
+  EXPECT_EQ(estimate_shortcut(c, cfl, "cfl5")->reference, "cfl1");
+  EXPECT_FALSE(estimate_shortcut(c, cfl, "cfl1").has_value());
+  const SeriesIndex stiffness(c, "material.E");
+  ASSERT_TRUE(estimate_shortcut(c, stiffness, "soft").has_value());
+  EXPECT_EQ(estimate_shortcut(c, stiffness, "soft")->reference, "stiff");
+  EXPECT_NEAR(estimate_shortcut(c, stiffness, "soft")->metrics[1].difference, 1.0, 1e-12);
+  EXPECT_FALSE(estimate_shortcut(c, stiffness, "stiff").has_value());
+  // A run alone in its key has no reference; a key that is no shortcut has no estimate.
+  EXPECT_FALSE(estimate_shortcut(c, SeriesIndex(c, "stages.lowering.speed"), "half").has_value());
+  EXPECT_FALSE(estimate_shortcut(c, SeriesIndex(c, "scene.H"), "cfl9").has_value());
+}
+
 }  // namespace
 }  // namespace caldera
