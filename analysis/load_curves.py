@@ -3,8 +3,11 @@
 Fig. 8), each labelled by its study and the parameters given with --label-keys.
 
     /usr/bin/python3 analysis/load_curves.py OUT.png RESULTS.h5... [--label-keys k1,k2]
+        [--catalog DB --study STUDY]  (the study's runs too, in its sweep's order, their results
+                                       files found from the catalogue)
         [--by-height]  (plot against delta/H instead of delta, as in Fig. 10)
         [--include-failed]  (draw what a failed run recorded, dashed, labelled with where it stopped)
+        [--at DELTA]  (print F/F0 at this displacement too, in m, interpolated linearly)
 
 Prints Fy_min/F0, delta at the minimum, Fy_final/F0 and the wall time of each run.
 """
@@ -19,26 +22,44 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output, fail, open_results, save_figure  # noqa: E402
+from catalogue import check_output, fail, load_runs, open_results, save_figure, study_ids  # noqa: E402
+from fields import results_file  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
-    ap.add_argument("results", nargs="+")
+    ap.add_argument("results", nargs="*")
+    ap.add_argument("--catalog", help="the catalogue that --study's runs are found in")
+    ap.add_argument("--study", help="draw this study's runs (with --catalog)")
     ap.add_argument("--label-keys", default="material.softening,material.phir")
     ap.add_argument("--by-height", action="store_true")
     ap.add_argument("--include-failed", action="store_true")
+    ap.add_argument("--at", type=float, help="print F/F0 at this displacement (m) too")
     args = ap.parse_args()
     keys = [k for k in args.label_keys.split(",") if k]
+    if bool(args.catalog) != bool(args.study):
+        fail("--catalog and --study go together: the study's runs are found in the catalogue")
     check_output(args.out, "figure")
+    if args.study:
+        runs = load_runs(args.catalog, study_ids(args.catalog, args.study))
+        if not runs:
+            fail(f"{args.catalog}: holds no run of study {args.study} (run it first)")
+        for rid, run in runs.items():
+            if run["status"] == "done" or (args.include_failed and run["status"] == "failed"):
+                args.results.append(results_file(args.catalog, rid))
+            else:
+                print(f"run {rid}: skipped, the run is {run['status']}", file=sys.stderr)
+    if not args.results:
+        fail("nothing to draw: give results files, or --catalog and --study")
     for path in args.results:  # every input, before anything is drawn
         with open_results(path) as f:
             for group in ("parameters", "load_curve"):
                 if group not in f:
                     fail(f"{path}: not a caldera results file (expected its {group} group)")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    print(f"{'Fy_min/F0':>9} {'at (mm)':>8} {'Fy_final/F0':>11} {'wall_s':>8} {'steps':>8}  run")
+    at_head = f" {'F/F0 at ' + format(args.at * 100, 'g') + ' cm':>14}" if args.at is not None else ""
+    print(f"{'Fy_min/F0':>9} {'at (mm)':>8}{at_head} {'Fy_final/F0':>11} {'wall_s':>8} {'steps':>8}  run")
     for path in args.results:
         with open_results(path) as f:
             done = f.attrs.get("status") == "done"
@@ -53,14 +74,18 @@ def main():
             if done:
                 m = {k: float(v[0]) for k, v in f["metrics"].items()}
                 f0 = m["F0"]
-                print(f"{m['Fy_min_ratio']:9.3f} {m['delta_at_Fy_min'] * 1000:8.2f} {m['Fy_final_ratio']:11.3f} "
-                      f"{m['wall_seconds']:8.1f} {int(m['steps']):8d}  {path}")
+                at = ""
+                if args.at is not None:
+                    reached = len(delta) > 0 and delta[-1] >= args.at
+                    at = f" {float(np.interp(args.at, delta, fy / f0)):14.3f}" if reached else f" {'-':>14}"
+                print(f"{m['Fy_min_ratio']:9.3f} {m['delta_at_Fy_min'] * 1000:8.2f}{at} {m['Fy_final_ratio']:11.3f} "
+                      f"{m['wall_seconds']:8.1f} {int(m['steps']):8d}  {label}: {os.path.relpath(path)}")
                 ax.plot(x, fy / f0, lw=1.3, label=label)
             else:
                 # A failed run has no metrics; F0 is rho g H B within 0.1 % (the geostatic check).
                 f0 = float(p["material.rho"]) * float(p["scene.g"]) * float(p["scene.H"]) * float(p["scene.B"])
                 stop = delta[-1] * 100.0 if len(delta) else 0.0
-                print(f"{'':9} {'':8} {'':11} {'':8} {'':8}  {path}: failed at delta = {stop:.2f} cm: "
+                print(f"{'':9} {'':8}{' ' * 15 if args.at is not None else ''} {'':11} {'':8} {'':8}  {label}: {os.path.relpath(path)}: failed at delta = {stop:.2f} cm: "
                       f"{f.attrs.get('error', '')[:100]}")
                 ax.plot(x, fy / f0, lw=1.3, ls="--", label=f"{label} (stopped at δ = {stop:.1f} cm)")
     ax.set_xlabel("δ / H" if args.by_height else "trapdoor displacement δ (cm)")

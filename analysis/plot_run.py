@@ -6,6 +6,9 @@ a snapshot's accumulated shear strain (or any other field of the snapshot), as P
         [--out DIR]
 
 Writes DIR/load_curve.png and DIR/<field>_<K>.png (DIR defaults to the results file's folder).
+With --catalog DB, RESULTS is a study's name instead, and the study's one done run is drawn
+(its results file found from the catalogue); with --png PATH only the snapshot's picture is
+written, to PATH.
 Needs Debian's python3-h5py, python3-matplotlib and python3-numpy (hence /usr/bin/python3).
 """
 import argparse
@@ -19,7 +22,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from catalogue import check_output_folder, fail, open_results, save_figure  # noqa: E402
+from catalogue import check_output, check_output_folder, done_runs, fail, open_results, save_figure  # noqa: E402
+from fields import results_file  # noqa: E402
 
 
 def metric(f, name):
@@ -91,9 +95,21 @@ def main():
     ap.add_argument("--snapshot", type=int, default=-1, help="snapshot index (default: the last)")
     ap.add_argument("--field", default="shear_strain")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--catalog", help="RESULTS names a study of this catalogue, which must hold one done run")
+    ap.add_argument("--png", help="write only the snapshot's picture, to this file")
     args = ap.parse_args()
+    if args.png and args.out:
+        fail("--png names the one file written; --out is for the folder of both figures")
+    if args.catalog:
+        runs = done_runs(args.catalog, args.results)
+        if len(runs) != 1:
+            fail(f"{args.catalog}: study {args.results} has {len(runs)} done runs; this figure needs exactly one")
+        args.results = results_file(args.catalog, next(iter(runs)))
     out = args.out or os.path.dirname(os.path.abspath(args.results))
-    check_output_folder(out)
+    if args.png:
+        check_output(args.png, "figure")
+    else:
+        check_output_folder(out)
     with open_results(args.results) as f:
         if "snapshots" not in f or "parameters" not in f:
             fail(f"{args.results}: not a caldera results file (expected its snapshots and parameters groups)")
@@ -112,8 +128,14 @@ def main():
             if args.field not in f["snapshots"][key]:
                 fail(f"{args.results}: snapshot {key} has no field '{args.field}' (it has: "
                      f"{', '.join(sorted(k for k in f['snapshots'][key].keys()))})")
-        os.makedirs(out, exist_ok=True)
         written = []
+        if args.png:
+            if key is None:
+                fail(f"--png: {args.results} holds no snapshot to draw")
+            plot_snapshot(f, key, args.field, args.png)
+            print(args.png)
+            return
+        os.makedirs(out, exist_ok=True)
         if "load_curve" in f and "delta" in f["load_curve"] and len(f["load_curve"]["delta"]) > 0:
             path = os.path.join(out, "load_curve.png")
             plot_load_curve(f, path)

@@ -37,7 +37,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
-  for study in paper_critical_state_box paper_theta_psi paper_load_depths paper_half_box; do
+  for study in paper_critical_state_box paper_trapdoor_load paper_theta_psi paper_load_depths paper_half_box; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --no-progress > /dev/null || status=1
   done
   # A failed stability run is a result of the map, not an error of this script.
@@ -46,7 +46,8 @@ fi
 mkdir -p analysis/results docs/figures
 /usr/bin/python3 analysis/stability_map.py "$db" docs/figures analysis/results > /dev/null
 for spec in theta_psi theta_psi_e5 theta_psi_e20 theta_psi_e100 theta_psi_e100_slow theta_psi_shallow theta_psi_dx2 \
-    theta_psi_viscosity theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full; do
+    theta_psi_viscosity theta_psi_viscosity_dx2 load_depths half_box theta_psi_dx2_half theta_psi_dx1 theta_psi_dx1_full \
+    trapdoor_load; do
   into "analysis/results/$spec.md" \
     "$build/caldera" table "analysis/tables/$spec.toml" --catalog "$db" --format markdown
 done
@@ -109,6 +110,15 @@ into analysis/results/load_ringing_ell.txt \
 into analysis/results/load_depths_ringing.txt /usr/bin/python3 analysis/ringing.py "$db" - paper_load_depths
 into analysis/results/load_depths_cutoff_runs.txt \
   /usr/bin/python3 analysis/load_depths.py "$db" docs/figures/load_depths_cutoff.png dilatancy_cutoff
+# The load at the paper's step (README, "Results at the paper's resolution"), and two fields of
+# its critical-state run: psi at 1 cm and the shear strain at the final 4 cm.
+into analysis/results/trapdoor_load_runs.txt \
+  /usr/bin/python3 analysis/load_curves.py docs/figures/load_curves.png --catalog "$db" --study paper_trapdoor_load \
+    --at 0.01
+/usr/bin/python3 analysis/plot_run.py paper_critical_state_box --catalog "$db" --snapshot 1 --field psi \
+  --png docs/figures/critical_state_psi_1cm.png > /dev/null
+/usr/bin/python3 analysis/plot_run.py paper_critical_state_box --catalog "$db" --snapshot -1 --field shear_strain \
+  --png docs/figures/critical_state_shear_strain_4cm.png > /dev/null
 into analysis/results/critical_state_fields.txt \
   /usr/bin/python3 analysis/fields.py "$db" docs/figures/critical_state_fields.png
 into analysis/results/critical_state_fields_symplectic.txt \

@@ -81,4 +81,20 @@ grep -q "vertical bands never meet" stdout.txt || fail "eq36.py at psi0 = 0: $(c
 /usr/bin/python3 "$source_dir/analysis/acoustic.py" c.db dp.toml > stdout.txt 2> stderr.txt ||
   fail "acoustic.py without material.phir: $(cat stderr.txt)"
 grep -q "φr = 30°" stdout.txt || fail "acoustic.py: the residual angle is not phi0's: $(cat stdout.txt)"
+# A study's runs from the catalogue: the options refused when half given or at odds, then drawn.
+rm -f out/*
+expect_refused "error: --catalog and --study go together" load_curves.py out/f.png --catalog c.db
+printf '[scene]\nL = 0.1\nH = 0.05\nB = 0.04\ndx = 0.005\n[material]\nnu = 0.25\n[stages.lowering]\nenabled = false\n' > none.toml
+expect_refused "error: c.db: holds no run of study none.toml" load_curves.py out/f.png --catalog c.db --study none.toml
+expect_refused "error: c.db: study none.toml has 0 done runs" plot_run.py none.toml --catalog c.db --png out/f.png
+expect_refused "error: --png names the one file written" plot_run.py dp.toml --catalog c.db --png out/f.png --out out
+mkdir drawn
+/usr/bin/python3 "$source_dir/analysis/load_curves.py" drawn/curves.png --catalog c.db --study dp.toml --at 0.0005 \
+  > stdout.txt 2> stderr.txt || fail "load_curves.py --study: $(cat stderr.txt)"
+[[ -s drawn/curves.png ]] || fail "load_curves.py --study drew nothing"
+grep -q "F/F0 at 0.05 cm" stdout.txt || fail "load_curves.py --at: no column: $(cat stdout.txt)"
+[[ $(grep -c "dp_runs/results.h5" stdout.txt) == 1 ]] || fail "load_curves.py --study: $(cat stdout.txt)"
+/usr/bin/python3 "$source_dir/analysis/plot_run.py" dp.toml --catalog c.db --field psi --png drawn/psi.png \
+  > stdout.txt 2> stderr.txt || fail "plot_run.py --png: $(cat stderr.txt)"
+[[ $(ls drawn) == $'curves.png\npsi.png' ]] || fail "plot_run.py --png: wrote $(ls drawn)"
 echo "every bad input refused"
