@@ -63,6 +63,10 @@ for study in paper_theta_psi paper_theta_psi_e100; do
   into "analysis/results/${study#paper_}_viscous_where.txt" \
     /usr/bin/python3 analysis/viscous_where.py "$db" "$study"
 done
+# What the half box cost the critical-state box, against its full run (README, "The half box").
+into analysis/results/half_box_against.md \
+  "$build/caldera" estimate 'study = paper_half_box' --against scene.symmetry --catalog "$db" --format markdown \
+  --metrics Fy_min_ratio,Fy_final_ratio,snapshot_0.theta,snapshot_1.theta,snapshot_2.theta,theta,snapshot_0.theta_extent,snapshot_1.theta_extent,snapshot_2.theta_extent,theta_extent
 # The half boxes: their rows, to set beside the full boxes' (README, "The half box").
 for study in paper_theta_psi_dx2_half paper_theta_psi_dx1; do
   into "analysis/results/${study#paper_}_runs.txt" \

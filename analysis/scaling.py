@@ -5,8 +5,8 @@ elastoplastic regime number Lambda_ep = G delta / (rho g H^2 tan phi) (Eq. 4) eq
 as PNG; and two figures of merit:
 
 - convergence in E: the largest spread (largest - smallest) / mean of F/F0 across the moduli of
-  one scale over delta/H from 0.005 to 0.05, from 0.05 to --to (default 0.1) and from 0.05 to
-  the end (the paper: the curves converge past 0.05);
+  one scale over delta/H from 0.005 to 0.05, from 0.05 to --to (default 0.1), from 0.05 to
+  the end (the paper: the curves converge past 0.05) and from --late (default 0.07) to the end;
 - collapse: for each caldera run and the sandbox run of the same scaled modulus, the RMS over
   delta/H of the difference of their F/F0 curves (the paper: the scales give similar curves).
 
@@ -36,6 +36,9 @@ def main():
     ap.add_argument("study", nargs="?", default="paper_scaling")
     ap.add_argument("--to", type=float, default=0.1,
                     help="also give the spread over delta/H from 0.05 to this (default 0.1)")
+    ap.add_argument("--late", type=float, default=0.07,
+                    help="and the spread from this delta/H to the end (default 0.07, past the stiffest "
+                         "curve's Lambda_ep = 1)")
     args = ap.parse_args()
     check_output(args.out, "figure")
     runs = done_runs(args.catalog, args.study)
@@ -88,9 +91,13 @@ def main():
         early = np.linspace(0.005, 0.05, 100)
         ve = np.array([np.interp(early, r["x"], r["f"]) for r in rs])
         se = (ve.max(axis=0) - ve.min(axis=0)) / ve.mean(axis=0)
+        late = np.linspace(min(args.late, end), end, 200)
+        vl = np.array([np.interp(late, r["x"], r["f"]) for r in rs])
+        sl = (vl.max(axis=0) - vl.min(axis=0)) / vl.mean(axis=0)
         print(f"{name}: {len(rs)} moduli; spread of F/F0 across E: largest {100 * se.max():.1f} % for delta/H in "
               f"0.005-0.05, {100 * sm.max():.1f} % in 0.05-{min(args.to, end):g}, {100 * s.max():.1f} % in 0.05-{end:.3g} "
-              f"(at delta/H = {grid[int(np.argmax(s))]:.3f})")
+              f"(at delta/H = {grid[int(np.argmax(s))]:.3f}), {100 * sl.max():.1f} % in "
+              f"{min(args.late, end):g}-{end:.3g}")
     for r in sorted(scales.get("caldera", []), key=lambda r: r["E"]):
         match = [s for s in scales.get("sandbox", []) if abs(s["scaled"] / r["scaled"] - 1.0) < 1e-3]
         if not match:

@@ -243,6 +243,23 @@ std::string render_table(Database& db, const TableSpec& spec, const std::string&
   for (const std::string& name : spec.columns) {
     column_names.push_back(resolve_name(name, v, spec.path + ": table.columns").name);
   }
+  // Each header once: a column twice, or a reference named as a row or column is, gives a table
+  // whose csv and json cannot tell its columns apart.
+  {
+    std::map<std::string, std::string> owner;  // a header -> the key that named it first
+    const auto claim = [&](const std::string& name, const std::string& key) {
+      const auto [it, fresh] = owner.emplace(name, key);
+      if (!fresh) {
+        throw InputError(spec.path + ": " + key + ": expected a name of its own, got '" + name + "', which " +
+                         it->second + " names already");
+      }
+    };
+    claim("run", "the table's last column");
+    for (const std::string& name : spec.rows)
+      claim(resolve_name(name, v, spec.path + ": table.rows").name, "table.rows");
+    for (const std::string& name : column_names) claim(name, "table.columns");
+    for (const Reference& r : spec.references) claim(r.name, "table.reference.name");
+  }
   // The runs' query as it will run: without include_failed the table adds `and status = done`,
   // one level of nesting more than the spec's own.
   std::string query = spec.runs;

@@ -2,12 +2,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <set>
 
+#include "catalog/catalog.hpp"
 #include "core/error.hpp"
 #include "io/files.hpp"
 #include "study/execute.hpp"
@@ -131,7 +134,34 @@ int submit_command(const SubmitArgs& args) {
         "--time: expected more than --signal-lead + 60 s = " + std::to_string(args.signal_lead + 60) +
         " s, got '" + args.time + "' (" + std::to_string(limit) + " s)");
   }
+  // Each goes into a line of the batch script: one line each, and the forms sbatch takes.
+  const auto one_line = [](const std::string& flag, const std::string& value) {
+    if (std::any_of(value.begin(), value.end(), [](char c) {
+          const auto u = static_cast<unsigned char>(c);
+          return u < 0x20 || u == 0x7f;
+        }))
+      throw InputError(flag + ": expected one line without control characters, got '" + value + "'");
+  };
+  one_line("--mem", args.memory);
+  if (!args.memory.empty() &&
+      !std::regex_match(args.memory, std::regex("[0-9]+([KMGT]B?)?", std::regex::icase))) {
+    throw InputError(
+        "--mem: expected a size as sbatch --mem takes it (a whole number, optionally with K, M, G "
+        "or T, such as 4G), got '" +
+        args.memory + "'");
+  }
+  for (const std::string& o : args.slurm_options) {
+    one_line("--slurm-option", o);
+    if (o.size() < 2 || o[0] != '-')
+      throw InputError("--slurm-option: expected an sbatch option such as --partition=long, got '" + o + "'");
+  }
+  for (const std::string& line : args.prologue) one_line("--prologue", line);
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
+  // The same checks of the catalogue's and the output's paths as `caldera run` and a real
+  // submit make, so that a dry run refuses what they would.
+  catalog::check_catalogue_path(args.catalog);
+  if (!args.output.empty() && fs::exists(args.output) && !fs::is_directory(args.output))
+    throw InputError("--output " + args.output + ": is a file; expected a folder for the run directories");
   // A study's own numerics.threads wins over the tasks' CPUs (OMP_NUM_THREADS): say so where
   // they differ, since the CPUs asked for would then sit idle or be oversubscribed.
   // (0, every core, follows OMP_NUM_THREADS and so --cpus.) Said once, for the first such run.

@@ -170,6 +170,10 @@ void Lowering::run(RunContext& ctx) {
         kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
       fy_sum = 0.0;
       interval_steps = 0;
+      // The next sample due past delta. A step may cross many intervals of a tiny record_every:
+      // start one short of the quotient, so that the loop takes a step or two and stops where
+      // it always has.
+      next_record = std::max(next_record, static_cast<long>(delta / record_every) - 1);
       while (static_cast<double>(next_record) * record_every <= delta) ++next_record;
     }
     while (next_snapshot < snapshots.size() && delta >= snapshots[next_snapshot]) {

@@ -18,6 +18,8 @@ namespace {
 
 /// The most particles, soil and dummy, a study's box may hold.
 constexpr double kMaxParticles = 1e8;
+/// The most samples a run's load curve may hold (400 by default).
+constexpr double kMaxLoadSamples = 1e6;
 
 /// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
 bool is_multiple(double value, double dx) {
@@ -208,6 +210,16 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
           unit + " (pi V^2 / (0.4 g) at stages.lowering.speed = " + fv(params.real("stages.lowering.speed")) +
           " m/s; the analysis reads the load after it), got " + fv(delta_max) +
           "; lower the speed or set stages.lowering.ramp");
+    }
+    // The load curve's samples, each held in memory and catalogued as a row.
+    if (params.has("stages.lowering.record_every")) {
+      const double every = params.real("stages.lowering.record_every");
+      if (every < delta_max / kMaxLoadSamples) {
+        throw InputError(where("stages.lowering.record_every") +
+                         ": stages.lowering.record_every: expected at least stages.lowering.delta_max / " +
+                         approx(kMaxLoadSamples) + " = " + approx(delta_max / kMaxLoadSamples) + " " + unit +
+                         " (at most a million samples of the load curve), got " + fv(every));
+      }
     }
     // A snapshot past delta_max is left out, not refused, so that `--set stages.lowering.delta_max`
     // can shorten a study's runs without rewriting its snapshots (output.snapshots says so).

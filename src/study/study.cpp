@@ -259,6 +259,12 @@ void apply_file(ParamSet& params, const toml::table& doc, const std::string& pat
       }
       throw_unknown_key(where, leaf.key);
     }
+    // One parameter written twice, as a quoted "table.key" and under its table: TOML sees two
+    // keys, the study one.
+    if (params.is_set(leaf.key)) {
+      throw InputError(where + ": " + leaf.key + ": expected each parameter once, got it again (first at " +
+                       params.origin(leaf.key).where() + ")");
+    }
     params.set(leaf.key, convert(*spec, *leaf.node, where), origin);
   }
 }
@@ -320,6 +326,9 @@ void apply_override(ParamSet& params, const std::string& assignment) {
 // --- sweeps -----------------------------------------------------------------------------------
 
 namespace {
+
+/// The most runs one study may sweep.
+constexpr double kMaxSweepRuns = 100000;
 
 /// One axis of the sweep: a single key, or a zipped group whose keys move together.
 struct Axis {
@@ -424,6 +433,20 @@ void finish_run(Study& study, const std::string& path,
   }
   const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
   study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
+  // The name goes into folder names (slurm/<name>-<time>/) and the batch script's lines.
+  const bool bad = study.name.front() == '.' || std::any_of(study.name.begin(), study.name.end(), [](char c) {
+                     const auto u = static_cast<unsigned char>(c);
+                     return u < 0x20 || u == 0x7f || c == ' ' || c == '/' || c == '\\';
+                   });
+  if (bad) {
+    const std::string where = named ? (texts.count("study.name") ? texts.at("study.name")
+                                                                 : study.params.origin("study.name").where())
+                                    : path;
+    throw InputError(
+        where + ": study.name: expected a name without spaces, control characters, '/' or '\\' " +
+        "that does not begin with '.' (it names folders and Slurm jobs), got " +
+        format_value(ParamValue{study.name}) + (named ? "" : " from the file's name; set study.name"));
+  }
 }
 
 toml::table parse_file(const std::string& path) {
@@ -469,6 +492,22 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
     texts[key] = "--set " + assignment;
   }
 
+  // A sweep's runs are expanded in memory (a few kB each) and catalogued before any runs: bound
+  // their number before the product is taken.
+  {
+    double count = 1.0;
+    std::string sizes;
+    for (const Axis& a : axes) {
+      count *= static_cast<double>(a.size());
+      sizes += (sizes.empty() ? "" : " x ") + std::to_string(a.size());
+    }
+    if (count > kMaxSweepRuns) {
+      throw InputError(path + ":" + std::to_string(axes.front().lines.front()) +
+                       ": sweep: expected at most " + std::to_string(static_cast<long>(kMaxSweepRuns)) +
+                       " runs, got " + sizes + " = " + format_value(ParamValue{count}) +
+                       "; split the study, or sweep fewer values");
+    }
+  }
   // The Cartesian product of the axes, the last axis varying fastest.
   std::vector<Study> runs;
   std::map<std::string, std::size_t> ids;  // run id -> its point

@@ -295,6 +295,16 @@ TEST(TableSpec, AnUnknownNameIsReportedWithTheSpecAndItsKey) {
       {"runs = \"study = none\"\nrows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n"
        "[[table.reference]]\nname = \"r\"\nformula = \"phi0\"\ncompare = \"phi0\"\n",
        ": table.reference.compare: 'phi0' is not one of table.columns"},
+      // Each header once: a csv or json reader could not tell two of one name apart.
+      {"rows = [\"material.phi0\"]\ncolumns = [\"theta\", \"theta\"]\n",
+       ": table.columns: expected a name of its own, got 'theta', which table.columns names already"},
+      {"rows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n[[table.reference]]\nname = \"theta\"\n"
+       "formula = \"phi0\"\ncompare = \"theta\"\n",
+       ": table.reference.name: expected a name of its own, got 'theta', which table.columns names already"},
+      {"rows = [\"material.phi0\"]\ncolumns = [\"theta\"]\n[[table.reference]]\nname = \"run\"\n"
+       "formula = \"phi0\"\n",
+       ": table.reference.name: expected a name of its own, got 'run', which the table's last column names "
+       "already"},
   };
   Catalog c((dir / "c.db").string());
   for (const auto& [body, message] : cases) {

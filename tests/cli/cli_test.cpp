@@ -163,6 +163,95 @@ TEST_F(CliBadInputTest, ARampLongerThanTheLoweringIsRefused) {
   }
 }
 
+TEST_F(CliBadInputTest, ALoadCurveOfMoreThanAMillionSamplesIsRefused) {
+  // Before, a record_every of 1e-300 hung the run at its first sample, deaf to signals.
+  write("[stages.lowering]\ndelta_max = 0.01\nrecord_every = 1e-300\n");
+  expect_refused({}, path_ +
+                         ":3: stages.lowering.record_every: expected at least stages.lowering.delta_max / "
+                         "1e+06 = 1e-08 m (at most a million samples of the load curve), got 1e-300");
+  write("[stages.lowering]\ndelta_max = 0.01\nrecord_every = 1e-8\n");
+  EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0);
+}
+
+TEST_F(CliBadInputTest, ASweepOfMoreThanAHundredThousandRunsIsRefusedBeforeItIsExpanded) {
+  // Before, ten million points took the machine's memory; now the product is counted first.
+  std::string sweep = "[sweep]\n";
+  for (const char* key : {"material.E", "material.nu", "material.c", "numerics.alpha_visc", "numerics.cfl",
+                          "material.psi0", "scene.g"}) {
+    sweep += std::string(key) + " = [";
+    for (int k = 1; k <= 10; ++k)
+      sweep += (k > 1 ? ", " : "") + std::to_string(k * 0.01 + (key[0] == 'm' ? 0.2 : 0.0));
+    sweep += "]\n";
+  }
+  write(sweep);
+  expect_refused({"--dry-run"},
+                 path_ +
+                     ":2: sweep: expected at most 100000 runs, got 10 x 10 x 10 x 10 x 10 x 10 x "
+                     "10 = 1e+07; split the study, or sweep fewer values");
+}
+
+TEST_F(CliBadInputTest, AStudyNameThatCannotNameAFolderOrAJobIsRefused) {
+  // The name goes into slurm/<name>-<time>/ and into the batch script's lines.
+  for (const char* name : {"a/b", "../escape", "x\\necho injected", ".hidden", "two words"}) {
+    write(std::string("[study]\nname = \"") + name + "\"\n");
+    const Outcome o = run({"run", path_, "--dry-run"});
+    EXPECT_EQ(o.status, 2) << name;
+    EXPECT_NE(
+        o.err.find(path_ + ":2: study.name: expected a name without spaces, control characters, '/' or "),
+        std::string::npos)
+        << o.err;
+  }
+  write("[study]\nname = \"paper_box-2.v1\"\n");
+  EXPECT_EQ(run({"run", path_, "--dry-run"}).status, 0);
+}
+
+TEST_F(CliBadInputTest, AParameterWrittenTwiceAsAQuotedKeyAndUnderItsTableIsRefused) {
+  // TOML takes "material.nu" at the top and nu under [material] as two keys; before, the study
+  // kept one of them without a word.
+  write("\"material.nu\" = 0.2\n[material]\nnu = 0.3\n");
+  expect_refused(
+      {"--dry-run"},
+      path_ + ":3: material.nu: expected each parameter once, got it again (first at " + path_ + ":1)");
+}
+
+TEST_F(CliBadInputTest, SubmitRefusesFlagsThatWouldBreakTheBatchScriptAndPathsRunRefuses) {
+  write(std::string(kSmallBox) + "[stages.lowering]\nenabled = false\n");
+  const auto refused = [&](const std::vector<std::string>& extra, const std::string& message) {
+    std::vector<std::string> args = {"submit", path_, "--dry-run"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2) << extra[0];
+    EXPECT_EQ(o.err, "caldera: error: " + message + "\n");
+    EXPECT_EQ(o.out, "");
+  };
+  refused({"--mem", "4G\nrm -rf /tmp/x"},
+          "--mem: expected one line without control characters, got '4G\nrm -rf /tmp/x'");
+  refused({"--mem", "lots"},
+          "--mem: expected a size as sbatch --mem takes it (a whole number, optionally with K, M, G or T, "
+          "such as "
+          "4G), got 'lots'");
+  refused({"--slurm-option", "--partition=a\necho pwned"},
+          "--slurm-option: expected one line without control characters, got '--partition=a\necho pwned'");
+  refused({"--slurm-option", "partition=a"},
+          "--slurm-option: expected an sbatch option such as --partition=long, got 'partition=a'");
+  refused({"--prologue", "module load x\nrm -rf ~"},
+          "--prologue: expected one line without control characters, got 'module load x\nrm -rf ~'");
+  // A dry run checks the catalogue's and the output's paths as a real submit does.
+  fs::create_directory(dir_ / "folder");
+  refused({"--catalog", (dir_ / "folder").string()},
+          (dir_ / "folder").string() + ": is a folder; --catalog expects the catalogue's file (such as " +
+              (dir_ / "folder" / "caldera.db").string() + ")");
+  refused({"--catalog", (dir_ / "no" / "c.db").string()}, (dir_ / "no" / "c.db").string() + ": the folder " +
+                                                              (dir_ / "no").string() +
+                                                              " does not exist; create it first");
+  refused({"--output", path_},
+          "--output " + path_ + ": is a file; expected a folder for the run directories");
+  const Outcome fine =
+      run({"submit", path_, "--dry-run", "--mem", "4G", "--slurm-option", "--partition=long"});
+  EXPECT_EQ(fine.status, 0) << fine.err;
+  EXPECT_NE(fine.out.find("#SBATCH --mem=4G\n"), std::string::npos) << fine.out;
+}
+
 TEST_F(CliBadInputTest, NoGravityAndAVanishingDensityAreOutOfRange) {
   write("[scene]\ng = 0.0\n");
   expect_refused({}, path_ + ":2: scene.g: expected a number in (0, 100] (m/s^2), got 0.0");
