@@ -135,10 +135,11 @@ int submit_command(const SubmitArgs& args) {
         " s, got '" + args.time + "' (" + std::to_string(limit) + " s)");
   }
   // Each goes into a line of the batch script: one line each, and the forms sbatch takes.
+  // (A prologue's shell line may hold a tab.)
   const auto one_line = [](const std::string& flag, const std::string& value) {
-    if (std::any_of(value.begin(), value.end(), [](char c) {
+    if (std::any_of(value.begin(), value.end(), [&flag](char c) {
           const auto u = static_cast<unsigned char>(c);
-          return u < 0x20 || u == 0x7f;
+          return (u < 0x20 && !(c == '\t' && flag == "--prologue")) || u == 0x7f;
         }))
       throw InputError(flag + ": expected one line without control characters, got '" + value + "'");
   };
@@ -157,6 +158,7 @@ int submit_command(const SubmitArgs& args) {
   }
   for (const std::string& line : args.prologue) one_line("--prologue", line);
   const std::vector<Study> runs = expand_study(args.path, args.overrides);
+  for (const Study& run : runs) check_name_for_slurm(run);
   // The same checks of the catalogue's and the output's paths as `caldera run` and a real
   // submit make, so that a dry run refuses what they would.
   catalog::check_catalogue_path(args.catalog);

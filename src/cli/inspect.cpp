@@ -326,7 +326,8 @@ int show_command(const std::string& catalog, const std::string& id) {
     int width = 34;
     for (const auto& m : e->metrics) width = std::max(width, static_cast<int>(label(m).size()));
     std::printf("  %-*s %s\n", width, "measure", "difference");
-    std::printf("  %-*s %s\n", width, "F/F0 curve (RMS over delta)", format_number(e->load).c_str());
+    if (!std::isnan(e->load))  // runs without a load curve (no lowering) have none to set side by side
+      std::printf("  %-*s %s\n", width, "F/F0 curve (RMS over delta)", format_number(e->load).c_str());
     for (const auto& m : e->metrics)
       std::printf("  %-*s %s\n", width, label(m).c_str(), format_number(m.difference).c_str());
   }

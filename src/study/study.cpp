@@ -13,6 +13,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "study/cross_check.hpp"
@@ -433,19 +434,17 @@ void finish_run(Study& study, const std::string& path,
   }
   const bool named = study.params.is_set("study.name") && !study.params.text("study.name").empty();
   study.name = named ? study.params.text("study.name") : std::filesystem::path(path).stem().string();
-  // The name goes into folder names (slurm/<name>-<time>/) and the batch script's lines.
-  const bool bad = study.name.front() == '.' || std::any_of(study.name.begin(), study.name.end(), [](char c) {
-                     const auto u = static_cast<unsigned char>(c);
-                     return u < 0x20 || u == 0x7f || c == ' ' || c == '/' || c == '\\';
-                   });
-  if (bad) {
+  // The name is a line of the reports and a cell of the catalogue's tables: one line. (A Slurm
+  // submit asks more of it: check_name_for_slurm.)
+  if (std::any_of(study.name.begin(), study.name.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return u < 0x20 || u == 0x7f;
+      })) {
     const std::string where = named ? (texts.count("study.name") ? texts.at("study.name")
                                                                  : study.params.origin("study.name").where())
                                     : path;
-    throw InputError(
-        where + ": study.name: expected a name without spaces, control characters, '/' or '\\' " +
-        "that does not begin with '.' (it names folders and Slurm jobs), got " +
-        format_value(ParamValue{study.name}) + (named ? "" : " from the file's name; set study.name"));
+    throw InputError(where + ": study.name: expected a name without control characters (it is a line of " +
+                     "the reports), got " + format_value(ParamValue{study.name}));
   }
 }
 
@@ -502,9 +501,12 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
       sizes += (sizes.empty() ? "" : " x ") + std::to_string(a.size());
     }
     if (count > kMaxSweepRuns) {
+      std::ostringstream total;  // a whole number, however large
+      total.precision(0);
+      total << std::fixed << count;
       throw InputError(path + ":" + std::to_string(axes.front().lines.front()) +
                        ": sweep: expected at most " + std::to_string(static_cast<long>(kMaxSweepRuns)) +
-                       " runs, got " + sizes + " = " + format_value(ParamValue{count}) +
+                       " runs, got " + sizes + " = " + total.str() +
                        "; split the study, or sweep fewer values");
     }
   }
@@ -552,6 +554,21 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
     }
     if (axes.empty()) return runs;
   }
+}
+
+void check_name_for_slurm(const Study& run) {
+  const std::string& name = run.name;
+  const bool bad =
+      name.empty() || name.front() == '.' || std::any_of(name.begin(), name.end(), [](char c) {
+        return c == ' ' || c == '\t' || c == '/' || c == '\\' || c == '%' || c == '\'' || c == '"';
+      });
+  if (!bad) return;
+  const bool named = run.params.is_set("study.name") && !run.params.text("study.name").empty();
+  throw InputError(
+      (named ? run.params.origin("study.name").where() : run.path) +
+      ": study.name: expected a name without spaces, quotes, '/', '\\' or '%' that does not begin "
+      "with '.', since `caldera submit` names the submission's folder and its Slurm jobs by it, got " +
+      format_value(ParamValue{name}) + (named ? "" : " from the file's name; set study.name"));
 }
 
 Study load_study(const std::string& path, const std::vector<std::string>& overrides) {

@@ -24,6 +24,11 @@ struct Study {
 /// run. A study without a sweep is one run. `--set` may not name a swept key.
 std::vector<Study> expand_study(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// Refuses a run whose study name cannot name a Slurm submission's folder and jobs (spaces,
+/// quotes, '/', '\', '%', which sbatch's --output expands, or a leading '.'); `caldera run`
+/// takes such names.
+void check_name_for_slurm(const Study& run);
+
 /// Reads `path`, applies the `--set key=value` overrides in order, and validates the result:
 /// every key declared, every value of its declared type and in range, and the cross-checks
 /// (psi0 <= phi0, phir <= phi0, L, H and B multiples of dx, (L - B)/2 a multiple of dx,

@@ -187,22 +187,33 @@ TEST_F(CliBadInputTest, ASweepOfMoreThanAHundredThousandRunsIsRefusedBeforeItIsE
   expect_refused({"--dry-run"},
                  path_ +
                      ":2: sweep: expected at most 100000 runs, got 10 x 10 x 10 x 10 x 10 x 10 x "
-                     "10 = 1e+07; split the study, or sweep fewer values");
+                     "10 = 10000000; split the study, or sweep fewer values");
 }
 
-TEST_F(CliBadInputTest, AStudyNameThatCannotNameAFolderOrAJobIsRefused) {
-  // The name goes into slurm/<name>-<time>/ and into the batch script's lines.
-  for (const char* name : {"a/b", "../escape", "x\\necho injected", ".hidden", "two words"}) {
-    write(std::string("[study]\nname = \"") + name + "\"\n");
-    const Outcome o = run({"run", path_, "--dry-run"});
+TEST_F(CliBadInputTest, AStudyNameThatCannotNameAFolderOrAJobIsRefusedBySubmit) {
+  // The name is a line of the reports: no control characters anywhere.
+  write("[study]\nname = \"x\\necho injected\"\n");
+  expect_refused({"--dry-run"},
+                 path_ +
+                     ":2: study.name: expected a name without control characters (it is a line of "
+                     "the reports), got \"x\\necho injected\"");
+  // `caldera submit` names slurm/<name>-<time>/ and the jobs by it, and sbatch expands '%' in
+  // the log paths; `caldera run` puts the name in no path and takes these.
+  for (const char* name : {"a/b", "../escape", ".hidden", "two words", "qs%j", "it's"}) {
+    write(std::string(kSmallBox) + "[study]\nname = \"" + name + "\"\n[stages.lowering]\nenabled = false\n");
+    const Outcome o = run({"submit", path_, "--dry-run", "--catalog", "none"});
     EXPECT_EQ(o.status, 2) << name;
-    EXPECT_NE(
-        o.err.find(path_ + ":2: study.name: expected a name without spaces, control characters, '/' or "),
-        std::string::npos)
+    EXPECT_NE(o.err.find(path_ + ":7: study.name: expected a name without spaces, quotes, '/', '\\' or '%' "),
+              std::string::npos)
         << o.err;
+    EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0) << name;
   }
-  write("[study]\nname = \"paper_box-2.v1\"\n");
-  EXPECT_EQ(run({"run", path_, "--dry-run"}).status, 0);
+  write(std::string(kSmallBox) + "[study]\nname = \"paper_box-2.v1\"\n[stages.lowering]\nenabled = false\n");
+  EXPECT_EQ(run({"submit", path_, "--dry-run", "--catalog", "none"}).status, 0);
+  // A prologue's shell line may hold a tab.
+  const Outcome tab =
+      run({"submit", path_, "--dry-run", "--catalog", "none", "--prologue", "source env.sh\t# here"});
+  EXPECT_EQ(tab.status, 0) << tab.err;
 }
 
 TEST_F(CliBadInputTest, AParameterWrittenTwiceAsAQuotedKeyAndUnderItsTableIsRefused) {
