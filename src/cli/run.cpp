@@ -173,7 +173,14 @@ int run_command(const RunArgs& args, char** argv) {
         std::filesystem::file_size(args.catalog) > 0) {
       db.emplace(args.catalog, nullptr, caldera::catalog::Access::read_only);
       caldera::catalog::Statement v = db->prepare("PRAGMA user_version");
-      if (!v.step() || v.integer(0) == 0) db.reset();
+      const std::int64_t version = v.step() ? v.integer(0) : 0;
+      const auto latest = static_cast<std::int64_t>(caldera::catalog::migrations().size());
+      if (version > latest) {  // its tables may mean other things: refused, as the other commands refuse it
+        throw caldera::RunError(args.catalog + ": the catalogue's schema is version " +
+                                std::to_string(version) + ", newer than this build's " +
+                                std::to_string(latest) + "; use a newer caldera");
+      }
+      if (version == 0) db.reset();
     }
     std::size_t to_run = 0;
     for (const caldera::Study& run : runs) {

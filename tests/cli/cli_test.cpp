@@ -1213,6 +1213,13 @@ TEST_F(CliCatalogTest, IdsAreHexPrefixesMeasureOptionsKeepTheirRangesAndACommand
   EXPECT_EQ(newer.err.rfind("caldera: query failed: caldera.db: the catalogue's schema is version 999", 0),
             0u)
       << newer.err;
+  // A dry run refuses it too, rather than read cache hits from tables that may mean other things.
+  const Outcome plan = run({"run", path_, "--dry-run"});
+  EXPECT_EQ(plan.status, 1);
+  EXPECT_EQ(plan.out, "");
+  EXPECT_NE(plan.err.find("caldera.db: the catalogue's schema is version 999, newer than this build's"),
+            std::string::npos)
+      << plan.err;
 }
 
 TEST_F(CliCatalogTest, FourProcessesShareOneStudyAndRunEachRunOnce) {
