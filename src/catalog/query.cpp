@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <set>
@@ -63,8 +65,10 @@ std::vector<Token> tokenize(const std::string& e) {
     } else if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
       const char* begin = e.c_str() + i;
       char* end = nullptr;
+      errno = 0;
       t.number = std::strtod(begin, &end);
       if (end == begin) syntax_error(e, i, "expected a number");
+      const bool overflow = errno == ERANGE && std::abs(t.number) > 1.0;
       t.kind = Token::Kind::number;
       t.text = std::string(begin, static_cast<std::size_t>(end - begin));
       i += static_cast<std::size_t>(end - begin);
@@ -73,6 +77,10 @@ std::vector<Token> tokenize(const std::string& e) {
         while (i < e.size() && word_char(e[i])) ++i;
         t.kind = Token::Kind::name;
         t.text = e.substr(t.at, i - t.at);
+      } else if (t.text.find_first_of("xXiInN") != std::string::npos || !std::isfinite(t.number) ||
+                 overflow) {
+        // strtod reads hexadecimal, inf and nan too; a query's numbers are decimal and finite.
+        syntax_error(e, t.at, "expected a finite decimal number");
       }
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t j = i;

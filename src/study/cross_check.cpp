@@ -8,6 +8,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "stage/stage.hpp"
@@ -20,6 +21,8 @@ namespace {
 constexpr double kMaxParticles = 1e8;
 /// The most samples a run's load curve may hold (400 by default).
 constexpr double kMaxLoadSamples = 1e6;
+/// The most steps a lowering may take (the paper's box takes 1.4e5).
+constexpr double kMaxLoweringSteps = 1e10;
 
 /// Ratio to the nearest whole number of dx, within a relative 1e-6 for round-off in the input.
 bool is_multiple(double value, double dx) {
@@ -211,6 +214,17 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
           " m/s; the analysis reads the load after it), got " + fv(delta_max) +
           "; lower the speed or set stages.lowering.ramp");
     }
+    // The lowering's steps: a speed mistyped by orders of magnitude would run for ever.
+    {
+      const double speed = params.real("stages.lowering.speed");
+      const double steps = delta_max / (speed * make_numerics(params).dt);
+      if (!(steps <= kMaxLoweringSteps)) {
+        throw InputError(where("stages.lowering.speed") + ": stages.lowering.speed: expected at least " +
+                         approx(delta_max / (kMaxLoweringSteps * make_numerics(params).dt)) +
+                         " m/s (at most 1e10 steps to lower the trapdoor stages.lowering.delta_max = " +
+                         fv(delta_max) + " " + unit + "), got " + fv(speed));
+      }
+    }
     // The load curve's samples, each held in memory and catalogued as a row.
     if (params.has("stages.lowering.record_every")) {
       const double every = params.real("stages.lowering.record_every");
@@ -219,6 +233,16 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                          ": stages.lowering.record_every: expected at least stages.lowering.delta_max / " +
                          approx(kMaxLoadSamples) + " = " + approx(delta_max / kMaxLoadSamples) + " " + unit +
                          " (at most a million samples of the load curve), got " + fv(every));
+      }
+    }
+    // Two snapshots at one displacement would write the same state twice.
+    if (params.is_set("output.snapshots")) {
+      std::vector<double> at = params.real_list("output.snapshots");
+      std::sort(at.begin(), at.end());
+      if (const auto twice = std::adjacent_find(at.begin(), at.end()); twice != at.end()) {
+        throw InputError(where("output.snapshots") +
+                         ": output.snapshots: expected each displacement once, got " + fv(*twice) +
+                         " m twice");
       }
     }
     // A snapshot past delta_max is left out, not refused, so that `--set stages.lowering.delta_max`

@@ -265,6 +265,11 @@ TEST_F(QueryTest, SyntaxErrorsPointAtTheirPosition) {
   EXPECT_EQ(error_of("(psi0 = 30"), "query: expected ')' at column 11\n  (psi0 = 30\n            ^");
   EXPECT_EQ(error_of("psi0 = 30 H = 1"),
             "query: expected 'and', 'or' or the end, got 'H' at column 11\n  psi0 = 30 H = 1\n            ^");
+  // Numbers are decimal and finite: strtod's hexadecimal and overflow to infinity are refused.
+  EXPECT_EQ(error_of("psi0 < 0x15"),
+            "query: expected a finite decimal number at column 8\n  psi0 < 0x15\n         ^");
+  EXPECT_EQ(error_of("psi0 < 1e999"),
+            "query: expected a finite decimal number at column 8\n  psi0 < 1e999\n         ^");
 }
 
 TEST_F(QueryTest, LongAndDeepQueriesAreBoundedAndAStatusMustBeOneOfTheFive) {

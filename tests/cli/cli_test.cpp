@@ -263,6 +263,22 @@ TEST_F(CliBadInputTest, SubmitRefusesFlagsThatWouldBreakTheBatchScriptAndPathsRu
   EXPECT_NE(fine.out.find("#SBATCH --mem=4G\n"), std::string::npos) << fine.out;
 }
 
+TEST_F(CliBadInputTest, ALoweringOfMoreThanTenBillionStepsAndASnapshotTwiceAreRefused) {
+  write("[stages.lowering]\nspeed = 1e-300\ndelta_max = 0.01\n");
+  const Outcome slow = run({"run", path_, "--dry-run", "--catalog", "none"});
+  EXPECT_EQ(slow.status, 2);
+  EXPECT_NE(slow.err.find(path_ + ":2: stages.lowering.speed: expected at least "), std::string::npos)
+      << slow.err;
+  EXPECT_NE(
+      slow.err.find(" m/s (at most 1e10 steps to lower the trapdoor stages.lowering.delta_max = 0.01 m), "
+                    "got 1e-300"),
+      std::string::npos)
+      << slow.err;
+  write("[stages.lowering]\ndelta_max = 0.01\n[output]\nsnapshots = [0.002, 0.001, 0.002]\n");
+  expect_refused({"--dry-run"},
+                 path_ + ":4: output.snapshots: expected each displacement once, got 0.002 m twice");
+}
+
 TEST_F(CliBadInputTest, NoGravityAndAVanishingDensityAreOutOfRange) {
   write("[scene]\ng = 0.0\n");
   expect_refused({}, path_ + ":2: scene.g: expected a number in (0, 100] (m/s^2), got 0.0");
