@@ -23,7 +23,8 @@ struct Token {
   enum class Kind { name, number, string, op, lparen, rparen, comma, end } kind = Kind::end;
   std::string text;
   double number = 0.0;
-  std::size_t at = 0;  // 0-based column
+  std::size_t at = 0;   // 0-based column
+  bool decimal = true;  // a number written in decimal that did not overflow
 };
 
 bool word_char(char c) {
@@ -77,10 +78,11 @@ std::vector<Token> tokenize(const std::string& e) {
         while (i < e.size() && word_char(e[i])) ++i;
         t.kind = Token::Kind::name;
         t.text = e.substr(t.at, i - t.at);
-      } else if (t.text.find_first_of("xXiInN") != std::string::npos || !std::isfinite(t.number) ||
-                 overflow) {
-        // strtod reads hexadecimal, inf and nan too; a query's numbers are decimal and finite.
-        syntax_error(e, t.at, "expected a finite decimal number");
+      } else {
+        // strtod reads hexadecimal, inf and nan too; a query's numbers are decimal and finite
+        // (literal() says so where a number is wanted: an id or a study takes the text).
+        t.decimal =
+            t.text.find_first_of("xXiInN") == std::string::npos && std::isfinite(t.number) && !overflow;
       }
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t j = i;
@@ -258,8 +260,12 @@ class Parser {
   Value literal(const std::string& after, bool text) {
     const Token& t = peek();
     if (t.kind == Token::Kind::number) {
+      if (text) {
+        next();
+        return t.text;
+      }
+      if (!t.decimal) syntax_error(expr_, t.at, "expected a finite decimal number");
       next();
-      if (text) return t.text;
       return t.number;
     }
     if (t.kind == Token::Kind::string) {

@@ -37,7 +37,9 @@ std::string stamp() {
   return s + "Z";
 }
 
-bool has_space(const std::string& s) { return s.find_first_of(" \t\n'\"\\$`") != std::string::npos; }
+// Characters a path may not hold in the batch script: the shell's, and the '%' and '#' that
+// sbatch's #SBATCH lines expand or read as a comment.
+bool has_space(const std::string& s) { return s.find_first_of(" \t\n'\"\\$`%#") != std::string::npos; }
 
 }  // namespace
 
@@ -181,7 +183,10 @@ int submit_command(const SubmitArgs& args) {
   const fs::path base =
       fs::absolute(args.output.empty() ? fs::path("runs") : fs::path(args.output)).lexically_normal();
   if (has_space(base.string()) || has_space(workdir.string()))
-    throw InputError(base.string() + ": run directories for Slurm tasks may not contain spaces or quotes");
+    throw InputError(
+        base.string() +
+        ": run directories for Slurm tasks may not contain spaces, quotes, '%' or '#' (nor may the "
+        "working directory)");
 
   // The catalogue as it stands: a dry run only reads it (when there is one).
   std::optional<catalog::Catalog> catalog;

@@ -316,7 +316,7 @@ int show_command(const std::string& catalog, const std::string& id) {
   for (const auto& [key, reference] : caldera::shortcut_keys()) {
     const std::optional<caldera::ShortcutEstimate> e =
         caldera::estimate_shortcut(c, caldera::SeriesIndex(c, key), full);
-    if (!e) continue;
+    if (!e || (std::isnan(e->load) && e->metrics.empty())) continue;  // nothing to set side by side
     std::printf("\n%s shortcut (study/estimate.hpp): %s against run %s, %s (%s = %s)\n", key.c_str(),
                 caldera::catalog::display(e->value).c_str(), e->reference.c_str(), reference.c_str(),
                 key.c_str(), caldera::catalog::display(e->reference_value).c_str());

@@ -164,32 +164,22 @@ int run_command(const RunArgs& args, char** argv) {
     }
   }
   if (args.dry_run) {
-    // What a run would do, from the catalogue if there is one (read only: no migration, and
-    // nothing written, whoever's file it is).
+    // What a run would do, from the catalogue if there is one, opened read only: another
+    // program's database and a newer schema are refused as every command refuses them, and an
+    // older schema is upgraded in a copy in memory; nothing is written, whoever's file it is.
     std::vector<std::string> ids, plans, statuses;
-    std::optional<caldera::catalog::Database> db;
-    // An empty file, or one no caldera has set up (schema version 0), holds no runs.
+    std::optional<caldera::catalog::Catalog> catalog;
     if (args.catalog != "none" && std::filesystem::exists(args.catalog) &&
-        std::filesystem::file_size(args.catalog) > 0) {
-      db.emplace(args.catalog, nullptr, caldera::catalog::Access::read_only);
-      caldera::catalog::Statement v = db->prepare("PRAGMA user_version");
-      const std::int64_t version = v.step() ? v.integer(0) : 0;
-      const auto latest = static_cast<std::int64_t>(caldera::catalog::migrations().size());
-      if (version > latest) {  // its tables may mean other things: refused, as the other commands refuse it
-        throw caldera::RunError(args.catalog + ": the catalogue's schema is version " +
-                                std::to_string(version) + ", newer than this build's " +
-                                std::to_string(latest) + "; use a newer caldera");
-      }
-      if (version == 0) db.reset();
-    }
+        std::filesystem::file_size(args.catalog) > 0)
+      catalog.emplace(args.catalog, caldera::catalog::Access::read_only);
     std::size_t to_run = 0;
     for (const caldera::Study& run : runs) {
       ids.push_back(caldera::run_id(run.params));
       std::string status = "new";
       std::int64_t attempts = 0;
-      if (db) {
+      if (catalog) {
         caldera::catalog::Statement q =
-            db->prepare("SELECT status, attempts, slurm_job FROM runs WHERE id = ?1");
+            catalog->db().prepare("SELECT status, attempts, slurm_job FROM runs WHERE id = ?1");
         q.bind(1, ids.back());
         if (q.step()) {
           status = q.text(0);

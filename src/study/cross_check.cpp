@@ -214,15 +214,23 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
           " m/s; the analysis reads the load after it), got " + fv(delta_max) +
           "; lower the speed or set stages.lowering.ramp");
     }
-    // The lowering's steps: a speed mistyped by orders of magnitude would run for ever.
+    // The lowering's steps: a speed, a CFL coefficient or a displacement mistyped by orders of
+    // magnitude would run for ever. The ramp at half the speed on average costs as much again
+    // as its length at full speed.
     {
       const double speed = params.real("stages.lowering.speed");
-      const double steps = delta_max / (speed * make_numerics(params).dt);
+      const double dt = make_numerics(params).dt;
+      const double steps = (delta_max + ramp) / (speed * dt);
       if (!(steps <= kMaxLoweringSteps)) {
-        throw InputError(where("stages.lowering.speed") + ": stages.lowering.speed: expected at least " +
-                         approx(delta_max / (kMaxLoweringSteps * make_numerics(params).dt)) +
-                         " m/s (at most 1e10 steps to lower the trapdoor stages.lowering.delta_max = " +
-                         fv(delta_max) + " " + unit + "), got " + fv(speed));
+        const char* key = params.has("stages.lowering.speed")       ? "stages.lowering.speed"
+                          : params.has("stages.lowering.delta_max") ? "stages.lowering.delta_max"
+                                                                    : "numerics.cfl";
+        throw InputError(where(key) + ": " + key + ": expected a lowering of at most 1e10 steps, got " +
+                         approx(steps) + " (stages.lowering.delta_max = " + fv(delta_max) + " " + unit +
+                         " and a ramp of " + approx(ramp) + " " + unit +
+                         " at stages.lowering.speed = " + fv(speed) + " m/s, a step of " + approx(dt) +
+                         " s from numerics.cfl = " + fv(params.real("numerics.cfl")) +
+                         "); raise the speed or the CFL coefficient, or lower " + "delta_max");
       }
     }
     // The load curve's samples, each held in memory and catalogued as a row.

@@ -558,15 +558,17 @@ std::vector<Study> expand_study(const std::string& path, const std::vector<std::
 
 void check_name_for_slurm(const Study& run) {
   const std::string& name = run.name;
-  const bool bad =
-      name.empty() || name.front() == '.' || std::any_of(name.begin(), name.end(), [](char c) {
-        return c == ' ' || c == '\t' || c == '/' || c == '\\' || c == '%' || c == '\'' || c == '"';
-      });
+  const bool bad = name.empty() || name.front() == '.' || std::any_of(name.begin(), name.end(), [](char c) {
+                     return c == ' ' || c == '\t' || c == '/' || c == '\\' || c == '%' || c == '#' ||
+                            c == '\'' || c == '"';
+                   });
   if (!bad) return;
   const bool named = run.params.is_set("study.name") && !run.params.text("study.name").empty();
+  std::string where = named ? run.params.origin("study.name").where() : run.path;
+  if (where == "--set") where += " study.name=" + name;
   throw InputError(
-      (named ? run.params.origin("study.name").where() : run.path) +
-      ": study.name: expected a name without spaces, quotes, '/', '\\' or '%' that does not begin "
+      where +
+      ": study.name: expected a name without spaces, quotes, '/', '\\', '%' or '#' that does not begin "
       "with '.', since `caldera submit` names the submission's folder and its Slurm jobs by it, got " +
       format_value(ParamValue{name}) + (named ? "" : " from the file's name; set study.name"));
 }

@@ -96,8 +96,10 @@ TEST_F(QueryTest, InNotOrParenthesesStatusAndStudy) {
 // Run ids are hex digits: one that starts with digits ("5e676806..." reads as a number up to
 // its 'c'), or is all digits, is still an id without quotes.
 TEST_F(QueryTest, AnIdThatStartsWithDigitsNeedsNoQuotes) {
-  for (const char* id : {"1bdb8309dd4b437e", "5e676806c30c25b1", "1234567890123456"})
+  // 1234e56789012345 reads as a number that overflows: as an id it is text all the same.
+  for (const char* id : {"1bdb8309dd4b437e", "5e676806c30c25b1", "1234567890123456", "1234e56789012345"})
     catalog_->add_run({id, "d", "d.toml", std::string("runs/") + id, {}});
+  EXPECT_EQ(ids("id = 1234e56789012345"), (Ids{"1234e56789012345"}));
   EXPECT_EQ(ids("id = 1bdb8309dd4b437e"), (Ids{"1bdb8309dd4b437e"}));
   EXPECT_EQ(ids("id = 5e676806c30c25b1"), (Ids{"5e676806c30c25b1"}));
   EXPECT_EQ(ids("id = 1234567890123456"), (Ids{"1234567890123456"}));

@@ -199,12 +199,13 @@ TEST_F(CliBadInputTest, AStudyNameThatCannotNameAFolderOrAJobIsRefusedBySubmit) 
                      "the reports), got \"x\\necho injected\"");
   // `caldera submit` names slurm/<name>-<time>/ and the jobs by it, and sbatch expands '%' in
   // the log paths; `caldera run` puts the name in no path and takes these.
-  for (const char* name : {"a/b", "../escape", ".hidden", "two words", "qs%j", "it's"}) {
+  for (const char* name : {"a/b", "../escape", ".hidden", "two words", "qs%j", "it's", "run#2"}) {
     write(std::string(kSmallBox) + "[study]\nname = \"" + name + "\"\n[stages.lowering]\nenabled = false\n");
     const Outcome o = run({"submit", path_, "--dry-run", "--catalog", "none"});
     EXPECT_EQ(o.status, 2) << name;
-    EXPECT_NE(o.err.find(path_ + ":7: study.name: expected a name without spaces, quotes, '/', '\\' or '%' "),
-              std::string::npos)
+    EXPECT_NE(
+        o.err.find(path_ + ":7: study.name: expected a name without spaces, quotes, '/', '\\', '%' or '#' "),
+        std::string::npos)
         << o.err;
     EXPECT_EQ(run({"run", path_, "--dry-run", "--catalog", "none"}).status, 0) << name;
   }
@@ -267,12 +268,11 @@ TEST_F(CliBadInputTest, ALoweringOfMoreThanTenBillionStepsAndASnapshotTwiceAreRe
   write("[stages.lowering]\nspeed = 1e-300\ndelta_max = 0.01\n");
   const Outcome slow = run({"run", path_, "--dry-run", "--catalog", "none"});
   EXPECT_EQ(slow.status, 2);
-  EXPECT_NE(slow.err.find(path_ + ":2: stages.lowering.speed: expected at least "), std::string::npos)
-      << slow.err;
   EXPECT_NE(
-      slow.err.find(" m/s (at most 1e10 steps to lower the trapdoor stages.lowering.delta_max = 0.01 m), "
-                    "got 1e-300"),
+      slow.err.find(path_ + ":2: stages.lowering.speed: expected a lowering of at most 1e10 steps, got "),
       std::string::npos)
+      << slow.err;
+  EXPECT_NE(slow.err.find("at stages.lowering.speed = 1e-300 m/s, a step of "), std::string::npos)
       << slow.err;
   write("[stages.lowering]\ndelta_max = 0.01\n[output]\nsnapshots = [0.002, 0.001, 0.002]\n");
   expect_refused({"--dry-run"},
@@ -344,6 +344,8 @@ TEST_F(CliBadInputTest, AnotherProgramsDatabaseIsRefusedUntouched) {
       "new file or an existing catalogue\n";
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"run", path_, "--catalog", "other.db"},
+        std::vector<std::string>{"run", path_, "--dry-run", "--catalog", "other.db"},
+        std::vector<std::string>{"submit", path_, "--dry-run", "--catalog", "other.db"},
         std::vector<std::string>{"query", "", "--catalog", "other.db"}}) {
     const Outcome o = run(args);
     EXPECT_EQ(o.status, 2) << args[0];
