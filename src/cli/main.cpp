@@ -23,6 +23,13 @@
 namespace cli = caldera::cli;
 
 int main(int argc, char** argv) {
+  // An empty --output would mean the default without saying so.
+  const CLI::Validator kNotEmpty(
+      [](const std::string& v) {
+        return v.empty() ? std::string("expected a folder, got an empty path") : std::string();
+      },
+      "PATH");
+
   CLI::App app{"caldera: SPH studies of caldera collapse and the trapdoor problem"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("caldera ") + CALDERA_VERSION);
@@ -140,9 +147,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", args.overrides, "Override a parameter: key=value (repeatable)");
   run->add_option("--format", args.format, "Output: text or json")->check(CLI::IsMember({"text", "json"}));
   run->add_option(
-      "--output", args.output,
-      "Directory for results.h5 and results.xdmf (default runs/<run id>; for a sweep, DIR/<run id>; "
-      "'none' writes no files)");
+         "--output", args.output,
+         "Directory for results.h5 and results.xdmf (default runs/<run id>; for a sweep, DIR/<run id>; "
+         "'none' writes no files)")
+      ->check(kNotEmpty);
   run->add_option("--catalog", args.catalog,
                   "The run catalogue (SQLite; default ./caldera.db; 'none' keeps none)");
   run->add_flag("--dry-run", args.dry_run,
@@ -179,7 +187,10 @@ int main(int argc, char** argv) {
   submit->add_option("study", submit_args.path, "Study file (TOML)")->required();
   submit->add_option("--set", submit_args.overrides, "Override a parameter: key=value (repeatable)");
   submit->add_option("--catalog", submit_args.catalog, "The run catalogue (default ./caldera.db)");
-  submit->add_option("--output", submit_args.output, "Where the run directories go (default ./runs; each run in DIR/<run id>)");
+  submit
+      ->add_option("--output", submit_args.output,
+                   "Where the run directories go (default ./runs; each run in DIR/<run id>)")
+      ->check(kNotEmpty);
   submit->add_option("--slurm-option", submit_args.slurm_options,
                      "An sbatch option for every task, e.g. --slurm-option=--partition=long (repeatable)");
   submit->add_option("--prologue", submit_args.prologue,

@@ -380,6 +380,15 @@ TEST_F(CliBadInputTest, AnOutputPathThatIsAFileIsRefusedBeforeTheCatalogue) {
   expect_refused({"--output", path_}, "--output " + path_ + ": is a file; expected a folder for the results");
 }
 
+TEST_F(CliBadInputTest, AnEmptyOutputPathIsRefusedNotTakenForTheDefault) {
+  write("[scene]\ndx = 0.01\n");
+  for (const char* command : {"run", "submit"}) {
+    const Outcome o = run({command, path_, "--dry-run", "--catalog", "none", "--output", ""});
+    EXPECT_EQ(o.status, 2) << command;
+    EXPECT_NE(o.err.find("--output: expected a folder, got an empty path"), std::string::npos) << o.err;
+  }
+}
+
 TEST_F(CliBadInputTest, OverrideWithAnUnknownKey) {
   write("[scene]\ndx = 0.004\n");
   expect_refused({"--set", "scene.dz=0.004"}, std::string("--set scene.dz=0.004: unknown key "
