@@ -336,6 +336,13 @@ int show_command(const std::string& catalog, const std::string& id) {
 
 namespace {
 
+/// An estimate's cell: four significant digits for a reader (table, markdown), every digit in
+/// csv and json, for the scripts that read them; empty for NaN.
+caldera::catalog::Value estimate_cell(double v, const std::string& format) {
+  if (std::isnan(v)) return {};
+  return format == "table" || format == "markdown" ? std::stod(format_number(v)) : v;
+}
+
 /// `caldera estimate EXPR --against KEY`: each selected done run's shortcut estimate along KEY
 /// (study/estimate.hpp), one row a run; "none" where the run is at the reference or has none.
 int shortcut_table(caldera::catalog::Catalog& c, const std::string& expr,
@@ -345,11 +352,7 @@ int shortcut_table(caldera::catalog::Catalog& c, const std::string& expr,
   caldera::catalog::Table t;
   t.header = {"id", "study", key, "reference", "reference_value", "F_difference"};
   for (const std::string& n : names) t.header.push_back(n + "_difference");
-  const bool rounded = format == "table" || format == "markdown";
-  const auto number = [rounded](double v) -> caldera::catalog::Value {
-    if (std::isnan(v)) return {};
-    return rounded ? std::stod(format_number(v)) : v;
-  };
+  const auto number = [&format](double v) { return estimate_cell(v, format); };
   for (const auto& row : selected.rows) {
     const std::string id = std::get<std::string>(row[0]);
     if (std::get<std::string>(row[2]) != "done") continue;
@@ -401,13 +404,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
   caldera::catalog::Table t;
   t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
   for (const std::string& n : names) t.header.push_back(n + "_error");
-  // Four significant digits for a reader (table, markdown); csv and json keep every digit, for
-  // the scripts that read them.
-  const bool rounded = format == "table" || format == "markdown";
-  const auto number = [rounded](double v) -> caldera::catalog::Value {
-    if (std::isnan(v)) return {};
-    return rounded ? std::stod(format_number(v)) : v;
-  };
+  const auto number = [&format](double v) { return estimate_cell(v, format); };
   for (const auto& row : selected.rows) {
     const std::string id = std::get<std::string>(row[0]);
     if (std::get<std::string>(row[2]) != "done") continue;
