@@ -444,7 +444,11 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         }
         if (!from) {
           io::create_directories_durably(dir, "run directory");
-          if (!ledger && !dir_locked && !dir_lock.take(dir))
+          // Another process of this catalogue may hold the lock for a moment: one that found the
+          // directory and locked it to learn whether a task on this host has the run, before its
+          // claim told it that this process has. Wait for it to let go before taking the lock
+          // for another process running the run (a run executed twice, or failed for that).
+          if (!ledger && !dir_locked && !dir_lock.take_within(dir, std::chrono::seconds(10)))
             throw RunError(dir + ": another process took the run directory meanwhile");
           io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));
         }

@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <optional>
+#include <thread>
 
 #include "core/error.hpp"
 #include "io/files.hpp"
@@ -83,13 +85,28 @@ DirectoryLock::~DirectoryLock() {
 }
 
 bool DirectoryLock::take(const std::string& dir) {
+  if (fd_ >= 0) return true;  // held already
   const std::string path = (std::filesystem::path(dir) / ".lock").string();
-  fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw RunError(path + ": cannot open the run's lock file: " + std::strerror(errno));
-  if (flock(fd_, LOCK_EX | LOCK_NB) == 0) return true;
-  if (errno == EWOULDBLOCK) return false;
-  throw RunError(path + ": cannot lock the run directory (" + std::strerror(errno) +
+  const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw RunError(path + ": cannot open the run's lock file: " + std::strerror(errno));
+  if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    fd_ = fd;
+    return true;
+  }
+  const int error = errno;
+  close(fd);
+  if (error == EWOULDBLOCK) return false;
+  throw RunError(path + ": cannot lock the run directory (" + std::strerror(error) +
                  "); run directories must be on a filesystem with flock support");
+}
+
+bool DirectoryLock::take_within(const std::string& dir, std::chrono::milliseconds wait) {
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  while (!take(dir)) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
 }
 
 RunDirectoryLedger::RunDirectoryLedger(std::string dir, const Study& run, std::string id)

@@ -3,6 +3,7 @@
 // the run, and the record of a run kept there instead of in the catalogue (a Slurm task's,
 // study/run_state.hpp).
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ class DirectoryLock {
   /// lock (some parallel filesystems without flock support): the run directories must be on
   /// one that can.
   bool take(const std::string& dir);
+
+  /// take, tried again every 20 ms for up to `wait` while another process holds the lock.
+  bool take_within(const std::string& dir, std::chrono::milliseconds wait);
 
  private:
   int fd_ = -1;
