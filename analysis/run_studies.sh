@@ -27,7 +27,9 @@ into() {
 }
 if [[ -z ${ONLY_FIGURES:-} ]]; then
   status=0
-  for study in stability_numerics stability_symplectic stability_material speed_accuracy_cs speed_accuracy_kilauea \
+  for study in stability_numerics stability_symplectic stability_material stability_material_separating \
+      stability_material_symplectic \
+      speed_accuracy_cs speed_accuracy_kilauea \
       paper_smoothing_eta paper_smoothing_ell paper_smoothing_dx_eta paper_smoothing_dx_ell paper_scaling \
       paper_kilauea paper_eq36 load_ringing load_ringing_ell paper_theta_psi_shallow paper_theta_psi_dx2 \
       paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 paper_theta_psi_e100_slow theta_psi_viscosity \

@@ -1,10 +1,14 @@
 #!/usr/bin/python3
-"""The stability maps of workflows/stability_numerics.toml, workflows/stability_symplectic.toml
-and workflows/stability_material.toml, drawn from the run catalogue alone (nothing is rerun):
+"""The stability maps of workflows/stability_numerics.toml, workflows/stability_symplectic.toml,
+workflows/stability_material.toml, workflows/stability_material_separating.toml and
+workflows/stability_material_symplectic.toml, drawn from the run catalogue and the runs' results
+files alone (nothing is rerun):
 
     build/caldera run workflows/stability_numerics.toml --jobs 2
     build/caldera run workflows/stability_symplectic.toml --jobs 2
     build/caldera run workflows/stability_material.toml --jobs 2
+    build/caldera run workflows/stability_material_separating.toml --jobs 2
+    build/caldera run workflows/stability_material_symplectic.toml --jobs 2
     /usr/bin/python3 analysis/stability_map.py caldera.db docs/figures analysis/results
 
 Each run is a cell. A run that is done is stable; for the numerical knobs its load curve F/F0
@@ -13,9 +17,14 @@ RMS difference over delta after the ramp (for both steps' maps, against the pape
 defaults), and a stable run more than 5 % of F0 away is marked
 as off. A failed run shows the run-time check that stopped it, read from the error the
 catalogue holds; a run during which the soil pulled the trapdoor up (F < 0: the dummy-particle
-boundary carries tension, which no real interface does) fails the 'trapdoor in tension' check. Writes
-stability_numerics.png, stability_symplectic.png and stability_material.png into the figure
-folder and the same maps as Markdown tables (.md) into the table folder, and prints the tables.
+boundary carries tension, which no real interface does) fails the 'trapdoor in tension' check.
+For the two material maps with the contact that opens in tension (scene.contact =
+"separating"), a second table reads each done run's last snapshot: how many soil particles are in tension (mean
+stress above zero), how many of them lie within 3 dx of the soil's top, how many sit on the
+Drucker-Prager cone's apex (no deviator, I1 = k_c / alpha_phi), and the largest mean stress
+over the apex's. Writes stability_numerics.png, stability_symplectic.png, stability_material.png,
+stability_material_separating.png and stability_material_symplectic.png into the figure folder and the same maps as Markdown
+tables (.md) into the table folder, and prints the tables.
 """
 import bisect
 import os
@@ -28,7 +37,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from catalogue import check_output_folder, exit_on_help, fail, load_runs, save_figure, study_ids, write_text  # noqa: E402
+from catalogue import (check_output_folder, exit_on_help, fail, load_runs, open_results, save_figure,  # noqa: E402
+                       snapshot_keys, study_ids, write_text)
+from fields import results_file  # noqa: E402
 
 OFF_LIMIT = 0.05  # RMS of (F - F_ref)/F0 above which a stable run is called off
 
@@ -40,6 +51,7 @@ OUTCOMES = [  # (name, colour)
     ("failed: non-finite state", "#000000"),
     ("failed: left the box", "#ff7f00"),
     ("failed: trapdoor in tension", "#a6cee3"),
+    ("failed: energy", "#f781bf"),
     ("failed: geostatic stage", "#377eb8"),
     ("failed: other", "#999999"),
     ("not run", "#ffffff"),
@@ -151,12 +163,56 @@ def table(title, panels, xs, ys, labels, cell_text):
     return "\n".join(lines)
 
 
-def render(name, title, panels, xs, ys, labels, cell, fig_dir, table_dir):
-    """Draws the map as fig_dir/NAME.png and writes it as table_dir/NAME.md; prints the table."""
+def render(name, title, panels, xs, ys, labels, cell, fig_dir, table_dir, extra=""):
+    """Draws the map as fig_dir/NAME.png and writes it, and `extra` after it, as
+    table_dir/NAME.md; prints both."""
     draw(os.path.join(fig_dir, name + ".png"), title, panels, xs, ys, labels, cell)
-    text = table(title, panels, xs, ys, labels, cell)
+    text = table(title, panels, xs, ys, labels, cell) + extra
     write_text(os.path.join(table_dir, name + ".md"), text + "\n")
     print(text)
+
+
+APEX_TOL = 1e-6  # a deviator below this fraction of |I1| counts as the apex
+
+
+def tension(db, rid, dx):
+    """(in tension, of them within 3 dx of the top, at the apex, largest p / p_apex) of the soil
+    particles in the run's last snapshot; p is the mean stress, tension positive."""
+    import numpy as np
+
+    path = results_file(db, rid)
+    with open_results(path) as f:
+        g = f["snapshots"][snapshot_keys(f, path)[-1]]
+        soil = np.asarray(g["kind"]) == 0
+        sxx, syy, szz, sxy, kc, alpha, y = (np.asarray(g[k])[soil] for k in
+                                           ("sxx", "syy", "szz", "sxy", "k_c", "alpha_phi", "y"))
+    i1 = sxx + syy + szz
+    p = i1 / 3.0
+    q = np.sqrt(0.5 * ((sxx - p) ** 2 + (syy - p) ** 2 + (szz - p) ** 2) + sxy ** 2)  # sqrt(J2)
+    pulled = p > 0.0
+    apex = pulled & (q < APEX_TOL * np.abs(i1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where((alpha > 0.0) & (kc > 0.0), p * 3.0 * alpha / kc, np.nan)
+    largest = float(np.nanmax(ratio[pulled])) if pulled.any() and np.isfinite(ratio[pulled]).any() else 0.0
+    return int(pulled.sum()), int((pulled & (y > y.max() - 3.0 * dx)).sum()), int(apex.sum()), largest
+
+
+def tension_table(db, runs):
+    lines = ["", "### Where the soil is in tension (last snapshot)", "",
+             "| E (Pa) | c (Pa) | psi0 | soil particles | in tension | of them within 3 dx of the top "
+             "| at the apex | largest p / p_apex |",
+             "|---|---|---|---|---|---|---|---|"]
+    keyed = sorted(runs.items(), key=lambda kv: (kv[1]["params"]["material.E"], kv[1]["params"]["material.c"],
+                                                 kv[1]["params"]["material.psi0"]))
+    for rid, run in keyed:
+        if run["status"] != "done":
+            continue
+        par = run["params"]
+        pulled, top, apex, largest = tension(db, rid, par["scene.dx"])
+        lines.append(f"| {par['material.E']:g} | {par['material.c']:g} | {par['material.psi0']:g} "
+                     f"| {run['metrics'].get('particles', float('nan')):.0f} | {pulled} | {top} | {apex} "
+                     f"| {largest:.3f} |")
+    return "\n".join(lines)
 
 
 def main():
@@ -166,10 +222,11 @@ def main():
     db, fig_dir, table_dir = sys.argv[1:]
     check_output_folder(fig_dir, "figure folder")
     check_output_folder(table_dir, "table folder")
-    studies = {s: load_runs(db, study_ids(db, s))
-               for s in ("stability_numerics", "stability_symplectic", "stability_material")}
+    names = ("stability_numerics", "stability_symplectic", "stability_material", "stability_material_separating",
+             "stability_material_symplectic")
+    studies = {s: load_runs(db, study_ids(db, s)) for s in names}
     if not any(studies.values()):
-        fail(f"{db}: holds no run of stability_numerics, stability_symplectic or stability_material")
+        fail(f"{db}: holds no run of {', '.join(names[:-1])} or {names[-1]}")
     os.makedirs(fig_dir, exist_ok=True)
     os.makedirs(table_dir, exist_ok=True)
 
@@ -196,19 +253,25 @@ def main():
                  "(cell: RMS of (F - F_ref)/F0)")
         render(study, title, panels, xs, ys, labels, cell, fig_dir, table_dir)
 
-    runs = studies["stability_material"]
-    if runs:
-        def cell(run):
-            outcome, _ = classify(run, None)
-            m = run["metrics"]
-            return outcome, (f"{m['Fy_final_ratio']:.2f}" if outcome.startswith("stable") and "Fy_final_ratio" in m
-                             else "")
+    def material_cell(run):
+        outcome, _ = classify(run, None)
+        m = run["metrics"]
+        return outcome, (f"{m['Fy_final_ratio']:.2f}" if outcome.startswith("stable") and "Fy_final_ratio" in m
+                         else "")
 
+    labels = {"x": "cohesion c (Pa)", "y": "dilatancy psi0 (degrees; phi0 = 49)",
+              "panel": lambda k: f"E = {k:g} Pa"}
+    for study, contact, step in (("stability_material", "bonded", "paper's"),
+                                 ("stability_material_separating", "separating", "paper's"),
+                                 ("stability_material_symplectic", "separating", "symplectic")):
+        runs = studies[study]
+        if not runs:
+            continue
         panels, xs, ys = grid(runs, "material.E", "material.c", "material.psi0")
-        labels = {"x": "cohesion c (Pa)", "y": "dilatancy psi0 (degrees; phi0 = 49)",
-                  "panel": lambda k: f"E = {k:g} Pa"}
-        title = "Stability: coarse critical-state box, trapdoor lowered 1 cm (cell: Fy_final/F0)"
-        render("stability_material", title, panels, xs, ys, labels, cell, fig_dir, table_dir)
+        title = (f"Stability: coarse critical-state box, trapdoor lowered 1 cm, {contact} contact, {step} step "
+                 "(cell: Fy_final/F0)")
+        extra = tension_table(db, runs) if contact == "separating" else ""
+        render(study, title, panels, xs, ys, labels, material_cell, fig_dir, table_dir, extra)
 
 
 if __name__ == "__main__":

@@ -105,6 +105,13 @@ std::vector<ParamSpec> make_declarations() {
                       "which fixed pattern scene.jitter draws (runs that differ only in it measure how "
                       "much an answer owes to where the particles started)"));
   d.back().identity_when_set = true;
+  d.push_back(choice("scene.contact", {"bonded", "separating"}, "bonded",
+                     "how the soil meets the walls, the base and the trapdoor: 'bonded', the paper's "
+                     "dummy particles, which carry whatever tension a cohesive soil has; 'separating', "
+                     "a dummy particle whose force on the soil would pull the soil towards its body "
+                     "drops out of the step, so the contact opens there and closes again where it "
+                     "pushes (a half box's mirror stays bonded)"));
+  d.back().identity_when_set = true;
   d.push_back(choice("scene.slot_wall", {"free-slip", "no-slip"}, "free-slip",
                      "condition of the two slot walls that continue the base down beside a lowered "
                      "trapdoor (not in the paper; they stand for the smooth guide of the apparatus)"));

@@ -19,6 +19,7 @@ Scene trapdoor_from_params(const ParamSet& params) {
   g.rho = params.real("material.rho");
   g.free_slip = params.text("scene.wall") == "free-slip";
   g.slot_free_slip = params.text("scene.slot_wall") == "free-slip";
+  g.separating = params.text("scene.contact") == "separating";
   if (params.boolean("stages.lowering.enabled")) g.slot_depth = params.real("stages.lowering.delta_max");
   g.half = params.text("scene.symmetry") == "half";
   g.wall_above = params.real("scene.wall_above");

@@ -61,6 +61,10 @@ Scene build_trapdoor(const TrapdoorGeometry& g) {
       {.name = "left slot wall", .nx = 1.0, .free_slip = g.slot_free_slip},
       {.name = "right slot wall", .nx = -1.0, .free_slip = g.slot_free_slip},
   };
+  // A mirror stands for the other half of the soil, which carries tension across it.
+  for (sph::Body& body : s.bodies)
+    body.separates =
+        g.separating && (body.nx != 0.0 || body.ny != 0.0) && !(g.half && &body == &s.bodies[kRight]);
 
   const double m = g.rho * g.dx * g.dx;
   const auto at = [&](long k) { return (static_cast<double>(k) + 0.5) * g.dx; };

@@ -13,6 +13,7 @@ struct TrapdoorGeometry {
   double rho = 1800.0;  ///< initial density of soil and dummy particles
   bool free_slip = false;
   bool slot_free_slip = true;  ///< the slot walls' own condition
+  bool separating = false;     ///< every body but a half box's mirror opens in tension (sph::Body)
   double slot_depth = 0.0;  ///< how far the trapdoor will go down: the slot walls' extra depth
   bool half = false;        ///< only x <= L/2, with a mirror wall on the centre line
   double wall_above = 0.0;  ///< how far the side walls rise above the soil

@@ -71,6 +71,8 @@ inline double wall_push(const Numerics& num, double r2) {
 /// The plain gather over the soil particles' neighbours, one pair at a time in list order,
 /// computing the velocity gradient and continuity (kGradient) or the momentum sum (kMomentum)
 /// with the list's factors: the reference that the lane sweep of soil_rates is tested against.
+/// It reads masses and volumes from the particles, not the records, so it knows nothing of a
+/// separating contact's open particles (Body::separates): it is the bonded contact's reference.
 template <bool kGradient, bool kMomentum>
 void soil_sweep(const Particles& p, const NeighbourList& nl, const Numerics& num, StepFields& f) {
   const std::size_t n = p.n_soil;
@@ -152,32 +154,88 @@ void momentum(const Particles& p, const NeighbourList& nl, const Numerics& num, 
   soil_sweep<false, true>(p, nl, num, f);
 }
 
+namespace {
+
+/// The soil's force on boundary particle b, whole (fx, fy, summed as the bonded contact always
+/// has), its pairs' part alone (px, py) and its repulsion's (rfx, rfy).
+struct RowForce {
+  double fx = 0.0, fy = 0.0, px = 0.0, py = 0.0, rfx = 0.0, rfy = 0.0;
+};
+
+RowForce row_force(const Particles& p, const NeighbourList& nl, const Numerics& num, const StepFields& f,
+                   std::size_t b, bool stored_viscosity) {
+  RowForce r;
+  const Side sb = side(f.records[b]);
+  for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
+    const std::size_t i = nl.index[k];  // a soil particle
+    double tx, ty;
+    pair_term(side(f.records[i]), sb, num, nl.factor[k], tx, ty, stored_viscosity ? &nl.visc[k] : nullptr);
+    const double mm = p.mass[i] * p.mass[b];
+    r.fx -= mm * tx;
+    r.fy -= mm * ty;
+    r.px -= mm * tx;
+    r.py -= mm * ty;
+    if (num.repulsion > 0.0) {  // the reaction to b's repulsion of i (soil_rows)
+      const double rx = f.records[i].x - f.records[b].x, ry = f.records[i].y - f.records[b].y;
+      const double r2 = rx * rx + ry * ry;
+      if (r2 < num.repulsion_r0 * num.repulsion_r0) {
+        const double push = wall_push(num, r2);
+        r.fx -= p.mass[i] * push * rx;
+        r.fy -= p.mass[i] * push * ry;
+        r.rfx -= p.mass[i] * push * rx;
+        r.rfy -= p.mass[i] * push * ry;
+      }
+    }
+  }
+  return r;
+}
+
+/// Whether the pairs' force on b pulls it into the soil, so that a separating contact opens.
+bool pulls(const RowForce& r, const Body& body) {
+  return body.separates && r.px * body.nx + r.py * body.ny > 0.0;
+}
+
+/// Opens b's contact for the rest of the step: with no mass and no volume b adds nothing to the
+/// soil's sweeps (nor to the viscous power).
+void open_contact(StepFields& f, std::size_t b) {
+  f.records[b].mass = 0.0;
+  f.records[b].volume = 0.0;
+}
+
+/// Whether b's contact was opened earlier in this step (ops::open_contacts).
+bool is_open(const Particles& p, const StepFields& f, std::size_t b) {
+  return f.records[b].mass == 0.0 && p.mass[b] != 0.0;
+}
+
+}  // namespace
+
+void open_contacts(const Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
+                   const Numerics& num, StepFields& f) {
+  const std::size_t n = p.size();
+  const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
+  parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
+    const Body& body = bodies[p.body[b]];
+    if (body.separates && pulls(row_force(p, nl, num, f, b, /*stored_viscosity=*/false), body))
+      open_contact(f, b);
+  });
+}
+
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f, bool stored_viscosity) {
   const std::size_t n = p.size();
   const auto cost = [&](std::size_t b) { return static_cast<double>(nl.offset[b]) + static_cast<double>(b); };
   parallel_rows(p.n_soil, n, num.threads, cost, [&](std::size_t b) {
-    double fx = 0.0, fy = 0.0;
-    const Side sb = side(f.records[b]);
-    for (std::size_t k = nl.offset[b]; k < nl.offset[b + 1]; ++k) {
-      const std::size_t i = nl.index[k];  // a soil particle
-      double tx, ty;
-      pair_term(side(f.records[i]), sb, num, nl.factor[k], tx, ty, stored_viscosity ? &nl.visc[k] : nullptr);
-      const double mm = p.mass[i] * p.mass[b];
-      fx -= mm * tx;
-      fy -= mm * ty;
-      if (num.repulsion > 0.0) {  // the reaction to b's repulsion of i (soil_rows)
-        const double rx = f.records[i].x - f.records[b].x, ry = f.records[i].y - f.records[b].y;
-        const double r2 = rx * rx + ry * ry;
-        if (r2 < num.repulsion_r0 * num.repulsion_r0) {
-          const double push = wall_push(num, r2);
-          fx -= p.mass[i] * push * rx;
-          fy -= p.mass[i] * push * ry;
-        }
-      }
+    const RowForce r = row_force(p, nl, num, f, b, stored_viscosity);
+    if (is_open(p, f, b) || pulls(r, bodies[p.body[b]])) {
+      // The soil pulls b into it, or did at the step's kinematics: the contact is open, and
+      // b's body feels only the repulsion, which the soil still feels from b.
+      open_contact(f, b);
+      f.bfx[b] = r.rfx;
+      f.bfy[b] = r.rfy;
+    } else {
+      f.bfx[b] = r.fx;
+      f.bfy[b] = r.fy;
     }
-    f.bfx[b] = fx;
-    f.bfy[b] = fy;
   });
   serially([&] {
     for (Body& body : bodies) body.fx = body.fy = 0.0;

@@ -61,9 +61,20 @@ enum class SweepPart { kAll, kKinematics, kMomentum };
 void soil_rows(const Particles& p, NeighbourList& nl, const Numerics& num, StepFields& f, std::size_t first,
                std::size_t last, SweepPart part = SweepPart::kAll);
 
+/// Opens the contact of every boundary particle of a separating body (Body::separates) whose
+/// force on the soil, from the particles' records as they are, would pull the soil towards the
+/// body: its record's mass and volume become zero for the rest of the step, so that the soil's
+/// sweeps leave it out. The symplectic step calls it before its kinematics sweep, so that an
+/// open particle is out of both of the step's sweeps; boundary_forces opens the others.
+void open_contacts(const Particles& p, const NeighbourList& nl, const std::vector<Body>& bodies,
+                   const Numerics& num, StepFields& f);
+
 /// The force the soil exerts on each boundary particle (the negative of its share in the
 /// momentum sums above) and, summed in index order, on each body (Body::fx, fy). It reads the
-/// particles' values from their records, as the soil sweep does.
+/// particles' values from their records, as the soil sweep does. A particle of a separating
+/// body whose pairs' force pulls it into the soil, or whose contact open_contacts opened, gets
+/// only the repulsion's reaction, and its record's mass and volume become zero, so that the
+/// soil's momentum sweep that follows leaves it out too.
 /// With `stored_viscosity` each pair's Pi_ij is read from the list (pair_terms).
 void boundary_forces(const Particles& p, const NeighbourList& nl, std::vector<Body>& bodies,
                      const Numerics& num, StepFields& f, bool stored_viscosity = false);

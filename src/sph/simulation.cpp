@@ -114,6 +114,8 @@ void Simulation::step() {
     // pair_factors from pair_terms below), and the per-particle quantities: the soil's by the
     // threads that own them, the boundary's in equal shares.
     const bool paired = numerics_.pair_factors, paper = numerics_.integrator == Integrator::kPaper;
+    const bool separating =
+        std::any_of(bodies_.begin(), bodies_.end(), [](const Body& b) { return b.separates; });
     if (!paired) NeighbourSearch::update_factors(particles_, kernel_, numerics_.threads, neighbours_, ns);
     soil_blocks_.run_ranges_untimed(ns, [&](std::size_t first, std::size_t last) {
       ops::particle_quantities(particles_, numerics_, fields_, first, last);
@@ -139,6 +141,10 @@ void Simulation::step() {
         integrate(first, last);
       });
     } else {
+      // A separating contact that pulls opens before the kinematics, so that the particle is out
+      // of both of the step's sweeps (boundary_forces opens those that pull only on the new
+      // stress, for the momentum alone).
+      if (separating) ops::open_contacts(particles_, neighbours_, bodies_, numerics_, fields_);
       // The kinematics and the new stress, density and strain of each block's particles ...
       soil_blocks_.run_ranges(
           ns,

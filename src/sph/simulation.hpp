@@ -24,6 +24,11 @@ struct Body {
   double vx = 0.0, vy = 0.0;  ///< velocity of the body (m/s)
   double nx = 0.0, ny = 0.0;  ///< unit normal into the soil; zero where none applies (the soil entry)
   bool free_slip = false;     ///< no tangential friction on the soil (needs a normal)
+  /// The contact opens in tension (needs a normal): a particle of the body whose pairs' force
+  /// on the soil pulls the soil towards the body (along the normal) drops out of the step's
+  /// sweeps (ops::open_contacts, ops::boundary_forces), and takes part again in the first step
+  /// in which it pushes.
+  bool separates = false;
   double fx = 0.0, fy = 0.0;  ///< force the soil exerts on the body in the last step (N/m)
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -19,9 +20,54 @@ double potential_energy(const sph::Particles& p, double g) {
   return e;
 }
 
+/// What the energy check reads of a load sample: the energy the soil holds or has dissipated
+/// through the artificial viscosity beyond what it had and was given, as a fraction of all
+/// the energy in play. Over the lowering, gravity's work W_g and the elastic and kinetic energy
+/// at its start, less the work the soil did on the trapdoor W_t, go into elastic and kinetic
+/// energy, the viscous work and the plastic work. The plastic work is never negative on the
+/// Drucker-Prager cone with 0 <= psi <= phi and c >= 0, so
+///   created = E_el + E_kin + W_visc - (E_el0 + E_kin0 + W_g - W_t)
+/// (E_el from Simulation::elastic_energy) is at most zero, up to the time step's own errors, in a
+/// sound run. (A half box's mirror moves with the trapdoor; its work on the soil is left out, as
+/// one of those errors: it is free-slip, so it carries no shear, and the soil's normal motion
+/// on it is nil.) A run in which energy grows
+/// from nothing (an instability that no other check sees, such as the paper's step with too
+/// little artificial viscosity, or a cohesive block hanging over an open trapdoor, ringing with
+/// the paper's step) makes it positive; the run fails once it
+/// exceeds a quarter (kEnergyLimit) of the scale E_el0 + E_kin0 + |W_g| + |W_t|: a sound run stays
+/// below 0.06 of it on every study tried (README, "The lowering stage").
+struct EnergyBalance {
+  double created = 0.0, scale = 0.0;
+  [[nodiscard]] double ratio() const { return scale > 0.0 ? created / scale : 0.0; }
+};
+
+constexpr double kEnergyLimit = 0.25;
+
+EnergyBalance energy_balance(const LoadSample& s, double start, double elastic) {
+  return {.created = elastic + s.kinetic + s.work_viscous - (start + s.work_gravity - s.work_trapdoor),
+          .scale = start + std::abs(s.work_gravity) + std::abs(s.work_trapdoor)};
+}
+
+void enforce_energy(const LoadSample& s, const EnergyBalance& b) {
+  if (!(b.ratio() > kEnergyLimit)) return;
+  std::ostringstream msg;
+  msg.precision(6);
+  msg << "step " << s.step << ", t = " << s.time << " s, delta = " << s.delta
+      << " m: the run failed the 'energy' check: the soil holds or has dissipated " << b.created
+      << " J/m more than the energy it started the lowering with, plus gravity's work, less its "
+         "work on the trapdoor: "
+      << b.ratio() << " of all the energy in play (" << b.scale << " J/m), where " << kEnergyLimit
+      << " is allowed. The run creates energy, so it is unstable: the paper's step with too little "
+         "artificial viscosity for its time step, or a stiff cohesive block ringing over an open "
+         "trapdoor with the paper's step (raise numerics.alpha_visc, lower numerics.cfl, or set "
+         "numerics.integrator = \"symplectic\"; README, \"Stability maps\")";
+  throw RunError(msg.str());
+}
+
 /// The soil may push the trapdoor down, never pull it up: a real trapdoor separates from the
-/// soil, while the dummy particles are bonded to it and carry whatever tension a cohesive soil
-/// holds. A load sample below zero is that bond's, not a result, so the run stops there.
+/// soil, while the bonded dummy particles (scene.contact = "bonded", the default) carry whatever
+/// tension a cohesive soil holds. A load sample below zero is that bond's, not a result, so the
+/// run stops there. With the separating contact every sample is at or above zero.
 void enforce_no_tension(const LoadSample& s, double f0) {
   if (!(s.fy < 0.0)) return;
   std::ostringstream msg;
@@ -30,7 +76,8 @@ void enforce_no_tension(const LoadSample& s, double f0) {
       << " m: the trapdoor failed the 'trapdoor in tension' check: F_y = " << s.fy << " N/m";
   if (f0 > 0.0) msg << " (" << s.fy / f0 << " F0)";
   msg << " < 0: the soil pulls the trapdoor up, which the bonded dummy particles allow and a real "
-         "trapdoor, free to separate, does not (a cohesive or elastic soil; README, \"Stability maps\")";
+         "trapdoor, free to separate, does not (a cohesive or elastic soil; scene.contact = "
+         "\"separating\" lets the contact open; README, \"Stability maps\")";
   throw RunError(msg.str());
 }
 
@@ -75,6 +122,11 @@ void Lowering::run(RunContext& ctx) {
   // Energies of the whole box: a half box's are doubled, as its load is (trapdoor_load).
   const double mirror = ctx.scene.mirror_factor();
   double pe0 = mirror * potential_energy(sim.particles(), g);  // a resumed stage restores its own
+  // The elastic and kinetic energy at the stage's start (EnergyBalance); unknown, and the check
+  // off, when the stage resumed from a checkpoint of a build that did not keep it.
+  double energy0 = mirror * (sim.elastic_energy() + sim.kinetic_energy());
+  bool energy_known = true;
+  double energy_ratio_max = std::numeric_limits<double>::lowest();  // none sampled yet
   double delta = 0.0, t = 0.0, work = 0.0, fy_sum = 0.0, kinetic_ratio_max = 0.0;
   // The work of the artificial viscosity, sampled (kViscousSampleEvery); unknown when the stage
   // resumed from a checkpoint of a build that did not sample it.
@@ -94,6 +146,11 @@ void Lowering::run(RunContext& ctx) {
     kinetic_ratio_max = r.get("kinetic_ratio_max");
     viscous_known = r.has("work_viscous");
     if (viscous_known) work_viscous = r.get("work_viscous");
+    energy_known = r.has("energy0");
+    if (energy_known) {
+      energy0 = r.get("energy0");
+      energy_ratio_max = r.get("energy_ratio_max");
+    }
     interval_steps = std::lround(r.get("interval_steps"));
     steps = std::lround(r.get("steps"));
     next_record = std::lround(r.get("next_record"));
@@ -166,6 +223,11 @@ void Lowering::run(RunContext& ctx) {
       s.step = sim.steps();
       ctx.curve.samples.push_back(s);
       enforce_no_tension(s, f0);
+      if (viscous_known && energy_known) {
+        const EnergyBalance balance = energy_balance(s, energy0, mirror * sim.elastic_energy());
+        energy_ratio_max = std::max(energy_ratio_max, balance.ratio());
+        enforce_energy(s, balance);
+      }
       if (delta >= ramp && f0 > 0.0)
         kinetic_ratio_max = std::max(kinetic_ratio_max, s.kinetic / (f0 * delta));
       fy_sum = 0.0;
@@ -201,6 +263,10 @@ void Lowering::run(RunContext& ctx) {
       here.set("fy_sum", fy_sum);
       here.set("kinetic_ratio_max", kinetic_ratio_max);
       if (viscous_known) here.set("work_viscous", work_viscous);
+      if (energy_known) {
+        here.set("energy0", energy0);
+        here.set("energy_ratio_max", energy_ratio_max);
+      }
       here.set("interval_steps", static_cast<double>(interval_steps));
       here.set("steps", static_cast<double>(steps));
       here.set("next_record", static_cast<double>(next_record));
@@ -215,6 +281,8 @@ void Lowering::run(RunContext& ctx) {
   take_snapshot();  // the final state
   ctx.metrics.add("lowering.steps", static_cast<double>(steps));
   ctx.metrics.add("lowering.kinetic_ratio_max", kinetic_ratio_max);
+  if (viscous_known && energy_known && energy_ratio_max > std::numeric_limits<double>::lowest())
+    ctx.metrics.add("lowering.energy_created_max", energy_ratio_max);
   if (viscous_known) {
     ctx.metrics.add("lowering.viscous_work", work_viscous, "J/m");
     const double released = ctx.curve.samples.empty() ? 0.0 : ctx.curve.samples.back().work_gravity;

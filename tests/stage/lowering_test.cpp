@@ -161,6 +161,125 @@ TEST(Lowering, ACohesiveSoilThatPullsTheTrapdoorUpFailsTheRun) {
   EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
 }
 
+TEST(Lowering, WithAContactThatOpensInTensionTheCohesiveSoilHangsOverTheTrapdoor) {
+  // The soil of the test above with scene.contact = "separating": the trapdoor leaves the soil
+  // instead of pulling it down, so the run goes on to the end with every sample at or above
+  // zero, and the block over the trapdoor, which c holds against its weight (c > rho g B / 2 =
+  // 0.35 kPa), leaves the trapdoor nearly unloaded.
+  ParamSet p = small_box();
+  p.set("material.c", 1000.0, {"test", 0});
+  p.set("scene.contact", std::string("separating"), {"test", 0});
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  stage::Lowering().run(ctx);
+  ASSERT_FALSE(ctx.curve.samples.empty());
+  EXPECT_NEAR(ctx.curve.samples.back().delta, 0.002, 1e-6);
+  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
+  EXPECT_LT(ctx.curve.samples.back().fy, 0.02 * m.at("F0"));
+}
+
+TEST(Lowering, WhereNothingPullsTheOpeningContactBarelyMovesTheLoad) {
+  // Without cohesion the soil presses on the trapdoor throughout; a dummy particle opens only
+  // now and then, where a particle's own stress pulls (at the trapdoor's edges): the load
+  // curve stays within 0.5 % of F0 of the bonded one's.
+  std::vector<stage::LoadSample> curves[2];
+  double f0 = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    ParamSet p = small_box();
+    if (k == 1) p.set("scene.contact", std::string("separating"), {"test", 0});
+    Assembled a = assemble(p);
+    stage::Metrics m;
+    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+    stage::Geostatic().run(ctx);
+    stage::Lowering().run(ctx);
+    curves[k] = ctx.curve.samples;
+    f0 = m.at("F0");
+  }
+  ASSERT_EQ(curves[0].size(), curves[1].size());
+  double largest = 0.0;
+  for (std::size_t k = 0; k < curves[0].size(); ++k)
+    largest = std::max(largest, std::abs(curves[1][k].fy - curves[0][k].fy) / f0);
+  EXPECT_LT(largest, 0.005);
+}
+
+TEST(Lowering, ASoundRunCreatesNoEnergy) {
+  // Gravity's work and the stored elastic energy go into plastic work, kinetic energy and the
+  // viscosity's work: the energy created is a small fraction of what is in play (the time
+  // step's own error), far below the check's limit.
+  const ParamSet p = small_box();
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  stage::Lowering().run(ctx);
+  EXPECT_LT(m.at("lowering.energy_created_max"), 0.05);
+  EXPECT_GT(m.at("lowering.energy_created_max"), -1.0);
+}
+
+ParamSet hanging_block(const std::string& integrator) {
+  // The material stability map's box (workflows/stability_material_separating.toml) with
+  // c = 20 kPa at E = 1 MPa: the block hangs, held by its cohesion, the contact open under it.
+  ParamSet p;
+  const ParamOrigin o{"test", 0};
+  p.set("scene.L", 0.3, o);
+  p.set("scene.H", 0.1, o);
+  p.set("scene.B", 0.1, o);
+  p.set("scene.dx", 0.005, o);
+  p.set("scene.contact", std::string("separating"), o);
+  p.set("material.model", std::string("drucker-prager"), o);
+  p.set("material.E", 1e6, o);
+  p.set("material.c", 20000.0, o);
+  p.set("material.phi0", 49.0, o);
+  p.set("material.psi0", 30.0, o);
+  p.set("material.softening", true, o);
+  p.set("material.phir", 15.0, o);
+  p.set("stages.lowering.speed", 0.025, o);
+  p.set("stages.lowering.delta_max", 0.01, o);
+  p.set("numerics.threads", std::int64_t{1}, o);
+  p.set("numerics.integrator", integrator, o);
+  return p;
+}
+
+TEST(Lowering, ACohesiveBlockHangingOverAnOpenTrapdoorThatCreatesEnergyFailsTheEnergyCheck) {
+  // With the paper's step, from delta = 4 mm the block's kinetic energy and the viscosity's
+  // work grow from nothing, at speeds below the speed check's limit.
+  const ParamSet p = hanging_block("paper");
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  try {
+    stage::Lowering().run(ctx);
+    FAIL() << "the energy created went unnoticed";
+  } catch (const RunError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("failed the 'energy' check"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(" J/m more than the energy it started the lowering with"), std::string::npos) << msg;
+  }
+  ASSERT_FALSE(ctx.curve.samples.empty());
+  const double delta = ctx.curve.samples.back().delta;
+  EXPECT_GT(delta, 0.004);
+  EXPECT_LT(delta, 0.01);
+  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
+}
+
+TEST(Lowering, TheSymplecticStepHangsTheSameBlockWithoutCreatingEnergy) {
+  // The symplectic step does not let elastic waves grow, and opens a pulling contact before its
+  // kinematics, so that the particle is out of both of its sweeps: the block hangs to the end.
+  const ParamSet p = hanging_block("symplectic");
+  Assembled a = assemble(p);
+  stage::Metrics m;
+  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
+  stage::Geostatic().run(ctx);
+  stage::Lowering().run(ctx);
+  EXPECT_NEAR(ctx.curve.samples.back().delta, 0.01, 1e-6);
+  EXPECT_LT(m.at("lowering.energy_created_max"), 0.05);
+  EXPECT_LT(ctx.curve.samples.back().fy, 0.01 * m.at("F0"));
+  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
+}
+
 TEST(Lowering, AResumedCurveThatHeldTensionAlreadyFailsAtOnce) {
   // A checkpoint of a build without the check may carry a sample below zero: the resumed lowering
   // fails on it before taking a step, as the run that wrote it would have.

@@ -22,7 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 
 /// A tiny critical-state trapdoor box: geostatic, lowering with one snapshot, analysis.
-Study tiny_study(int threads = 1, const std::string& integrator = "paper") {
+/// `variant`: the time step's name, or "separating" or "separating-symplectic" (the contact below).
+Study tiny_study(int threads = 1, const std::string& variant = "paper") {
   Study s;
   s.name = "tiny";
   s.path = "(test)";
@@ -37,7 +38,16 @@ Study tiny_study(int threads = 1, const std::string& integrator = "paper") {
   s.params.set("output.checkpoint_steps", std::int64_t{150}, o);
   s.params.set("output.checkpoints_kept", std::int64_t{1000}, o);
   s.params.set("numerics.threads", std::int64_t{threads}, o);
-  if (integrator != "paper") s.params.set("numerics.integrator", integrator, o);
+  if (variant.starts_with("separating")) {
+    // A cohesive soil that hangs over the trapdoor, the contact opening under it (scene.contact),
+    // so that dummy particles drop out of steps and come back; "separating-symplectic" with
+    // the symplectic step, which opens them before its kinematics.
+    s.params.set("material.c", 1000.0, o);
+    s.params.set("scene.contact", std::string("separating"), o);
+    if (variant == "separating-symplectic") s.params.set("numerics.integrator", std::string("symplectic"), o);
+  } else if (variant != "paper") {
+    s.params.set("numerics.integrator", variant, o);
+  }
   return s;
 }
 
@@ -192,7 +202,8 @@ TEST_P(ResumeEveryStageTest, AResumedRunEndsWithTheUninterruptedRunsBytesFromEve
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Integrators, ResumeEveryStageTest, ::testing::Values("paper", "symplectic"));
+INSTANTIATE_TEST_SUITE_P(Integrators, ResumeEveryStageTest,
+                         ::testing::Values("paper", "symplectic", "separating", "separating-symplectic"));
 
 TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown) {
   // A checkpoint of a build before the viscous work: no work_viscous in the stage's progress nor
@@ -228,6 +239,36 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown)
   for (const stage::LoadSample& x : resumed.curve.samples) EXPECT_TRUE(std::isnan(x.work_viscous));
 }
 
+TEST_F(ResumeTest, ALoweringCheckpointWithoutTheStartingEnergyResumesWithTheEnergyCheckOff) {
+  // A checkpoint of a build before the energy check: no energy0 in the stage's progress. The
+  // energy the soil started the lowering with cannot be known any more, so the resumed run
+  // neither makes the check nor reports its metric; the rest is the uninterrupted run's.
+  const Study s = tiny_study();
+  const fs::path straight = dir_ / "straight";
+  const RunResult whole = run(s, straight);
+  std::string pick;
+  for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
+    if (p.substr(p.size() - 5, 2) == "01") pick = p;
+  ASSERT_FALSE(pick.empty());
+  io::Checkpoint c = io::read_checkpoint(pick);
+  const auto before = c.progress.size();
+  std::erase_if(c.progress,
+                [](const io::NamedValue& v) { return v.name == "energy0" || v.name == "energy_ratio_max"; });
+  ASSERT_EQ(c.progress.size() + 2, before);
+  const fs::path again = dir_ / "resumed";
+  fs::create_directories(again);
+  fs::copy_file(straight / "results.h5", again / "results.h5");
+  const RunResult resumed = run(s, again, &c);
+  const auto has = [&](const RunResult& r, const std::string& name) {
+    return std::any_of(r.metrics.all().begin(), r.metrics.all().end(),
+                       [&](const stage::Metric& m) { return m.name == name; });
+  };
+  EXPECT_TRUE(has(whole, "lowering.energy_created_max"));
+  EXPECT_FALSE(has(resumed, "lowering.energy_created_max"));
+  EXPECT_EQ(resumed.metrics.at("Fy_final"), whole.metrics.at("Fy_final"));
+  EXPECT_EQ(resumed.metrics.at("lowering.viscous_work"), whole.metrics.at("lowering.viscous_work"));
+}
+
 TEST_F(ResumeTest, ANewCheckpointIsRecordedBeforeTheOldOnesGo) {
   // Killed between the two, the record names only files that exist.
   Study s = tiny_study();
@@ -251,11 +292,15 @@ TEST_F(ResumeTest, ANewCheckpointIsRecordedBeforeTheOldOnesGo) {
 }
 
 TEST_F(ResumeTest, TwoThreadsGiveTheSameBytesAsOne) {
-  for (const char* integrator : {"paper", "symplectic"}) {
+  for (const char* integrator : {"paper", "symplectic", "separating", "separating-symplectic"}) {
     SCOPED_TRACE(integrator);
     const fs::path d = dir_ / integrator;
     const RunResult one = run(tiny_study(1, integrator), d / "one");
     const RunResult two = run(tiny_study(2, integrator), d / "two");
+    // The cohesive block hangs: the contact has opened under it.
+    if (std::string(integrator).starts_with("separating")) {
+      EXPECT_LT(one.metrics.at("Fy_final_ratio"), 0.05);
+    }
     expect_same_metrics(one, two, /*skip_threads=*/true);
     auto a = testing::h5_results((d / "one" / "results.h5").string());
     auto b = testing::h5_results((d / "two" / "results.h5").string());
