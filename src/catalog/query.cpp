@@ -233,11 +233,23 @@ class Parser {
   // A parameter whose declared default is a number holds numbers, and one whose default is a
   // name holds names; a metric is always a number: a value of the other kind would match no run
   // without a word.
-  void check_kind(const Token& name, const Column& column, const std::vector<Value>& values) {
+  // A boolean is stored as 0 or 1, so true or false also matches no run of a real parameter or
+  // a metric but by accident (psi0 = true would find psi0 = 1): `booleans` marks the values
+  // written as true or false.
+  void check_kind(const Token& name, const Column& column, const std::vector<Value>& values,
+                  const std::vector<bool>& booleans) {
     const bool number = column.kind == Column::Kind::metric ||
                         std::holds_alternative<double>(column.fallback) ||
                         std::holds_alternative<std::int64_t>(column.fallback);
+    const bool real = column.kind == Column::Kind::metric || std::holds_alternative<double>(column.fallback);
     const bool text = std::holds_alternative<std::string>(column.fallback);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (real && booleans[k]) {
+        syntax_error(expr_, name.at,
+                     column.name + " is a number, not the boolean " +
+                         (std::get<std::int64_t>(values[k]) ? "true" : "false"));
+      }
+    }
     for (const Value& v : values) {
       if (number && std::holds_alternative<std::string>(v)) {
         syntax_error(expr_, name.at, column.name + " is a number, not '" + display(v) + "'");
@@ -258,6 +270,7 @@ class Parser {
   /// The value after `after`; `text` (the run's id, study and status) takes a number as it
   /// is written: an id may be all digits.
   Value literal(const std::string& after, bool text) {
+    last_boolean_ = false;
     const Token& t = peek();
     if (t.kind == Token::Kind::number) {
       if (text) {
@@ -275,6 +288,7 @@ class Parser {
     if (t.kind == Token::Kind::name && !is_keyword(t, "and") && !is_keyword(t, "or") &&
         !is_keyword(t, "not")) {
       next();
+      last_boolean_ = is_keyword(t, "true") || is_keyword(t, "false");
       if (is_keyword(t, "true")) return std::int64_t{1};
       if (is_keyword(t, "false")) return std::int64_t{0};
       return t.text;
@@ -295,6 +309,7 @@ class Parser {
       q.names.push_back(column);
     }
     std::vector<Value> values;
+    std::vector<bool> booleans;  // each value written as true or false
     std::string op;
     const bool text = column.kind == Column::Kind::run;
     if (is_keyword(peek(), "in")) {
@@ -302,9 +317,11 @@ class Parser {
       if (peek().kind != Token::Kind::lparen) syntax_error(expr_, peek().at, "expected '(' after 'in'");
       next();
       values.push_back(literal("(", text));
+      booleans.push_back(last_boolean_);
       while (peek().kind == Token::Kind::comma) {
         next();
         values.push_back(literal(",", text));
+        booleans.push_back(last_boolean_);
       }
       if (peek().kind != Token::Kind::rparen) syntax_error(expr_, peek().at, "expected ',' or ')'");
       next();
@@ -316,9 +333,10 @@ class Parser {
       op = next().text;
       if (op == "!=") op = "<>";
       values.push_back(literal(op == "<>" ? "!=" : op, text));
+      booleans.push_back(last_boolean_);
     }
     if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
-    if (column.kind != Column::Kind::run) check_kind(name, column, values);
+    if (column.kind != Column::Kind::run) check_kind(name, column, values, booleans);
     // The comparison, every value bound.
     std::string rhs;
     if (op == "IN") {
@@ -361,6 +379,7 @@ class Parser {
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
   int depth_ = 0, comparisons_ = 0;
+  bool last_boolean_ = false;  // whether the last literal was written as true or false
   const Vocabulary& vocabulary_;
 };
 

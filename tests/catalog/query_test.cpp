@@ -226,6 +226,10 @@ TEST_F(QueryTest, ARunWithoutAParametersRowComparesAndShowsAsItsDeclaredDefault)
   EXPECT_EQ(
       refused("psi0 = 0 and wall = 3").rfind("query: scene.wall is a name, such as no-slip, not 3.0", 0), 0u);
   EXPECT_EQ(refused("phir = abc"), "(no error)");  // no plain default, so no kind to hold it to
+  // A boolean is stored as 0 or 1: true for a real parameter or a metric is a mistake, not 1.
+  EXPECT_EQ(refused("jitter = true"),
+            "query: scene.jitter is a number, not the boolean true at column 1\n  jitter = true\n  ^");
+  EXPECT_EQ(refused("theta in (1, false)").rfind("query: theta is a number, not the boolean false", 0), 0u);
   EXPECT_EQ(refused("theta > 1 or theta = abc").rfind("query: theta is a number, not 'abc' at column 14", 0),
             0u)
       << refused("theta > 1 or theta = abc");  // a metric is always one
