@@ -69,6 +69,28 @@ class ResumeTest : public ::testing::Test {
     return run_study(s, o);
   }
 
+  /// The last checkpoint inside the lowering of the run in `straight` ("" if none).
+  static std::string last_lowering_checkpoint(const fs::path& straight) {
+    std::string pick;
+    for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
+      if (p.substr(p.size() - 5, 2) == "01") pick = p;
+    return pick;
+  }
+
+  /// The run resumed from `c` in a new directory beside `straight`, its results file a copy of
+  /// the finished one (an interrupted run leaves less).
+  RunResult resume_beside(const Study& s, const fs::path& straight, const io::Checkpoint& c) {
+    const fs::path again = dir_ / "resumed";
+    fs::create_directories(again);
+    fs::copy_file(straight / "results.h5", again / "results.h5");
+    return run(s, again, &c);
+  }
+
+  static bool has_metric(const RunResult& r, const std::string& name) {
+    return std::any_of(r.metrics.all().begin(), r.metrics.all().end(),
+                       [&](const stage::Metric& m) { return m.name == name; });
+  }
+
   fs::path dir_;
 };
 
@@ -212,9 +234,7 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown)
   const Study s = tiny_study();
   const fs::path straight = dir_ / "straight";
   const RunResult whole = run(s, straight);
-  std::string pick;
-  for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
-    if (p.substr(p.size() - 5, 2) == "01") pick = p;
+  const std::string pick = last_lowering_checkpoint(straight);
   ASSERT_FALSE(pick.empty());
   io::Checkpoint c = io::read_checkpoint(pick);
   ASSERT_EQ(c.stage, "lowering");
@@ -222,17 +242,10 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown)
   ASSERT_EQ(c.series.back().name, "work_viscous");
   c.series.pop_back();
   std::erase_if(c.progress, [](const io::NamedValue& v) { return v.name == "work_viscous"; });
-  const fs::path again = dir_ / "resumed";
-  fs::create_directories(again);
-  fs::copy_file(straight / "results.h5", again / "results.h5");
-  const RunResult resumed = run(s, again, &c);
-  const auto has = [&](const RunResult& r, const std::string& name) {
-    return std::any_of(r.metrics.all().begin(), r.metrics.all().end(),
-                       [&](const stage::Metric& m) { return m.name == name; });
-  };
-  EXPECT_TRUE(has(whole, "lowering.viscous_work"));
-  EXPECT_FALSE(has(resumed, "lowering.viscous_work"));
-  EXPECT_FALSE(has(resumed, "lowering.viscous_work_ratio"));
+  const RunResult resumed = resume_beside(s, straight, c);
+  EXPECT_TRUE(has_metric(whole, "lowering.viscous_work"));
+  EXPECT_FALSE(has_metric(resumed, "lowering.viscous_work"));
+  EXPECT_FALSE(has_metric(resumed, "lowering.viscous_work_ratio"));
   EXPECT_EQ(resumed.metrics.at("Fy_final"), whole.metrics.at("Fy_final"));
   EXPECT_EQ(resumed.metrics.at("theta"), whole.metrics.at("theta"));
   ASSERT_EQ(resumed.curve.samples.size(), whole.curve.samples.size());
@@ -246,25 +259,16 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheStartingEnergyResumesWithTheEner
   const Study s = tiny_study();
   const fs::path straight = dir_ / "straight";
   const RunResult whole = run(s, straight);
-  std::string pick;
-  for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
-    if (p.substr(p.size() - 5, 2) == "01") pick = p;
+  const std::string pick = last_lowering_checkpoint(straight);
   ASSERT_FALSE(pick.empty());
   io::Checkpoint c = io::read_checkpoint(pick);
   const auto before = c.progress.size();
   std::erase_if(c.progress,
                 [](const io::NamedValue& v) { return v.name == "energy0" || v.name == "energy_ratio_max"; });
   ASSERT_EQ(c.progress.size() + 2, before);
-  const fs::path again = dir_ / "resumed";
-  fs::create_directories(again);
-  fs::copy_file(straight / "results.h5", again / "results.h5");
-  const RunResult resumed = run(s, again, &c);
-  const auto has = [&](const RunResult& r, const std::string& name) {
-    return std::any_of(r.metrics.all().begin(), r.metrics.all().end(),
-                       [&](const stage::Metric& m) { return m.name == name; });
-  };
-  EXPECT_TRUE(has(whole, "lowering.energy_created_max"));
-  EXPECT_FALSE(has(resumed, "lowering.energy_created_max"));
+  const RunResult resumed = resume_beside(s, straight, c);
+  EXPECT_TRUE(has_metric(whole, "lowering.energy_created_max"));
+  EXPECT_FALSE(has_metric(resumed, "lowering.energy_created_max"));
   EXPECT_EQ(resumed.metrics.at("Fy_final"), whole.metrics.at("Fy_final"));
   EXPECT_EQ(resumed.metrics.at("lowering.viscous_work"), whole.metrics.at("lowering.viscous_work"));
 }
