@@ -296,6 +296,24 @@ class Parser {
     syntax_error(expr_, t.at, "expected a value after '" + after + "'");
   }
 
+  /// `id = P`, `id != P` and `id in (P, ...)` take each P as an id or its prefix, as `caldera
+  /// show` does: an id is 16 hex digits, so a shorter value can equal none, and a prefix is
+  /// what a user copies from a table.
+  std::string id_prefixes(const Token& name, const std::string& op, const std::vector<Value>& values,
+                          CompiledQuery& q) {
+    std::string any;
+    for (const Value& v : values) {
+      const auto* text = std::get_if<std::string>(&v);
+      if (text == nullptr || text->empty()) {
+        syntax_error(expr_, name.at, "an id or its prefix is a run's hex digits, not '" + display(v) + "'");
+      }
+      q.values.push_back(v);
+      const std::string key = "?" + std::to_string(q.values.size());
+      any += (any.empty() ? "" : " OR ") + ("substr(r.id, 1, length(" + key + ")) = " + key);
+    }
+    return op == "<>" ? "(NOT (" + any + "))" : "(" + any + ")";
+  }
+
   std::string comparison(CompiledQuery& q) {
     const Token& name = peek();
     if (name.kind != Token::Kind::name) {
@@ -337,6 +355,10 @@ class Parser {
     }
     if (column.kind == Column::Kind::run && column.name == "status") check_status(name, op, values);
     if (column.kind != Column::Kind::run) check_kind(name, column, values, booleans);
+    if (column.kind == Column::Kind::run && column.name == "id" && op != "<" && op != "<=" && op != ">" &&
+        op != ">=") {
+      return id_prefixes(name, op, values, q);
+    }
     // The comparison, every value bound.
     std::string rhs;
     if (op == "IN") {

@@ -108,6 +108,23 @@ TEST_F(QueryTest, AnIdThatStartsWithDigitsNeedsNoQuotes) {
   EXPECT_EQ(ids("psi0 = 3e1 and H = 0.1"), (Ids{"r4"}));  // an exponent is still a number
 }
 
+// An id's prefix selects the runs whose ids start with it, as `caldera show` takes one; the
+// order comparisons keep to the whole text.
+TEST_F(QueryTest, AnIdPrefixSelectsTheRunsItStarts) {
+  for (const char* id : {"1bdb8309dd4b437e", "1bdc000000000000", "5e676806c30c25b1"})
+    catalog_->add_run({id, "d", "d.toml", std::string("runs/") + id, {}});
+  EXPECT_EQ(ids("id = 1bdb"), (Ids{"1bdb8309dd4b437e"}));
+  EXPECT_EQ(ids("id = 1bd"), (Ids{"1bdb8309dd4b437e", "1bdc000000000000"}));
+  EXPECT_EQ(ids("id = 5e67"), (Ids{"5e676806c30c25b1"}));  // reads as a number, taken as text
+  EXPECT_EQ(ids("id in (1bdc, r3)"), (Ids{"r3", "1bdc000000000000"}));
+  EXPECT_EQ(ids("id != 1bd and study = d"), (Ids{"5e676806c30c25b1"}));
+  EXPECT_EQ(ids("not id = 1bd"), ids("id != 1bd"));
+  EXPECT_EQ(ids("id = 1bdb8309dd4b437e0"), (Ids{}));  // longer than any id
+  EXPECT_EQ(ids("id = ffff"), (Ids{}));
+  EXPECT_EQ(ids("id < 1bdc and study = d"), (Ids{"1bdb8309dd4b437e"}));  // text order, no prefix
+  EXPECT_THROW(ids("id = ''"), InputError);  // an empty prefix would select every run
+}
+
 TEST_F(QueryTest, AStudySelectsEveryRunItPlannedThoughAnotherStudyRanItFirst) {
   // Study c plans r1 (study a's) and r4 (study b's) again: the same physics, one run each.
   for (const char* id : {"r1", "r4"}) {
