@@ -162,8 +162,8 @@ int main(int argc, char** argv) {
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "Never show the progress line");
   run->add_flag("--fresh", args.fresh,
-                "Discard the runs' checkpoints and start them from their first stage (instead of resuming "
-                "interrupted ones)");
+                "Discard the checkpoints of the runs not done and start them from their first stage "
+                "(instead of resuming interrupted ones); a done run stays a cache hit");
   run->add_flag(
       "--without-slurm", args.without_slurm,
       "Run the runs given to Slurm without asking it whether their tasks are queued or running (for a "

@@ -448,14 +448,40 @@ void finish_run(Study& study, const std::string& path,
   }
 }
 
+/// The name of the table whose header is the last one above line `line` (1-based) of a TOML
+/// text, "material" under `[material]`, or "" where the line is above every header or is a
+/// header itself. toml++ names only the last part of a key it refuses ('E'); this names the
+/// table it is in, as the study's keys are named everywhere else (material.E). A header inside
+/// a multi-line string would mislead it; no study writes one.
+std::string table_above(const std::string& text, std::size_t line) {
+  std::string table;
+  std::istringstream in(text);
+  std::string l;
+  for (std::size_t n = 1; std::getline(in, l) && n <= line; ++n) {
+    const std::size_t first = l.find_first_not_of(" \t");
+    const bool header = first != std::string::npos && l[first] == '[';
+    if (n == line) return header ? "" : table;
+    if (!header) continue;
+    const std::size_t open = l.find_first_not_of("[ \t", first);
+    const std::size_t close = l.find(']', first);
+    table = open == std::string::npos || close == std::string::npos || close < open
+                ? ""
+                : l.substr(open, close - open);
+    while (!table.empty() && (table.back() == ' ' || table.back() == '\t')) table.pop_back();
+  }
+  return table;
+}
+
 toml::table parse_file(const std::string& path) {
   const std::string text = read_text(path);
   try {
     return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& begin = e.source().begin;
+    const std::string table = table_above(text, begin.line);
     throw InputError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) +
-                     ": invalid TOML: " + std::string(e.description()));
+                     ": invalid TOML: " + std::string(e.description()) +
+                     (table.empty() ? "" : " (in [" + table + "])"));
   }
 }
 

@@ -420,7 +420,7 @@ TEST_F(CliBadInputTest, InvalidToml) {
   write("[scene]\ndx = 0.004\nL = \n");
   expect_refused({}, path_ +
                          ":3:5: invalid TOML: Error while parsing key-value pair: expected value, "
-                         "saw '\\n'");
+                         "saw '\\n' (in [scene])");
 }
 
 // --- usage errors -----------------------------------------------------------------------------

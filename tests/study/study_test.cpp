@@ -397,14 +397,26 @@ TEST_F(StudyTest, InvalidTomlSyntax) {
   EXPECT_EQ(error_of("[scene]\ndx = 0.004\nL = \n"),
             path_ +
                 ":3:5: invalid TOML: Error while parsing key-value pair: expected value, saw "
-                "'\\n'");
+                "'\\n' (in [scene])");
 }
 
+// toml++ names the key's last part; the error adds the table the line is in.
 TEST_F(StudyTest, DuplicateKeyIsInvalidToml) {
   EXPECT_EQ(error_of("[scene]\ndx = 0.004\ndx = 0.002\n"),
             path_ +
                 ":3:6: invalid TOML: Error while parsing key-value pair: cannot redefine "
-                "existing floating-point 'dx'");
+                "existing floating-point 'dx' (in [scene])");
+  EXPECT_EQ(error_of("[study]\nname = \"a\"\n[ material ] # the soil\nE = 1.0e6\n\nE = 2.0e6\n"),
+            path_ +
+                ":6:5: invalid TOML: Error while parsing key-value pair: cannot redefine "
+                "existing floating-point 'E' (in [material])");
+  // Above every header, and on a header itself, there is no table to name.
+  EXPECT_EQ(
+      error_of("a = 1\na = 2\n[scene]\n"),
+      path_ + ":2:5: invalid TOML: Error while parsing key-value pair: cannot redefine existing integer 'a'");
+  const std::string twice = error_of("[scene]\ndx = 0.004\n[scene]\n");
+  EXPECT_EQ(twice.find("(in ["), std::string::npos) << twice;
+  EXPECT_NE(twice.find(path_ + ":3:"), std::string::npos) << twice;
 }
 
 TEST_F(StudyTest, MissingFile) {
