@@ -414,6 +414,14 @@ TEST_F(StudyTest, DuplicateKeyIsInvalidToml) {
   EXPECT_EQ(
       error_of("a = 1\na = 2\n[scene]\n"),
       path_ + ":2:5: invalid TOML: Error while parsing key-value pair: cannot redefine existing integer 'a'");
+  // A multi-line array's line is not a header; an array of tables is.
+  EXPECT_EQ(error_of("[sweep]\nmaterial.psi0 = [\n  [1.0, 2.0],\n]\nmaterial.psi0 = [3.0]\n"),
+            path_ +
+                ":5:17: invalid TOML: Error while parsing key-value pair: cannot redefine existing "
+                "array 'material.psi0' (in [sweep])");
+  EXPECT_NE(
+      error_of("[[sweep.zip]]\nmaterial.psi0 = [1.0]\nmaterial.psi0 = [2.0]\n").find("(in [sweep.zip])"),
+      std::string::npos);
   const std::string twice = error_of("[scene]\ndx = 0.004\n[scene]\n");
   EXPECT_EQ(twice.find("(in ["), std::string::npos) << twice;
   EXPECT_NE(twice.find(path_ + ":3:"), std::string::npos) << twice;
