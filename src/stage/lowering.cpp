@@ -34,14 +34,15 @@ double potential_energy(const sph::Particles& p, double g) {
 /// from nothing (an instability that no other check sees, such as the paper's step with too
 /// little artificial viscosity, or a cohesive block hanging over an open trapdoor, ringing with
 /// the paper's step) makes it positive; the run fails once it
-/// exceeds a quarter (kEnergyLimit) of the scale E_el0 + E_kin0 + |W_g| + |W_t|: a sound run stays
-/// below 0.06 of it on every study tried (README, "The lowering stage").
+/// exceeds a tenth (kEnergyLimit) of the scale E_el0 + E_kin0 + |W_g| + |W_t|. A sound run stays
+/// below 0.06 of it on every study tried, and the runs whose soil rings with too little
+/// viscosity reach 0.12 and more (README, "The lowering stage").
 struct EnergyBalance {
   double created = 0.0, scale = 0.0;
   [[nodiscard]] double ratio() const { return scale > 0.0 ? created / scale : 0.0; }
 };
 
-constexpr double kEnergyLimit = 0.25;
+constexpr double kEnergyLimit = 0.1;
 
 EnergyBalance energy_balance(const LoadSample& s, double start, double elastic) {
   return {.created = elastic + s.kinetic + s.work_viscous - (start + s.work_gravity - s.work_trapdoor),
