@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "support/error_of.hpp"
 
 namespace caldera::io {
 namespace {
@@ -33,15 +34,10 @@ TEST_F(FilesTest, FoldersAreCreatedWithTheirParentsAndAFileInTheWayIsNamed) {
   EXPECT_TRUE(fs::is_directory(deep));
   create_directories_durably(deep.string(), "run directory");  // there already: nothing to do
   std::ofstream(dir_ / "file") << "x";
-  try {
-    create_directories_durably((dir_ / "file" / "d").string(), "checkpoint directory");
-    ADD_FAILURE() << "no error";
-  } catch (const RunError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(
-                  (dir_ / "file" / "d").string() + ": cannot create the checkpoint directory: ", 0),
-              0u)
-        << e.what();
-  }
+  const std::string error = testing::error_of(
+      [&] { create_directories_durably((dir_ / "file" / "d").string(), "checkpoint directory"); });
+  EXPECT_EQ(error.rfind((dir_ / "file" / "d").string() + ": cannot create the checkpoint directory: ", 0), 0u)
+      << error;
 }
 
 TEST_F(FilesTest, ARecordIsGoneOnlyWhereItsFileIsMissingFromTheSameFolder) {

@@ -5,8 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.hpp"
-#include "study/runner.hpp"
+#include "support/staged_run.hpp"
 
 namespace caldera {
 namespace {
@@ -22,11 +21,9 @@ ParamSet coarse_box() {
 }
 
 stage::Metrics run_geostatic(const ParamSet& params) {
-  Assembled a = assemble(params);
-  stage::Metrics m;
-  stage::RunContext ctx{params, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  return m;
+  testing::StagedRun run(params);
+  EXPECT_EQ(run.geostatic(), "");
+  return run.metrics;
 }
 
 void expect_geostatic(const stage::Metrics& m, double K0) {
@@ -68,13 +65,9 @@ TEST(Geostatic, NotConvergingIsAnError) {
   ParamSet p = coarse_box();
   p.set("stages.geostatic.init", std::string("gravity"), {"test", 0});
   p.set("stages.geostatic.max_steps", std::int64_t{50}, {"test", 0});
-  try {
-    run_geostatic(p);
-    FAIL() << "expected a RunError";
-  } catch (const RunError& e) {
-    EXPECT_NE(std::string(e.what()).find("geostatic stage did not converge in 50 steps"), std::string::npos)
-        << e.what();
-  }
+  testing::StagedRun run(p);
+  const std::string what = run.geostatic();
+  EXPECT_NE(what.find("geostatic stage did not converge in 50 steps"), std::string::npos) << what;
 }
 
 // A time step twenty times the default blows the run up; the guards stop it with the step,
@@ -83,19 +76,13 @@ TEST(Geostatic, UnstableRunIsCaughtByTheGuards) {
   ParamSet p = coarse_box();
   p.set("numerics.cfl", 2.0, {"test", 0});
   p.set("stages.geostatic.init", std::string("gravity"), {"test", 0});
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  try {
-    stage::Geostatic().run(ctx);
-    FAIL() << "expected a RunError";
-  } catch (const RunError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("step ", 0), 0u) << what;
-    EXPECT_NE(what.find("failed the '"), std::string::npos) << what;
-    EXPECT_NE(what.find("particle "), std::string::npos) << what;
-  }
-  EXPECT_TRUE(m.all().empty());
+  testing::StagedRun run(p);
+  const std::string what = run.geostatic();
+  ASSERT_NE(what, "") << "expected a RunError";
+  EXPECT_EQ(what.rfind("step ", 0), 0u) << what;
+  EXPECT_NE(what.find("failed the '"), std::string::npos) << what;
+  EXPECT_NE(what.find("particle "), std::string::npos) << what;
+  EXPECT_TRUE(run.metrics.all().empty());
 }
 
 }  // namespace

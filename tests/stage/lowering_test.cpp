@@ -11,10 +11,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.hpp"
-#include "stage/geostatic.hpp"
-#include "study/runner.hpp"
 #include "support/small_box.hpp"
+#include "support/staged_run.hpp"
 
 namespace caldera {
 namespace {
@@ -55,20 +53,19 @@ class RecordingSink final : public stage::SnapshotSink {
 TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   ParamSet p = small_box();
   p.set("output.snapshots", RealList{0.0015, 0.0005, 0.01}, {"test", 0});
-  Assembled a = assemble(p);
-  stage::Metrics m;
   RecordingSink sink;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, &sink, {}};
-  stage::Geostatic().run(ctx);
+  testing::StagedRun run(p, &sink);
+  ASSERT_EQ(run.geostatic(), "");
   // The trapdoor's dummy particles, by identity, before the lowering.
-  std::vector<double> y0(a.sim->particles().size());
-  for (std::size_t i = 0; i < a.sim->particles().size(); ++i)
-    y0[a.sim->particles().id[i]] = a.sim->particles().y[i];
-  stage::Lowering().run(ctx);
+  std::vector<double> y0(run.sim().particles().size());
+  for (std::size_t i = 0; i < run.sim().particles().size(); ++i)
+    y0[run.sim().particles().id[i]] = run.sim().particles().y[i];
+  ASSERT_EQ(run.lower(), "");
 
-  const auto& samples = ctx.curve.samples;
+  const stage::Metrics& m = run.metrics;
+  const auto& samples = run.samples();
   ASSERT_EQ(samples.size(), 20u);
-  const double dt = a.sim->numerics().dt;
+  const double dt = run.sim().numerics().dt;
   for (std::size_t k = 0; k < samples.size(); ++k) {
     // Sample k closes the interval ending at (k + 1) record_every, within one step's travel.
     EXPECT_GE(samples[k].delta, 0.0001 * static_cast<double>(k + 1) * (1 - 1e-12)) << k;
@@ -80,9 +77,9 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
   }
   const double delta = samples.back().delta;
   // The trapdoor went down by exactly the recorded displacement.
-  const sph::Particles& q = a.sim->particles();
+  const sph::Particles& q = run.sim().particles();
   for (std::size_t i = q.n_soil; i < q.size(); ++i) {
-    if (q.body[i] == a.scene.trapdoor) {
+    if (q.body[i] == run.assembled.scene.trapdoor) {
       ASSERT_NEAR(q.y[i] - y0[q.id[i]], -delta, 1e-12);
     }
   }
@@ -118,22 +115,15 @@ TEST(Lowering, SamplesTheLoadCurveAtFixedIncrements) {
 }
 
 TEST(Lowering, ABlowUpDuringTheLoweringIsCaughtByTheGuards) {
-  const ParamSet p = small_box();
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  a.sim->numerics().dt *= 25.0;  // CFL 2.5: unstable
-  try {
-    stage::Lowering().run(ctx);
-    FAIL() << "the unstable lowering finished";
-  } catch (const RunError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("delta = "), std::string::npos) << msg;
-    EXPECT_NE(msg.find("failed the '"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("the run is unstable"), std::string::npos) << msg;
-  }
-  EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
+  testing::StagedRun run(small_box());
+  ASSERT_EQ(run.geostatic(), "");
+  run.sim().numerics().dt *= 25.0;  // CFL 2.5: unstable
+  const std::string msg = run.lower();
+  ASSERT_NE(msg, "") << "the unstable lowering finished";
+  EXPECT_NE(msg.find("delta = "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("failed the '"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the run is unstable"), std::string::npos) << msg;
+  EXPECT_THROW(run.metrics.at("Fy_min"), std::out_of_range);
 }
 
 TEST(Lowering, ACohesiveSoilThatPullsTheTrapdoorUpFailsTheRun) {
@@ -141,24 +131,19 @@ TEST(Lowering, ACohesiveSoilThatPullsTheTrapdoorUpFailsTheRun) {
   // bonded dummy particles drag it down with them, so that F_y falls below zero by 0.2 mm.
   ParamSet p = small_box();
   p.set("material.c", 1000.0, {"test", 0});
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  try {
-    stage::Lowering().run(ctx);
-    FAIL() << "the trapdoor in tension went unnoticed";
-  } catch (const RunError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("failed the 'trapdoor in tension' check: F_y = -"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(" N/m ("), std::string::npos) << msg;
-  }
+  testing::StagedRun run(p);
+  ASSERT_EQ(run.geostatic(), "");
+  const std::string msg = run.lower();
+  ASSERT_NE(msg, "") << "the trapdoor in tension went unnoticed";
+  EXPECT_NE(msg.find("failed the 'trapdoor in tension' check: F_y = -"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(" N/m ("), std::string::npos) << msg;
   // Every sample before the failing one pushed the trapdoor down; the failing one is the first
   // below zero.
-  ASSERT_FALSE(ctx.curve.samples.empty());
-  for (std::size_t k = 0; k + 1 < ctx.curve.samples.size(); ++k) EXPECT_GE(ctx.curve.samples[k].fy, 0.0) << k;
-  EXPECT_LT(ctx.curve.samples.back().fy, 0.0);
-  EXPECT_THROW(m.at("Fy_min"), std::out_of_range);
+  const auto& samples = run.samples();
+  ASSERT_FALSE(samples.empty());
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) EXPECT_GE(samples[k].fy, 0.0) << k;
+  EXPECT_LT(samples.back().fy, 0.0);
+  EXPECT_THROW(run.metrics.at("Fy_min"), std::out_of_range);
 }
 
 TEST(Lowering, WithAContactThatOpensInTensionTheCohesiveSoilHangsOverTheTrapdoor) {
@@ -169,15 +154,13 @@ TEST(Lowering, WithAContactThatOpensInTensionTheCohesiveSoilHangsOverTheTrapdoor
   ParamSet p = small_box();
   p.set("material.c", 1000.0, {"test", 0});
   p.set("scene.contact", std::string("separating"), {"test", 0});
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  stage::Lowering().run(ctx);
-  ASSERT_FALSE(ctx.curve.samples.empty());
-  EXPECT_NEAR(ctx.curve.samples.back().delta, 0.002, 1e-6);
-  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
-  EXPECT_LT(ctx.curve.samples.back().fy, 0.02 * m.at("F0"));
+  testing::StagedRun run(p);
+  ASSERT_EQ(run.geostatic(), "");
+  ASSERT_EQ(run.lower(), "");
+  ASSERT_FALSE(run.samples().empty());
+  EXPECT_NEAR(run.samples().back().delta, 0.002, 1e-6);
+  for (const stage::LoadSample& s : run.samples()) EXPECT_GE(s.fy, 0.0) << s.delta;
+  EXPECT_LT(run.samples().back().fy, 0.02 * run.metrics.at("F0"));
 }
 
 TEST(Lowering, WhereNothingPullsTheOpeningContactBarelyMovesTheLoad) {
@@ -189,13 +172,11 @@ TEST(Lowering, WhereNothingPullsTheOpeningContactBarelyMovesTheLoad) {
   for (int k = 0; k < 2; ++k) {
     ParamSet p = small_box();
     if (k == 1) p.set("scene.contact", std::string("separating"), {"test", 0});
-    Assembled a = assemble(p);
-    stage::Metrics m;
-    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-    stage::Geostatic().run(ctx);
-    stage::Lowering().run(ctx);
-    curves[k] = ctx.curve.samples;
-    f0 = m.at("F0");
+    testing::StagedRun run(p);
+    ASSERT_EQ(run.geostatic(), "");
+    ASSERT_EQ(run.lower(), "");
+    curves[k] = run.samples();
+    f0 = run.metrics.at("F0");
   }
   ASSERT_EQ(curves[0].size(), curves[1].size());
   double largest = 0.0;
@@ -208,14 +189,11 @@ TEST(Lowering, ASoundRunCreatesNoEnergy) {
   // Gravity's work and the stored elastic energy go into plastic work, kinetic energy and the
   // viscosity's work: the energy created is a small fraction of what is in play (the time
   // step's own error), far below the check's limit.
-  const ParamSet p = small_box();
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  stage::Lowering().run(ctx);
-  EXPECT_LT(m.at("lowering.energy_created_max"), 0.05);
-  EXPECT_GT(m.at("lowering.energy_created_max"), -1.0);
+  testing::StagedRun run(small_box());
+  ASSERT_EQ(run.geostatic(), "");
+  ASSERT_EQ(run.lower(), "");
+  EXPECT_LT(run.metrics.at("lowering.energy_created_max"), 0.05);
+  EXPECT_GT(run.metrics.at("lowering.energy_created_max"), -1.0);
 }
 
 ParamSet hanging_block(const std::string& integrator) {
@@ -245,67 +223,49 @@ ParamSet hanging_block(const std::string& integrator) {
 TEST(Lowering, ACohesiveBlockHangingOverAnOpenTrapdoorThatCreatesEnergyFailsTheEnergyCheck) {
   // With the paper's step, from delta = 4 mm the block's kinetic energy and the viscosity's
   // work grow from nothing, at speeds below the speed check's limit.
-  const ParamSet p = hanging_block("paper");
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  try {
-    stage::Lowering().run(ctx);
-    FAIL() << "the energy created went unnoticed";
-  } catch (const RunError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("failed the 'energy' check"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(" J/m more than the energy it started the lowering with"), std::string::npos) << msg;
-  }
-  ASSERT_FALSE(ctx.curve.samples.empty());
-  const double delta = ctx.curve.samples.back().delta;
+  testing::StagedRun run(hanging_block("paper"));
+  ASSERT_EQ(run.geostatic(), "");
+  const std::string msg = run.lower();
+  ASSERT_NE(msg, "") << "the energy created went unnoticed";
+  EXPECT_NE(msg.find("failed the 'energy' check"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(" J/m more than the energy it started the lowering with"), std::string::npos) << msg;
+  ASSERT_FALSE(run.samples().empty());
+  const double delta = run.samples().back().delta;
   EXPECT_GT(delta, 0.004);
   EXPECT_LT(delta, 0.01);
-  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
+  for (const stage::LoadSample& s : run.samples()) EXPECT_GE(s.fy, 0.0) << s.delta;
 }
 
 TEST(Lowering, TheSymplecticStepHangsTheSameBlockWithoutCreatingEnergy) {
   // The symplectic step does not let elastic waves grow, and opens a pulling contact before its
   // kinematics, so that the particle is out of both of its sweeps: the block hangs to the end.
-  const ParamSet p = hanging_block("symplectic");
-  Assembled a = assemble(p);
-  stage::Metrics m;
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  stage::Lowering().run(ctx);
-  EXPECT_NEAR(ctx.curve.samples.back().delta, 0.01, 1e-6);
-  EXPECT_LT(m.at("lowering.energy_created_max"), 0.05);
-  EXPECT_LT(ctx.curve.samples.back().fy, 0.01 * m.at("F0"));
-  for (const stage::LoadSample& s : ctx.curve.samples) EXPECT_GE(s.fy, 0.0) << s.delta;
+  testing::StagedRun run(hanging_block("symplectic"));
+  ASSERT_EQ(run.geostatic(), "");
+  ASSERT_EQ(run.lower(), "");
+  EXPECT_NEAR(run.samples().back().delta, 0.01, 1e-6);
+  EXPECT_LT(run.metrics.at("lowering.energy_created_max"), 0.05);
+  EXPECT_LT(run.samples().back().fy, 0.01 * run.metrics.at("F0"));
+  for (const stage::LoadSample& s : run.samples()) EXPECT_GE(s.fy, 0.0) << s.delta;
 }
 
 TEST(Lowering, AResumedCurveThatHeldTensionAlreadyFailsAtOnce) {
   // A checkpoint of a build without the check may carry a sample below zero: the resumed lowering
   // fails on it before taking a step, as the run that wrote it would have.
-  const ParamSet p = small_box();
-  Assembled a = assemble(p);
-  stage::Metrics m;
   stage::StageProgress progress;
   for (const char* key : {"pe0", "delta", "t", "work", "fy_sum", "kinetic_ratio_max", "interval_steps",
                           "steps", "next_record", "next_snapshot", "snapshot_index"})
     progress.set(key, 0.0);
   progress.set("delta", 0.0002);
   progress.set("next_record", 3.0);
-  stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-  stage::Geostatic().run(ctx);
-  ctx.resume = &progress;
-  ctx.curve.samples = {{.delta = 0.0001, .fy = 5.0}, {.delta = 0.0002, .fy = -0.5}};
-  const long steps = a.sim->steps();
-  try {
-    stage::Lowering().run(ctx);
-    FAIL() << "the restored sample below zero went unnoticed";
-  } catch (const RunError& e) {
-    EXPECT_NE(std::string(e.what()).find("failed the 'trapdoor in tension' check: F_y = -0.5 N/m"),
-              std::string::npos)
-        << e.what();
-  }
-  EXPECT_EQ(a.sim->steps(), steps);
+  testing::StagedRun run(small_box());
+  ASSERT_EQ(run.geostatic(), "");
+  run.ctx.resume = &progress;
+  run.ctx.curve.samples = {{.delta = 0.0001, .fy = 5.0}, {.delta = 0.0002, .fy = -0.5}};
+  const long steps = run.sim().steps();
+  const std::string msg = run.lower();
+  ASSERT_NE(msg, "") << "the restored sample below zero went unnoticed";
+  EXPECT_NE(msg.find("failed the 'trapdoor in tension' check: F_y = -0.5 N/m"), std::string::npos) << msg;
+  EXPECT_EQ(run.sim().steps(), steps);
 }
 
 TEST(Lowering, ReportsTheArtificialViscositysWork) {
@@ -314,13 +274,12 @@ TEST(Lowering, ReportsTheArtificialViscositysWork) {
   const auto lower = [](double alpha) {
     ParamSet p = small_box();
     p.set("numerics.alpha_visc", alpha, {"test", 0});
-    Assembled a = assemble(p);
-    stage::Metrics m;
-    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-    stage::Geostatic().run(ctx);
-    stage::Lowering().run(ctx);
+    testing::StagedRun run(p);
+    EXPECT_EQ(run.geostatic(), "");
+    EXPECT_EQ(run.lower(), "");
+    const stage::Metrics& m = run.metrics;
     EXPECT_DOUBLE_EQ(m.at("lowering.viscous_work_ratio"),
-                     m.at("lowering.viscous_work") / ctx.curve.samples.back().work_gravity);
+                     m.at("lowering.viscous_work") / run.samples().back().work_gravity);
     return m.at("lowering.viscous_work_ratio");
   };
   const double r04 = lower(0.4), r1 = lower(1.0);
@@ -332,12 +291,9 @@ TEST(Lowering, ReportsTheArtificialViscositysWork) {
 TEST(Lowering, AStageResumedWithoutItsViscousWorkReportsNone) {
   // A checkpoint of a build that did not sample the viscous work cannot say how much was done
   // before it: the resumed stage reports no viscous work rather than a part of it.
-  const ParamSet p = small_box();
   for (const bool known : {false, true}) {
-    Assembled a = assemble(p);
-    stage::Metrics m;
-    stage::RunContext ctx{p, a.scene, *a.sim, m, nullptr, nullptr, {}};
-    stage::Geostatic().run(ctx);
+    testing::StagedRun run(small_box());
+    ASSERT_EQ(run.geostatic(), "");
     stage::StageProgress progress;
     for (const char* key : {"delta", "t", "work", "fy_sum", "kinetic_ratio_max", "interval_steps", "steps",
                             "next_record", "next_snapshot", "snapshot_index"})
@@ -345,8 +301,9 @@ TEST(Lowering, AStageResumedWithoutItsViscousWorkReportsNone) {
     progress.set("pe0", std::numeric_limits<double>::max());  // only the viscous metrics are read here
     progress.set("next_record", 1.0);
     if (known) progress.set("work_viscous", 0.0);
-    ctx.resume = &progress;
-    stage::Lowering().run(ctx);
+    run.ctx.resume = &progress;
+    ASSERT_EQ(run.lower(), "");
+    const stage::Metrics& m = run.metrics;
     const auto has = [&](const char* name) {
       return std::any_of(m.all().begin(), m.all().end(),
                          [&](const stage::Metric& x) { return x.name == name; });

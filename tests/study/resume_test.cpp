@@ -8,11 +8,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/files.hpp"
 #include "study/runner.hpp"
+#include "support/error_of.hpp"
 #include "support/h5_datasets.hpp"
 #include "support/small_box.hpp"
 
@@ -69,12 +71,14 @@ class ResumeTest : public ::testing::Test {
     return run_study(s, o);
   }
 
-  /// The last checkpoint inside the lowering of the run in `straight` ("" if none).
-  static std::string last_lowering_checkpoint(const fs::path& straight) {
+  /// The last checkpoint inside the lowering of the run in `straight`, read; throws where there
+  /// is none, which fails the test.
+  static io::Checkpoint last_lowering_checkpoint(const fs::path& straight) {
     std::string pick;
     for (const std::string& p : list_checkpoints((straight / "checkpoints").string()))
       if (p.substr(p.size() - 5, 2) == "01") pick = p;
-    return pick;
+    if (pick.empty()) throw std::runtime_error(straight.string() + ": no checkpoint inside the lowering");
+    return io::read_checkpoint(pick);
   }
 
   /// The run resumed from `c` in a new directory beside `straight`, its results file a copy of
@@ -234,9 +238,7 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheViscousWorkResumesWithItUnknown)
   const Study s = tiny_study();
   const fs::path straight = dir_ / "straight";
   const RunResult whole = run(s, straight);
-  const std::string pick = last_lowering_checkpoint(straight);
-  ASSERT_FALSE(pick.empty());
-  io::Checkpoint c = io::read_checkpoint(pick);
+  io::Checkpoint c = last_lowering_checkpoint(straight);
   ASSERT_EQ(c.stage, "lowering");
   ASSERT_FALSE(c.series.empty());
   ASSERT_EQ(c.series.back().name, "work_viscous");
@@ -259,9 +261,7 @@ TEST_F(ResumeTest, ALoweringCheckpointWithoutTheStartingEnergyResumesWithTheEner
   const Study s = tiny_study();
   const fs::path straight = dir_ / "straight";
   const RunResult whole = run(s, straight);
-  const std::string pick = last_lowering_checkpoint(straight);
-  ASSERT_FALSE(pick.empty());
-  io::Checkpoint c = io::read_checkpoint(pick);
+  io::Checkpoint c = last_lowering_checkpoint(straight);
   const auto before = c.progress.size();
   std::erase_if(c.progress,
                 [](const io::NamedValue& v) { return v.name == "energy0" || v.name == "energy_ratio_max"; });
@@ -424,14 +424,9 @@ TEST_F(ResumePointTest, ASidecarThatCannotBeReadStopsTheResumeAndSetsNothingAsid
   const std::string sidecar = io::checksum_name(files_.back());
   fs::remove(sidecar);
   fs::create_directory(sidecar);
-  try {
-    find_resume_point(ckdir_, "tiny-run");
-    ADD_FAILURE() << "no error";
-  } catch (const RunError& e) {
-    EXPECT_NE(std::string(e.what()).find(sidecar + ": the checkpoint's checksum sidecar is not a file"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string error = testing::error_of([&] { find_resume_point(ckdir_, "tiny-run"); });
+  EXPECT_NE(error.find(sidecar + ": the checkpoint's checksum sidecar is not a file"), std::string::npos)
+      << error;
   EXPECT_EQ(list_checkpoints(ckdir_), files_);
   EXPECT_FALSE(fs::exists(files_.back() + ".damaged"));
 }
@@ -460,16 +455,12 @@ void rewrite(const std::string& path, const std::function<void(io::Checkpoint&)>
 
 TEST_F(ResumePointTest, AnotherCodeVersionIsRefusedNotSkipped) {
   rewrite(files_.back(), [](io::Checkpoint& c) { c.code_version = "0.0.1"; });
-  try {
-    find_resume_point(ckdir_, "tiny-run");
-    FAIL() << "resumed from another version's checkpoint";
-  } catch (const RunError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              files_.back() + ": checkpoint written by caldera 0.0.1 (checkpoint format " +
-                  std::to_string(io::kCheckpointFormatVersion) + "); this is caldera " + CALDERA_VERSION +
-                  " (format " + std::to_string(io::kCheckpointFormatVersion) + "), which cannot continue it. Resume with the build that wrote it, or rerun "
-                  "with --fresh to discard the run's checkpoints and start it over");
-  }
+  EXPECT_EQ(testing::error_of([&] { find_resume_point(ckdir_, "tiny-run"); }),
+            files_.back() + ": checkpoint written by caldera 0.0.1 (checkpoint format " +
+                std::to_string(io::kCheckpointFormatVersion) + "); this is caldera " + CALDERA_VERSION +
+                " (format " + std::to_string(io::kCheckpointFormatVersion) +
+                "), which cannot continue it. Resume with the build that wrote it, or rerun "
+                "with --fresh to discard the run's checkpoints and start it over");
 }
 
 TEST_F(ResumePointTest, AnotherFormatIsRefused) {
@@ -478,14 +469,10 @@ TEST_F(ResumePointTest, AnotherFormatIsRefused) {
 }
 
 TEST_F(ResumePointTest, ACheckpointOfOtherParametersIsRefused) {
-  try {
-    find_resume_point(ckdir_, "other-run");
-    FAIL() << "resumed from another run's checkpoint";
-  } catch (const RunError& e) {
-    EXPECT_EQ(std::string(e.what()), files_.back() +
-                                         ": checkpoint belongs to run tiny-run, not other-run (other parameters); "
-                                         "refusing to resume from it. Rerun with --fresh to discard it");
-  }
+  EXPECT_EQ(testing::error_of([&] { find_resume_point(ckdir_, "other-run"); }),
+            files_.back() +
+                ": checkpoint belongs to run tiny-run, not other-run (other parameters); "
+                "refusing to resume from it. Rerun with --fresh to discard it");
 }
 
 }  // namespace
