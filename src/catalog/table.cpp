@@ -8,11 +8,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <numbers>
+#include <sstream>
 
 #include "core/error.hpp"
+#include "core/toml_text.hpp"
 
 namespace caldera::catalog {
 namespace {
@@ -192,12 +195,16 @@ TableSpec load_table_spec(const std::string& path) {
   if (std::filesystem::is_directory(path))
     throw InputError(path + ": is a folder; expected a table spec (TOML)");
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such table spec");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in) throw InputError(path + ": cannot read the table spec");
   toml::table doc;
   try {
-    doc = toml::parse_file(path);
+    doc = toml::parse(text.str(), path);
   } catch (const toml::parse_error& e) {
-    throw InputError(path + ":" + std::to_string(e.source().begin.line) +
-                     ": invalid TOML: " + std::string(e.description()));
+    const auto& begin = e.source().begin;
+    throw InputError(toml_syntax_error(path, text.str(), begin.line, begin.column, e.description()));
   }
   only_known_keys(doc, {"table"}, path, "");
   const toml::table* t = doc["table"].as_table();

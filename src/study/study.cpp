@@ -6,7 +6,6 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -17,6 +16,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/toml_text.hpp"
 #include "study/cross_check.hpp"
 #include "study/identity.hpp"
 
@@ -449,56 +449,13 @@ void finish_run(Study& study, const std::string& path,
   }
 }
 
-/// A TOML table header's dotted name, "material" for `[material]` and "sweep.zip" for
-/// `[[sweep.zip]]`, or "" for a line that is not one (a key, or a line of a multi-line array
-/// such as `  [1, 2],`).
-std::string header_name(const std::string& line) {
-  const std::size_t first = line.find_first_not_of(" \t");
-  if (first == std::string::npos || line[first] != '[') return "";
-  const bool array = line.compare(first, 2, "[[") == 0;
-  const std::size_t open = first + (array ? 2 : 1);
-  const std::size_t close = line.find(array ? "]]" : "]", open);
-  if (close == std::string::npos) return "";
-  std::string name = line.substr(open, close - open);
-  const auto key_char = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' || c == ' ' ||
-           c == '\t' || c == '"' || c == '\'';
-  };
-  if (!std::all_of(name.begin(), name.end(), key_char)) return "";
-  const std::size_t rest = line.find_first_not_of(" \t", close + (array ? 2 : 1));
-  if (rest != std::string::npos && line[rest] != '#') return "";
-  name.erase(0, name.find_first_not_of(" \t"));
-  name.erase(name.find_last_not_of(" \t") + 1);
-  return name;
-}
-
-/// The table that line `line` (1-based) of a TOML text lies in, by the last header above it,
-/// or "" where the line is above every header or is a header itself. toml++ names only the
-/// last part of a key it refuses ('E'); this names the table it is in, as the study's keys are
-/// named everywhere else (material.E). A header inside a multi-line string would mislead it;
-/// no study writes one.
-std::string table_above(const std::string& text, std::size_t line) {
-  std::string table;
-  std::istringstream in(text);
-  std::string l;
-  for (std::size_t n = 1; n <= line && std::getline(in, l); ++n) {
-    const std::string name = header_name(l);
-    if (n == line) return name.empty() ? table : "";
-    if (!name.empty()) table = name;
-  }
-  return table;
-}
-
 toml::table parse_file(const std::string& path) {
   const std::string text = read_text(path);
   try {
     return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& begin = e.source().begin;
-    const std::string table = table_above(text, begin.line);
-    throw InputError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) +
-                     ": invalid TOML: " + std::string(e.description()) +
-                     (table.empty() ? "" : " (in [" + table + "])"));
+    throw InputError(toml_syntax_error(path, text, begin.line, begin.column, e.description()));
   }
 }
 

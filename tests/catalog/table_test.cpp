@@ -251,6 +251,13 @@ TEST(TableSpec, BadSpecsAreRefused) {
                      "compare = \"theta\"\n"),
             "(no error)");
   EXPECT_EQ(error_of(""), ": expected a [table] with its rows and columns");
+  // A syntax error names the line, the column and the table it is in, as a study's does.
+  EXPECT_EQ(
+      error_of("[table]\n" + rows + "[[table.reference]]\nname = \"a\"\nname = \"b\"\n"),
+      ":5:8: invalid TOML: Error while parsing key-value pair: cannot redefine existing string 'name' (in "
+      "[table.reference])");
+  EXPECT_EQ(error_of("title = \n[table]\n"),
+            ":1:9: invalid TOML: Error while parsing key-value pair: expected value, saw '\\n'");
   fs::remove(path);
   for (const fs::path& wrong :
        {fs::path(::testing::TempDir()) / "caldera_no_such_spec.toml", fs::path(::testing::TempDir())}) {
