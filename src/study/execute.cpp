@@ -306,6 +306,20 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
         if (!lock_dir(report, dir, dir_lock, dir_locked, row->status != "running")) continue;
         elsewhere = !dir_locked;  // a task on this host has it
+        // The process holding the directory may be running another run there: two studies of
+        // one run each given the same --output DIR. This run is then not running anywhere, so
+        // it is refused with the reason rather than skipped as if it were.
+        if (elsewhere) {
+          const LeftBehind left = left_behind(dir);
+          if (!left.run.empty() && left.run != report.id) {
+            not_run(report,
+                    dir + " is the run directory of another run, " + left.run +
+                        ", which another process is running there; nothing was run. Write this run "
+                        "elsewhere (--output DIR)",
+                    row->status != "running");
+            continue;
+          }
+        }
       }
       if (elsewhere) {
         report.outcome = Outcome::running_elsewhere;

@@ -32,6 +32,7 @@
 #include "io/checkpoint.hpp"
 #include "io/hdf5.hpp"
 #include "io/results.hpp"
+#include "study/run_directory.hpp"
 #include "support/h5_datasets.hpp"
 
 namespace caldera {
@@ -1918,6 +1919,22 @@ TEST_F(CliResumeTest, AnotherRunsResultsAreNotRunOver) {
         << o.err;
     EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished) << catalogue;
   }
+}
+
+// A folder another process is running another run in (two studies given one --output DIR):
+// this run is refused with the reason, not skipped as if it were running there itself.
+TEST_F(CliResumeTest, AFolderInUseByAnotherRunIsRefused) {
+  DirectoryLock holder;  // stands for the process running id_ in straight/
+  ASSERT_TRUE(holder.take((dir_ / "straight").string()));
+  const std::string finished = slurp(dir_ / "straight" / "results.h5");
+  const Outcome o = run({"run", path_, "--catalog", "c.db", "--output", "straight", "--set",
+                         "stages.lowering.delta_max=0.002"});
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("straight is the run directory of another run, " + id_ +
+                       ", which another process is running there; nothing was run"),
+            std::string::npos)
+      << o.err << o.out;
+  EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished);
 }
 
 // A Slurm task (here run by hand) in a directory where a `caldera run` was interrupted resumes
