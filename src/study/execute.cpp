@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "build_info.inc"
 #include "core/error.hpp"
@@ -132,6 +133,13 @@ void record_stop(catalog::Catalog* catalog, RunDirectoryLedger* ledger, const st
   }
 }
 
+/// Why a run may not start in `dir`, which another process holds for run `other`: two one-run
+/// studies given the same --output DIR.
+std::string another_runs_directory(const std::string& dir, const std::string& other) {
+  return dir + " is the run directory of another run, " + other +
+         ", which another process is running there; nothing was run. Write this run elsewhere (--output DIR)";
+}
+
 std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m) {
   std::vector<catalog::MetricRow> rows;
   for (const stage::Metric& x : m.all()) rows.push_back({x.name, x.value, x.unit});
@@ -196,7 +204,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   const auto lock_dir = [&](RunReport& report, const std::string& dir, DirectoryLock& lock, bool& taken,
                             bool record) {
     try {
-      taken = lock.take(dir);
+      taken = lock.take(dir, report.id);
       return true;
     } catch (const RunError& e) {
       not_run(report, e.what(), record);
@@ -306,17 +314,21 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
         if (!lock_dir(report, dir, dir_lock, dir_locked, row->status != "running")) continue;
         elsewhere = !dir_locked;  // a task on this host has it
-        // The process holding the directory may be running another run there: two studies of
-        // one run each given the same --output DIR. This run is then not running anywhere, so
-        // it is refused with the reason rather than skipped as if it were.
+        // The process holding the directory may be running another run there: two one-run
+        // studies given the same --output DIR. This run is then running nowhere, so it is
+        // refused with the reason rather than skipped as if it were. The holder names its run
+        // in the lock file, read again after a moment when it names no run or another (a holder
+        // that has just taken the lock may not yet have replaced the last holder's); a holder
+        // of an earlier build names none, and another run's results file there tells it then.
         if (elsewhere) {
-          const LeftBehind left = left_behind(dir);
-          if (!left.run.empty() && left.run != report.id) {
-            not_run(report,
-                    dir + " is the run directory of another run, " + left.run +
-                        ", which another process is running there; nothing was run. Write this run "
-                        "elsewhere (--output DIR)",
-                    row->status != "running");
+          std::string other = DirectoryLock::holder(dir);
+          if (other != report.id) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            other = DirectoryLock::holder(dir);
+          }
+          if (other.empty()) other = left_behind(dir).run;
+          if (!other.empty() && other != report.id) {
+            not_run(report, another_runs_directory(dir, other), row->status != "running");
             continue;
           }
         }
@@ -462,8 +474,11 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
           // directory and locked it to learn whether a task on this host has the run, before its
           // claim told it that this process has. Wait for it to let go before taking the lock
           // for another process running the run (a run executed twice, or failed for that).
-          if (!ledger && !dir_locked && !dir_lock.take_within(dir, std::chrono::seconds(10)))
+          if (!ledger && !dir_locked && !dir_lock.take_within(dir, std::chrono::seconds(10), report.id)) {
+            const std::string other = DirectoryLock::holder(dir);
+            if (!other.empty() && other != report.id) throw RunError(another_runs_directory(dir, other));
             throw RunError(dir + ": another process took the run directory meanwhile");
+          }
           io::write_file_durably((std::filesystem::path(dir) / "run.toml").string(), run_study_file(run));
         }
       }

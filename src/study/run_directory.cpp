@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <thread>
 
@@ -84,13 +85,20 @@ DirectoryLock::~DirectoryLock() {
   if (fd_ >= 0) close(fd_);  // releases the flock
 }
 
-bool DirectoryLock::take(const std::string& dir) {
+bool DirectoryLock::take(const std::string& dir, const std::string& run) {
   if (fd_ >= 0) return true;  // held already
   const std::string path = (std::filesystem::path(dir) / ".lock").string();
   const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) throw RunError(path + ": cannot open the run's lock file: " + std::strerror(errno));
   if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
     fd_ = fd;
+    // The holder's run replaces the last holder's, as a line: holder() takes an id without its
+    // newline (a write a full disk cut short) for none. It only words another process's
+    // message, so a write that fails is let go; the lock is as good.
+    if (ftruncate(fd, 0) == 0 && !run.empty()) {
+      const std::string line = run + "\n";
+      static_cast<void>(pwrite(fd, line.data(), line.size(), 0));
+    }
     return true;
   }
   const int error = errno;
@@ -100,13 +108,21 @@ bool DirectoryLock::take(const std::string& dir) {
                  "); run directories must be on a filesystem with flock support");
 }
 
-bool DirectoryLock::take_within(const std::string& dir, std::chrono::milliseconds wait) {
+bool DirectoryLock::take_within(const std::string& dir, std::chrono::milliseconds wait,
+                                const std::string& run) {
   const auto deadline = std::chrono::steady_clock::now() + wait;
-  while (!take(dir)) {
+  while (!take(dir, run)) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return true;
+}
+
+std::string DirectoryLock::holder(const std::string& dir) {
+  std::ifstream in(std::filesystem::path(dir) / ".lock");
+  std::string run;
+  if (!in || !std::getline(in, run) || in.eof()) return "";  // none, or no newline after it
+  return run;
 }
 
 RunDirectoryLedger::RunDirectoryLedger(std::string dir, const Study& run, std::string id)
@@ -120,7 +136,7 @@ catalog::Claim RunDirectoryLedger::claim(const catalog::Provenance& who, std::st
                                          std::vector<catalog::MetricRow>& metrics,
                                          std::vector<catalog::LoadRow>& curve, std::string& results_file) {
   io::create_directories_durably(dir_, "run directory");
-  if (!lock_.take(dir_)) return catalog::Claim::running_elsewhere;
+  if (!lock_.take(dir_, state_.record.id)) return catalog::Claim::running_elsewhere;
   catalog::RunRecord& r = state_.record;
   if (std::optional<RunState> old = read_run_state(dir_)) {
     if (old->record.id != r.id)

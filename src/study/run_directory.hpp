@@ -38,11 +38,17 @@ class DirectoryLock {
 
   /// False when another process holds the lock. Throws RunError where the filesystem cannot
   /// lock (some parallel filesystems without flock support): the run directories must be on
-  /// one that can.
-  bool take(const std::string& dir);
+  /// one that can. Once taken, the lock file holds `run`, the id of the run this process runs
+  /// there (nothing when it is ""), for holder() to read.
+  bool take(const std::string& dir, const std::string& run = "");
 
   /// take, tried again every 20 ms for up to `wait` while another process holds the lock.
-  bool take_within(const std::string& dir, std::chrono::milliseconds wait);
+  bool take_within(const std::string& dir, std::chrono::milliseconds wait, const std::string& run = "");
+
+  /// The run whose id the last holder of `dir`'s lock wrote there: while the lock is held, the
+  /// run its holder runs there; "" when none was written (a holder that named none, or a build
+  /// before holders named their run) or the file cannot be read.
+  static std::string holder(const std::string& dir);
 
  private:
   int fd_ = -1;

@@ -1923,18 +1923,33 @@ TEST_F(CliResumeTest, AnotherRunsResultsAreNotRunOver) {
 
 // A folder another process is running another run in (two studies given one --output DIR):
 // this run is refused with the reason, not skipped as if it were running there itself.
+// The holder says whose run it is in the lock file; one of an earlier build names none, and
+// the results file there says it instead.
 TEST_F(CliResumeTest, AFolderInUseByAnotherRunIsRefused) {
-  DirectoryLock holder;  // stands for the process running id_ in straight/
-  ASSERT_TRUE(holder.take((dir_ / "straight").string()));
   const std::string finished = slurp(dir_ / "straight" / "results.h5");
-  const Outcome o = run({"run", path_, "--catalog", "c.db", "--output", "straight", "--set",
-                         "stages.lowering.delta_max=0.002"});
+  for (const std::string named : {"", "0123456789abcdef"}) {
+    DirectoryLock holder;  // stands for the process running a run in straight/
+    ASSERT_TRUE(holder.take((dir_ / "straight").string(), named));
+    const Outcome o = run({"run", path_, "--catalog", "c.db", "--output", "straight", "--set",
+                           "stages.lowering.delta_max=0.002"});
+    EXPECT_EQ(o.status, 1) << named;
+    EXPECT_NE(o.err.find("straight is the run directory of another run, " + (named.empty() ? id_ : named) +
+                         ", which another process is running there; nothing was run"),
+              std::string::npos)
+        << o.err << o.out;
+    EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished);
+  }
+  // Just started: the holder has named its run, and written nothing else yet.
+  fs::create_directories(dir_ / "fresh");
+  DirectoryLock holder;
+  ASSERT_TRUE(holder.take((dir_ / "fresh").string(), id_));
+  const Outcome o = run(
+      {"run", path_, "--catalog", "c.db", "--output", "fresh", "--set", "stages.lowering.delta_max=0.002"});
   EXPECT_EQ(o.status, 1);
-  EXPECT_NE(o.err.find("straight is the run directory of another run, " + id_ +
-                       ", which another process is running there; nothing was run"),
-            std::string::npos)
+  EXPECT_NE(o.err.find("fresh is the run directory of another run, " + id_), std::string::npos)
       << o.err << o.out;
-  EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished);
+  EXPECT_EQ(listing(dir_ / "fresh"), std::vector<fs::path>{dir_ / "fresh" / ".lock"})
+      << "it wrote into the folder";
 }
 
 // A Slurm task (here run by hand) in a directory where a `caldera run` was interrupted resumes

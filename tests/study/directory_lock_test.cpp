@@ -1,11 +1,12 @@
-// The run directory's lock: one holder at a time, and take_within waits for a holder that lets
-// go (a process that locked the directory for a moment to look at it) rather than taking it for
-// a process running the run.
+// The run directory's lock: one holder at a time, take_within waits for a holder that lets go
+// (a process that locked the directory for a moment to look at it) rather than taking it for a
+// process running the run, and the holder names its run.
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -63,6 +64,38 @@ TEST_F(DirectoryLockTest, TakeWithinGivesUpOnAHolderThatKeepsIt) {
   DirectoryLock waiting;
   EXPECT_FALSE(waiting.take_within(dir_, std::chrono::milliseconds(100)));
   EXPECT_FALSE(waiting.take(dir_));
+}
+
+// The holder names the run it runs there, for a process the lock keeps out to say whose it is;
+// a refused try writes nothing, and each new holder replaces the last one's run.
+TEST_F(DirectoryLockTest, TheHolderNamesItsRun) {
+  EXPECT_EQ(DirectoryLock::holder(dir_), "");  // no lock file yet
+  auto first = std::make_unique<DirectoryLock>();
+  ASSERT_TRUE(first->take(dir_, "0123456789abcdef"));
+  EXPECT_EQ(DirectoryLock::holder(dir_), "0123456789abcdef");
+  DirectoryLock second;
+  EXPECT_FALSE(second.take(dir_, "fedcba9876543210"));
+  EXPECT_EQ(DirectoryLock::holder(dir_), "0123456789abcdef");
+  first.reset();
+  ASSERT_TRUE(second.take(dir_, "fedcba9876543210"));
+  EXPECT_EQ(DirectoryLock::holder(dir_), "fedcba9876543210");
+}
+
+TEST_F(DirectoryLockTest, AHolderThatNamesNoRunLeavesNone) {
+  auto first = std::make_unique<DirectoryLock>();
+  ASSERT_TRUE(first->take(dir_, "0123456789abcdef"));
+  first.reset();
+  DirectoryLock second;
+  ASSERT_TRUE(second.take(dir_));
+  EXPECT_EQ(DirectoryLock::holder(dir_), "");
+}
+
+// An id without its newline is a write cut short: it names no run.
+TEST_F(DirectoryLockTest, AnIdCutShortNamesNoRun) {
+  std::ofstream(fs::path(dir_) / ".lock") << "01234567";
+  EXPECT_EQ(DirectoryLock::holder(dir_), "");
+  std::ofstream(fs::path(dir_) / ".lock") << "0123456789abcdef\n";
+  EXPECT_EQ(DirectoryLock::holder(dir_), "0123456789abcdef");
 }
 
 }  // namespace
