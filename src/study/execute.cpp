@@ -140,6 +140,22 @@ std::string another_runs_directory(const std::string& dir, const std::string& ot
          ", which another process is running there; nothing was run. Write this run elsewhere (--output DIR)";
 }
 
+/// The run another process holds `dir` for, when that is not run `id`, or "". The holder names
+/// its run in the lock file. One that names another run, or none, is given a second to let go
+/// first: it may be a process that locked the directory for a moment to look at it. When it
+/// does, `lock` takes the directory for this process (`taken`). A holder of an earlier build
+/// names no run; another run's results file there says whose the directory is then.
+std::string other_holder(const std::string& dir, DirectoryLock& lock, bool& taken, const std::string& id) {
+  if (DirectoryLock::holder(dir) == id) return "";
+  if (lock.take_within(dir, std::chrono::seconds(1), id)) {
+    taken = true;
+    return "";
+  }
+  std::string other = DirectoryLock::holder(dir);
+  if (other.empty()) other = left_behind(dir).run;
+  return other == id ? "" : other;
+}
+
 std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m) {
   std::vector<catalog::MetricRow> rows;
   for (const stage::Metric& x : m.all()) rows.push_back({x.name, x.value, x.unit});
@@ -314,23 +330,16 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       if (!elsewhere && row && row->status != "done" && !dir.empty() && std::filesystem::exists(dir, exists_ec)) {
         if (!lock_dir(report, dir, dir_lock, dir_locked, row->status != "running")) continue;
         elsewhere = !dir_locked;  // a task on this host has it
-        // The process holding the directory may be running another run there: two one-run
-        // studies given the same --output DIR. This run is then running nowhere, so it is
-        // refused with the reason rather than skipped as if it were. The holder names its run
-        // in the lock file, read again after a moment when it names no run or another (a holder
-        // that has just taken the lock may not yet have replaced the last holder's); a holder
-        // of an earlier build names none, and another run's results file there tells it then.
-        if (elsewhere) {
-          std::string other = DirectoryLock::holder(dir);
-          if (other != report.id) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-            other = DirectoryLock::holder(dir);
-          }
-          if (other.empty()) other = left_behind(dir).run;
-          if (!other.empty() && other != report.id) {
-            not_run(report, another_runs_directory(dir, other), row->status != "running");
+        // The catalogue does not say this run is running: the holder may be running another
+        // run there (two one-run studies given the same --output DIR), and this one is then
+        // refused with the reason rather than skipped as if it were running.
+        if (elsewhere && row->status != "running") {
+          const std::string other = other_holder(dir, dir_lock, dir_locked, report.id);
+          if (!other.empty()) {
+            not_run(report, another_runs_directory(dir, other));
             continue;
           }
+          elsewhere = !dir_locked;
         }
       }
       if (elsewhere) {
@@ -390,6 +399,12 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       std::error_code exists_ec;
       if (std::filesystem::exists(dir, exists_ec)) {
         if (!lock_dir(report, dir, dir_lock, dir_locked, true)) continue;
+        if (!dir_locked) {
+          if (const std::string other = other_holder(dir, dir_lock, dir_locked, report.id); !other.empty()) {
+            not_run(report, another_runs_directory(dir, other));
+            continue;
+          }
+        }
         if (!dir_locked) {
           report.outcome = Outcome::running_elsewhere;
           if (options.report) options.report(report);

@@ -82,7 +82,11 @@ std::string overwrite_problem(const LeftBehind& left, const std::string& dir, co
 }
 
 DirectoryLock::~DirectoryLock() {
-  if (fd_ >= 0) close(fd_);  // releases the flock
+  if (fd_ < 0) return;
+  // The run it names is no longer running there: a later reader finds none rather than a
+  // holder that is gone (one killed keeps its name until the next holder replaces it).
+  static_cast<void>(ftruncate(fd_, 0));
+  close(fd_);  // releases the flock
 }
 
 bool DirectoryLock::take(const std::string& dir, const std::string& run) {

@@ -45,9 +45,10 @@ class DirectoryLock {
   /// take, tried again every 20 ms for up to `wait` while another process holds the lock.
   bool take_within(const std::string& dir, std::chrono::milliseconds wait, const std::string& run = "");
 
-  /// The run whose id the last holder of `dir`'s lock wrote there: while the lock is held, the
-  /// run its holder runs there; "" when none was written (a holder that named none, or a build
-  /// before holders named their run) or the file cannot be read.
+  /// The run the holder of `dir`'s lock named, which it runs there; "" when it named none (or
+  /// is of a build before holders named their run), when nobody holds it (a holder empties the
+  /// file as it lets go), or when the file cannot be read. A holder that was killed keeps its
+  /// name there until the next one replaces it.
   static std::string holder(const std::string& dir);
 
  private:

@@ -12,16 +12,19 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <variant>
 #include <vector>
 
@@ -1939,17 +1942,38 @@ TEST_F(CliResumeTest, AFolderInUseByAnotherRunIsRefused) {
         << o.err << o.out;
     EXPECT_EQ(slurp(dir_ / "straight" / "results.h5"), finished);
   }
-  // Just started: the holder has named its run, and written nothing else yet.
+  // Just started: the holder has named its run, and written nothing else yet. Without a
+  // catalogue the lock is all there is to go by, and it says the same.
   fs::create_directories(dir_ / "fresh");
   DirectoryLock holder;
   ASSERT_TRUE(holder.take((dir_ / "fresh").string(), id_));
+  for (const char* catalogue : {"c.db", "none"}) {
+    const Outcome o = run({"run", path_, "--catalog", catalogue, "--output", "fresh", "--set",
+                           "stages.lowering.delta_max=0.002"});
+    EXPECT_EQ(o.status, 1) << catalogue;
+    EXPECT_NE(o.err.find("fresh is the run directory of another run, " + id_), std::string::npos)
+        << o.err << o.out;
+    EXPECT_EQ(listing(dir_ / "fresh"), std::vector<fs::path>{dir_ / "fresh" / ".lock"})
+        << "it wrote into the folder";
+  }
+}
+
+// A process that locks a folder for a moment to look at it (here for another run) is waited
+// for: the run then takes the folder and runs.
+TEST_F(CliResumeTest, AFolderLockedForAMomentIsWaitedFor) {
+  fs::create_directories(dir_ / "peeked");
+  auto peek = std::make_unique<DirectoryLock>();
+  ASSERT_TRUE(peek->take((dir_ / "peeked").string(), "0123456789abcdef"));
+  std::thread let_go([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    peek.reset();
+  });
   const Outcome o = run(
-      {"run", path_, "--catalog", "c.db", "--output", "fresh", "--set", "stages.lowering.delta_max=0.002"});
-  EXPECT_EQ(o.status, 1);
-  EXPECT_NE(o.err.find("fresh is the run directory of another run, " + id_), std::string::npos)
-      << o.err << o.out;
-  EXPECT_EQ(listing(dir_ / "fresh"), std::vector<fs::path>{dir_ / "fresh" / ".lock"})
-      << "it wrote into the folder";
+      {"run", path_, "--catalog", "c.db", "--output", "peeked", "--set", "stages.lowering.delta_max=0.002"});
+  let_go.join();
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_TRUE(fs::exists(dir_ / "peeked" / "results.h5"));
+  EXPECT_EQ(DirectoryLock::holder((dir_ / "peeked").string()), "") << "the run kept its name there";
 }
 
 // A Slurm task (here run by hand) in a directory where a `caldera run` was interrupted resumes

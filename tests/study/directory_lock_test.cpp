@@ -77,6 +77,7 @@ TEST_F(DirectoryLockTest, TheHolderNamesItsRun) {
   EXPECT_FALSE(second.take(dir_, "fedcba9876543210"));
   EXPECT_EQ(DirectoryLock::holder(dir_), "0123456789abcdef");
   first.reset();
+  EXPECT_EQ(DirectoryLock::holder(dir_), "");  // a holder that lets go takes its name with it
   ASSERT_TRUE(second.take(dir_, "fedcba9876543210"));
   EXPECT_EQ(DirectoryLock::holder(dir_), "fedcba9876543210");
 }
