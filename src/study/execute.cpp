@@ -399,13 +399,12 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       std::error_code exists_ec;
       if (std::filesystem::exists(dir, exists_ec)) {
         if (!lock_dir(report, dir, dir_lock, dir_locked, true)) continue;
-        if (!dir_locked) {
-          if (const std::string other = other_holder(dir, dir_lock, dir_locked, report.id); !other.empty()) {
-            not_run(report, another_runs_directory(dir, other));
-            continue;
-          }
+        const std::string other = dir_locked ? "" : other_holder(dir, dir_lock, dir_locked, report.id);
+        if (!other.empty()) {
+          not_run(report, another_runs_directory(dir, other));
+          continue;
         }
-        if (!dir_locked) {
+        if (!dir_locked) {  // still held, by a process running this run
           report.outcome = Outcome::running_elsewhere;
           if (options.report) options.report(report);
           continue;
