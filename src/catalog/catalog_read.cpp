@@ -83,7 +83,10 @@ std::vector<MetricRow> Catalog::metrics_of(const std::string& id) {
   Statement q = db_.prepare("SELECT name, value, unit FROM metrics WHERE run_id = ?1 ORDER BY position");
   q.bind(1, id);
   std::vector<MetricRow> rows;
-  while (q.step()) rows.push_back({q.text(0), q.real(1), q.text(2)});
+  // SQLite keeps a NaN (a fit through fewer than two points) as NULL, which reads as 0.
+  while (q.step())
+    rows.push_back(
+        {q.text(0), q.is_null(1) ? std::numeric_limits<double>::quiet_NaN() : q.real(1), q.text(2)});
   return rows;
 }
 

@@ -15,6 +15,7 @@
 #include "cli/inspect.hpp"
 #include "cli/report.hpp"
 #include "cli/run.hpp"
+#include "cli/verify.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "study/measure.hpp"
@@ -207,6 +208,23 @@ int main(int argc, char** argv) {
   submit->add_flag("--fresh", submit_args.fresh,
                    "Discard the runs' checkpoints, records and results first, so that they start over");
 
+  CLI::App* verify = app.add_subcommand(
+      "verify",
+      "Run a study's done runs again and check that this build reproduces them bit for bit (the "
+      "catalogue is not written)");
+  cli::VerifyArgs verify_args;
+  verify->add_option("study", verify_args.path, "Study file (TOML)")->required();
+  verify->add_option("--set", verify_args.overrides, "Override a parameter: key=value (repeatable)");
+  verify->add_option("--catalog", verify_args.catalog, "The run catalogue (default ./caldera.db)");
+  verify->add_option("--format", verify_args.format, "Output: text or json")
+      ->check(CLI::IsMember({"text", "json"}));
+  verify
+      ->add_option("--keep", verify_args.keep,
+                   "Keep the reruns' results in DIR/<run id> (default: a temporary folder, removed)")
+      ->check(kNotEmpty);
+  bool verify_no_progress = false;
+  verify->add_flag("--no-progress", verify_no_progress, "Never show the progress line");
+
   CLI::App* task = app.add_subcommand("task", "Run runs recorded in their own directories (what a Slurm array task runs)");
   std::vector<std::string> task_dirs;
   task->add_option("run_dirs", task_dirs, "Run directories, each holding the run.toml caldera submit wrote")->required();
@@ -264,7 +282,15 @@ int main(int argc, char** argv) {
       args.progress = !no_progress;
       return cli::resume_command(args, resume_id, argv);
     }
+    if (*verify) {
+      verify_args.progress = !verify_no_progress;
+      return cli::verify_command(verify_args);
+    }
   } catch (const caldera::Interrupted& e) {
+    if (*verify) {
+      std::cerr << "caldera: " << e.what() << "; the catalogue was not written\n";
+      return 128 + e.signal();
+    }
     std::cerr << "caldera: " << e.what()
               << (*task ? "; the task requeues itself, or the next `caldera submit` resumes it\n"
                         : "; resume with `caldera run` or `caldera resume`\n");

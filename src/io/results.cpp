@@ -220,6 +220,22 @@ std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vec
   return read_some(path, &only, false);
 }
 
+std::vector<SnapshotFields> read_snapshot_fields(const std::string& path) {
+  const Handle file = open_results(path);
+  const Handle all = open_group(file.get(), "snapshots", path);
+  std::vector<SnapshotFields> out;
+  int index = 0;
+  for (const std::string& name : link_names(all.get(), path)) {
+    const Handle g = open_group(all.get(), name, path);
+    SnapshotFields s;
+    s.header = read_header(g.get(), index++, path);
+    for (const std::string& field : link_names(g.get(), path))
+      s.fields.emplace_back(field, read_doubles(g.get(), field, path));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p,
                                     const std::vector<std::pair<std::string, ParamValue>>& parameters) {
   quiet_hdf5_errors();

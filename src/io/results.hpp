@@ -76,6 +76,18 @@ std::vector<SnapshotRead> read_snapshots(const std::string& path);
 /// order written; the others' particles are not read. An index past the last is ignored.
 std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vector<int>& only);
 
+/// One snapshot's every dataset, as numbers (kind and id converted), by name in name order:
+/// the primary fields, the derived ones (shear_strain, omega_xy, ...) and the material's state
+/// variables alike.
+struct SnapshotFields {
+  SnapshotHeader header;
+  std::vector<std::pair<std::string, std::vector<double>>> fields;
+};
+
+/// Every snapshot of a results file with all its datasets, in the order written (what
+/// `caldera verify` sets beside another file's). Throws as read_parameters does.
+std::vector<SnapshotFields> read_snapshot_fields(const std::string& path);
+
 class ResultsWriter {
  public:
   /// Creates (truncating) `directory`/results.h5; creates the directory when missing.

@@ -156,6 +156,8 @@ std::string other_holder(const std::string& dir, DirectoryLock& lock, bool& take
   return other == id ? "" : other;
 }
 
+}  // namespace
+
 std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m) {
   std::vector<catalog::MetricRow> rows;
   for (const stage::Metric& x : m.all()) rows.push_back({x.name, x.value, x.unit});
@@ -170,8 +172,6 @@ std::vector<catalog::LoadRow> load_rows(const stage::LoadCurve& c) {
   }
   return rows;
 }
-
-}  // namespace
 
 std::string run_directory(const std::string& output, std::size_t runs, const std::string& id) {
   if (output == "none") return "";

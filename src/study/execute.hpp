@@ -30,6 +30,10 @@ catalog::Value stored_default(const ParamSpec& spec);
 /// The typed catalogue rows of a run's resolved parameters.
 std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params);
 
+/// A run's metrics and load curve as the catalogue records them.
+std::vector<catalog::MetricRow> metric_rows(const stage::Metrics& m);
+std::vector<catalog::LoadRow> load_rows(const stage::LoadCurve& c);
+
 /// executed: here; cache_hit: done before, not executed; running_elsewhere: another live process
 /// has it; failed; catalogued: report-only mode found it done; not_run: report-only mode found
 /// it neither done nor failed.

@@ -173,7 +173,7 @@ class Checkpointer final : public stage::CheckpointHook {
   }
 
   void save(const stage::StageProgress& progress) override {
-    std::string where = "no checkpoint (the run writes no files)";
+    std::string where = "no checkpoint (the run keeps none)";
     if (!policy_.directory.empty()) where = "checkpoint " + write(progress);
     if (const int sig = pending_stop_signal(); sig != 0) {
       throw Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + " at step " +

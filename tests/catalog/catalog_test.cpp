@@ -324,6 +324,20 @@ TEST_F(CatalogTest, RunsAreRegisteredOnceAndClaimedOnce) {
   EXPECT_EQ(q.real(1), 100.0);
 }
 
+TEST_F(CatalogTest, AMetricWithoutAValueReadsBackAsNaNNotZero) {
+  // SQLite keeps a NaN as NULL; a run whose velocity band has no points, say, must not read back
+  // as an angle of 0 (a cache hit's report, `caldera show`, `caldera verify`).
+  Catalog c(path_);
+  c.add_run(a_run("r1"));
+  ASSERT_EQ(c.claim("r1", me(), 60), Claim::claimed);
+  c.finish("r1", "runs/r1/results.h5",
+           {{"theta_velocity", std::nan(""), "degrees"}, {"theta", 0.0, "degrees"}}, {});
+  const auto m = c.metrics_of("r1");
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_TRUE(std::isnan(m[0].value)) << m[0].value;
+  EXPECT_EQ(m[1].value, 0.0);
+}
+
 TEST_F(CatalogTest, ParametersKeepTheirTypes) {
   Catalog c(path_);
   c.add_run(a_run("r1"));

@@ -1,0 +1,153 @@
+// `caldera verify` end to end: a catalogued run that this build reproduces passes bit for bit,
+// with the catalogue and the run's folder untouched and the temporary reruns gone; a catalogue
+// that says otherwise is caught and the difference named; a study with nothing done verifies
+// nothing and says so; bad arguments are refused.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "catalog/catalog.hpp"
+#include "catalog/sqlite.hpp"
+#include "io/files.hpp"
+#include "support/cli.hpp"
+
+namespace caldera {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using testing::Outcome;
+
+class CliVerifyTest : public testing::CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    write(testing::kLowering);
+    tmp_ = root_ / "tmp";
+    fs::create_directories(tmp_);
+  }
+
+  /// `caldera args...` with TMPDIR pointing at tmp_, so that a test sees the temporary reruns.
+  Outcome run_in_tmp(const std::vector<std::string>& args) {
+    const pid_t pid = start(args, "verify", 0, {{"TMPDIR", tmp_.string()}});
+    Outcome o;
+    o.status = wait_exit(pid);
+    o.out = testing::slurp(capture_ / "verify.out");
+    o.err = testing::slurp(capture_ / "verify.err");
+    return o;
+  }
+
+  /// Runs the study into the catalogue and returns the run's id.
+  std::string run_study() {
+    const Outcome o = run({"run", path_, "--format", "json", "--no-progress"});
+    EXPECT_EQ(o.status, 0) << o.err;
+    return json::parse(o.out)["id"];
+  }
+
+  fs::path tmp_;
+};
+
+TEST_F(CliVerifyTest, ARunThisBuildReproducesPassesAndNothingIsWritten) {
+  const std::string id = run_study();
+  const std::string db = (dir_ / "caldera.db").string();
+  const std::string before = io::file_sha256(db);
+  const std::vector<fs::path> files = testing::listing(dir_);
+  const std::string results = io::file_sha256((dir_ / "runs" / id / "results.h5").string());
+
+  const Outcome o = run_in_tmp({"verify", path_, "--no-progress"});
+  EXPECT_EQ(o.status, 0) << o.out << o.err;
+  EXPECT_NE(o.out.find("run     " + id + ": identical"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("bit for bit"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("1 identical, 0 differing, 0 failed now, 0 not done"), std::string::npos) << o.out;
+  EXPECT_EQ(o.err, "");
+  // Nothing written: not the catalogue, not the run's folder; the temporary reruns are gone.
+  EXPECT_EQ(io::file_sha256(db), before);
+  EXPECT_EQ(testing::listing(dir_), files);
+  EXPECT_EQ(io::file_sha256((dir_ / "runs" / id / "results.h5").string()), results);
+  EXPECT_TRUE(fs::is_empty(tmp_)) << testing::listing(tmp_).front();
+
+  // What it compared, for scripts; every snapshot's datasets among it. The rerun writes the
+  // catalogued run's snapshots, whatever the study (not physics, so not the id) asks for now.
+  const Outcome j =
+      run_in_tmp({"verify", path_, "--no-progress", "--format", "json", "--set", "output.snapshots=[0.001]"});
+  ASSERT_EQ(j.status, 0) << j.err;
+  const json report = json::parse(j.out);
+  ASSERT_EQ(report.size(), 1u);
+  EXPECT_EQ(report[0]["verdict"], "identical");
+  EXPECT_EQ(report[0]["compared"]["snapshots"], 3);
+  EXPECT_GT(report[0]["compared"]["values"].get<long>(), 3 * 15 * 200);
+  EXPECT_TRUE(report[0]["differences"].empty());
+
+  // Without the results file, the catalogue's numbers are still compared, and it says so.
+  fs::remove(dir_ / "runs" / id / "results.h5");
+  const Outcome bare = run_in_tmp({"verify", path_, "--no-progress"});
+  EXPECT_EQ(bare.status, 0) << bare.err;
+  EXPECT_NE(bare.out.find("0 snapshots"), std::string::npos) << bare.out;
+  EXPECT_NE(
+      bare.out.find("results files not compared: its results file runs/" + id + "/results.h5 is not on disk"),
+      std::string::npos)
+      << bare.out;
+}
+
+TEST_F(CliVerifyTest, ACatalogueThatSaysOtherwiseIsCaughtAndTheDifferenceNamed) {
+  const std::string id = run_study();
+  double fy_min = 0.0;
+  {
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement q = db.prepare("SELECT value FROM metrics WHERE run_id = ?1 AND name = 'Fy_min'");
+    q.bind(1, id);
+    ASSERT_TRUE(q.step());
+    fy_min = q.real(0);
+    catalog::Statement u = db.prepare("UPDATE metrics SET value = ?2 WHERE run_id = ?1 AND name = 'Fy_min'");
+    u.bind(1, id).bind(2, std::nextafter(fy_min, 0.0)).run();
+  }
+  const Outcome o = run_in_tmp({"verify", path_, "--no-progress", "--keep", "kept"});
+  EXPECT_EQ(o.status, 1) << o.out << o.err;
+  EXPECT_NE(o.out.find("run     " + id + ": differs"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("metric Fy_min"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("rerun in kept/" + id), std::string::npos) << o.out;
+  EXPECT_EQ(o.err,
+            "caldera: verify failed: 1 of the 1 done runs is not reproduced by this build (1 differing, 0 "
+            "failed now)\n");
+  // --keep keeps the rerun, whose metric is the one the catalogue had before.
+  const std::string kept = (dir_ / "kept" / id / "results.h5").string();
+  ASSERT_TRUE(fs::exists(kept));
+  EXPECT_TRUE(fs::is_empty(tmp_));
+  // A second verify into the same folder would mix two reruns: refused before anything runs.
+  const Outcome again = run_in_tmp({"verify", path_, "--no-progress", "--keep", "kept"});
+  EXPECT_EQ(again.status, 2);
+  EXPECT_EQ(again.err,
+            "caldera: error: --keep kept: kept/" + id +
+                " exists already; expected a folder that holds no rerun of these runs (remove it, or "
+                "keep the reruns elsewhere)\n");
+  EXPECT_EQ(again.out, "");
+}
+
+TEST_F(CliVerifyTest, AStudyWithNothingDoneVerifiesNothingAndSaysSo) {
+  { catalog::Catalog made((dir_ / "caldera.db").string()); }
+  const Outcome o = run_in_tmp({"verify", path_, "--no-progress"});
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.out.find(": not verified: the catalogue does not hold it"), std::string::npos) << o.out;
+  EXPECT_EQ(o.err, "caldera: verify failed: none of the 1 runs of " + path_ +
+                       " is done in caldera.db; nothing was verified\n");
+  EXPECT_TRUE(fs::is_empty(tmp_));
+}
+
+TEST_F(CliVerifyTest, BadArgumentsAreRefused) {
+  const Outcome none = run_in_tmp({"verify", path_});
+  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.err,
+            "caldera: error: caldera.db: no catalogue here (run a study first, or give --catalog PATH)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "caldera.db"));
+  std::ofstream(dir_ / "a_file") << "x";
+  const Outcome file = run_in_tmp({"verify", path_, "--keep", "a_file"});
+  EXPECT_EQ(file.status, 2);
+  EXPECT_EQ(file.err, "caldera: error: --keep a_file: is a file; expected a folder for the reruns\n");
+}
+
+}  // namespace
+}  // namespace caldera
