@@ -14,7 +14,7 @@
 #include <system_error>
 
 #include "catalog/catalog.hpp"
-#include "cli/cluster.hpp"
+#include "catalog/paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
 #include "core/error.hpp"
@@ -175,8 +175,10 @@ int verify_command(const VerifyArgs& args) {
       }
     }
   }
-  catalog::Catalog catalog = catalog::Catalog::open_to_read(args.catalog);
-  sync_quietly(catalog);  // a run a Slurm task finished is done, as `caldera run` would find it
+  // Read only, an older schema upgraded in memory: not even a sync of what Slurm tasks finished
+  // (`caldera sync` takes that in first).
+  catalog::check_catalogue_exists(args.catalog);
+  catalog::Catalog catalog(args.catalog, catalog::Access::read_only);
   std::optional<ScratchFolder> scratch;
   fs::path root;
   if (args.keep.empty()) {
