@@ -222,6 +222,9 @@ int main(int argc, char** argv) {
       ->add_option("--keep", verify_args.keep,
                    "Keep the reruns' results in DIR/<run id> (default: a temporary folder, removed)")
       ->check(kNotEmpty);
+  verify->add_option(
+      "--run", verify_args.only,
+      "Only this run of the study: its id or a prefix of it (repeatable; default: every done run)");
   bool verify_no_progress = false;
   verify->add_flag("--no-progress", verify_no_progress, "Never show the progress line");
 

@@ -160,9 +160,26 @@ nlohmann::ordered_json verification_json(const Verification& v, const Study& run
 
 int verify_command(const VerifyArgs& args) {
   install_stop_handlers();
-  const std::vector<Study> runs = expand_study(args.path, args.overrides);
+  std::vector<Study> runs;
   std::vector<std::string> ids;
-  for (const Study& run : runs) ids.push_back(run_id(run.params));
+  std::vector<bool> matched(args.only.size(), false);
+  for (Study& run : expand_study(args.path, args.overrides)) {
+    std::string id = run_id(run.params);
+    bool wanted = args.only.empty();
+    for (std::size_t k = 0; k < args.only.size(); ++k) {
+      if (id.rfind(args.only[k], 0) == 0) wanted = matched[k] = true;
+    }
+    if (!wanted) continue;
+    runs.push_back(std::move(run));
+    ids.push_back(std::move(id));
+  }
+  for (std::size_t k = 0; k < args.only.size(); ++k) {
+    if (!matched[k]) {
+      throw InputError("--run " + args.only[k] + ": no run of " + args.path +
+                       " has an id that starts with it (`caldera run " + args.path +
+                       " --dry-run` lists them)");
+    }
+  }
   if (!args.keep.empty()) {
     if (fs::exists(args.keep) && !fs::is_directory(args.keep))
       throw InputError("--keep " + args.keep + ": is a file; expected a folder for the reruns");

@@ -13,6 +13,7 @@ struct VerifyArgs {
   std::string catalog = "caldera.db";
   std::string format = "text";
   std::string keep;  ///< a folder to keep the reruns in (DIR/<run id>); empty: a temporary one, removed
+  std::vector<std::string> only;  ///< run ids or prefixes: verify only these of the study's runs
   bool progress = true;
 };
 

@@ -72,8 +72,8 @@ TEST_F(CliVerifyTest, ARunThisBuildReproducesPassesAndNothingIsWritten) {
 
   // What it compared, for scripts; every snapshot's datasets among it. The rerun writes the
   // catalogued run's snapshots, whatever the study (not physics, so not the id) asks for now.
-  const Outcome j =
-      run_in_tmp({"verify", path_, "--no-progress", "--format", "json", "--set", "output.snapshots=[0.001]"});
+  const Outcome j = run_in_tmp({"verify", path_, "--no-progress", "--format", "json", "--set",
+                                "output.snapshots=[0.001]", "--run", id.substr(0, 6)});
   ASSERT_EQ(j.status, 0) << j.err;
   const json report = json::parse(j.out);
   ASSERT_EQ(report.size(), 1u);
@@ -143,6 +143,11 @@ TEST_F(CliVerifyTest, BadArgumentsAreRefused) {
   EXPECT_EQ(none.err,
             "caldera: error: caldera.db: no catalogue here (run a study first, or give --catalog PATH)\n");
   EXPECT_FALSE(fs::exists(dir_ / "caldera.db"));
+  const Outcome other = run_in_tmp({"verify", path_, "--run", "zz"});
+  EXPECT_EQ(other.status, 2);
+  EXPECT_EQ(other.err, "caldera: error: --run zz: no run of " + path_ +
+                           " has an id that starts with it (`caldera run " + path_ +
+                           " --dry-run` lists them)\n");
   std::ofstream(dir_ / "a_file") << "x";
   const Outcome file = run_in_tmp({"verify", path_, "--keep", "a_file"});
   EXPECT_EQ(file.status, 2);
