@@ -193,9 +193,14 @@ int verify_command(const VerifyArgs& args) {
     }
   }
   // Read only, an older schema upgraded in memory: not even a sync of what Slurm tasks finished
-  // (`caldera sync` takes that in first).
-  catalog::check_catalogue_exists(args.catalog);
-  catalog::Catalog catalog(args.catalog, catalog::Access::read_only);
+  // (`caldera sync` takes that in first). Everything is read before the first rerun and the
+  // catalogue closed: another process may write it during the reruns' hours.
+  std::vector<CataloguedRun> catalogued;
+  {
+    catalog::check_catalogue_exists(args.catalog);
+    catalog::Catalog catalog(args.catalog, catalog::Access::read_only);
+    for (const std::string& id : ids) catalogued.push_back(read_catalogued_run(catalog, id));
+  }
   std::optional<ScratchFolder> scratch;
   fs::path root;
   if (args.keep.empty()) {
@@ -215,39 +220,47 @@ int verify_command(const VerifyArgs& args) {
   }
   nlohmann::ordered_json all = nlohmann::ordered_json::array();
   std::size_t identical = 0, differs = 0, failed = 0, not_done = 0;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    const fs::path dir = root / ids[k];
-    std::optional<TerminalProgress> progress;
-    progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
-    Verification v = verify_run(runs[k], catalog, dir.string(), &*progress);
-    progress->finish();
-    progress.reset();
-    if (args.keep.empty()) {
-      std::error_code ec;
-      fs::remove_all(dir, ec);  // a large run's results need not wait for the others'
-      v.rerun_dir.clear();
+  try {
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const fs::path dir = root / ids[k];
+      std::optional<TerminalProgress> progress;
+      progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
+      Verification v = verify_run(runs[k], catalogued[k], dir.string(), &*progress);
+      progress->finish();
+      progress.reset();
+      if (args.keep.empty()) {
+        std::error_code ec;
+        fs::remove_all(dir, ec);  // a large run's results need not wait for the others'
+        v.rerun_dir.clear();
+      }
+      switch (v.verdict) {
+        case Verdict::identical:
+          ++identical;
+          break;
+        case Verdict::differs:
+          ++differs;
+          break;
+        case Verdict::failed:
+          ++failed;
+          break;
+        case Verdict::not_done:
+          ++not_done;
+          break;
+      }
+      if (args.format == "json") {
+        all.push_back(verification_json(v, runs[k]));
+      } else {
+        std::printf("\n");
+        print_verification(v, runs[k]);
+        std::fflush(stdout);
+      }
+      // A stop signal that came while the comparison ran stops the verify here.
+      if (const int sig = pending_stop_signal(); sig != 0 && k + 1 < runs.size())
+        throw Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + " after run " + ids[k]);
     }
-    switch (v.verdict) {
-      case Verdict::identical:
-        ++identical;
-        break;
-      case Verdict::differs:
-        ++differs;
-        break;
-      case Verdict::failed:
-        ++failed;
-        break;
-      case Verdict::not_done:
-        ++not_done;
-        break;
-    }
-    if (args.format == "json") {
-      all.push_back(verification_json(v, runs[k]));
-    } else {
-      std::printf("\n");
-      print_verification(v, runs[k]);
-      std::fflush(stdout);
-    }
+  } catch (const Interrupted&) {
+    if (args.format == "json") std::cout << all.dump(2) << '\n';  // what was verified before
+    throw;
   }
   if (args.format == "json") {
     std::cout << all.dump(2) << '\n';
@@ -256,10 +269,11 @@ int verify_command(const VerifyArgs& args) {
                 runs.size(), runs.size() == 1 ? "" : "s", identical, differs, failed, not_done);
   }
   if (differs + failed > 0) {
-    throw RunError(std::to_string(differs + failed) + " of the " +
-                   std::to_string(identical + differs + failed) + " done runs " +
-                   (differs + failed == 1 ? "is" : "are") + " not reproduced by this build (" +
-                   std::to_string(differs) + " differing, " + std::to_string(failed) + " failed now)");
+    const std::size_t done = identical + differs + failed;
+    throw RunError(std::to_string(differs) + " of the " + std::to_string(done) + " done runs " +
+                   (differs == 1 ? "differs" : "differ") + " from the catalogue and " +
+                   std::to_string(failed) + " failed now" +
+                   (failed > 0 ? " (each one's error is above)" : ""));
   }
   if (identical == 0) {
     throw RunError("none of the " + std::to_string(runs.size()) + " runs of " + args.path + " is done in " +

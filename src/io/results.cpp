@@ -220,20 +220,39 @@ std::vector<SnapshotRead> read_snapshots(const std::string& path, const std::vec
   return read_some(path, &only, false);
 }
 
-std::vector<SnapshotFields> read_snapshot_fields(const std::string& path) {
+SnapshotFields read_snapshot_fields(const std::string& path, std::size_t index) {
   const Handle file = open_results(path);
   const Handle all = open_group(file.get(), "snapshots", path);
-  std::vector<SnapshotFields> out;
-  int index = 0;
-  for (const std::string& name : link_names(all.get(), path)) {
-    const Handle g = open_group(all.get(), name, path);
-    SnapshotFields s;
-    s.header = read_header(g.get(), index++, path);
-    for (const std::string& field : link_names(g.get(), path))
-      s.fields.emplace_back(field, read_doubles(g.get(), field, path));
-    out.push_back(std::move(s));
+  const std::vector<std::string> names = link_names(all.get(), path);
+  if (index >= names.size()) {
+    throw RunError(path + ": has " + std::to_string(names.size()) + " snapshots, no snapshot " +
+                   std::to_string(index));
   }
-  return out;
+  const Handle g = open_group(all.get(), names[index], path);
+  SnapshotFields s;
+  s.header = read_header(g.get(), static_cast<int>(index), path);
+  for (const std::string& field : link_names(g.get(), path))
+    s.fields.emplace_back(field, read_doubles(g.get(), field, path));
+  return s;
+}
+
+std::string recorded_parameter(const std::string& path, const std::string& key) {
+  const Handle file = open_results(path);
+  const Handle g = open_group(file.get(), "parameters", path);
+  if (!has_attribute(g.get(), key)) return "";
+  const Handle a(H5Aopen(g.get(), key.c_str(), H5P_DEFAULT), H5Aclose);
+  const Handle type(a.valid() ? H5Aget_type(a.get()) : H5I_INVALID_HID, H5Tclose);
+  if (!type.valid()) throw RunError(path + ": cannot read parameter '" + key + "'");
+  switch (H5Tget_class(type.get())) {
+    case H5T_STRING:
+      return read_string_attribute(g.get(), key, path);
+    case H5T_INTEGER:
+      return std::to_string(read_int64_attribute(g.get(), key, path));
+    case H5T_FLOAT:
+      return format_value(ParamValue{read_double_attribute(g.get(), key, path)});
+    default:
+      throw RunError(path + ": parameter '" + key + "' is neither text nor a number");
+  }
 }
 
 ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t keep, const sph::Particles& p,

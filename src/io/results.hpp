@@ -84,9 +84,16 @@ struct SnapshotFields {
   std::vector<std::pair<std::string, std::vector<double>>> fields;
 };
 
-/// Every snapshot of a results file with all its datasets, in the order written (what
-/// `caldera verify` sets beside another file's). Throws as read_parameters does.
-std::vector<SnapshotFields> read_snapshot_fields(const std::string& path);
+/// The snapshot of a results file at position `index` in the order written (0 the first; see
+/// read_snapshot_headers for how many there are), with all its datasets: what `caldera verify`
+/// sets beside another file's, one snapshot at a time. Throws as read_parameters does, and
+/// RunError when there is no such snapshot.
+SnapshotFields read_snapshot_fields(const std::string& path, std::size_t index);
+
+/// The value a results file records for the parameter `key`, as a study file would write it (a
+/// list as TOML, a name unquoted); empty when the file does not record it. Throws as
+/// read_parameters does.
+std::string recorded_parameter(const std::string& path, const std::string& key);
 
 class ResultsWriter {
  public:

@@ -58,11 +58,36 @@ void compare_metrics(const std::vector<catalog::MetricRow>& catalogued,
 void compare_load_curves(const std::vector<catalog::LoadRow>& catalogued,
                          const std::vector<catalog::LoadRow>& now, Comparison& out);
 
-/// Sets two results files' snapshots side by side: their number, each one's header and
-/// attributes (the snapshot's theta metrics), and every dataset, particle by particle. A
-/// dataset the catalogued file lacks (written by an older build) is not compared.
+/// Sets one snapshot of each results file side by side: the header and its attributes (the
+/// snapshot's theta metrics), and every dataset, particle by particle. A dataset the catalogued
+/// file lacks (written by an older build) is not compared.
+void compare_snapshot(const io::SnapshotFields& catalogued, const io::SnapshotFields& now, Comparison& out);
+
+/// The same for every snapshot of two files, and their number.
 void compare_snapshots(const std::vector<io::SnapshotFields>& catalogued,
                        const std::vector<io::SnapshotFields>& now, Comparison& out);
+
+/// What the catalogue holds of one run, read before any rerun starts (a catalogue that another
+/// process writes meanwhile is not read again while the reruns take their hours).
+struct CataloguedRun {
+  std::string id;
+  std::string status = "absent";  ///< the catalogue's status ("absent" when it is not there)
+  std::string catalogued_by;      ///< the git commit of the build that ran it, where known
+  std::string results_file;       ///< as catalogued
+  /// The results file where it is on disk (a relative path looked for beside the catalogue,
+  /// then from the working folder, as for `caldera measure`); empty where it is not.
+  std::string results_on_disk;
+  std::vector<catalog::MetricRow> metrics;
+  std::vector<catalog::LoadRow> curve;
+  /// "key=value" for what changes what a run writes or checks but not its id
+  /// (output.snapshots, output.guard_every), as the attempt that finished it had them: from the
+  /// parameters its results file records (each attempt rewrites them), else from the catalogue's
+  /// (those of the study that first planned it).
+  std::vector<std::string> settings;
+};
+
+/// Reads what `catalog` holds of run `id`; only a done run's metrics, curve and settings.
+CataloguedRun read_catalogued_run(catalog::Catalog& catalog, const std::string& id);
 
 enum class Verdict {
   identical,  ///< done in the catalogue, and reproduced bit for bit
@@ -74,18 +99,19 @@ enum class Verdict {
 struct Verification {
   std::string id;
   Verdict verdict = Verdict::not_done;
-  std::string status;         ///< the catalogue's status of the run ("absent" when it is not there)
+  std::string status;         ///< the catalogue's status of the run
   std::string error;          ///< when it failed now
   std::string catalogued_by;  ///< the git commit of the build that catalogued it, where known
   std::string rerun_dir;      ///< where the rerun wrote its results
   Comparison comparison;
 };
 
-/// Verifies one run of a study: when the catalogue holds it done, runs it again with its
-/// results in `rerun_dir` (which must not exist yet) and no checkpoints, and compares. The
-/// results files are compared when the catalogued one is on disk. A RunError of the rerun is
-/// its verdict (failed); Interrupted propagates.
-Verification verify_run(const Study& run, catalog::Catalog& catalog, const std::string& rerun_dir,
+/// Verifies one run of a study: when the catalogue holds it done, runs it again (with the
+/// catalogued run's settings) with its results in `rerun_dir`, which must not exist yet, and no
+/// checkpoints, and compares, one snapshot at a time. The results files are compared when the
+/// catalogued one is on disk. A RunError of the rerun is its verdict (failed); Interrupted
+/// propagates.
+Verification verify_run(const Study& run, const CataloguedRun& catalogued, const std::string& rerun_dir,
                         stage::ProgressSink* progress);
 
 }  // namespace caldera

@@ -4,6 +4,10 @@
 // nothing and says so; bad arguments are refused.
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -82,6 +86,17 @@ TEST_F(CliVerifyTest, ARunThisBuildReproducesPassesAndNothingIsWritten) {
   EXPECT_GT(report[0]["compared"]["values"].get<long>(), 3 * 15 * 200);
   EXPECT_TRUE(report[0]["differences"].empty());
 
+  // A relative results path is looked for beside the catalogue: the catalogue and the runs moved
+  // together into another folder still find each other from here.
+  fs::create_directories(dir_ / "moved");
+  fs::copy(dir_ / "caldera.db", dir_ / "moved" / "caldera.db");
+  fs::copy(dir_ / "runs", dir_ / "moved" / "runs", fs::copy_options::recursive);
+  fs::remove_all(dir_ / "runs");
+  const Outcome moved = run_in_tmp({"verify", path_, "--no-progress", "--catalog", "moved/caldera.db"});
+  EXPECT_EQ(moved.status, 0) << moved.out << moved.err;
+  EXPECT_NE(moved.out.find("and 3 snapshots"), std::string::npos) << moved.out;
+  fs::rename(dir_ / "moved" / "runs", dir_ / "runs");
+
   // Without the results file, the catalogue's numbers are still compared, and it says so.
   fs::remove(dir_ / "runs" / id / "results.h5");
   const Outcome bare = run_in_tmp({"verify", path_, "--no-progress"});
@@ -105,14 +120,32 @@ TEST_F(CliVerifyTest, ACatalogueThatSaysOtherwiseIsCaughtAndTheDifferenceNamed) 
     catalog::Statement u = db.prepare("UPDATE metrics SET value = ?2 WHERE run_id = ?1 AND name = 'Fy_min'");
     u.bind(1, id).bind(2, std::nextafter(fy_min, 0.0)).run();
   }
+  // And one particle's strain in the results file's second snapshot, by a unit in the last place.
+  const std::string results = (dir_ / "runs" / id / "results.h5").string();
+  {
+    const hid_t f = H5Fopen(results.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t set = H5Dopen2(f, "snapshots/0001/exy", H5P_DEFAULT);
+    ASSERT_GE(set, 0);
+    const hid_t space = H5Dget_space(set);
+    std::vector<double> exy(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+    H5Sclose(space);
+    ASSERT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, exy.data()), 0);
+    exy[7] = std::nextafter(exy[7], 1.0);
+    ASSERT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, exy.data()), 0);
+    H5Dclose(set);
+    H5Fclose(f);
+  }
   const Outcome o = run_in_tmp({"verify", path_, "--no-progress", "--keep", "kept"});
   EXPECT_EQ(o.status, 1) << o.out << o.err;
   EXPECT_NE(o.out.find("run     " + id + ": differs"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("metric Fy_min"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("snapshot 1 exy"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("1 of "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(" differ; the first, [7]"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("rerun in kept/" + id), std::string::npos) << o.out;
   EXPECT_EQ(o.err,
-            "caldera: verify failed: 1 of the 1 done runs is not reproduced by this build (1 differing, 0 "
-            "failed now)\n");
+            "caldera: verify failed: 1 of the 1 done runs differs from the catalogue and 0 failed now\n");
   // --keep keeps the rerun, whose metric is the one the catalogue had before.
   const std::string kept = (dir_ / "kept" / id / "results.h5").string();
   ASSERT_TRUE(fs::exists(kept));
@@ -125,6 +158,27 @@ TEST_F(CliVerifyTest, ACatalogueThatSaysOtherwiseIsCaughtAndTheDifferenceNamed) 
                 " exists already; expected a folder that holds no rerun of these runs (remove it, or "
                 "keep the reruns elsewhere)\n");
   EXPECT_EQ(again.out, "");
+}
+
+TEST_F(CliVerifyTest, AStopSignalEndsTheVerifyAndLeavesNoTemporaryFolder) {
+  run_study();
+  const pid_t pid = start({"verify", path_, "--no-progress"}, "verify", 0, {{"TMPDIR", tmp_.string()}});
+  // Wait for the rerun's results file, then stop it midway.
+  bool started = false;
+  for (int waited = 0; waited < 60'000 && !started; waited += 5) {
+    std::error_code ec;
+    for (auto e = fs::recursive_directory_iterator(tmp_, ec); !ec && e != fs::recursive_directory_iterator();
+         e.increment(ec))
+      if (e->path().filename() == "results.h5") started = true;
+    if (!started) usleep(5000);
+  }
+  ASSERT_TRUE(started);
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 130);
+  const std::string err = testing::slurp(capture_ / "verify.err");
+  EXPECT_NE(err.find("caldera: interrupted by SIGINT"), std::string::npos) << err;
+  EXPECT_NE(err.find("the catalogue was not written"), std::string::npos) << err;
+  EXPECT_TRUE(fs::is_empty(tmp_));
 }
 
 TEST_F(CliVerifyTest, AStudyWithNothingDoneVerifiesNothingAndSaysSo) {

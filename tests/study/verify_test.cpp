@@ -31,11 +31,14 @@ TEST(VerifyTest, TheSameMetricsAreIdenticalWhateverTheyCost) {
   now[4].value = 1.0;   // on one thread
   now[5].value = 0.0;
   now[2].value = -kNaN;  // a NaN with other bits: the catalogue keeps none of them
+  std::vector<catalog::MetricRow> catalogued = some_metrics();
+  catalogued.push_back({"asymmetry", 0.0, ""});  // SQLite gives back -0.0 as 0.0
+  now.push_back({"asymmetry", -0.0, ""});
   Comparison c;
-  compare_metrics(some_metrics(), now, c);
+  compare_metrics(catalogued, now, c);
   EXPECT_TRUE(c.identical());
-  EXPECT_EQ(c.metrics, 3u);
-  EXPECT_EQ(c.values, 3u);
+  EXPECT_EQ(c.metrics, 4u);
+  EXPECT_EQ(c.values, 4u);
   EXPECT_TRUE(c.new_metrics.empty());
 }
 
@@ -124,6 +127,7 @@ TEST(VerifyTest, SnapshotsAreComparedDatasetByDatasetToTheParticle) {
 
   std::vector<io::SnapshotFields> now = {a_snapshot(0), a_snapshot(1)};
   now[1].fields[1].second[3] = 1e-300;
+  now[1].fields[1].second[0] = -0.0;  // a results file keeps the sign of a zero: a difference
   now[1].header.attributes[0].value = 12.25;
   now[0].fields.push_back({"omega_xy", {1, 2, 3, 4}});  // a newer build's dataset: not compared
   Comparison c;
@@ -131,10 +135,10 @@ TEST(VerifyTest, SnapshotsAreComparedDatasetByDatasetToTheParticle) {
   ASSERT_EQ(c.differences.size(), 2u);
   EXPECT_EQ(c.differences[0].what, "snapshot 1 theta");
   EXPECT_EQ(c.differences[1].what, "snapshot 1 exy");
-  EXPECT_EQ(c.differences[1].first, 3u);
+  EXPECT_EQ(c.differences[1].count, 2u);
+  EXPECT_EQ(c.differences[1].first, 0u);
+  EXPECT_TRUE(std::signbit(c.differences[1].now));
   EXPECT_EQ(c.differences[1].of, 4u);
-  EXPECT_EQ(c.differences[1].catalogued, 0.03);
-  EXPECT_EQ(c.differences[1].now, 1e-300);
 
   now = {a_snapshot(0), a_snapshot(1)};
   now[0].fields.erase(now[0].fields.begin());  // the state variable no longer written
