@@ -181,6 +181,22 @@ TEST_F(CliVerifyTest, AStopSignalEndsTheVerifyAndLeavesNoTemporaryFolder) {
   EXPECT_TRUE(fs::is_empty(tmp_));
 }
 
+TEST_F(CliVerifyTest, ARerunThatFailsIsReportedAsFailedNowWithItsError) {
+  const std::string id = run_study();
+  // No file of the verify may pass 50 kB, as on a full disk: the rerun's results file cannot take
+  // its first snapshot.
+  const pid_t pid = start({"verify", path_, "--no-progress"}, "verify", 50'000, {{"TMPDIR", tmp_.string()}});
+  EXPECT_EQ(wait_exit(pid), 1);
+  const std::string out = testing::slurp(capture_ / "verify.out");
+  EXPECT_NE(out.find("run     " + id + ": failed now, done in the catalogue"), std::string::npos) << out;
+  EXPECT_NE(out.find("0 identical, 0 differing, 1 failed now, 0 not done"), std::string::npos) << out;
+  EXPECT_EQ(
+      testing::slurp(capture_ / "verify.err"),
+      "caldera: verify failed: 0 of the 1 done runs differ from the catalogue and 1 failed now (each one's "
+      "error is above)\n");
+  EXPECT_TRUE(fs::is_empty(tmp_));
+}
+
 TEST_F(CliVerifyTest, AStudyWithNothingDoneVerifiesNothingAndSaysSo) {
   { catalog::Catalog made((dir_ / "caldera.db").string()); }
   const Outcome o = run_in_tmp({"verify", path_, "--no-progress"});
