@@ -74,4 +74,12 @@ void check_catalogue_exists(const std::string& path) {
   }
 }
 
+std::string recorded_path(const std::string& catalog, const std::string& path) {
+  const std::filesystem::path p = path;
+  if (p.empty() || !p.is_relative()) return path;
+  std::error_code ec;
+  const std::filesystem::path beside = std::filesystem::absolute(catalog, ec).parent_path() / p;
+  return !ec && std::filesystem::exists(beside, ec) ? beside.string() : path;
+}
+
 }  // namespace caldera::catalog

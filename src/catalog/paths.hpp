@@ -20,4 +20,8 @@ const std::string& checked_path(const std::string& path, Access access);
 /// an empty one would write a schema into it).
 void check_catalogue_exists(const std::string& path);
 
+/// A path a run's row records (its results file), as found from here: a relative one is taken
+/// beside the catalogue at `catalog` where a file is there, else from the working folder.
+std::string recorded_path(const std::string& catalog, const std::string& path);
+
 }  // namespace caldera::catalog

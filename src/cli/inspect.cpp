@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "catalog/paths.hpp"
 #include "catalog/select.hpp"
 #include "catalog/table.hpp"
 #include "cli/cluster.hpp"
@@ -63,11 +64,7 @@ std::string results_path(caldera::catalog::Catalog& c, const std::string& catalo
   std::filesystem::path path = row->results_file;
   if (path.empty() && !row->run_dir.empty()) path = std::filesystem::path(row->run_dir) / "results.h5";
   if (path.empty()) return "";
-  if (path.is_relative()) {
-    const std::filesystem::path beside = std::filesystem::absolute(catalog).parent_path() / path;
-    if (std::filesystem::exists(beside)) path = beside;
-  }
-  return path.string();
+  return caldera::catalog::recorded_path(catalog, path.string());
 }
 
 std::string results_path(const std::string& catalog, const std::string& run) {

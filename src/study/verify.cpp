@@ -10,6 +10,7 @@
 #include <utility>
 #include <variant>
 
+#include "catalog/paths.hpp"
 #include "core/error.hpp"
 #include "study/execute.hpp"
 #include "study/runner.hpp"
@@ -170,13 +171,9 @@ CataloguedRun read_catalogued_run(catalog::Catalog& catalog, const std::string& 
   r.metrics = catalog.metrics_of(id);
   r.curve = catalog.load_curve_of(id);
   r.results_file = row->results_file;
-  std::filesystem::path file = row->results_file;
+  const std::string file = catalog::recorded_path(catalog.db().path(), row->results_file);
   std::error_code ec;
-  if (file.is_relative() && !file.empty()) {
-    const std::filesystem::path beside = std::filesystem::absolute(catalog.db().path()).parent_path() / file;
-    if (std::filesystem::exists(beside, ec)) file = beside;
-  }
-  if (!file.empty() && std::filesystem::exists(file, ec)) r.results_on_disk = file.string();
+  if (!file.empty() && std::filesystem::exists(file, ec)) r.results_on_disk = file;
   const std::vector<catalog::ParameterRow> parameters = catalog.parameters_of(id);
   for (const std::string key : {"output.snapshots", "output.guard_every"}) {
     std::string value;
