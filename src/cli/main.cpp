@@ -216,8 +216,14 @@ int main(int argc, char** argv) {
   verify->add_option("study", verify_args.path, "Study file (TOML)")->required();
   verify->add_option("--set", verify_args.overrides, "Override a parameter: key=value (repeatable)");
   verify->add_option("--catalog", verify_args.catalog, "The run catalogue (default ./caldera.db)");
-  verify->add_option("--format", verify_args.format, "Output: text or json")
-      ->check(CLI::IsMember({"text", "json"}));
+  verify
+      ->add_option("--format", verify_args.format,
+                   "Output: text, json, or jsonl (one line of JSON a run, as each is verified)")
+      ->check(CLI::IsMember({"text", "json", "jsonl"}));
+  verify
+      ->add_option("--jobs,-j", verify_args.jobs,
+                   "Runs verified at once, each in a worker process (default 1; the cores are shared out)")
+      ->check(CLI::Range(1, 1024));
   verify
       ->add_option("--keep", verify_args.keep,
                    "Keep the reruns' results in DIR/<run id> (default: a temporary folder, removed)")
@@ -225,6 +231,7 @@ int main(int argc, char** argv) {
   verify->add_option(
       "--run", verify_args.only,
       "Only this run of the study: its id or a prefix of it (repeatable; default: every done run)");
+  verify->add_flag("--worker-of-jobs", verify_args.worker)->group("");  // what --jobs starts; not for users
   bool verify_no_progress = false;
   verify->add_flag("--no-progress", verify_no_progress, "Never show the progress line");
 
@@ -287,7 +294,7 @@ int main(int argc, char** argv) {
     }
     if (*verify) {
       verify_args.progress = !verify_no_progress;
-      return cli::verify_command(verify_args);
+      return cli::verify_command(verify_args, argv);
     }
   } catch (const caldera::Interrupted& e) {
     if (*verify) {

@@ -3,16 +3,10 @@
 
 #include "cli/run.hpp"
 
-#include <fcntl.h>
-#include <omp.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,6 +20,7 @@
 #include "cli/inspect.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
+#include "cli/workers.hpp"
 #include "core/error.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
@@ -39,82 +34,16 @@ namespace {
 /// Starts `jobs` copies of this command (without --jobs) and waits for them all; they share the
 /// catalogue, so each claims different runs. Their reports go to /dev/null: the parent reports
 /// from the catalogue afterwards. A run that one copy fails is not taken again by another
-/// (--failed-since, the time the copies start). Returns false when a copy could not start;
-/// `all_ok` becomes false when one exits with an error.
-///
-/// The copies share the cores: unless OMP_NUM_THREADS is set, each gets OMP_NUM_THREADS =
-/// max(1, cores / jobs), which a run whose numerics.threads is 0 (every core) takes instead of
-/// every core. Without it, two copies of all cores each took 2.9 times as long for a study on
-/// two cores as one process did.
-/// An explicit numerics.threads still wins; the thread count never changes a run's bits.
-bool run_copies(int jobs, char** argv, bool& all_ok) {
-  std::vector<std::string> words;
-  for (char** a = argv; *a != nullptr; ++a) {
-    const std::string w = *a;
-    if (w == "--jobs" || w == "-j") {
-      ++a;
-      if (*a == nullptr) break;
-      continue;
-    }
-    if (w.rfind("--jobs=", 0) == 0) continue;
-    words.push_back(w);
-  }
+/// (--failed-since, the time the copies start). Returns whether every copy exited cleanly.
+/// The copies share the cores (start_workers): without that, two copies of all cores each took
+/// 2.9 times as long for a study on two cores as one process did.
+bool run_copies(int jobs, char** argv) {
+  std::vector<std::string> words = arguments_without(argv, {"--jobs", "-j"});
   words.push_back("--no-progress");
   words.push_back("--failed-since=" + caldera::catalog::utc_now());
-  std::vector<char*> args;
-  for (auto& w : words) args.push_back(w.data());
-  args.push_back(nullptr);
-  // The copies' environment: this one's, with the cores shared out (built before forking).
-  std::vector<std::string> env_words;
-  for (char** e = environ; *e != nullptr; ++e) env_words.emplace_back(*e);
-  if (std::getenv("OMP_NUM_THREADS") == nullptr) {
-    env_words.push_back("OMP_NUM_THREADS=" + std::to_string(std::max(1, omp_get_num_procs() / jobs)));
-  }
-  std::vector<char*> env;
-  for (auto& w : env_words) env.push_back(w.data());
-  env.push_back(nullptr);
-  std::vector<pid_t> children;
-  for (int k = 0; k < jobs; ++k) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const int null = open("/dev/null", O_WRONLY);
-      if (null >= 0) dup2(null, STDOUT_FILENO);
-      execve("/proc/self/exe", args.data(), env.data());
-      _exit(127);
-    }
-    if (pid < 0) return false;
-    children.push_back(pid);
-  }
-  // Wait for them, looking for a stop signal every tenth of a second: a blocking waitpid would
-  // not see one, since the stop handlers restart it (std::signal's BSD semantics). A stop
-  // signal goes to every worker still running (a scheduler or `kill PID` may have signalled only
-  // this process), once; they checkpoint and exit, and this waits for them.
-  bool forwarded = false;
-  std::size_t running = children.size();
-  while (running > 0) {
-    if (const int sig = caldera::pending_stop_signal(); sig != 0 && !forwarded) {
-      for (const pid_t child : children)
-        if (child > 0) kill(child, sig);
-      forwarded = true;
-    }
-    for (pid_t& child : children) {
-      if (child <= 0) continue;
-      int status = 0;
-      const pid_t r = waitpid(child, &status, WNOHANG);
-      if (r == child || (r < 0 && errno != EINTR)) {  // it exited (or is not ours to wait for)
-        // A failure that the catalogue holds, the report tells; one it does not (a refusal, a
-        // catalogue error) the worker said, and the exit status says there was one.
-        if (r == child && WIFEXITED(status) && WEXITSTATUS(status) != 0) all_ok = false;
-        if (r == child && WIFSIGNALED(status) && !forwarded) all_ok = false;  // killed, not stopped
-        child = 0;
-        --running;
-      }
-    }
-    if (running == 0) break;
-    const timespec tenth{0, 100'000'000};
-    nanosleep(&tenth, nullptr);  // a signal ends it early
-  }
-  return true;
+  // A failure that the catalogue holds, the report tells; one it does not (a refusal, a
+  // catalogue error) the worker said, and the exit status says there was one.
+  return wait_workers(start_workers(std::vector<WorkerSpec>(jobs, WorkerSpec{words, "", ""}))).all_ok;
 }
 
 /// Whether `t` is a time as utc_now writes it, 2026-12-14T02:00:00.000Z, the only form whose
@@ -156,8 +85,7 @@ int run_command(const RunArgs& args, char** argv) {
         if (const auto row = c.find(id); row && row->status == "done") done_before.insert(id);
       }
     }
-    if (!run_copies(args.jobs, argv, workers_ok))
-      throw caldera::RunError("--jobs: cannot start the worker processes");
+    workers_ok = run_copies(args.jobs, argv);
     if (const int sig = caldera::pending_stop_signal(); sig != 0) {
       throw caldera::Interrupted(sig, std::string("interrupted by ") + caldera::signal_name(sig) +
                                           "; the worker processes checkpointed their runs");

@@ -3,12 +3,18 @@
 
 #include "cli/verify.hpp"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <system_error>
@@ -17,6 +23,7 @@
 #include "catalog/paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
+#include "cli/workers.hpp"
 #include "core/error.hpp"
 #include "study/identity.hpp"
 #include "study/signals.hpp"
@@ -133,6 +140,7 @@ nlohmann::ordered_json verification_json(const Verification& v, const Study& run
   out["status"] = v.status;
   if (v.verdict == Verdict::not_done) return out;
   out["catalogued_by"] = v.catalogued_by;
+  if (!v.rerun_dir.empty() && v.verdict == Verdict::failed) out["rerun_dir"] = v.rerun_dir;
   if (v.verdict == Verdict::failed) {
     out["error"] = v.error;
     return out;
@@ -153,12 +161,218 @@ nlohmann::ordered_json verification_json(const Verification& v, const Study& run
   out["new_metrics"] = c.new_metrics;
   if (!c.results_note.empty()) out["results_not_compared"] = c.results_note;
   if (!c.unreadable.empty()) out["results_unreadable"] = c.unreadable;
+  if (!v.rerun_dir.empty()) out["rerun_dir"] = v.rerun_dir;
   return out;
+}
+
+Verdict verdict_of(const std::string& name) {
+  if (name == "identical") return Verdict::identical;
+  if (name == "differs") return Verdict::differs;
+  if (name == "failed") return Verdict::failed;
+  if (name == "not done") return Verdict::not_done;
+  throw RunError("--jobs: a worker reported a verdict '" + name + "' that this build does not know");
+}
+
+/// A number as verification_json wrote it: JSON has no NaN, and writes one as null.
+double number_of(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+/// What verification_json wrote, read back (a --jobs worker's line).
+Verification verification_from_json(const nlohmann::json& j) {
+  Verification v;
+  v.id = j.at("id").get<std::string>();
+  v.verdict = verdict_of(j.at("verdict").get<std::string>());
+  v.status = j.at("status").get<std::string>();
+  if (v.verdict == Verdict::not_done) return v;
+  v.catalogued_by = j.at("catalogued_by").get<std::string>();
+  v.rerun_dir = j.value("rerun_dir", std::string());
+  if (v.verdict == Verdict::failed) {
+    v.error = j.at("error").get<std::string>();
+    return v;
+  }
+  Comparison& c = v.comparison;
+  const nlohmann::json& compared = j.at("compared");
+  c.metrics = compared.at("metrics").get<std::size_t>();
+  c.samples = compared.at("samples").get<std::size_t>();
+  c.snapshots = compared.at("snapshots").get<std::size_t>();
+  c.values = compared.at("values").get<std::size_t>();
+  for (const nlohmann::json& d : j.at("differences")) {
+    Difference diff;
+    diff.what = d.at("what").get<std::string>();
+    diff.count = d.at("count").get<std::size_t>();
+    diff.of = d.at("of").get<std::size_t>();
+    diff.first = d.at("first").get<std::size_t>();
+    diff.catalogued = number_of(d.at("catalogued"));
+    diff.now = number_of(d.at("now"));
+    c.differences.push_back(std::move(diff));
+  }
+  c.new_metrics = j.at("new_metrics").get<std::vector<std::string>>();
+  c.results_note = j.value("results_not_compared", std::string());
+  c.unreadable = j.value("results_unreadable", std::string());
+  return v;
+}
+
+/// Reports each run's verification as it comes, in the format asked for, and the summary and
+/// exit status at the end.
+class Reporter {
+ public:
+  explicit Reporter(const VerifyArgs& args) : args_(args) {}
+
+  void add(const Verification& v, const Study& run) {
+    switch (v.verdict) {
+      case Verdict::identical:
+        ++identical_;
+        break;
+      case Verdict::differs:
+        ++differs_;
+        break;
+      case Verdict::failed:
+        ++failed_;
+        break;
+      case Verdict::not_done:
+        ++not_done_;
+        break;
+    }
+    if (args_.format == "json") {
+      all_.push_back(verification_json(v, run));
+    } else if (args_.format == "jsonl") {
+      std::cout << verification_json(v, run).dump() << '\n' << std::flush;
+    } else {
+      std::printf("\n");
+      print_verification(v, run);
+      std::fflush(stdout);
+    }
+  }
+
+  /// On a stop signal: in JSON, the runs verified so far (in text and JSON lines each is out).
+  void interrupted() const {
+    if (args_.format == "json") std::cout << all_.dump(2) << '\n';
+  }
+
+  /// The summary; 0 when every done run is reproduced, else throws RunError.
+  int finish(std::size_t runs) const {
+    if (args_.worker) return 0;  // the parent sums up every worker's runs
+    if (args_.format == "json") {
+      std::cout << all_.dump(2) << '\n';
+    } else if (args_.format == "text") {
+      std::printf("\nverify  %zu run%s: %zu identical, %zu differing, %zu failed now, %zu not done\n", runs,
+                  runs == 1 ? "" : "s", identical_, differs_, failed_, not_done_);
+    }
+    if (differs_ + failed_ > 0) {
+      const std::size_t done = identical_ + differs_ + failed_;
+      throw RunError(std::to_string(differs_) + " of the " + std::to_string(done) + " done runs " +
+                     (differs_ == 1 ? "differs" : "differ") + " from the catalogue and " +
+                     std::to_string(failed_) + " failed now" +
+                     (failed_ > 0 ? " (each one's error is above)" : ""));
+    }
+    if (identical_ == 0) {
+      throw RunError("none of the " + std::to_string(runs) + " runs of " + args_.path + " is done in " +
+                     args_.catalog + "; nothing was verified");
+    }
+    return 0;
+  }
+
+ private:
+  const VerifyArgs& args_;
+  nlohmann::ordered_json all_ = nlohmann::ordered_json::array();
+  std::size_t identical_ = 0, differs_ = 0, failed_ = 0, not_done_ = 0;
+};
+
+Interrupted stopped(int sig, const std::string& after) {
+  return Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + after);
+}
+
+/// The done runs shared out, in turn, among --jobs copies of this command, each of which
+/// verifies its share and writes one line of JSON a run to a file this one reads as they come.
+/// Reports in the study's order, each run as soon as it and every run before it are verified.
+int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Study>& runs,
+                      const std::vector<std::string>& ids, const std::vector<CataloguedRun>& catalogued,
+                      Reporter& reporter) {
+  std::vector<std::optional<Verification>> got(runs.size());
+  std::vector<std::size_t> done;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (catalogued[k].status == "done") {
+      done.push_back(k);
+    } else {
+      got[k] = verify_run(runs[k], catalogued[k], "", nullptr);  // not done: nothing runs
+    }
+  }
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(args.jobs), done.size());
+  ScratchFolder lines;
+  std::vector<WorkerSpec> workers(n);
+  std::vector<std::string> words = arguments_without(argv, {"--jobs", "-j", "--format", "--run"});
+  for (const char* w : {"--no-progress", "--format", "jsonl", "--worker-of-jobs"}) words.emplace_back(w);
+  for (std::size_t w = 0; w < n; ++w) {
+    workers[w].words = words;
+    workers[w].stdout_path = (lines.path() / ("worker-" + std::to_string(w) + ".jsonl")).string();
+    workers[w].stderr_path = (lines.path() / ("worker-" + std::to_string(w) + ".err")).string();
+  }
+  // What a worker said on its standard error (a warning, the error that stopped it), said here
+  // as its own; not when a stop signal stopped them all, which this says once.
+  const auto relay_errors = [&] {
+    for (const WorkerSpec& w : workers) {
+      std::ifstream in(w.stderr_path, std::ios::binary);
+      const std::string said((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (!said.empty()) std::cerr << said;  // (an empty rdbuf would set cerr's failbit)
+    }
+    std::cerr.flush();
+  };
+  for (std::size_t i = 0; i < done.size(); ++i) {
+    workers[i % n].words.push_back("--run");
+    workers[i % n].words.push_back(ids[done[i]]);
+  }
+  std::vector<std::string> pending(n);  // a line a worker has not finished writing
+  std::vector<std::uintmax_t> read(n, 0);
+  std::size_t next = 0;  // the first run not reported yet
+  const auto take_lines = [&] {
+    for (std::size_t w = 0; w < n; ++w) {
+      std::ifstream in(workers[w].stdout_path, std::ios::binary);
+      if (!in) continue;
+      in.seekg(static_cast<std::streamoff>(read[w]));
+      std::string more((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      read[w] += more.size();
+      pending[w] += more;
+      for (std::size_t end; (end = pending[w].find('\n')) != std::string::npos;) {
+        const std::string line = pending[w].substr(0, end);
+        pending[w].erase(0, end + 1);
+        Verification v;
+        try {
+          v = verification_from_json(nlohmann::json::parse(line));
+        } catch (const nlohmann::json::exception& e) {
+          throw RunError("--jobs: a worker wrote a line that is not a run's verification (" +
+                         std::string(e.what()) + "): " + line.substr(0, 200));
+        }
+        const auto at = std::find(ids.begin(), ids.end(), v.id);
+        if (at == ids.end())
+          throw RunError("--jobs: a worker reported run " + v.id + ", which is not one of these");
+        got[static_cast<std::size_t>(at - ids.begin())] = std::move(v);
+      }
+    }
+    for (; next < runs.size() && got[next]; ++next) reporter.add(*got[next], runs[next]);
+  };
+  const WorkersEnded ended = n > 0 ? wait_workers(start_workers(workers), take_lines) : WorkersEnded{};
+  take_lines();
+  if (ended.stop_signal == 0) relay_errors();
+  if (ended.stop_signal != 0) {
+    // Every run that was verified is reported, those after a gap too.
+    for (std::size_t k = next; k < runs.size(); ++k)
+      if (got[k]) reporter.add(*got[k], runs[k]);
+    reporter.interrupted();
+    throw stopped(ended.stop_signal, "; the worker processes stopped");
+  }
+  if (next < runs.size()) {
+    const std::size_t i = static_cast<std::size_t>(std::find(done.begin(), done.end(), next) - done.begin());
+    const int status = i < done.size() ? ended.statuses[i % n] : -1;
+    throw RunError("--jobs: the worker process given run " + ids[next] + " " + describe_end(status) +
+                   " before it verified it" + (WIFEXITED(status) ? " (its message is above)" : ""));
+  }
+  return reporter.finish(runs.size());
 }
 
 }  // namespace
 
-int verify_command(const VerifyArgs& args) {
+int verify_command(const VerifyArgs& args, char** argv) {
   install_stop_handlers();
   std::vector<Study> runs;
   std::vector<std::string> ids;
@@ -201,85 +415,50 @@ int verify_command(const VerifyArgs& args) {
     catalog::Catalog catalog(args.catalog, catalog::Access::read_only);
     for (const std::string& id : ids) catalogued.push_back(read_catalogued_run(catalog, id));
   }
-  std::optional<ScratchFolder> scratch;
-  fs::path root;
-  if (args.keep.empty()) {
-    scratch.emplace();
-    root = scratch->path();
-  } else {
+  if (!args.keep.empty()) {
     std::error_code ec;
     fs::create_directories(args.keep, ec);
     if (ec) throw RunError("--keep " + args.keep + ": cannot create the folder: " + ec.message());
-    root = args.keep;
   }
-
   if (args.format == "text") {
-    std::printf("verify  %s: %zu run%s, catalogue %s\n", args.path.c_str(), runs.size(),
+    std::printf("verify  %s: %zu run%s, catalogue %s", args.path.c_str(), runs.size(),
                 runs.size() == 1 ? "" : "s", args.catalog.c_str());
+    if (args.jobs > 1) std::printf(", up to %d at a time", args.jobs);
+    std::printf("\n");
     std::fflush(stdout);
   }
-  nlohmann::ordered_json all = nlohmann::ordered_json::array();
-  std::size_t identical = 0, differs = 0, failed = 0, not_done = 0;
-  try {
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      const fs::path dir = root / ids[k];
-      std::optional<TerminalProgress> progress;
-      progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
-      Verification v = verify_run(runs[k], catalogued[k], dir.string(), &*progress);
-      progress->finish();
+  Reporter reporter(args);
+  if (args.jobs > 1) return verify_in_workers(args, argv, runs, ids, catalogued, reporter);
+
+  std::optional<ScratchFolder> scratch;
+  const fs::path root = args.keep.empty() ? scratch.emplace().path() : fs::path(args.keep);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const fs::path dir = root / ids[k];
+    std::optional<TerminalProgress> progress;
+    progress.emplace(args.progress && isatty(STDERR_FILENO) != 0);
+    Verification v;
+    try {
+      v = verify_run(runs[k], catalogued[k], dir.string(), &*progress);
+    } catch (const Interrupted&) {
       progress.reset();
-      if (args.keep.empty()) {
-        std::error_code ec;
-        fs::remove_all(dir, ec);  // a large run's results need not wait for the others'
-        v.rerun_dir.clear();
-      }
-      switch (v.verdict) {
-        case Verdict::identical:
-          ++identical;
-          break;
-        case Verdict::differs:
-          ++differs;
-          break;
-        case Verdict::failed:
-          ++failed;
-          break;
-        case Verdict::not_done:
-          ++not_done;
-          break;
-      }
-      if (args.format == "json") {
-        all.push_back(verification_json(v, runs[k]));
-      } else {
-        std::printf("\n");
-        print_verification(v, runs[k]);
-        std::fflush(stdout);
-      }
-      // A stop signal that came while the comparison ran stops the verify here.
-      if (const int sig = pending_stop_signal(); sig != 0 && k + 1 < runs.size())
-        throw Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + " after run " + ids[k]);
+      reporter.interrupted();
+      throw;
     }
-  } catch (const Interrupted&) {
-    if (args.format == "json") std::cout << all.dump(2) << '\n';  // what was verified before
-    throw;
+    progress->finish();
+    progress.reset();
+    if (args.keep.empty()) {
+      std::error_code ec;
+      fs::remove_all(dir, ec);  // a large run's results need not wait for the others'
+      v.rerun_dir.clear();
+    }
+    reporter.add(v, runs[k]);
+    // A stop signal that came while the comparison ran stops the verify here.
+    if (const int sig = pending_stop_signal(); sig != 0 && k + 1 < runs.size()) {
+      reporter.interrupted();
+      throw stopped(sig, " after run " + ids[k]);
+    }
   }
-  if (args.format == "json") {
-    std::cout << all.dump(2) << '\n';
-  } else {
-    std::printf("\nverify  %zu run%s: %zu identical, %zu differing, %zu failed now, %zu not done\n",
-                runs.size(), runs.size() == 1 ? "" : "s", identical, differs, failed, not_done);
-  }
-  if (differs + failed > 0) {
-    const std::size_t done = identical + differs + failed;
-    throw RunError(std::to_string(differs) + " of the " + std::to_string(done) + " done runs " +
-                   (differs == 1 ? "differs" : "differ") + " from the catalogue and " +
-                   std::to_string(failed) + " failed now" +
-                   (failed > 0 ? " (each one's error is above)" : ""));
-  }
-  if (identical == 0) {
-    throw RunError("none of the " + std::to_string(runs.size()) + " runs of " + args.path + " is done in " +
-                   args.catalog + "; nothing was verified");
-  }
-  return 0;
+  return reporter.finish(runs.size());
 }
 
 }  // namespace caldera::cli

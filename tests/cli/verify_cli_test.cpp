@@ -9,8 +9,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -50,6 +53,18 @@ class CliVerifyTest : public testing::CliTest {
     const Outcome o = run({"run", path_, "--format", "json", "--no-progress"});
     EXPECT_EQ(o.status, 0) << o.err;
     return json::parse(o.out)["id"];
+  }
+
+  /// Waits (up to a minute) for a rerun's results file to appear under tmp_.
+  bool a_rerun_started() const {
+    for (int waited = 0; waited < 60'000; waited += 5) {
+      std::error_code ec;
+      for (auto e = fs::recursive_directory_iterator(tmp_, ec);
+           !ec && e != fs::recursive_directory_iterator(); e.increment(ec))
+        if (e->path().filename() == "results.h5") return true;
+      usleep(5000);
+    }
+    return false;
   }
 
   fs::path tmp_;
@@ -163,16 +178,7 @@ TEST_F(CliVerifyTest, ACatalogueThatSaysOtherwiseIsCaughtAndTheDifferenceNamed) 
 TEST_F(CliVerifyTest, AStopSignalEndsTheVerifyAndLeavesNoTemporaryFolder) {
   run_study();
   const pid_t pid = start({"verify", path_, "--no-progress"}, "verify", 0, {{"TMPDIR", tmp_.string()}});
-  // Wait for the rerun's results file, then stop it midway.
-  bool started = false;
-  for (int waited = 0; waited < 60'000 && !started; waited += 5) {
-    std::error_code ec;
-    for (auto e = fs::recursive_directory_iterator(tmp_, ec); !ec && e != fs::recursive_directory_iterator();
-         e.increment(ec))
-      if (e->path().filename() == "results.h5") started = true;
-    if (!started) usleep(5000);
-  }
-  ASSERT_TRUE(started);
+  ASSERT_TRUE(a_rerun_started());  // then stop it midway
   kill(pid, SIGINT);
   EXPECT_EQ(wait_exit(pid), 130);
   const std::string err = testing::slurp(capture_ / "verify.err");
@@ -207,6 +213,93 @@ TEST_F(CliVerifyTest, AStudyWithNothingDoneVerifiesNothingAndSaysSo) {
   EXPECT_TRUE(fs::is_empty(tmp_));
 }
 
+/// A sweep of three runs: two catalogued (one of them then altered in the catalogue by a unit in
+/// the last place), the third added to the study after they ran, so not done.
+class CliVerifyJobsTest : public CliVerifyTest {
+ protected:
+  void SetUp() override {
+    CliVerifyTest::SetUp();
+    write(std::string(testing::kLowering) + "[sweep]\n\"material.psi0\" = [5.0, 10.0]\n");
+    const Outcome o = run({"run", path_, "--format", "json", "--no-progress"});
+    ASSERT_EQ(o.status, 0) << o.err;
+    const json runs = json::parse(o.out);
+    ASSERT_EQ(runs.size(), 2u);
+    altered_ = runs[1]["id"];
+    catalog::Database db((dir_ / "caldera.db").string());
+    catalog::Statement q = db.prepare("SELECT value FROM metrics WHERE run_id = ?1 AND name = 'Fy_min'");
+    q.bind(1, altered_);
+    ASSERT_TRUE(q.step());
+    const double fy_min = q.real(0);
+    catalog::Statement u = db.prepare("UPDATE metrics SET value = ?2 WHERE run_id = ?1 AND name = 'Fy_min'");
+    u.bind(1, altered_).bind(2, std::nextafter(fy_min, 0.0)).run();
+    write(std::string(testing::kLowering) + "[sweep]\n\"material.psi0\" = [5.0, 10.0, 15.0]\n");
+  }
+  std::string altered_;
+};
+
+TEST_F(CliVerifyJobsTest, WorkersReportWhatOneProcessReportsInTheStudysOrder) {
+  const std::string db = (dir_ / "caldera.db").string();
+  const std::string before = io::file_sha256(db);
+  const Outcome one = run_in_tmp({"verify", path_, "--no-progress", "--format", "json"});
+  const Outcome two = run_in_tmp({"verify", path_, "--no-progress", "--format", "json", "--jobs", "2"});
+  EXPECT_EQ(one.status, 1) << one.err;
+  EXPECT_EQ(two.status, 1) << two.err;
+  EXPECT_EQ(two.out, one.out);  // the same report, byte for byte, in the study's order
+  EXPECT_EQ(two.err, one.err);
+  const json report = json::parse(two.out);
+  ASSERT_EQ(report.size(), 3u);
+  EXPECT_EQ(report[0]["verdict"], "identical");
+  EXPECT_EQ(report[1]["verdict"], "differs");
+  EXPECT_EQ(report[1]["id"], altered_);
+  EXPECT_EQ(report[1]["differences"][0]["what"], "metric Fy_min");
+  EXPECT_EQ(report[2]["verdict"], "not done");
+  EXPECT_EQ(two.err,
+            "caldera: verify failed: 1 of the 2 done runs differs from the catalogue and 0 failed now\n");
+
+  // In text the same reports and summary; only the first line says the runs went in parallel.
+  const Outcome text1 = run_in_tmp({"verify", path_, "--no-progress"});
+  const Outcome text2 = run_in_tmp({"verify", path_, "--no-progress", "-j", "3"});
+  EXPECT_EQ(text2.status, 1);
+  const std::string head = "verify  " + path_ + ": 3 runs, catalogue caldera.db";
+  ASSERT_EQ(text1.out.rfind(head + "\n", 0), 0u) << text1.out;
+  ASSERT_EQ(text2.out.rfind(head + ", up to 3 at a time\n", 0), 0u) << text2.out;
+  EXPECT_EQ(text2.out.substr(text2.out.find('\n')), text1.out.substr(text1.out.find('\n')));
+  EXPECT_NE(text2.out.find("1 identical, 1 differing, 0 failed now, 1 not done"), std::string::npos)
+      << text2.out;
+
+  // One line of JSON a run, as each is verified: the same objects.
+  const Outcome lines = run_in_tmp({"verify", path_, "--no-progress", "--format", "jsonl", "--jobs", "2"});
+  EXPECT_EQ(lines.status, 1);
+  std::istringstream in(lines.out);
+  std::size_t k = 0;
+  for (std::string line; std::getline(in, line); ++k) {
+    ASSERT_LT(k, report.size());
+    EXPECT_EQ(json::parse(line), report[k]);
+  }
+  EXPECT_EQ(k, 3u);
+
+  EXPECT_EQ(io::file_sha256(db), before);
+  EXPECT_TRUE(fs::is_empty(tmp_)) << testing::listing(tmp_).front();
+}
+
+TEST_F(CliVerifyJobsTest, AStopSignalToTheParentStopsTheWorkersAndLeavesNoTemporaryFolder) {
+  const pid_t pid = start({"verify", path_, "--no-progress", "--format", "json", "--jobs", "2"}, "verify", 0,
+                          {{"TMPDIR", tmp_.string()}});
+  ASSERT_TRUE(a_rerun_started());
+  kill(pid, SIGTERM);  // the parent only: it passes the signal on
+  EXPECT_EQ(wait_exit(pid), 143);
+  const std::string err = testing::slurp(capture_ / "verify.err");
+  EXPECT_NE(
+      err.find(
+          "caldera: interrupted by SIGTERM; the worker processes stopped; the catalogue was not written"),
+      std::string::npos)
+      << err;
+  // The parent waited for its workers, which removed their reruns, and it removed their reports.
+  EXPECT_TRUE(fs::is_empty(tmp_)) << testing::listing(tmp_).front();
+  const json partial = json::parse(testing::slurp(capture_ / "verify.out"));
+  EXPECT_TRUE(partial.is_array());
+}
+
 TEST_F(CliVerifyTest, BadArgumentsAreRefused) {
   const Outcome none = run_in_tmp({"verify", path_});
   EXPECT_EQ(none.status, 2);
@@ -222,6 +315,9 @@ TEST_F(CliVerifyTest, BadArgumentsAreRefused) {
   const Outcome file = run_in_tmp({"verify", path_, "--keep", "a_file"});
   EXPECT_EQ(file.status, 2);
   EXPECT_EQ(file.err, "caldera: error: --keep a_file: is a file; expected a folder for the reruns\n");
+  const Outcome jobs = run_in_tmp({"verify", path_, "--jobs", "0"});
+  EXPECT_EQ(jobs.status, 2);
+  EXPECT_NE(jobs.err.find("--jobs"), std::string::npos) << jobs.err;
 }
 
 }  // namespace
