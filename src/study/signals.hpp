@@ -1,5 +1,5 @@
 #pragma once
-// SIGINT and SIGTERM as requests to stop: the handler only records the signal; the running
+// SIGINT, SIGTERM and SIGPIPE as requests to stop: the handler only records the signal; the running
 // stage finishes its step, the runner writes a checkpoint and throws Interrupted. A repeated
 // signal changes nothing (`caldera run --jobs` forwards its own to its workers, which may have
 // had it already); SIGKILL stops a process at once, and its last checkpoint stays.
@@ -15,7 +15,7 @@ int pending_stop_signal();
 /// Forgets a received signal (for tests).
 void clear_stop_signal();
 
-/// "SIGTERM", "SIGINT", or "signal N".
+/// "SIGTERM", "SIGINT", "SIGPIPE (...)", or "a signal".
 const char* signal_name(int signal);
 
 }  // namespace caldera

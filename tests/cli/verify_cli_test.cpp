@@ -3,6 +3,7 @@
 // that says otherwise is caught and the difference named; a study with nothing done verifies
 // nothing and says so; bad arguments are refused.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <signal.h>
@@ -185,6 +186,34 @@ TEST_F(CliVerifyTest, AStopSignalEndsTheVerifyAndLeavesNoTemporaryFolder) {
   EXPECT_NE(err.find("caldera: interrupted by SIGINT"), std::string::npos) << err;
   EXPECT_NE(err.find("the catalogue was not written"), std::string::npos) << err;
   EXPECT_TRUE(fs::is_empty(tmp_));
+}
+
+TEST_F(CliVerifyTest, AReaderThatGoesAwayStopsTheVerifyLikeASignalAndLeavesNoTemporaryFolder) {
+  run_study();
+  // `caldera verify ... | head -0`: its standard output a pipe whose reading end is closed before
+  // it writes, so that its first line raises SIGPIPE.
+  int pipe_ends[2];
+  ASSERT_EQ(pipe(pipe_ends), 0);
+  close(pipe_ends[0]);
+  std::string binary = CALDERA_BINARY, verb = "verify", path = path_, flag = "--no-progress";
+  char* argv[] = {binary.data(), verb.data(), path.data(), flag.data(), nullptr};
+  const std::string err_path = (capture_ / "pipe.err").string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (err < 0 || chdir(dir_.c_str()) != 0) _exit(126);
+    dup2(pipe_ends[1], STDOUT_FILENO);
+    dup2(err, STDERR_FILENO);
+    setenv("TMPDIR", tmp_.c_str(), 1);
+    execv(argv[0], argv);
+    _exit(127);
+  }
+  close(pipe_ends[1]);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGPIPE);
+  const std::string err = testing::slurp(err_path);
+  EXPECT_NE(err.find("caldera: interrupted by SIGPIPE (the output's reader went away)"), std::string::npos)
+      << err;
+  EXPECT_TRUE(fs::is_empty(tmp_)) << testing::listing(tmp_).front();
 }
 
 TEST_F(CliVerifyTest, ARerunThatFailsIsReportedAsFailedNowWithItsError) {
