@@ -395,6 +395,24 @@ void Catalog::forget_checkpoints(const std::string& id) {
   });
 }
 
+void Catalog::move_run_dir(const std::string& id, const std::string& to) {
+  db_.write([&] {
+    Statement q = db_.prepare("SELECT run_dir FROM runs WHERE id = ?1");
+    q.bind(1, id);
+    if (!q.step() || q.is_null(0)) return;
+    const std::string from = q.text(0);
+    if (!from.empty()) {
+      // A path under the old directory: it, a slash, and the rest.
+      Statement u = db_.prepare(
+          "UPDATE checkpoints SET path = ?3 || substr(path, length(?2) + 1) "
+          "WHERE run_id = ?1 AND substr(path, 1, length(?2) + 1) = ?2 || '/'");
+      u.bind(1, id).bind(2, from).bind(3, to).run();
+    }
+    Statement r = db_.prepare("UPDATE runs SET run_dir = ?2 WHERE id = ?1");
+    r.bind(1, id).bind(2, to).run();
+  });
+}
+
 void Catalog::stop(const std::string& id, const std::string& status, const std::string& error) {
   db_.write([&] {
     Statement u = db_.prepare("UPDATE runs SET status = ?2, error = ?3, ended_at = ?4 WHERE id = ?1");

@@ -165,6 +165,10 @@ class Catalog {
   std::vector<CheckpointRow> checkpoints_of(const std::string& id);
   /// Forgets every checkpoint of the run (when it starts over).
   void forget_checkpoints(const std::string& id);
+  /// Records `to` as the run's directory, in one transaction with its checkpoints' paths that
+  /// began with the directory recorded before, which now begin with `to` (the same files, named
+  /// from elsewhere: an attempt resumed from another working folder).
+  void move_run_dir(const std::string& id, const std::string& to);
 
   /// Takes in a run's record, all in one transaction, unless the last record taken in had this
   /// digest (the SHA-256 of the record's file), or the run is done already; true when it changed

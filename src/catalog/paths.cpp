@@ -27,6 +27,11 @@ void check_catalogue_path(const std::string& path) {
   if (!fs::is_directory(folder, ec)) {
     throw InputError(path + ": the folder " + folder.string() + " does not exist; create it first");
   }
+  // A FIFO would block the open for ever, and a device or socket is no database either.
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec)) {
+    throw InputError(path + ": is not a regular file (a FIFO, a device or a socket); --catalog expects the " +
+                     "catalogue's file");
+  }
   if (fs::exists(file, ec) && fs::file_size(file, ec) > 0) {
     // Every SQLite database begins with this 16-byte header (sqlite.org, "Database File Format").
     char header[16] = {};
@@ -78,7 +83,8 @@ std::string recorded_path(const std::string& catalog, const std::string& path) {
   const std::filesystem::path p = path;
   if (p.empty() || !p.is_relative()) return path;
   std::error_code ec;
-  const std::filesystem::path beside = std::filesystem::absolute(catalog, ec).parent_path() / p;
+  const std::filesystem::path beside =
+      (std::filesystem::absolute(catalog, ec).parent_path() / p).lexically_normal();
   return !ec && std::filesystem::exists(beside, ec) ? beside.string() : path;
 }
 

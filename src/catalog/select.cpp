@@ -118,7 +118,7 @@ std::string format_table(const Table& t, const std::string& format) {
       }
       rows.push_back(o);
     }
-    return rows.dump(2) + "\n";
+    return rows.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   }
   if (format == "csv") {
     for (std::size_t c = 0; c < t.header.size(); ++c) out += (c ? "," : "") + csv_field(t.header[c]);

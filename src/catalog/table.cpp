@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/text_file.hpp"
 #include "core/toml_text.hpp"
 
 namespace caldera::catalog {
@@ -195,16 +196,15 @@ TableSpec load_table_spec(const std::string& path) {
   if (std::filesystem::is_directory(path))
     throw InputError(path + ": is a folder; expected a table spec (TOML)");
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such table spec");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw InputError(path + ": cannot read the table spec");
+  // A spec is a few lines of TOML.
+  const std::string text =
+      read_text_file(path, "the table spec", "a table spec (TOML)", std::size_t{1} << 20);
   toml::table doc;
   try {
-    doc = toml::parse(text.str(), path);
+    doc = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& begin = e.source().begin;
-    throw InputError(toml_syntax_error(path, text.str(), begin.line, begin.column, e.description()));
+    throw InputError(toml_syntax_error(path, text, begin.line, begin.column, e.description()));
   }
   only_known_keys(doc, {"table"}, path, "");
   const toml::table* t = doc["table"].as_table();

@@ -69,9 +69,20 @@ void check_study_name(catalog::Catalog& catalog, const std::string& study, const
       "the file's name without .toml, such as '" + fs::path(study).stem().string() + "'), not its file");
 }
 
+void check_study_known(catalog::Catalog& catalog, const std::string& path, const std::string& study,
+                       const std::string& command) {
+  if (study.empty() || !catalog.runs_of(study).empty()) return;
+  std::string names;
+  catalog::Statement n = catalog.db().prepare("SELECT DISTINCT study FROM study_runs ORDER BY study");
+  while (n.step()) names += (names.empty() ? "" : ", ") + n.text(0);
+  throw InputError("caldera " + command + " " + study + ": no study '" + study + "' in " + path +
+                   (names.empty() ? " (it has none yet)" : "; its studies: " + names));
+}
+
 int sync_command(const std::string& path, const std::string& study) {
   catalog::Catalog catalog = catalog::Catalog::open_existing(path);
   check_study_name(catalog, study, "sync");
+  check_study_known(catalog, path, study, "sync");
   const SyncReport r = sync_catalog(catalog, study);
   for (const std::string& line : r.ingested) std::printf("ingested  %s\n", line.c_str());
   for (const std::string& p : r.problems) std::printf("problem   %s\n", p.c_str());
@@ -88,6 +99,19 @@ int task_command(const std::vector<std::string>& run_dirs) {
     if (!fs::exists(file))
       throw InputError(file + ": missing: `caldera submit` writes each run's study file there");
     const std::vector<Study> runs = expand_study(file);
+    // The study file must still be the run's that `caldera submit` recorded here: an edited
+    // one would run another run in this one's folder, which `caldera sync` then refuses.
+    if (const std::optional<RunState> state = read_run_state(dir); state && runs.size() == 1) {
+      const std::string now = run_id(runs.front().params);
+      if (now != state->record.id) {
+        std::cerr << "caldera: error: " << file << ": its parameters are now those of run " << now
+                  << ", not of run " << state->record.id
+                  << " (the file was changed after the run was submitted); restore it, or submit the changed "
+                     "study as a new run\n";
+        status = 2;  // bad input; the task's other runs still run
+        continue;
+      }
+    }
     ExecuteOptions options;
     options.output = dir;
     options.record_in_run_dir = true;

@@ -42,4 +42,9 @@ void sync_quietly(catalog::Catalog& catalog, const std::string& study = "");
 /// (it takes study.name) when no run belongs to a study of that name.
 void check_study_name(catalog::Catalog& catalog, const std::string& study, const std::string& command);
 
+/// Refuses, as bad input, a study name (not "") of which the catalogue at `path` holds no run,
+/// naming the studies it does hold: a misspelt name, most likely.
+void check_study_known(catalog::Catalog& catalog, const std::string& path, const std::string& study,
+                       const std::string& command);
+
 }  // namespace caldera::cli

@@ -110,13 +110,7 @@ int status_command(const std::string& catalog, const std::string& study) {
   caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::check_study_name(c, study, "status");
   caldera::cli::sync_quietly(c, study);
-  if (!study.empty() && c.runs_of(study).empty()) {  // a misspelt name, most likely: say which there are
-    std::string names;
-    caldera::catalog::Statement n = c.db().prepare("SELECT DISTINCT study FROM study_runs ORDER BY study");
-    while (n.step()) names += (names.empty() ? "" : ", ") + n.text(0);
-    throw caldera::InputError("caldera status " + study + ": no study '" + study + "' in " + catalog +
-                              (names.empty() ? " (it has none yet)" : "; its studies: " + names));
-  }
+  caldera::cli::check_study_known(c, catalog, study, "status");
   // What Slurm says of the runs it was given, beside the catalogue.
   std::vector<std::string> jobs;
   {

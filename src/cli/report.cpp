@@ -52,7 +52,7 @@ std::string parameter_listing_json() {
     p["description"] = spec.description;
     out.push_back(p);
   }
-  return out.dump(2) + "\n";
+  return json_text(out) + "\n";
 }
 
 /// A catalogued parameter as the JSON of its declared kind (a list is stored as its TOML text,

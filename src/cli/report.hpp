@@ -13,6 +13,14 @@
 
 namespace caldera::cli {
 
+/// JSON as the commands print it, `indent` spaces a level (-1: one line). A byte that is not
+/// UTF-8 (in a name or a path an older build catalogued) comes out as U+FFFD rather than
+/// failing the command.
+template <class Json>
+std::string json_text(const Json& j, int indent = 2) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 /// A parameter value as JSON: a number, a string, a boolean or a list.
 nlohmann::json to_json(const ParamValue& v);
 

@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -16,12 +17,14 @@
 #include <set>
 
 #include "catalog/catalog.hpp"
+#include "catalog/paths.hpp"
 #include "cli/cluster.hpp"
 #include "cli/inspect.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
 #include "cli/workers.hpp"
 #include "core/error.hpp"
+#include "core/text_file.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
 #include "study/runner.hpp"
@@ -60,17 +63,46 @@ bool is_utc_time(const std::string& t) {
 }  // namespace
 
 int run_command(const RunArgs& args, char** argv) {
-  caldera::install_stop_handlers();
   if (!args.failed_since.empty() && !is_utc_time(args.failed_since)) {
     throw caldera::InputError("--failed-since " + args.failed_since +
                               ": expected a UTC time such as 2026-12-14T02:00:00.000Z");
   }
   const std::vector<caldera::Study> runs = caldera::expand_study(args.path, args.overrides);
   if (args.catalog != "none") caldera::catalog::check_catalogue_path(args.catalog);
+  for (const auto& [flag, path] :
+       {std::pair{"--output", &args.output}, std::pair{"--catalog", &args.catalog}}) {
+    if (!caldera::is_utf8(*path)) {
+      throw caldera::InputError(std::string(flag) + " " + *path +
+                                ": expected a path in UTF-8 (the catalogue and its JSON record it)");
+    }
+  }
+  // From here a stop signal is a request to stop (a checkpoint, a record); before, nothing was
+  // begun, and it ends the process as it would any (a study file that is a FIFO blocks its open).
+  caldera::install_stop_handlers();
   // --output names a folder (a run's, or a sweep's parent of them): a file there cannot be one.
   if (args.output != "none" && !args.output.empty() && std::filesystem::exists(args.output) &&
       !std::filesystem::is_directory(args.output)) {
     throw caldera::InputError("--output " + args.output + ": is a file; expected a folder for the results");
+  }
+  if (args.output != "none" && !args.dry_run) {
+    // The run's folder must be one this process can make: the nearest folder on the way to it
+    // that exists is a folder, and writable. Found now, before the catalogue is written (as
+    // `--output afile/sub` or a read-only parent otherwise were, when the run started).
+    const std::filesystem::path wanted(args.output.empty() ? std::string("runs") : args.output);
+    std::filesystem::path up = wanted;
+    std::error_code ec;
+    while (!up.empty() && !std::filesystem::exists(up, ec)) up = up.parent_path();
+    if (up.empty()) up = ".";
+    const std::string named = args.output.empty() ? "the runs' folder, runs," : "--output " + args.output;
+    if (!std::filesystem::is_directory(up, ec)) {
+      throw caldera::InputError(
+          named + ": " + up.string() +
+          " is a file; expected a folder (or a path of folders to make) for the results");
+    }
+    if (access(up.c_str(), W_OK | X_OK) != 0) {
+      throw caldera::InputError(named + ": cannot write in " + up.string() + " (" + std::strerror(errno) +
+                                "); give --output a folder you can write");
+    }
   }
   bool workers_ok = true;
   std::set<std::string> done_before;  // with --jobs: the runs the catalogue held done already
@@ -142,7 +174,7 @@ int run_command(const RunArgs& args, char** argv) {
         r["would_run"] = statuses[k] != "done" && statuses[k] != "refused";
         out.push_back(r);
       }
-      std::cout << out.dump(2) << '\n';
+      std::cout << json_text(out) << '\n';
       return 0;
     }
     std::printf("%zu run%s of %s, %zu to execute\n", runs.size(), runs.size() == 1 ? "" : "s",
@@ -237,7 +269,7 @@ int run_command(const RunArgs& args, char** argv) {
   const auto print_json = [&] {
     // One run prints one object; a sweep prints the array of its runs.
     if (args.format == "json")
-      std::cout << (runs.size() == 1 && all.size() == 1 ? all.front() : all).dump(2) << '\n';
+      std::cout << json_text(runs.size() == 1 && all.size() == 1 ? all.front() : all) << '\n';
   };
   try {
     caldera::execute_study(runs, options);
@@ -266,10 +298,12 @@ int resume_command(RunArgs args, const std::string& id, char** argv) {
     const std::optional<caldera::catalog::RunRow> row = c.find(full);
     if (row->status == "done")
       throw caldera::InputError(args.catalog + ": run " + full + " is done; nothing to resume");
-    dir = row->run_dir;
-    if (dir.empty())
+    if (row->run_dir.empty())
       throw caldera::InputError(args.catalog + ": run " + full +
                                 " writes no files, so it has no checkpoints");
+    // A relative folder is found beside the catalogue first, as for every recorded path: a
+    // resume need not start from the folder the run was started in.
+    dir = caldera::catalog::recorded_path(args.catalog, row->run_dir);
   }
   args.path = (std::filesystem::path(dir) / "run.toml").string();
   if (!std::filesystem::exists(args.path))

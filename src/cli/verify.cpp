@@ -237,7 +237,7 @@ class Reporter {
     if (args_.format == "json") {
       all_.push_back(verification_json(v, run));
     } else if (args_.format == "jsonl") {
-      std::cout << verification_json(v, run).dump() << '\n' << std::flush;
+      std::cout << json_text(verification_json(v, run), -1) << '\n' << std::flush;
     } else {
       std::printf("\n");
       print_verification(v, run);
@@ -247,14 +247,14 @@ class Reporter {
 
   /// On a stop signal: in JSON, the runs verified so far (in text and JSON lines each is out).
   void interrupted() const {
-    if (args_.format == "json") std::cout << all_.dump(2) << '\n';
+    if (args_.format == "json") std::cout << json_text(all_) << '\n';
   }
 
   /// The summary; 0 when every done run is reproduced, else throws RunError.
   int finish(std::size_t runs) const {
     if (args_.worker) return 0;  // the parent sums up every worker's runs
     if (args_.format == "json") {
-      std::cout << all_.dump(2) << '\n';
+      std::cout << json_text(all_) << '\n';
     } else if (args_.format == "text") {
       std::printf("\nverify  %zu run%s: %zu identical, %zu differing, %zu failed now, %zu not done\n", runs,
                   runs == 1 ? "" : "s", identical_, differs_, failed_, not_done_);
@@ -373,7 +373,6 @@ int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Stu
 }  // namespace
 
 int verify_command(const VerifyArgs& args, char** argv) {
-  install_stop_handlers();
   std::vector<Study> runs;
   std::vector<std::string> ids;
   std::vector<bool> matched(args.only.size(), false);
@@ -415,6 +414,7 @@ int verify_command(const VerifyArgs& args, char** argv) {
     catalog::Catalog catalog(args.catalog, catalog::Access::read_only);
     for (const std::string& id : ids) catalogued.push_back(read_catalogued_run(catalog, id));
   }
+  install_stop_handlers();  // (before, nothing was begun: a signal ends the process as it would any)
   if (!args.keep.empty()) {
     std::error_code ec;
     fs::create_directories(args.keep, ec);

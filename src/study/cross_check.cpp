@@ -118,9 +118,16 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
   const double particles =
       columns * (H / dx) + layers * (2.0 * ((H + params.real("scene.wall_above")) / dx + layers) + columns);
   if (!(particles <= kMaxParticles)) {
-    throw InputError(where("scene.dx") + ": scene.dx: expected a spacing that gives at most " +
-                     approx(kMaxParticles) + " particles, got " + fv(dx) + " " + m + ", which gives about " +
-                     approx(particles) + " for L = " + fv(L) + " " + m + " and H = " + fv(H) + " " + m);
+    // Four keys make the count; the message is placed at one given on the command line, where
+    // one is (most likely the one just changed), else at dx, and names all four.
+    const char* blame = "scene.dx";
+    for (const char* key : {"scene.L", "scene.H", "scene.wall_above", "scene.dx"})
+      if (params.origin(key).source == "--set") blame = key;
+    throw InputError(where(blame) + ": " + std::string(blame) + ": expected a box of at most " +
+                     approx(kMaxParticles) + " particles, got about " + approx(particles) +
+                     " from scene.dx = " + fv(dx) + " " + m + ", scene.L = " + fv(L) + " " + m +
+                     ", scene.H = " + fv(H) + " " + m +
+                     " and scene.wall_above = " + fv(params.real("scene.wall_above")) + " " + m);
   }
   for (const char* key : {"scene.H", "scene.B", "scene.L"}) {
     const double v = params.real(key);

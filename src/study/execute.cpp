@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,6 +17,7 @@
 #include <thread>
 
 #include "build_info.inc"
+#include "catalog/paths.hpp"
 #include "core/error.hpp"
 #include "io/files.hpp"
 #include "io/hdf5.hpp"
@@ -179,6 +181,40 @@ std::string run_directory(const std::string& output, std::size_t runs, const std
   return runs == 1 ? output : output + "/" + id;
 }
 
+namespace {
+
+/// Whether `a` and `b` name one folder (the same path, or the same folder on disk).
+bool same_folder(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec) && !ec;
+}
+
+/// Whether the folder holds a checkpoints folder with anything in it.
+bool holds_checkpoints(const std::string& dir) {
+  std::error_code ec;
+  const std::filesystem::path ck = std::filesystem::path(dir) / "checkpoints";
+  return std::filesystem::is_directory(ck, ec) && !std::filesystem::is_empty(ck, ec) && !ec;
+}
+
+/// Where a run that is not done goes on: in the folder its row records (`row.run_dir`, found as
+/// recorded_path finds it) when its last attempt left checkpoints there and this one would write
+/// elsewhere (another --output, another working folder), so that no attempt's work is left
+/// behind. Returns that folder, as an absolute path (a relative one recorded from another working
+/// folder is not found from this one), or "" to stay in `dir`.
+std::string recorded_directory_to_follow(const ExecuteOptions& options, const catalog::RunRow& row,
+                                         const std::string& dir) {
+  const std::string there = catalog::recorded_path(options.catalog_path, row.run_dir);
+  if (options.fresh || same_folder(there, dir) || !holds_checkpoints(there)) return "";
+  // Only this run's own folder: a refused attempt records the folder of the run it found there.
+  if (left_behind(there).run != row.id) return "";
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(there, ec);
+  return ec ? there : absolute.lexically_normal().string();
+}
+
+}  // namespace
+
 std::string directory_problem(const std::string& dir, const std::string& id) {
   return dir.empty() ? "" : overwrite_problem(left_behind(dir), dir, id);
 }
@@ -239,7 +275,7 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     RunReport report;
     report.run = &run;
     report.id = run_id(run.params);
-    const std::string dir = run_directory(options.output, runs.size(), report.id);
+    std::string dir = run_directory(options.output, runs.size(), report.id);
     if (catalog && !options.execute) {
       const std::optional<catalog::RunRow> row = catalog->find(report.id);
       const std::string status = row ? row->status : "absent";
@@ -295,6 +331,18 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         row = catalog->find(report.id);
       }
       if (row) prior = row->status;
+      // The row names another folder than this attempt's: where the last attempt's checkpoints
+      // are, this one goes on (recorded once it has claimed the run); else the row is made to
+      // name this folder, without the last attempt's checkpoints, once it has.
+      bool move_row = false;
+      std::string followed;
+      if (row && row->status != "done" && !ledger && row->slurm_job.empty() && !dir.empty() &&
+          !row->run_dir.empty() &&
+          !same_folder(catalog::recorded_path(options.catalog_path, row->run_dir), dir)) {
+        move_row = true;
+        followed = recorded_directory_to_follow(options, *row, dir);
+        if (!followed.empty()) std::swap(dir, followed);  // `followed`: the folder not taken
+      }
       bool elsewhere = false;
       if (row && row->status != "done" && !row->slurm_job.empty() && !options.without_slurm) {
         // Given to Slurm: not while its task is queued or running, nor while Slurm cannot say.
@@ -363,6 +411,15 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
         if (left.run == report.id && !left.status.empty()) prior = left.status;  // resumed
       }
       const catalog::Claim claim = catalog->claim(report.id, who, options.stale_seconds, options.failed_since);
+      if (claim == catalog::Claim::claimed && move_row) {
+        if (followed.empty()) {
+          catalog->forget_checkpoints(report.id);
+        } else {
+          notify(report.id + ": its last attempt left its checkpoints in " + dir +
+                 "; it goes on there, not in " + followed);
+        }
+        catalog->move_run_dir(report.id, dir);
+      }
       if (claim == catalog::Claim::failed_since) {
         report.outcome = Outcome::failed;
         report.error = catalog->find(report.id)->error;

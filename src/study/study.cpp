@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/text_file.hpp"
 #include "core/toml_text.hpp"
 #include "study/cross_check.hpp"
 #include "study/identity.hpp"
@@ -190,33 +191,8 @@ ParamValue convert(const ParamSpec& spec, const toml::node& node, const std::str
 // --- the study file ---------------------------------------------------------------------------
 
 std::string read_text(const std::string& path) {
-  if (std::filesystem::is_directory(path)) {
-    throw InputError(path + ": cannot read the study file (it is a directory)");
-  }
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    throw InputError(path + ": cannot read the study file (" + std::strerror(errno) + ")");
-  }
-  // A study is a few kilobytes of TOML; a bound keeps a wrong path (/dev/zero, a results file)
-  // from being read without end.
-  constexpr std::size_t kMaxStudyBytes = std::size_t{4} << 20;
-  std::string text;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, file)) > 0) {
-    text.append(buf, n);
-    if (text.size() > kMaxStudyBytes) {
-      std::fclose(file);
-      throw InputError(path + ": expected a study file (TOML) of at most 4 MiB; this one is longer");
-    }
-  }
-  const bool failed = std::ferror(file) != 0;
-  const int error = errno;
-  std::fclose(file);
-  if (failed) {
-    throw InputError(path + ": cannot read the study file (" + std::strerror(error) + ")");
-  }
-  return text;
+  // A study is a few kilobytes of TOML.
+  return read_text_file(path, "the study file", "a study file (TOML)", std::size_t{4} << 20);
 }
 
 struct Leaf {
@@ -317,6 +293,8 @@ void apply_override(ParamSet& params, const std::string& assignment) {
   }
   // Unquoted names are the natural way to type a string on a command line.
   if (spec->type == ParamType::Text || spec->type == ParamType::Choice) {
+    if (!is_utf8(a.value))
+      throw InputError(where + ": " + a.key + ": expected text in UTF-8; the value holds bytes that are not");
     const ParamValue value{a.value};
     check_allowed(*spec, value, format_value(value), where);
     params.set(a.key, value, ParamOrigin{"--set", 0});
@@ -361,6 +339,13 @@ std::vector<Axis> read_sweep(const toml::table& sweep, const std::string& path) 
   std::vector<Axis> axes;
   std::vector<Leaf> leaves;
   const toml::node* zip = sweep.get("zip");
+  // A [sweep.zip] table (one bracket) is the likely slip: said as such, before its keys are
+  // read as keys of their own ("zip.material.psi0").
+  if (zip != nullptr && !(zip->is_array() && zip->as_array()->is_array_of_tables())) {
+    throw InputError(path + ":" + std::to_string(zip->source().begin.line) +
+                     ": sweep.zip: expected [[sweep.zip]] tables of equally long arrays, got " +
+                     describe_node(*zip));
+  }
   collect(sweep, "", leaves);  // the original table: a copy would lose the source lines
   std::erase_if(leaves, [](const Leaf& leaf) { return leaf.key == "zip"; });
   std::stable_sort(leaves.begin(), leaves.end(),
@@ -462,6 +447,10 @@ toml::table parse_file(const std::string& path) {
 }  // namespace
 
 std::vector<Study> expand_study(const std::string& path, const std::vector<std::string>& overrides) {
+  // The path is recorded in the catalogue and its JSON, and names the study when study.name
+  // does not.
+  if (!is_utf8(path))
+    throw InputError(path + ": expected a study file whose path is UTF-8 (it is recorded in the catalogue)");
   toml::table doc = parse_file(path);
   std::vector<Axis> axes;
   if (const toml::node* sweep = doc.get("sweep")) {

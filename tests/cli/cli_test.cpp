@@ -8,6 +8,7 @@
 #include <omp.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -115,11 +116,76 @@ TEST_F(CliBadInputTest, TrapdoorNotNarrowerThanTheBox) {
 
 TEST_F(CliBadInputTest, ASpacingThatGivesMoreParticlesThanTheBoundIsRefused) {
   write("[scene]\ndx = 1e-6\n");
-  expect_refused({}, path_ +
-                         ":2: scene.dx: expected a spacing that gives at most 1e+08 particles, got 1e-06 m, "
-                         "which gives about 1.20003e+11 for L = 0.6 m and H = 0.2 m");
+  expect_refused({},
+                 path_ +
+                     ":2: scene.dx: expected a box of at most 1e+08 particles, got about 1.20003e+11 from "
+                     "scene.dx = 1e-06 m, scene.L = 0.6 m, scene.H = 0.2 m and scene.wall_above = 0.0 m");
   write("[scene]\ndx = 1e-300\n");  // before the multiples, whose ratios overflow
   EXPECT_EQ(run({"run", path_}).status, 2);
+  // The count is the box's: a wall raised too high on the command line is named, not dx.
+  write("[scene]\ndx = 0.004\n");
+  expect_refused(
+      {"--set", "scene.wall_above=100000"},
+      "--set scene.wall_above=100000: scene.wall_above: expected a box of at most 1e+08 particles, got "
+      "about 1.50008e+08 from scene.dx = 0.004 m, scene.L = 0.6 m, scene.H = 0.2 m and "
+      "scene.wall_above = 1e+05 m");
+}
+
+// Text goes into the catalogue and its JSON, which hold UTF-8 only: bytes that are not are refused
+// before anything runs, rather than failing a finished run's report and every JSON query after.
+TEST_F(CliBadInputTest, TextAndPathsThatAreNotUtf8AreRefused) {
+  write("[scene]\ndx = 0.004\n");
+  const std::string bad =
+      "ab\xff"
+      "cd";
+  expect_refused({"--set", "study.description=" + bad},
+                 "--set study.description=" + bad +
+                     ": study.description: expected text in UTF-8; the value holds "
+                     "bytes that are not");
+  expect_refused(
+      {"--set", "study.name=" + bad},
+      "--set study.name=" + bad + ": study.name: expected text in UTF-8; the value holds bytes that are not");
+  expect_refused({"--output", bad},
+                 "--output " + bad + ": expected a path in UTF-8 (the catalogue and its JSON record it)");
+  // A study file whose name is not UTF-8 would name the study by it.
+  const fs::path named = dir_ / (bad + ".toml");
+  fs::copy_file(path_, named);
+  const Outcome o = run({"run", named.string()});
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err, "caldera: error: " + named.string() +
+                       ": expected a study file whose path is UTF-8 (it is recorded in the catalogue)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "caldera.db"));
+}
+
+// The folder the results go to is checked before the catalogue is written: a path through a
+// file, or a folder that cannot be written, is bad input, and no catalogue row is made.
+TEST_F(CliBadInputTest, AnOutputFolderThatCannotBeMadeIsRefusedBeforeTheCatalogue) {
+  write("[scene]\ndx = 0.004\n");
+  std::ofstream(dir_ / "afile") << "x";
+  const Outcome o = run({"run", path_, "--output", "afile/sub"});
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err,
+            "caldera: error: --output afile/sub: afile is a file; expected a folder (or a path of folders "
+            "to make) for the results\n");
+  EXPECT_FALSE(fs::exists(dir_ / "caldera.db"));
+  EXPECT_EQ(listing(dir_), (std::vector<fs::path>{dir_ / "afile", path_}));
+}
+
+// A FIFO as the catalogue would block its open for ever (and a stop signal with it).
+TEST_F(CliBadInputTest, ACatalogueThatIsNotARegularFileIsRefused) {
+  write("[scene]\ndx = 0.004\n");
+  ASSERT_EQ(mkfifo((dir_ / "fifo.db").c_str(), 0644), 0);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run", path_, "--catalog", "fifo.db"},
+        std::vector<std::string>{"run", path_, "--catalog", "fifo.db", "--dry-run"},
+        std::vector<std::string>{"query", "--catalog", "fifo.db"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.status, 2) << args.front();
+    EXPECT_EQ(o.err,
+              "caldera: error: fifo.db: is not a regular file (a FIFO, a device or a socket); --catalog "
+              "expects the catalogue's file\n")
+        << args.front();
+  }
 }
 
 TEST_F(CliBadInputTest, ABoxWithoutSoilFarFromItsWallsForTheGeostaticCheckIsRefused) {
@@ -1179,6 +1245,12 @@ TEST_F(CliCatalogTest, AStudysQueryStatusAndTableHoldTheRunsAnotherStudyRanFirst
   EXPECT_EQ(unknown.out, "");
   EXPECT_NE(unknown.err.find("no study 'secnod' in "), std::string::npos) << unknown.err;
   EXPECT_NE(unknown.err.find("; its studies: first, second\n"), std::string::npos) << unknown.err;
+  const Outcome unsynced = run({"sync", "secnod"});  // and sync, which would take in nothing
+  EXPECT_EQ(unsynced.status, 2);
+  EXPECT_EQ(unsynced.out, "");
+  EXPECT_EQ(
+      unsynced.err,
+      "caldera: error: caldera sync secnod: no study 'secnod' in caldera.db; its studies: first, second\n");
   // status and sync take a study's name; its file is refused with the name to give instead.
   for (const char* command : {"status", "sync"}) {
     const Outcome file = run({command, second});
@@ -2035,6 +2107,101 @@ TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
   const Outcome again = run({"resume", id_});
   EXPECT_EQ(again.status, 2);
   EXPECT_EQ(again.err, "caldera: error: caldera.db: run " + id_ + " is done; nothing to resume\n");
+}
+
+TEST_F(CliResumeTest, ARunGivenAnotherOutputGoesOnWhereItsCheckpointsAre) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
+  // The same study again, with its results asked for elsewhere: the last attempt's work is not
+  // left behind, and the catalogue names where the run is, from anywhere.
+  const Outcome o = run({"run", path_, "--output", "elsewhere", "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string there = (fs::absolute(run_dir_)).lexically_normal().string();
+  EXPECT_NE(o.err.find("caldera: " + id_ + ": its last attempt left its checkpoints in " + there +
+                       "; it goes on there, not in elsewhere"),
+            std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find(id_ + ": resuming from " + there + "/checkpoints/ckpt_"), std::string::npos) << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_FALSE(fs::exists(dir_ / "elsewhere"));
+  EXPECT_EQ(catalogued("run_dir"), there);
+  EXPECT_EQ(catalogued("results_file"), there + "/results.h5");
+  catalog::Database db((dir_ / "caldera.db").string());
+  catalog::Statement q = db.prepare("SELECT path FROM checkpoints WHERE run_id = ?1 ORDER BY path");
+  q.bind(1, id_);
+  std::vector<std::string> recorded;
+  while (q.step()) recorded.push_back(q.text(0));
+  EXPECT_EQ(recorded, checkpoints());  // the files on disk, each recorded once, by the new name
+}
+
+TEST_F(CliResumeTest, AnotherOutputStartsOverWhereTheLastAttemptLeftNothingAndTheRowSaysSo) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
+  fs::remove_all(run_dir_);  // its folder gone (deleted, or on a disk not mounted now)
+  const Outcome o = run({"run", path_, "--output", "elsewhere", "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find(id_ + ": no usable checkpoint; starting from the first stage"), std::string::npos)
+      << o.err;
+  EXPECT_EQ(catalogued("run_dir"), "elsewhere");
+  EXPECT_EQ(catalogued("results_file"), "elsewhere/results.h5");
+  catalog::Database db((dir_ / "caldera.db").string());
+  catalog::Statement q = db.prepare("SELECT path FROM checkpoints WHERE run_id = ?1");
+  q.bind(1, id_);
+  while (q.step()) EXPECT_EQ(q.text(0).rfind("elsewhere/checkpoints/", 0), 0u) << q.text(0);
+}
+
+TEST_F(CliResumeTest, ResumeFromAnotherFolderFindsTheRunBesideTheCatalogue) {
+  const pid_t pid = start({"run", path_, "--format", "json"}, "first");
+  ASSERT_TRUE(wait_for(pid, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGINT);
+  const fs::path home = dir_;
+  fs::create_directories(home / "sub");
+  dir_ = home / "sub";  // where the next command runs
+  const Outcome o = run({"resume", id_.substr(0, 6), "--catalog", "../caldera.db", "--format", "json"});
+  dir_ = home;
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(
+      o.err.find("resuming from " + fs::absolute(run_dir_).lexically_normal().string() + "/checkpoints/"),
+      std::string::npos)
+      << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_TRUE(fs::is_empty(home / "sub"));
+  EXPECT_EQ(catalogued("status"), "done");
+}
+
+// A task's study file edited after the run was submitted would run another run in this one's
+// folder: refused, and the folder's record left as it was.
+TEST_F(CliResumeTest, ATaskWhoseStudyFileWasEditedIsRefused) {
+  const pid_t first = start({"run", path_}, "first");
+  ASSERT_TRUE(wait_for(first, [&] { return has_checkpoint_of_stage("01"); }));
+  kill(first, SIGTERM);
+  ASSERT_EQ(wait_exit(first), 128 + SIGTERM);
+  const pid_t task = start({"task", "runs/" + id_}, "task");
+  wait_for(task, [&] { return fs::exists(run_dir_ / "state.json"); });
+  kill(task, SIGTERM);
+  wait_exit(task);
+  ASSERT_TRUE(fs::exists(run_dir_ / "state.json"));
+  const fs::path study = run_dir_ / "run.toml";
+  const std::string kept = slurp(study);
+  const std::size_t at = kept.find("\nmaterial.E = ");
+  ASSERT_NE(at, std::string::npos) << kept;
+  std::ofstream(study, std::ios::trunc)
+      << kept.substr(0, at) << "\nmaterial.E = 2.5e6\n# was " << kept.substr(at + 1);
+  const std::string record = slurp(run_dir_ / "state.json");
+  const Outcome o = run({"task", "runs/" + id_});
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_NE(o.err.find("caldera: error: runs/" + id_ + "/run.toml: its parameters are now those of run "),
+            std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find(", not of run " + id_ + " (the file was changed after the run was submitted)"),
+            std::string::npos)
+      << o.err;
+  EXPECT_EQ(slurp(run_dir_ / "state.json"), record);
 }
 
 TEST_F(CliResumeTest, WithoutAUsableCheckpointTheRunStartsOverAndSaysSo) {

@@ -517,6 +517,9 @@ TEST_F(StudyTest, SweepErrorsNameTheLineAndTheKey) {
   EXPECT_EQ(
       sweep_error(*this, "[[sweep.zip]]\nmaterial.nu = [0.2, 0.3]\n[[sweep.zip]]\n"),
       path_ + ":3: sweep.zip: expected a [[sweep.zip]] table of equally long arrays, got an empty table");
+  // One bracket short: said as such, not as an unknown key 'zip.material.psi0'.
+  EXPECT_EQ(sweep_error(*this, "[sweep.zip]\nmaterial.psi0 = [10, 20]\n"),
+            path_ + ":1: sweep.zip: expected [[sweep.zip]] tables of equally long arrays, got a table");
 }
 
 }  // namespace
