@@ -69,6 +69,12 @@ std::string results_path(caldera::catalog::Catalog& c, const std::string& catalo
 
 std::string results_path(const std::string& catalog, const std::string& run) {
   if (std::filesystem::is_regular_file(run)) return run;
+  if (std::filesystem::is_directory(run)) {
+    const std::filesystem::path inside = std::filesystem::path(run) / "results.h5";
+    if (std::filesystem::is_regular_file(inside)) return inside.string();  // a run's folder
+    throw caldera::InputError(
+        run + ": is a folder without a results.h5; expected a results.h5, a run's folder or a run id");
+  }
   // Not a run id: a results file's path that names no file.
   if (run.find('/') != std::string::npos || run.find('.') != std::string::npos) {
     throw caldera::InputError(run + ": no such results file (expected a results.h5 or a run id)");

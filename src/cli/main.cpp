@@ -244,6 +244,21 @@ int main(int argc, char** argv) {
   sync->add_option("study", sync_study, "Only this study (its study.name)");
   sync->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
 
+  // A mistyped command (`caldera rn`) is named, with the commands there are, rather than read as
+  // a missing one.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->check_name(argv[1]);
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "caldera: error: '" << argv[1] << "': no such command; the commands are " << names
+                << " (caldera --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -188,6 +188,22 @@ TEST_F(CliBadInputTest, ACatalogueThatIsNotARegularFileIsRefused) {
   }
 }
 
+TEST_F(CliBadInputTest, AMistypedCommandIsNamedWithTheCommandsThereAre) {
+  const Outcome o = run({"rn", "study.toml"});
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err.rfind("caldera: error: 'rn': no such command; the commands are params, query, ", 0), 0u)
+      << o.err;
+  EXPECT_NE(o.err.find(" run, resume, "), std::string::npos) << o.err;
+  // A folder given to measure: its results.h5, or what is missing.
+  fs::create_directories(dir_ / "empty");
+  const Outcome m = run({"measure", "empty"});
+  EXPECT_EQ(m.status, 2);
+  EXPECT_EQ(
+      m.err,
+      "caldera: error: empty: is a folder without a results.h5; expected a results.h5, a run's folder or a "
+      "run id\n");
+}
+
 TEST_F(CliBadInputTest, ABoxWithoutSoilFarFromItsWallsForTheGeostaticCheckIsRefused) {
   write("[scene]\nL = 0.3\nH = 0.02\nB = 0.1\ndx = 0.01\n");
   expect_refused({}, path_ +
