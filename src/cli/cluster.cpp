@@ -366,8 +366,8 @@ int submit_command(const SubmitArgs& args) {
       if (!fs::exists(c.dir, ec)) made_dirs.push_back(c.dir);
       io::create_directories_durably(c.dir, "run directory");
       if (args.fresh) {
+        catalog->forget_checkpoints(c.id);  // the records first: none may name a file gone
         remove_checkpoints((fs::path(c.dir) / "checkpoints").string());
-        catalog->forget_checkpoints(c.id);
         fs::remove(run_state_path(c.dir), ec);
         fs::remove(fs::path(c.dir) / "results.h5", ec);
         fs::remove(fs::path(c.dir) / "results.xdmf", ec);

@@ -192,7 +192,13 @@ std::string checkpoint_damage(const std::string& path) {
     std::ifstream in(sidecar);
     if (!in)
       throw RunError(sidecar + ": cannot open the checkpoint's checksum sidecar: " + std::strerror(errno));
-    if (!(in >> expected)) return path + ": checkpoint's checksum sidecar is empty";
+    if (!(in >> expected)) {
+      // A read that failed is an error (the checkpoint may be good); only one that found
+      // nothing is a sidecar never written.
+      if (in.bad())
+        throw RunError(sidecar + ": cannot read the checkpoint's checksum sidecar: " + std::strerror(errno));
+      return path + ": checkpoint's checksum sidecar is empty";
+    }
   }
   if (file_sha256(path) != expected)
     return path + ": checkpoint is damaged: its SHA-256 does not match " + checksum_name(path);

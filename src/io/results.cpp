@@ -278,17 +278,36 @@ ResultsWriter ResultsWriter::reopen(const std::string& directory, std::size_t ke
                    std::to_string(keep) +
                    ": the results file was replaced or damaged; rerun with --fresh to start the run over");
   }
-  w.update([&](hid_t f, const std::string& file) {
-    for (std::size_t k = keep; k < names.size(); ++k) delete_link(f, "snapshots/" + names[k], file);
-    for (const char* group : {"load_curve", "metrics"}) {
-      if (has_link(f, group)) delete_link(f, group, file);
+  // Built anew, not changed in place: HDF5 does not give back the space of what a change
+  // deletes (its record of free space ends with each open of the image), so a file edited at
+  // every resume grew by the snapshots, load curve and metrics it dropped, each time, without
+  // bound under Slurm's requeues. The kept snapshots are copied object by object (H5Ocopy:
+  // datasets with their chunks, filters and attributes, bit for bit); the load curve and the
+  // metrics, which the run writes at its end, and an earlier attempt's error are left behind.
+  std::vector<std::uint8_t> image;
+  {
+    const Handle old = open_memory_copy(w.path_);
+    const Handle fresh = create_memory_file(w.path_);
+    const hid_t o = old.get(), f = fresh.get();
+    write_attribute(f, "format", read_string_attribute(o, "format", w.path_), w.path_);
+    write_attribute(f, "format_version", read_int64_attribute(o, "format_version", w.path_), w.path_);
+    write_attribute(f, "code_version", read_string_attribute(o, "code_version", w.path_), w.path_);
+    write_attribute(f, "study", read_string_attribute(o, "study", w.path_), w.path_);
+    write_attribute(f, "status", std::string("running"), w.path_);
+    write_attribute(f, "kinds", w.kinds_, w.path_);
+    {
+      const Handle prm = create_group(f, "parameters", w.path_);
+      for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, w.path_);
     }
-    if (H5Aexists(f, "error") > 0) H5Adelete(f, "error");
-    write_attribute(f, "status", std::string("running"), file);
-    delete_link(f, "parameters", file);
-    const Handle prm = create_group(f, "parameters", file);
-    for (const auto& [key, value] : parameters) write_parameter(prm.get(), key, value, file);
-  });
+    create_group(f, "snapshots", w.path_);
+    for (std::size_t k = 0; k < keep; ++k) {
+      const std::string from = "snapshots/" + names[k];
+      if (H5Ocopy(o, from.c_str(), f, snapshot_group(k).c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+        throw RunError(w.path_ + ": HDF5: cannot copy " + from + " into the resumed results file");
+    }
+    image = file_image(f, w.path_);
+  }
+  write_bytes_durably(w.path_, image.data(), image.size());
   const Handle file = open_file_read(w.path_);
   for (std::size_t k = 0; k < keep; ++k) {
     const std::string group = snapshot_group(k);

@@ -136,6 +136,14 @@ void cross_check(const ParamSet& params, const std::function<std::string(const c
                        ", got " + fv(v) + " (" + approx(v / dx) + " dx)");
     }
   }
+  // The θ fits take a side's `theta_count` most strained soil particles: more than a side holds
+  // would fit the whole side, an angle of nothing.
+  const double side = 0.5 * (L / dx) * (H / dx);
+  if (static_cast<double>(params.integer("analysis.theta_count")) > side) {
+    throw InputError(where("analysis.theta_count") + ": analysis.theta_count: expected at most the " +
+                     approx(std::floor(side)) + " soil particles on one side of the centre line, got " +
+                     std::to_string(params.integer("analysis.theta_count")));
+  }
   if (params.text("scene.symmetry") == "half" && (!is_multiple(L, 2.0 * dx) || !is_multiple(B, 2.0 * dx))) {
     throw InputError(
         where("scene.symmetry") +

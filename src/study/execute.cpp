@@ -25,6 +25,7 @@
 #include "study/identity.hpp"
 #include "study/run_directory.hpp"
 #include "study/run_state.hpp"
+#include "study/signals.hpp"
 #include "study/slurm.hpp"
 #include "study/sync.hpp"
 
@@ -271,6 +272,12 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
   };
   std::map<std::string, SlurmJob> slurm_jobs;
   for (const Study& run : runs) {
+    // A stop signal that came after the last run finished, or before the first began, stops the
+    // study here, before another run is claimed.
+    if (const int sig = pending_stop_signal(); sig != 0 && options.execute) {
+      throw Interrupted(sig, std::string("interrupted by ") + signal_name(sig) + " before run " +
+                                 run_id(run.params) + " began");
+    }
     who.threads = make_numerics(run.params).threads;
     RunReport report;
     report.run = &run;
@@ -535,9 +542,10 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
             notify(report.id + ": no usable checkpoint; starting from the first stage");
           }
         } else {
-          remove_checkpoints(ckdir);
+          // The records first, then the files: no record may name a file gone.
           if (catalog) catalog->forget_checkpoints(report.id);
           if (ledger) ledger->forget_checkpoints();
+          remove_checkpoints(ckdir);
         }
         if (!from) {
           io::create_directories_durably(dir, "run directory");
@@ -571,8 +579,19 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
     report.metrics = metric_rows(report.result.metrics);
     report.curve = load_rows(report.result.curve);
     report.results_file = report.result.results_file;
-    if (catalog) catalog->finish(report.id, report.results_file, report.metrics, report.curve);
-    if (ledger) ledger->finish(report.results_file, report.metrics, report.curve);
+    try {
+      if (catalog) catalog->finish(report.id, report.results_file, report.metrics, report.curve);
+      if (ledger) ledger->finish(report.results_file, report.metrics, report.curve);
+    } catch (const RunError& e) {
+      // The run's results file is whole and marked done; its record is not. The study stops
+      // here (the next runs could not be recorded either), with the run named: run again, it
+      // resumes from its last checkpoint and is recorded then.
+      const std::string why = std::string("finished, with its results in ") + report.results_file +
+                              ", but not recorded: " + e.what();
+      record_stop(catalog ? &*catalog : nullptr, ledger ? &*ledger : nullptr, report.id, "failed", why);
+      throw RunError(report.id + ": " + why +
+                     "; `caldera run` again resumes it from its last checkpoint and records it");
+    }
     if (options.report) options.report(report);
   }
   if (!failures.empty()) {

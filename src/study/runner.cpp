@@ -260,24 +260,50 @@ CheckpointPolicy checkpoint_policy(const ParamSet& params, const std::string& ru
   return p;
 }
 
+namespace {
+
+/// The entries of a run's checkpoint folder; none when it does not exist (no checkpoint yet). A
+/// folder that cannot be listed (EIO, EMFILE, EACCES) is an error, not an empty folder: taken
+/// for one, a resume would start over and its saves would prune the good checkpoints.
+std::vector<std::filesystem::path> checkpoint_folder(const std::string& directory) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  std::filesystem::directory_iterator it(directory, ec);
+  if (ec == std::errc::no_such_file_or_directory || ec == std::errc::not_a_directory) return out;
+  for (; !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) out.push_back(it->path());
+  if (ec) throw RunError(directory + ": cannot list the run's checkpoints: " + ec.message());
+  return out;
+}
+
+bool is_checkpoint_file(const std::string& name) {
+  return name.rfind("ckpt_", 0) == 0 && name.size() > 3 && name.substr(name.size() - 3) == ".h5";
+}
+
+}  // namespace
+
 std::vector<std::string> list_checkpoints(const std::string& directory) {
   std::vector<std::string> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("ckpt_", 0) == 0 && name.size() > 3 && name.substr(name.size() - 3) == ".h5")
-      out.push_back(e.path().string());
-  }
+  for (const std::filesystem::path& p : checkpoint_folder(directory))
+    if (is_checkpoint_file(p.filename().string())) out.push_back(p.string());
   std::sort(out.begin(), out.end());
   return out;
 }
 
 void remove_checkpoints(const std::string& directory) {
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("ckpt_", 0) == 0 && name.find(".damaged") == std::string::npos)
-      std::filesystem::remove(e.path(), ec);
+  // Each checkpoint before its sidecar, as the saves remove them: a checkpoint is never left
+  // without the sidecar it is checked by (a sidecar left alone is inert).
+  std::vector<std::filesystem::path> checkpoints, others;
+  for (const std::filesystem::path& p : checkpoint_folder(directory)) {
+    const std::string name = p.filename().string();
+    if (name.rfind("ckpt_", 0) != 0 || name.find(".damaged") != std::string::npos) continue;
+    (is_checkpoint_file(name) ? checkpoints : others).push_back(p);
+  }
+  for (const auto* group : {&checkpoints, &others}) {
+    for (const std::filesystem::path& p : *group) {
+      std::error_code ec;
+      std::filesystem::remove(p, ec);
+      if (ec) throw RunError(p.string() + ": cannot remove the run's old checkpoint: " + ec.message());
+    }
   }
 }
 
@@ -296,9 +322,9 @@ void set_aside(const std::string& path) {
 
 ResumePoint find_resume_point(const std::string& directory, const std::string& run_id) {
   ResumePoint r;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {  // a write cut short
-    if (e.path().extension() == ".tmp") std::filesystem::remove(e.path(), ec);
+  for (const std::filesystem::path& p : checkpoint_folder(directory)) {  // a write cut short
+    std::error_code ec;
+    if (p.extension() == ".tmp") std::filesystem::remove(p, ec);
   }
   std::vector<std::string> all = list_checkpoints(directory);
   for (auto it = all.rbegin(); it != all.rend(); ++it) {

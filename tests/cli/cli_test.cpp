@@ -188,6 +188,14 @@ TEST_F(CliBadInputTest, ACatalogueThatIsNotARegularFileIsRefused) {
   }
 }
 
+TEST_F(CliBadInputTest, AThetaFitThroughMoreParticlesThanASideHoldsIsRefused) {
+  write("[scene]\ndx = 0.004\n");  // 0.6 m by 0.2 m: 150 by 50 particles, 3750 a side
+  expect_refused(
+      {"--set", "analysis.theta_count=3751"},
+      "--set analysis.theta_count=3751: analysis.theta_count: expected at most the 3750 soil particles "
+      "on one side of the centre line, got 3751");
+}
+
 TEST_F(CliBadInputTest, AMistypedCommandIsNamedWithTheCommandsThereAre) {
   const Outcome o = run({"rn", "study.toml"});
   EXPECT_EQ(o.status, 2);
@@ -2192,6 +2200,32 @@ TEST_F(CliResumeTest, ResumeFromAnotherFolderFindsTheRunBesideTheCatalogue) {
 
 // A task's study file edited after the run was submitted would run another run in this one's
 // folder: refused, and the folder's record left as it was.
+// HDF5 does not give back the space of what a change deletes, so a results file edited at each
+// resume (the snapshots past the checkpoint, the load curve written at the stop) grew with every
+// stop; under Slurm's requeues without bound. A resume builds it anew.
+TEST_F(CliResumeTest, StopsAndResumesDoNotGrowTheResultsFile) {
+  for (int k = 0; k < 5; ++k) {
+    const std::vector<std::string> before = checkpoints();
+    const pid_t pid = start({"run", path_}, "attempt");
+    // Stopped once it has written a checkpoint of its own, so that each attempt gets further.
+    const bool saved = wait_for(pid, [&] {
+      const std::vector<std::string> now = checkpoints();
+      return !now.empty() && (before.empty() || now.back() != before.back());
+    });
+    if (!saved) break;  // it finished first
+    kill(pid, SIGTERM);
+    wait_exit(pid);
+  }
+  const Outcome o = run({"run", path_, "--format", "json"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  expect_same_as_straight(o.out);
+  EXPECT_GE(std::stoi(catalogued("attempts")), 3);
+  const auto resumed = fs::file_size(run_dir_ / "results.h5");
+  const auto straight = fs::file_size(dir_ / "straight" / "results.h5");
+  EXPECT_LE(resumed, straight + straight / 100)
+      << "resumed " << resumed << " B, straight " << straight << " B";
+}
+
 TEST_F(CliResumeTest, ATaskWhoseStudyFileWasEditedIsRefused) {
   const pid_t first = start({"run", path_}, "first");
   ASSERT_TRUE(wait_for(first, [&] { return has_checkpoint_of_stage("01"); }));
