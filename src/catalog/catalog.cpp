@@ -400,7 +400,8 @@ void Catalog::move_run_dir(const std::string& id, const std::string& to) {
     Statement q = db_.prepare("SELECT run_dir FROM runs WHERE id = ?1");
     q.bind(1, id);
     if (!q.step() || q.is_null(0)) return;
-    const std::string from = q.text(0);
+    std::string from = q.text(0);
+    while (from.size() > 1 && from.back() == '/') from.pop_back();  // `--output out/` records "out/"
     if (!from.empty()) {
       // A path under the old directory: it, a slash, and the rest.
       Statement u = db_.prepare(

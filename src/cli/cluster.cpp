@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <set>
@@ -99,13 +101,24 @@ int task_command(const std::vector<std::string>& run_dirs) {
     if (!fs::exists(file))
       throw InputError(file + ": missing: `caldera submit` writes each run's study file there");
     const std::vector<Study> runs = expand_study(file);
-    // The study file must still be the run's that `caldera submit` recorded here: an edited
-    // one would run another run in this one's folder, which `caldera sync` then refuses.
-    if (const std::optional<RunState> state = read_run_state(dir); state && runs.size() == 1) {
-      const std::string now = run_id(runs.front().params);
-      if (now != state->record.id) {
-        std::cerr << "caldera: error: " << file << ": its parameters are now those of run " << now
-                  << ", not of run " << state->record.id
+    // The study file must still be the run's that `caldera submit` wrote here: an edited one
+    // would run another run in this one's folder, which `caldera sync` then refuses. The file
+    // names its run (a comment line); one an older build wrote, by the folder's record if any.
+    std::string written_for;
+    {
+      std::ifstream in(file, std::ios::binary);
+      written_for =
+          run_written_for(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
+    }
+    if (written_for.empty()) {
+      if (const std::optional<RunState> state = read_run_state(dir)) written_for = state->record.id;
+    }
+    if (!written_for.empty()) {
+      const std::string now =
+          runs.size() == 1 ? run_id(runs.front().params) : std::to_string(runs.size()) + " runs (a sweep)";
+      if (now != written_for) {
+        std::cerr << "caldera: error: " << file << ": its parameters are now those of "
+                  << (runs.size() == 1 ? "run " : "") << now << ", not of run " << written_for
                   << " (the file was changed after the run was submitted); restore it, or submit the changed "
                      "study as a new run\n";
         status = 2;  // bad input; the task's other runs still run
@@ -139,7 +152,7 @@ int task_command(const std::vector<std::string>& run_dirs) {
       throw;  // the rest of the task's runs wait for the requeued task
     } catch (const RunError& e) {
       std::cerr << "caldera: run failed: " << e.what() << '\n';
-      status = 1;  // the task's other runs still run
+      status = std::max(status, 1);  // the task's other runs still run (a refusal's 2 stays)
     }
   }
   return status;

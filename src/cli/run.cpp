@@ -106,7 +106,8 @@ int run_command(const RunArgs& args, char** argv) {
   }
   bool workers_ok = true;
   std::set<std::string> done_before;  // with --jobs: the runs the catalogue held done already
-  if (args.jobs > 1 && !args.dry_run) {
+  // A worker (--failed-since) never starts workers of its own, whatever its words say.
+  if (args.jobs > 1 && !args.dry_run && args.failed_since.empty()) {
     if (args.catalog == "none")
       throw caldera::InputError("--jobs: expected a catalogue to share (not --catalog none)");
     if (std::filesystem::exists(args.catalog) && std::filesystem::file_size(args.catalog) > 0) {
@@ -189,7 +190,7 @@ int run_command(const RunArgs& args, char** argv) {
   caldera::ExecuteOptions options;
   options.catalog_path = args.catalog == "none" ? "" : args.catalog;
   options.output = args.output;
-  options.execute = args.jobs <= 1;  // with --jobs the copies executed; report what they did
+  options.execute = args.jobs <= 1 || !args.failed_since.empty();  // with --jobs the copies executed
   options.done_before = done_before;
   options.fresh = args.fresh;
   options.resume_any = args.resume_any;

@@ -238,6 +238,8 @@ class Reporter {
       all_.push_back(verification_json(v, run));
     } else if (args_.format == "jsonl") {
       std::cout << json_text(verification_json(v, run), -1) << '\n' << std::flush;
+      // A line lost (a full disk under a --jobs parent's folder) would be a run not reported.
+      if (!std::cout) throw RunError("cannot write the report of run " + v.id + " to the standard output");
     } else {
       std::printf("\n");
       print_verification(v, run);
@@ -301,7 +303,11 @@ int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Stu
   const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(args.jobs), done.size());
   ScratchFolder lines;
   std::vector<WorkerSpec> workers(n);
-  std::vector<std::string> words = arguments_without(argv, {"--jobs", "-j", "--format", "--run"});
+  // The workers' words, from what was parsed (not this process's words, which may say --jobs or
+  // --run in any of the forms the parser takes).
+  std::vector<std::string> words = {argv[0], "verify", args.path, "--catalog", args.catalog};
+  for (const std::string& o : args.overrides) words.insert(words.end(), {"--set", o});
+  if (!args.keep.empty()) words.insert(words.end(), {"--keep", args.keep});
   for (const char* w : {"--no-progress", "--format", "jsonl", "--worker-of-jobs"}) words.emplace_back(w);
   for (std::size_t w = 0; w < n; ++w) {
     workers[w].words = words;
@@ -324,8 +330,10 @@ int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Stu
   }
   std::vector<std::string> pending(n);  // a line a worker has not finished writing
   std::vector<std::uintmax_t> read(n, 0);
-  std::size_t next = 0;  // the first run not reported yet
+  std::size_t next = 0;    // the first run not reported yet
+  std::string unreadable;  // a line that is no run's verification: said once the workers are done
   const auto take_lines = [&] {
+    if (!unreadable.empty()) return;
     for (std::size_t w = 0; w < n; ++w) {
       std::ifstream in(workers[w].stdout_path, std::ios::binary);
       if (!in) continue;
@@ -336,16 +344,20 @@ int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Stu
       for (std::size_t end; (end = pending[w].find('\n')) != std::string::npos;) {
         const std::string line = pending[w].substr(0, end);
         pending[w].erase(0, end + 1);
+        // Thrown from here, the workers would be left unwaited for: kept, and said after.
         Verification v;
         try {
           v = verification_from_json(nlohmann::json::parse(line));
-        } catch (const nlohmann::json::exception& e) {
-          throw RunError("--jobs: a worker wrote a line that is not a run's verification (" +
-                         std::string(e.what()) + "): " + line.substr(0, 200));
+        } catch (const std::exception& e) {
+          unreadable = "--jobs: a worker wrote a line that is not a run's verification (" +
+                       std::string(e.what()) + "): " + line.substr(0, 200);
+          return;
         }
         const auto at = std::find(ids.begin(), ids.end(), v.id);
-        if (at == ids.end())
-          throw RunError("--jobs: a worker reported run " + v.id + ", which is not one of these");
+        if (at == ids.end()) {
+          unreadable = "--jobs: a worker reported run " + v.id + ", which is not one of these";
+          return;
+        }
         got[static_cast<std::size_t>(at - ids.begin())] = std::move(v);
       }
     }
@@ -354,18 +366,21 @@ int verify_in_workers(const VerifyArgs& args, char** argv, const std::vector<Stu
   const WorkersEnded ended = n > 0 ? wait_workers(start_workers(workers), take_lines) : WorkersEnded{};
   take_lines();
   if (ended.stop_signal == 0) relay_errors();
-  if (ended.stop_signal != 0) {
+  if (ended.stop_signal != 0 || next < runs.size()) {
     // Every run that was verified is reported, those after a gap too.
     for (std::size_t k = next; k < runs.size(); ++k)
       if (got[k]) reporter.add(*got[k], runs[k]);
     reporter.interrupted();
-    throw stopped(ended.stop_signal, "; the worker processes stopped");
   }
+  if (ended.stop_signal != 0) throw stopped(ended.stop_signal, "; the worker processes stopped");
+  if (!unreadable.empty()) throw RunError(unreadable);
   if (next < runs.size()) {
     const std::size_t i = static_cast<std::size_t>(std::find(done.begin(), done.end(), next) - done.begin());
     const int status = i < done.size() ? ended.statuses[i % n] : -1;
     throw RunError("--jobs: the worker process given run " + ids[next] + " " + describe_end(status) +
-                   " before it verified it" + (WIFEXITED(status) ? " (its message is above)" : ""));
+                   " before it verified it" +
+                   (WIFEXITED(status) && WEXITSTATUS(status) != 0 ? " (its message is above)" : "") +
+                   "; the runs verified are reported above");
   }
   return reporter.finish(runs.size());
 }
@@ -428,7 +443,7 @@ int verify_command(const VerifyArgs& args, char** argv) {
     std::fflush(stdout);
   }
   Reporter reporter(args);
-  if (args.jobs > 1) return verify_in_workers(args, argv, runs, ids, catalogued, reporter);
+  if (args.jobs > 1 && !args.worker) return verify_in_workers(args, argv, runs, ids, catalogued, reporter);
 
   std::optional<ScratchFolder> scratch;
   const fs::path root = args.keep.empty() ? scratch.emplace().path() : fs::path(args.keep);

@@ -32,6 +32,10 @@ std::vector<std::string> arguments_without(char** argv, const std::vector<std::s
         dropped = true;
         break;
       }
+      if (d.size() == 2 && d[0] == '-' && w.size() > 2 && w.rfind(d, 0) == 0) {  // -j4: a short one joined
+        dropped = true;
+        break;
+      }
     }
     if (!dropped) words.push_back(w);
   }

@@ -11,8 +11,9 @@
 
 namespace caldera::cli {
 
-/// This process's arguments without the options named in `drop`, each with its value, whether
-/// given as `--opt VALUE` or `--opt=VALUE` (a short name such as "-j" only the first way).
+/// This process's arguments without the options named in `drop`, each with its one value,
+/// whether given as `--opt VALUE` or `--opt=VALUE` (a short name such as "-j" as `-j VALUE` or
+/// `-jVALUE`).
 std::vector<std::string> arguments_without(char** argv, const std::vector<std::string>& drop);
 
 /// One worker: its arguments (argv[0] first), the file its standard output goes to, created or

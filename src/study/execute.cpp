@@ -85,10 +85,19 @@ std::vector<catalog::ParameterRow> parameter_rows(const ParamSet& params) {
   return rows;
 }
 
+std::string run_written_for(const std::string& text) {
+  const std::string line = std::string("\n") + kRunLine;
+  const std::size_t at = text.find(line);
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + line.size();
+  return text.substr(from, text.find('\n', from) - from);
+}
+
 std::string run_study_file(const Study& run) {
   std::string text =
       "# The resolved parameters of one run, written by caldera when the run started; `caldera resume`\n"
       "# reads it back. Its run id is the run's.\n";
+  text += std::string(kRunLine) + run_id(run.params) + "\n";
   text += "study.name = " + format_value(ParamValue{run.name}) + "\n";
   for (const auto& [key, value] : run.params.resolved()) {
     if (key == "study.name") continue;
@@ -191,11 +200,9 @@ bool same_folder(const std::string& a, const std::string& b) {
   return std::filesystem::equivalent(a, b, ec) && !ec;
 }
 
-/// Whether the folder holds a checkpoints folder with anything in it.
+/// Whether the folder holds a checkpoint (a sidecar, a set-aside or a half-written file is not one).
 bool holds_checkpoints(const std::string& dir) {
-  std::error_code ec;
-  const std::filesystem::path ck = std::filesystem::path(dir) / "checkpoints";
-  return std::filesystem::is_directory(ck, ec) && !std::filesystem::is_empty(ck, ec) && !ec;
+  return !list_checkpoints((std::filesystem::path(dir) / "checkpoints").string()).empty();
 }
 
 /// Where a run that is not done goes on: in the folder its row records (`row.run_dir`, found as
@@ -586,7 +593,9 @@ void execute_study(const std::vector<Study>& runs, const ExecuteOptions& options
       // The run's results file is whole and marked done; its record is not. The study stops
       // here (the next runs could not be recorded either), with the run named: run again, it
       // resumes from its last checkpoint and is recorded then.
-      const std::string why = std::string("finished, with its results in ") + report.results_file +
+      const std::string why = (report.results_file.empty()
+                                   ? std::string("finished")
+                                   : std::string("finished, with its results in ") + report.results_file) +
                               ", but not recorded: " + e.what();
       record_stop(catalog ? &*catalog : nullptr, ledger ? &*ledger : nullptr, report.id, "failed", why);
       throw RunError(report.id + ": " + why +

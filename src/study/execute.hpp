@@ -104,8 +104,15 @@ struct ExecuteOptions {
 };
 
 /// The resolved parameters of a run as a study file of its own (dotted keys), which
-/// `caldera resume` reads back; its run id is the run's.
+/// `caldera resume` reads back; its run id is the run's, and a comment line names it
+/// (kRunLine), so that an edit that makes it another run's can be told.
 std::string run_study_file(const Study& run);
+
+/// The comment line of run_study_file that names the run it was written for.
+inline constexpr const char* kRunLine = "# run ";
+
+/// The run a run_study_file text was written for, or "" where it names none (an older build's).
+std::string run_written_for(const std::string& text);
 
 /// Executes every run of `runs` not yet done. A run whose previous attempt was interrupted, or
 /// died while running, resumes from its newest usable checkpoint (see find_resume_point). A run

@@ -296,6 +296,16 @@ TEST_F(CliVerifyJobsTest, WorkersReportWhatOneProcessReportsInTheStudysOrder) {
   EXPECT_NE(text2.out.find("1 identical, 1 differing, 0 failed now, 1 not done"), std::string::npos)
       << text2.out;
 
+  // --jobs and --run in the parser's other forms (-j2 joined; --run with two values) reach the
+  // workers as what they mean.
+  const Outcome forms = run_in_tmp({"verify", path_, "--no-progress", "--format", "json", "-j2", "--run",
+                                    report[0]["id"], report[1]["id"]});
+  EXPECT_EQ(forms.status, 1) << forms.err;
+  const json two_runs = json::parse(forms.out);
+  ASSERT_EQ(two_runs.size(), 2u) << forms.out << forms.err;
+  EXPECT_EQ(two_runs[0], report[0]);
+  EXPECT_EQ(two_runs[1], report[1]);
+
   // One line of JSON a run, as each is verified: the same objects.
   const Outcome lines = run_in_tmp({"verify", path_, "--no-progress", "--format", "jsonl", "--jobs", "2"});
   EXPECT_EQ(lines.status, 1);
@@ -325,8 +335,10 @@ TEST_F(CliVerifyJobsTest, AStopSignalToTheParentStopsTheWorkersAndLeavesNoTempor
       << err;
   // The parent waited for its workers, which removed their reruns, and it removed their reports.
   EXPECT_TRUE(fs::is_empty(tmp_)) << testing::listing(tmp_).front();
+  // The workers were stopped midway, not left to finish: no done run was verified.
   const json partial = json::parse(testing::slurp(capture_ / "verify.out"));
-  EXPECT_TRUE(partial.is_array());
+  ASSERT_TRUE(partial.is_array());
+  for (const json& r : partial) EXPECT_EQ(r["verdict"], "not done") << r.dump();
 }
 
 TEST_F(CliVerifyTest, BadArgumentsAreRefused) {
