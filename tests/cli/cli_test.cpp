@@ -1845,6 +1845,18 @@ class CliResumeTest : public CliTest {
     EXPECT_EQ(got["load_curve"], straight_["load_curve"]);
   }
 
+  /// Changes material.E in the run's run.toml (another run's parameters), and returns its text
+  /// as it was.
+  std::string edit_run_study() {
+    const fs::path study = run_dir_ / "run.toml";
+    const std::string kept = slurp(study);
+    const std::size_t at = kept.find("\nmaterial.E = ");
+    EXPECT_NE(at, std::string::npos) << kept;
+    std::ofstream(study, std::ios::trunc)
+        << kept.substr(0, at) << "\nmaterial.E = 2.5e6\n# was " << kept.substr(at + 1);
+    return kept;
+  }
+
   json straight_;
   std::string id_;
   fs::path run_dir_;
@@ -2104,11 +2116,7 @@ TEST_F(CliResumeTest, ResumeContinuesOneRunByItsId) {
   // The run's study file, changed after the run began, would start another run: refused, and
   // nothing is catalogued.
   const fs::path study = run_dir_ / "run.toml";
-  const std::string kept = slurp(study);
-  const std::size_t at = kept.find("\nmaterial.E = ");
-  ASSERT_NE(at, std::string::npos) << kept;
-  std::ofstream(study, std::ios::trunc)
-      << kept.substr(0, at) << "\nmaterial.E = 2.5e6\n# was " << kept.substr(at + 1);
+  const std::string kept = edit_run_study();
   const Outcome edited = run({"resume", id_.substr(0, 6)});
   EXPECT_EQ(edited.status, 2);
   EXPECT_NE(edited.err.find("run.toml: its parameters are now those of run "), std::string::npos)
@@ -2236,12 +2244,7 @@ TEST_F(CliResumeTest, ATaskWhoseStudyFileWasEditedIsRefused) {
   kill(task, SIGTERM);
   wait_exit(task);
   ASSERT_TRUE(fs::exists(run_dir_ / "state.json"));
-  const fs::path study = run_dir_ / "run.toml";
-  const std::string kept = slurp(study);
-  const std::size_t at = kept.find("\nmaterial.E = ");
-  ASSERT_NE(at, std::string::npos) << kept;
-  std::ofstream(study, std::ios::trunc)
-      << kept.substr(0, at) << "\nmaterial.E = 2.5e6\n# was " << kept.substr(at + 1);
+  edit_run_study();
   const std::string record = slurp(run_dir_ / "state.json");
   const Outcome o = run({"task", "runs/" + id_});
   EXPECT_EQ(o.status, 2) << o.err;
