@@ -103,6 +103,11 @@ if(CALDERA_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(AnalysisScripts.ThetaPsiScriptsReadARun
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  add_test(NAME AnalysisScripts.SpeedSeriesScriptReadsASeries
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/speed_series.sh $<TARGET_FILE:caldera>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(AnalysisScripts.SpeedSeriesScriptReadsASeries
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   add_test(NAME AnalysisScripts.BadInputIsRefusedAndWritesNothing
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/bad_input.sh $<TARGET_FILE:caldera>
                    ${PROJECT_SOURCE_DIR})

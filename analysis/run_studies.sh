@@ -35,7 +35,8 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
       paper_theta_psi_e5 paper_theta_psi_e20 paper_theta_psi_e100 paper_theta_psi_e100_slow theta_psi_viscosity \
       theta_psi_viscosity_dx2 dilatancy_cutoff dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 \
       paper_theta_psi_dx1_full \
-      theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2 speed_accuracy_cs_starts; do
+      theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2 speed_accuracy_cs_starts speed_series_cs \
+      speed_series_cs_starts; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -144,6 +145,12 @@ into analysis/results/smoothing_dx.txt \
   --theta-at 0 --table analysis/results/speed_accuracy_kilauea.md > /dev/null
 /usr/bin/python3 analysis/speed_accuracy.py "$db" /dev/null speed_accuracy_kilauea \
   --table analysis/results/speed_accuracy_kilauea_final.md > /dev/null
+# The trapdoor's speed as a series towards the quasi-static load (README, "The trapdoor's speed").
+into analysis/results/speed_series_cs.md \
+  /usr/bin/python3 analysis/speed_series.py "$db" docs/figures/speed_series_cs.png --starts speed_series_cs_starts
+into analysis/results/speed_series_cs_estimate.md \
+  "$build/caldera" estimate 'study = speed_series_cs' --along stages.lowering.speed --catalog "$db" --format markdown \
+  --metrics snapshot_1.theta,snapshot_1.theta_extent,Fy_final_ratio
 into analysis/results/scaling.txt /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png
 # The psi = 30 Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot it
 # wrote. The second figure is every run at 200 m, its second snapshot.

@@ -29,6 +29,9 @@
 namespace caldera::cli {
 namespace {
 
+/// A parameter's last part (scene.dx -> dx), for a column's or a line's name.
+std::string short_key(const std::string& key) { return key.substr(key.rfind('.') + 1); }
+
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
   std::string item;
@@ -292,22 +295,32 @@ int show_command(const std::string& catalog, const std::string& id) {
     std::printf(", delta %.6g to %.6g m, F_y %.6g to %.6g N/m", l.real(1), l.real(2), l.real(3), l.real(4));
   }
   std::printf("\n");
-  if (const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, full)) {
-    std::printf("\ndx error estimate (study/estimate.hpp): series in scene.dx");
-    for (const caldera::SeriesRun& s : e->series) std::printf(" %.6g", s.dx);
-    std::printf(" m, the finest's partner %.6g m\n", e->series[e->partner].dx);
-    const auto label = [](const caldera::DxEstimate::Metric& m) {
+  // Its error against each limit the catalogue holds a series towards: dx -> 0, and a trapdoor
+  // lowered infinitely slowly.
+  for (const auto& [key, limit] : caldera::limit_keys()) {
+    const std::optional<caldera::LimitEstimate> e = caldera::estimate_limit(c, key, full);
+    if (!e) continue;
+    const std::string unit = key == "scene.dx" ? " m" : " m/s";
+    std::printf("\n%s error estimate (study/estimate.hpp), towards %s: series in %s", short_key(key).c_str(),
+                limit.c_str(), key.c_str());
+    for (const caldera::SeriesRun& s : e->series) std::printf(" %.6g", s.value);
+    std::printf("%s, the partner of the %s %.6g%s\n", unit.c_str(), key == "scene.dx" ? "finest" : "slowest",
+                e->series[e->partner].value, unit.c_str());
+    const auto label = [](const caldera::LimitEstimate::Metric& m) {
       return m.name + (m.unit.empty() ? "" : " (" + m.unit + ")");
     };
     int width = 34;  // the measures' column, as wide as its longest name
-    for (const caldera::DxEstimate::Metric& m : e->metrics) width = std::max(width, static_cast<int>(label(m).size()));
-    std::printf("  %-*s %-12s %-12s %s\n", width, "measure", "estimate", "vs finest", "finest's error");
+    for (const caldera::LimitEstimate::Metric& m : e->metrics)
+      width = std::max(width, static_cast<int>(label(m).size()));
+    const char* first = key == "scene.dx" ? "finest" : "slowest";
+    std::printf("  %-*s %-12s %-12s %s's error\n", width, "measure", "estimate",
+                (std::string("vs ") + first).c_str(), first);
     const auto line = [width](const std::string& what, const caldera::MeasureEstimate& m) {
       std::printf("  %-*s %-12s %-12s %s\n", width, what.c_str(), format_number(m.error()).c_str(),
                   format_number(m.vs_finest).c_str(), format_number(m.finest_error).c_str());
     };
     line("F/F0 curve (RMS over delta)", e->load);
-    for (const caldera::DxEstimate::Metric& m : e->metrics) line(label(m), m.estimate);
+    for (const caldera::LimitEstimate::Metric& m : e->metrics) line(label(m), m.estimate);
   }
   // Each shortcut the run takes against a reference the catalogue holds: what it cost here.
   for (const auto& [key, reference] : caldera::shortcut_keys()) {
@@ -376,12 +389,15 @@ int shortcut_table(caldera::catalog::Catalog& c, const std::string& expr,
 
 }  // namespace
 
-/// `caldera estimate [EXPR]`: each selected done run's dx error estimate (study/estimate.hpp),
-/// for the F/F0 curve and the metrics named in `metrics`. A name given (`named`) that no
-/// catalogued run has as a metric is refused: its column would be empty for a misspelling. The
-/// default names are not checked, so that a catalogue without a theta yet gives empty columns.
+/// `caldera estimate [EXPR]`: each selected done run's error estimate towards the limit of
+/// `along` (scene.dx or stages.lowering.speed; study/estimate.hpp), for the F/F0 curve and the
+/// metrics named in `metrics`; with `against`, what a shortcut cost each run instead. A name
+/// given (`named`) that no catalogued run has as a metric is refused: its column would be empty
+/// for a misspelling. The default names are not checked, so that a catalogue without a theta
+/// yet gives empty columns.
 int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
-                     bool named, const std::string& format, const std::string& against) {
+                     bool named, const std::string& format, const std::string& against,
+                     const std::string& along) {
   caldera::catalog::Catalog c = caldera::catalog::Catalog::open_to_read(catalog);
   caldera::cli::sync_quietly(c);
   const std::vector<std::string> names = split_list(metrics);
@@ -396,30 +412,34 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
         "theta_velocity, snapshot_1.theta, Fy_final_ratio, ...)");
   }
   if (!against.empty()) return shortcut_table(c, expr, names, format, against);
-  const auto selected = caldera::catalog::select_runs(c.db(), expr, {"scene.dx"}, query_declarations());
-  const caldera::SeriesIndex index(c, "scene.dx");
+  const auto selected = caldera::catalog::select_runs(c.db(), expr, {along}, query_declarations());
+  const caldera::SeriesIndex index(c, along);
+  const std::string name = short_key(along);
   caldera::catalog::Table t;
-  t.header = {"id", "study", "dx", "series_dx", "partner_dx", "F_error", "F_vs_finest"};
+  // Run 1 of the series is the finest in dx, the slowest in the speed.
+  const std::string first = along == "scene.dx" ? "finest" : "slowest";
+  t.header = {"id", "study", name, "series_" + name, "partner_" + name, "F_error", "F_vs_" + first};
   for (const std::string& n : names) t.header.push_back(n + "_error");
   const auto number = [&format](double v) { return estimate_cell(v, format); };
   for (const auto& row : selected.rows) {
     const std::string id = std::get<std::string>(row[0]);
     if (std::get<std::string>(row[2]) != "done") continue;
     std::vector<caldera::catalog::Value> out = {id, row[1], row[3]};
-    const std::optional<caldera::DxEstimate> e = caldera::estimate_dx(c, index, id, names);
+    const std::optional<caldera::LimitEstimate> e = caldera::estimate_limit(c, index, id, names);
     if (!e) {
       out.emplace_back(std::string("none"));
       out.resize(t.header.size());
       t.rows.push_back(std::move(out));
       continue;
     }
-    std::string dxs;
-    for (const caldera::SeriesRun& s : e->series) dxs += (dxs.empty() ? "" : " ") + format_number(s.dx);
+    std::string values;
+    for (const caldera::SeriesRun& s : e->series)
+      values += (values.empty() ? "" : " ") + format_number(s.value);
     out.insert(out.end(),
-               {dxs, e->series[e->partner].dx, number(e->load.error()), number(e->load.vs_finest)});
+               {values, e->series[e->partner].value, number(e->load.error()), number(e->load.vs_finest)});
     for (const std::string& n : names) {
       caldera::catalog::Value v;
-      for (const caldera::DxEstimate::Metric& m : e->metrics)
+      for (const caldera::LimitEstimate::Metric& m : e->metrics)
         if (m.name == n) v = number(m.estimate.error());
       out.push_back(v);
     }

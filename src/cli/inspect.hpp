@@ -25,7 +25,8 @@ int status_command(const std::string& catalog, const std::string& study);
 int show_command(const std::string& catalog, const std::string& id);
 int table_command(const std::string& catalog, const std::string& spec_path, const std::string& format);
 int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
-                     bool named, const std::string& format, const std::string& against = "");
+                     bool named, const std::string& format, const std::string& against = "",
+                     const std::string& along = "scene.dx");
 int measure_runs_command(const std::string& catalog, const std::string& expr, const MeasureSettings& settings,
                          double at, const std::string& format);
 int measure_command(const std::string& catalog, const std::string& run, const MeasureSettings& settings,

@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
 
   CLI::App* estimate = app.add_subcommand("estimate",
                                           "Each done run's dx error estimate, from the runs the same but for "
-                                          "scene.dx (with --against, what a shortcut cost it)");
+                                          "scene.dx (with --along, its speed's; with --against, what a "
+                                          "shortcut cost it)");
   std::string estimate_expr, estimate_format = "table", estimate_metrics = "theta,theta_extent";
   estimate->add_option("expr", estimate_expr, "Which runs, as for query (empty: every done run)");
   CLI::Option* estimate_metrics_opt = estimate->add_option(
@@ -135,12 +136,21 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"table", "csv", "json", "markdown"}));
   estimate->add_option("--catalog", catalog_path, "The run catalogue (default ./caldera.db)");
   std::string estimate_against;
+  CLI::Option* estimate_against_opt =
+      estimate
+          ->add_option("--against", estimate_against,
+                       "Instead of the dx estimate, each run's measured difference from its reference run, "
+                       "the same but for this shortcut's key: scene.symmetry (the full box), numerics.cfl "
+                       "(the smallest), stages.lowering.speed (the slowest) or material.E (the stiffest)")
+          ->check(CLI::IsMember({"scene.symmetry", "numerics.cfl", "stages.lowering.speed", "material.E"}));
+  std::string estimate_along = "scene.dx";
   estimate
-      ->add_option("--against", estimate_against,
-                   "Instead of the dx estimate, each run's measured difference from its reference run, "
-                   "the same but for this shortcut's key: scene.symmetry (the full box), numerics.cfl "
-                   "(the smallest), stages.lowering.speed (the slowest) or material.E (the stiffest)")
-      ->check(CLI::IsMember({"scene.symmetry", "numerics.cfl", "stages.lowering.speed", "material.E"}));
+      ->add_option("--along", estimate_along,
+                   "The series the estimate extrapolates along, towards zero: scene.dx (default; the "
+                   "discretisation's error) or stages.lowering.speed (the error against a trapdoor "
+                   "lowered infinitely slowly)")
+      ->check(CLI::IsMember({"scene.dx", "stages.lowering.speed"}))
+      ->excludes(estimate_against_opt);
 
   CLI::App* run = app.add_subcommand("run", "Run a study's stages and print its metrics");
   cli::RunArgs args;
@@ -292,7 +302,8 @@ int main(int argc, char** argv) {
     }
     if (*estimate)
       return cli::estimate_command(catalog_path, estimate_expr, estimate_metrics,
-                                   estimate_metrics_opt->count() > 0, estimate_format, estimate_against);
+                                   estimate_metrics_opt->count() > 0, estimate_format, estimate_against,
+                                   estimate_along);
     if (*table) return cli::table_command(catalog_path, table_spec, table_format);
     if (*params) {
       std::cout << (params_format == "json" ? cli::parameter_listing_json()

@@ -55,11 +55,11 @@ bool default_measure(const std::string& name) {
 
 /// A run's load curve, and its metrics named in `names` (the default angles when `names` is
 /// empty).
-SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double dx,
+SeriesRun load_series_run(catalog::Catalog& c, const std::string& id, double value,
                           const std::vector<std::string>& names) {
   SeriesRun r;
   r.id = id;
-  r.dx = dx;
+  r.value = value;
   const double f0 = metric_or_nan(c, id, "F0");
   catalog::Statement q = c.db().prepare("SELECT delta, fy FROM load_curve WHERE run_id = ?1 ORDER BY sample");
   q.bind(1, id);
@@ -209,9 +209,17 @@ std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, 
   return SeriesIndex(c, key).companions(id);
 }
 
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const std::string& id,
-                                      const std::vector<std::string>& names) {
-  return estimate_dx(c, SeriesIndex(c, "scene.dx"), id, names);
+const std::vector<std::pair<std::string, std::string>>& limit_keys() {
+  static const std::vector<std::pair<std::string, std::string>> keys = {
+      {"scene.dx", "dx -> 0"},
+      {"stages.lowering.speed", "a trapdoor lowered infinitely slowly"},
+  };
+  return keys;
+}
+
+std::optional<LimitEstimate> estimate_limit(catalog::Catalog& c, const std::string& key,
+                                            const std::string& id, const std::vector<std::string>& names) {
+  return estimate_limit(c, SeriesIndex(c, key), id, names);
 }
 
 std::vector<std::string> unknown_metrics(catalog::Catalog& c, const std::vector<std::string>& names) {
@@ -225,33 +233,41 @@ std::vector<std::string> unknown_metrics(catalog::Catalog& c, const std::vector<
   return out;
 }
 
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& c, const SeriesIndex& index, const std::string& id,
-                                      const std::vector<std::string>& names) {
+std::optional<LimitEstimate> estimate_limit(catalog::Catalog& c, const SeriesIndex& index,
+                                            const std::string& id, const std::vector<std::string>& names) {
+  if (std::none_of(limit_keys().begin(), limit_keys().end(),
+                   [&](const auto& k) { return k.first == index.key(); }))
+    return std::nullopt;
   const std::vector<std::string> others = index.companions(id);  // empty unless the run is done
   if (others.empty()) return std::nullopt;
-  DxEstimate e;
+  LimitEstimate e;
   e.id = id;
-  e.dx = index.value(id);
-  e.series.push_back(load_series_run(c, id, e.dx, names));
-  for (const std::string& other : others)
-    e.series.push_back(load_series_run(c, other, index.value(other), names));
-  // Finest first, then by id. No companion shares this run's dx, so only other runs can share
-  // one; the first by id of those stays.
+  e.key = index.key();
+  e.value = index.value(id);
+  // Both keys' values are positive reals (the input check's); a run catalogued otherwise has no
+  // place in a series towards zero.
+  if (!(e.value > 0.0)) return std::nullopt;
+  e.series.push_back(load_series_run(c, id, e.value, names));
+  for (const std::string& other : others) {
+    if (index.value(other) > 0.0) e.series.push_back(load_series_run(c, other, index.value(other), names));
+  }
+  // Nearest the limit first, then by id. No companion shares this run's value, so only other
+  // runs can share one; the first by id of those stays.
   std::sort(e.series.begin(), e.series.end(), [](const SeriesRun& a, const SeriesRun& b) {
-    return std::tie(a.dx, a.id) < std::tie(b.dx, b.id);
+    return std::tie(a.value, a.id) < std::tie(b.value, b.id);
   });
   e.series.erase(std::unique(e.series.begin(), e.series.end(),
-                             [](const SeriesRun& a, const SeriesRun& b) { return a.dx == b.dx; }),
+                             [](const SeriesRun& a, const SeriesRun& b) { return a.value == b.value; }),
                  e.series.end());
   if (e.series.size() < 2) return std::nullopt;
-  // The partner: the dx nearest to twice the finest's (in ratio; the finer of two as near).
-  const double finest = e.series[0].dx;
+  // The partner: the value nearest to twice run 1's (in ratio; the smaller of two as near).
+  const double finest = e.series[0].value;
   for (std::size_t k = 2; k < e.series.size(); ++k) {
-    if (std::abs(std::log(e.series[k].dx / (2.0 * finest))) <
-        std::abs(std::log(e.series[e.partner].dx / (2.0 * finest))))
+    if (std::abs(std::log(e.series[k].value / (2.0 * finest))) <
+        std::abs(std::log(e.series[e.partner].value / (2.0 * finest))))
       e.partner = k;
   }
-  const double factor = 1.0 / (e.series[e.partner].dx / finest - 1.0);
+  const double factor = 1.0 / (e.series[e.partner].value / finest - 1.0);
   const std::size_t self = static_cast<std::size_t>(
       std::find_if(e.series.begin(), e.series.end(), [&](const SeriesRun& r) { return r.id == id; }) -
       e.series.begin());

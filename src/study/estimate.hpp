@@ -1,22 +1,30 @@
 #pragma once
-// A run's own estimate of its discretisation error, from the catalogue. The done runs that are
-// the same physics but for scene.dx form the run's resolution series. Each run's error is
-// bounded by the triangle inequality as
+// A run's own estimate of its error against a limit that no run can reach, from the catalogue.
+// Two limits are estimated: dx -> 0 (the discretisation), along scene.dx, and a trapdoor
+// lowered infinitely slowly (the quasi-static load), along stages.lowering.speed. The done runs
+// that are the same physics but for the key form the run's series. Each run's error is bounded
+// by the triangle inequality as
 //
-//   e_k = |X_k - X_1| + |X_1 - X_p| / (dx_p / dx_1 - 1)
+//   e_k = |X_k - X_1| + |X_1 - X_p| / (v_p / v_1 - 1)
 //
 // for a measure X (the F/F0 curve, as an RMS over delta, or a scalar metric such as a theta):
-// its measured difference from the series' finest run 1, plus that run's own error by
-// Richardson's extrapolation with order 1 against a partner p, the run whose dx is nearest to
-// twice the finest's.
+// its measured difference from the series' run 1 nearest the limit (the finest, or the
+// slowest), plus that run's own error by Richardson's extrapolation with order 1 against a
+// partner p, the run whose value v of the key is nearest to twice run 1's.
 //
-// Why order 1 and not the order the runs would give: in the speed-accuracy charts the F/F0
-// curves of two neighbouring resolutions differ by about 1 % however close they are (2 against
-// 2.5 mm: 0.63 %; 4 against 5 mm: 1.24 %), so an order fitted to the runs of a series is ruled
-// by that floor and comes out near zero, which would make every estimate many times the
+// Why order 1 in dx and not the order the runs would give: in the speed-accuracy charts the
+// F/F0 curves of two neighbouring resolutions differ by about 1 % however close they are (2
+// against 2.5 mm: 0.63 %; 4 against 5 mm: 1.24 %), so an order fitted to the runs of a series is
+// ruled by that floor and comes out near zero, which would make every estimate many times the
 // measured differences. The charts' regression against their finest run gives 1.24-1.36;
 // order 1 overestimates the error of a method converging that fast, and the partner at 2 dx
 // keeps the extrapolation's factor near 1. README, "The speed-accuracy chart".
+//
+// Why order 1 in the speed: past the ramp, the critical-state box's load falls in proportion
+// to the trapdoor's speed from 1.25 to 10 cm/s, each doubling lowering its mean over delta by
+// 0.46, 0.99 and 2.07 % of F0 (0.37, 0.40 and 0.41 % per cm/s), as a viscous stress linear in
+// the rate would make it; below 1.25 cm/s where the particles started moves it more than the
+// speed does. README, "The trapdoor's speed".
 
 #include <map>
 #include <optional>
@@ -28,17 +36,17 @@
 
 namespace caldera {
 
-/// One done run of a resolution series.
+/// One done run of a series.
 struct SeriesRun {
   std::string id;
-  double dx = 0.0;
+  double value = 0.0;               ///< the run's value of the series' key
   std::vector<double> delta, load;  ///< the load curve, load = F_y / F0
   /// A catalogued metric of the run.
   struct Metric {
     std::string name, unit;
     double value = 0.0;
   };
-  /// The run's metrics that the estimate measures (estimate_dx's `names`), by name.
+  /// The run's metrics that the estimate measures (estimate_limit's `names`), by name.
   std::vector<Metric> metrics;
   /// snapshot_k.delta of each snapshot k, for setting a snapshot's metrics beside those of
   /// another run's snapshot at the same displacement (the snapshots are not physics, so runs
@@ -48,8 +56,8 @@ struct SeriesRun {
 
 /// The estimate for one measure of one run.
 struct MeasureEstimate {
-  double vs_finest = 0.0;     ///< |X_k - X_1| (0 for the finest run)
-  double finest_error = 0.0;  ///< |X_1 - X_p| / (dx_p / dx_1 - 1)
+  double vs_finest = 0.0;     ///< |X_k - X_1| (0 for run 1, the finest or the slowest)
+  double finest_error = 0.0;  ///< |X_1 - X_p| / (v_p / v_1 - 1)
   double error() const { return vs_finest + finest_error; }
 };
 
@@ -58,12 +66,12 @@ struct MeasureEstimate {
 /// speed-accuracy chart's F/F0 error (analysis/speed_accuracy.py), the same arithmetic.
 double curve_difference(const SeriesRun& fine, const SeriesRun& coarse);
 
-/// A run's resolution series and its estimates.
-struct DxEstimate {
-  std::string id;
-  double dx = 0.0;
-  std::vector<SeriesRun> series;  ///< done runs, finest first, this run among them
-  std::size_t partner = 1;        ///< the series' index of the finest run's partner
+/// A run's series along a key and its estimates.
+struct LimitEstimate {
+  std::string id, key;
+  double value = 0.0;             ///< the run's value of the key
+  std::vector<SeriesRun> series;  ///< done runs, nearest the limit first, this run among them
+  std::size_t partner = 1;        ///< the series' index of run 1's partner
   MeasureEstimate load;           ///< the F/F0 curve (RMS over delta)
   /// A metric's estimate, in the metric's unit.
   struct Metric {
@@ -102,15 +110,21 @@ class SeriesIndex {
 /// (SeriesIndex). `id` itself is not among them.
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
-/// The estimate for a done run, or nothing when the run is not done or has no companion in
-/// scene.dx. Of other runs at one dx (catalogued by different builds) the first by id counts.
-/// Besides the F/F0 curve it measures the metrics named in `names`, or, with `names` empty,
-/// theta, theta_extent, theta_velocity and their snapshot_k. forms. The second form takes an
-/// index of scene.dx built once.
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const std::string& id,
-                                      const std::vector<std::string>& names = {});
-std::optional<DxEstimate> estimate_dx(catalog::Catalog& catalog, const SeriesIndex& index,
-                                      const std::string& id, const std::vector<std::string>& names = {});
+/// The keys estimate_limit extrapolates along, each towards zero, with what its limit is, as
+/// text (for help and errors): scene.dx and stages.lowering.speed.
+const std::vector<std::pair<std::string, std::string>>& limit_keys();
+
+/// The estimate for a done run along index.key() (one of limit_keys()), or nothing when the run
+/// is not done or has no companion along the key. Of other runs at one value (catalogued by
+/// different builds) the first by id counts. Besides the F/F0 curve it measures the metrics
+/// named in `names`, or, with `names` empty, theta, theta_extent, theta_velocity and their
+/// snapshot_k. forms. The second form builds the index itself.
+std::optional<LimitEstimate> estimate_limit(catalog::Catalog& catalog, const SeriesIndex& index,
+                                            const std::string& id,
+                                            const std::vector<std::string>& names = {});
+std::optional<LimitEstimate> estimate_limit(catalog::Catalog& catalog, const std::string& key,
+                                            const std::string& id,
+                                            const std::vector<std::string>& names = {});
 
 /// What a shortcut costs one run, measured: the difference between the run and its reference,
 /// the done run the same but for the shortcut's key, at the value the shortcut departs from
@@ -137,7 +151,7 @@ const std::vector<std::pair<std::string, std::string>>& shortcut_keys();
 /// The shortcut estimate of a done run along index.key() (one of shortcut_keys()), or nothing
 /// when the run is not done, is itself at the reference value, or has no reference run. Of
 /// several reference runs (catalogued by different builds) the first by id counts. `names` as
-/// for estimate_dx.
+/// for estimate_limit.
 std::optional<ShortcutEstimate> estimate_shortcut(catalog::Catalog& catalog, const SeriesIndex& index,
                                                   const std::string& id,
                                                   const std::vector<std::string>& names = {});

@@ -758,6 +758,24 @@ material.psi0 = [0, 20]
   EXPECT_EQ(listing(dir_), std::vector<fs::path>{path_}) << "a dry run wrote into its working directory";
 }
 
+/// A csv table's header, and its rows' cells keyed by the cells of one column.
+struct CsvByColumn {
+  std::string header;
+  std::map<std::string, std::vector<std::string>> rows;
+};
+CsvByColumn csv_by_column(const std::string& text, std::size_t column) {
+  CsvByColumn out;
+  std::istringstream lines(text);
+  std::getline(lines, out.header);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (cells.size() > column) out.rows[cells[column]] = cells;
+  }
+  return out;
+}
+
 /// The .toml files of a shipped folder (workflows/, analysis/tables/), sorted.
 std::vector<fs::path> toml_files(const fs::path& dir) {
   std::vector<fs::path> files;
@@ -1062,18 +1080,10 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   ASSERT_EQ(r.status, 0) << r.err;
   const Outcome e = run({"estimate", "study = lowering", "--format", "csv"});
   ASSERT_EQ(e.status, 0) << e.err;
-  std::istringstream lines(e.out);
-  std::string header, line;
-  std::getline(lines, header);
-  EXPECT_EQ(header, "id,study,dx,series_dx,partner_dx,F_error,F_vs_finest,theta_error,theta_extent_error");
-  std::map<std::string, std::vector<std::string>> by_dx;
-  while (std::getline(lines, line)) {
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    ASSERT_GE(cells.size(), 7u) << line;
-    by_dx[cells[2]] = cells;
-  }
+  const CsvByColumn table = csv_by_column(e.out, 2);
+  EXPECT_EQ(table.header,
+            "id,study,dx,series_dx,partner_dx,F_error,F_vs_finest,theta_error,theta_extent_error");
+  const auto& by_dx = table.rows;
   ASSERT_EQ(by_dx.size(), 2u) << e.out;
   const auto& fine = by_dx.at("0.0025");
   const auto& coarse = by_dx.at("0.005");
@@ -1136,6 +1146,53 @@ TEST_F(CliCatalogTest, EstimateAndShowGiveEachRunItsDxErrorFromItsResolutionSeri
   EXPECT_EQ(s.out.find("theta_left (degrees)"), std::string::npos) << s.out;
 }
 
+TEST_F(CliCatalogTest, EstimateAlongTheSpeedExtrapolatesEachRunTowardsASlowerTrapdoor) {
+  // The small box lowered 1.5 mm at 1 and 2 cm/s: the slower run's error is its difference to the
+  // faster (the partner at twice its speed), the faster one's twice that.
+  write(std::string(testing::kLowering) + "[sweep]\nstages.lowering.speed = [0.01, 0.02]\n");
+  const Outcome r = run({"run", path_, "--no-progress", "--set", "stages.lowering.delta_max=0.0015", "--set",
+                         "output.snapshots=[0.001]"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Outcome e =
+      run({"estimate", "study = lowering", "--along", "stages.lowering.speed", "--format", "csv"});
+  ASSERT_EQ(e.status, 0) << e.err;
+  const CsvByColumn table = csv_by_column(e.out, 2);
+  EXPECT_EQ(table.header,
+            "id,study,speed,series_speed,partner_speed,F_error,F_vs_slowest,theta_error,theta_extent_error");
+  ASSERT_EQ(table.rows.size(), 2u) << e.out;
+  const auto& slow = table.rows.at("0.01");
+  const auto& fast = table.rows.at("0.02");
+  ASSERT_EQ(slow.size(), 9u) << e.out;
+  ASSERT_EQ(fast.size(), 9u) << e.out;
+  EXPECT_EQ(slow[3], "0.01 0.02");
+  EXPECT_EQ(slow[4], "0.02");
+  EXPECT_EQ(std::stod(slow[6]), 0.0);
+  const double d = std::stod(slow[5]);
+  EXPECT_GT(d, 0.0);
+  EXPECT_EQ(std::stod(fast[6]), d);
+  EXPECT_EQ(std::stod(fast[5]), 2.0 * d);
+  // The dx estimate of the same runs: each is alone in its dx series.
+  const Outcome dx = run({"estimate", "study = lowering", "--format", "csv"});
+  ASSERT_EQ(dx.status, 0) << dx.err;
+  EXPECT_EQ(std::count(dx.out.begin(), dx.out.end(), '\n'), 3) << dx.out;
+  EXPECT_NE(dx.out.find(",none"), std::string::npos) << dx.out;
+  const Outcome s = run({"show", slow[0]});
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.find("speed error estimate (study/estimate.hpp), towards a trapdoor lowered infinitely "
+                       "slowly: series in stages.lowering.speed 0.01 0.02 m/s"),
+            std::string::npos)
+      << s.out;
+  EXPECT_EQ(s.out.find("dx error estimate"), std::string::npos) << s.out;
+  const Outcome both =
+      run({"estimate", "--along", "stages.lowering.speed", "--against", "stages.lowering.speed"});
+  EXPECT_NE(both.status, 0);
+  EXPECT_EQ(both.out, "");
+  EXPECT_NE(both.err.find("excludes"), std::string::npos) << both.err;
+  const Outcome other = run({"estimate", "--along", "material.E"});
+  EXPECT_NE(other.status, 0);
+  EXPECT_NE(other.err.find("--along"), std::string::npos) << other.err;
+}
+
 TEST_F(CliCatalogTest, EstimateAgainstAShortcutsKeyGivesEachRunItsDifferenceFromItsReference) {
   // The small box lowered 1.5 mm in the full and the half box: the half run is measured against
   // the full one, which is its own reference and has no estimate.
@@ -1155,19 +1212,11 @@ TEST_F(CliCatalogTest, EstimateAgainstAShortcutsKeyGivesEachRunItsDifferenceFrom
   ASSERT_EQ(id_of.size(), 2u) << ids.out;
   const Outcome e = run({"estimate", "study = lowering", "--against", "scene.symmetry", "--format", "csv"});
   ASSERT_EQ(e.status, 0) << e.err;
-  std::istringstream lines(e.out);
-  std::string header, line;
-  std::getline(lines, header);
-  EXPECT_EQ(header,
+  const CsvByColumn table = csv_by_column(e.out, 0);
+  EXPECT_EQ(table.header,
             "id,study,scene.symmetry,reference,reference_value,F_difference,theta_difference,"
             "theta_extent_difference");
-  std::map<std::string, std::vector<std::string>> by_id;
-  while (std::getline(lines, line)) {
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    by_id[cells[0]] = cells;
-  }
+  const auto& by_id = table.rows;
   ASSERT_EQ(by_id.size(), 2u) << e.out;
   const auto& half = by_id.at(id_of.at("half"));
   ASSERT_EQ(half.size(), 8u) << e.out;

@@ -96,7 +96,7 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_EQ(companions(c, "e4", "scene.dx"), std::vector<std::string>{});
   EXPECT_EQ(companions(c, "a4", "material.E"), std::vector<std::string>{"e4"});
 
-  const std::optional<DxEstimate> e = estimate_dx(c, "a4");
+  const std::optional<LimitEstimate> e = estimate_limit(c, "scene.dx", "a4");
   ASSERT_TRUE(e.has_value());
   ASSERT_EQ(e->series.size(), 3u);
   EXPECT_EQ(e->series[0].id, "b2");
@@ -121,16 +121,16 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_EQ(e->metrics[1].name, "theta");
   EXPECT_NEAR(e->metrics[1].estimate.vs_finest, 0.2, 1e-12);
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
-  const std::optional<DxEstimate> coarse = estimate_dx(c, "c8");
+  const std::optional<LimitEstimate> coarse = estimate_limit(c, "scene.dx", "c8");
   ASSERT_TRUE(coarse.has_value());
   EXPECT_NEAR(coarse->metrics[1].estimate.error(), 0.8, 1e-12);
-  const std::optional<DxEstimate> fine = estimate_dx(c, "b2");
+  const std::optional<LimitEstimate> fine = estimate_limit(c, "scene.dx", "b2");
   ASSERT_TRUE(fine.has_value());
   EXPECT_EQ(fine->metrics[1].estimate.vs_finest, 0.0);
   EXPECT_NEAR(fine->metrics[1].estimate.error(), 0.2, 1e-12);
 
-  EXPECT_FALSE(estimate_dx(c, "e4").has_value());  // no companion
-  EXPECT_FALSE(estimate_dx(c, "d1").has_value());  // not done
+  EXPECT_FALSE(estimate_limit(c, "scene.dx", "e4").has_value());  // no companion
+  EXPECT_FALSE(estimate_limit(c, "scene.dx", "d1").has_value());  // not done
 }
 
 TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacement) {
@@ -154,7 +154,7 @@ TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacem
   done("b2", 0.002, {{"snapshot_0.delta", 0.002000004, "m"}, {"snapshot_0.theta", 9.5, "degrees"}});
   for (const std::vector<std::string>& names :
        {std::vector<std::string>{}, std::vector<std::string>{"snapshot_1.theta", "snapshot_0.theta"}}) {
-    const std::optional<DxEstimate> e = estimate_dx(c, "a4", names);
+    const std::optional<LimitEstimate> e = estimate_limit(c, "scene.dx", "a4", names);
     ASSERT_TRUE(e.has_value());
     std::vector<std::string> got;
     for (const auto& m : e->metrics) got.push_back(m.name);
@@ -179,11 +179,11 @@ TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacem
     c.claim(id, me, 60);
     c.finish(id, "", both, {});
   }
-  const std::optional<DxEstimate> one = estimate_dx(c, "x4", {"snapshot_1.theta"});
+  const std::optional<LimitEstimate> one = estimate_limit(c, "scene.dx", "x4", {"snapshot_1.theta"});
   ASSERT_TRUE(one.has_value());
   ASSERT_EQ(one->metrics.size(), 1u);
   EXPECT_EQ(one->metrics[0].name, "snapshot_1.theta");
-  const std::optional<DxEstimate> fine = estimate_dx(c, "b2", {"snapshot_0.theta"});
+  const std::optional<LimitEstimate> fine = estimate_limit(c, "scene.dx", "b2", {"snapshot_0.theta"});
   ASSERT_TRUE(fine.has_value());
   ASSERT_EQ(fine->metrics.size(), 1u);
   EXPECT_EQ(fine->metrics[0].name, "snapshot_0.theta");
@@ -212,7 +212,7 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
   add(c, "b2", "s", 0.002, 5e6, true);
   // By default the run's thetas only (theta, theta_extent, theta_velocity and their snapshot
   // forms): theta_left and Fy_final_ratio are left out.
-  const std::optional<DxEstimate> angles = estimate_dx(c, "a4");
+  const std::optional<LimitEstimate> angles = estimate_limit(c, "scene.dx", "a4");
   ASSERT_TRUE(angles.has_value());
   ASSERT_EQ(angles->metrics.size(), 3u);
   EXPECT_EQ(angles->metrics[0].name, "snapshot_1.theta");
@@ -221,8 +221,8 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
   EXPECT_EQ(angles->metrics[2].name, "theta_velocity");
   EXPECT_EQ(angles->metrics[2].estimate.error(), 0.0);
   // Named: those and no others, whatever their unit, by name; a name the runs lack gives nothing.
-  const std::optional<DxEstimate> e =
-      estimate_dx(c, "a4", {"theta_left", "Fy_final_ratio", "theta", "no_such_metric"});
+  const std::optional<LimitEstimate> e =
+      estimate_limit(c, "scene.dx", "a4", {"theta_left", "Fy_final_ratio", "theta", "no_such_metric"});
   ASSERT_TRUE(e.has_value());
   ASSERT_EQ(e->metrics.size(), 3u);
   EXPECT_EQ(e->metrics[0].name, "Fy_final_ratio");
@@ -241,12 +241,61 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
 TEST_F(SeriesCatalog, ThePartnerIsTheDxNearestToTwiceTheFinest) {
   catalog::Catalog c(path_);
   for (const double dx : {0.002, 0.0025, 0.005, 0.01}) add(c, "r" + std::to_string(dx), "s", dx, 5e6, true);
-  const std::optional<DxEstimate> e = estimate_dx(c, "r" + std::to_string(0.0025));
+  const std::optional<LimitEstimate> e = estimate_limit(c, "scene.dx", "r" + std::to_string(0.0025));
   ASSERT_TRUE(e.has_value());
   ASSERT_EQ(e->series.size(), 4u);
-  EXPECT_EQ(e->series[e->partner].dx, 0.005);  // 2.5 times against 1.25 and 5 times
+  EXPECT_EQ(e->series[e->partner].value, 0.005);  // 2.5 times against 1.25 and 5 times
   // theta's error of order 1 still comes out exact: 100 dx.
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.25, 1e-12);
+}
+
+TEST_F(SeriesCatalog, AlongTheSpeedTheSlowestRunIsFirstAndALinearRateErrorComesOutExact) {
+  catalog::Catalog c(path_);
+  // A load that falls in proportion to the trapdoor's speed V, F/F0 = 1 - 0.4 V delta/0.02
+  // (V in m/s), and theta = 20 + 30 V: order 1, as the critical-state box's load is past the
+  // ramp. The V -> 0 answer is F/F0 = 1 and theta = 20.
+  const auto done = [&](const std::string& id, double v) {
+    c.add_run({id,
+               "s",
+               "s.toml",
+               "runs/" + id,
+               {{"scene.dx", 0.004, "real"}, {"stages.lowering.speed", v, "real"}}});
+    catalog::Provenance me;
+    me.pid = getpid();
+    c.claim(id, me, 60);
+    std::vector<catalog::LoadRow> curve;
+    for (int k = 0; k <= 20; ++k) {
+      catalog::LoadRow r;
+      r.delta = 0.001 * k;
+      r.fy = 100.0 * (1.0 - 0.4 * v * r.delta / 0.02);
+      curve.push_back(r);
+    }
+    c.finish(id, "", {{"F0", 100.0, "N/m"}, {"theta", 20.0 + 30.0 * v, "degrees"}}, curve);
+  };
+  done("v10", 0.1);
+  done("v2", 0.025);
+  done("v5", 0.05);
+  double g = 0.0;  // the RMS of delta/0.02 over the 21 samples
+  for (int k = 0; k <= 20; ++k) g += (k / 20.0) * (k / 20.0);
+  g = std::sqrt(g / 21.0);
+  const SeriesIndex speed(c, "stages.lowering.speed");
+  for (const auto& [id, v] : {std::pair<std::string, double>{"v2", 0.025}, {"v5", 0.05}, {"v10", 0.1}}) {
+    SCOPED_TRACE(id);
+    const std::optional<LimitEstimate> e = estimate_limit(c, speed, id);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->key, "stages.lowering.speed");
+    EXPECT_EQ(e->value, v);
+    ASSERT_EQ(e->series.size(), 3u);
+    EXPECT_EQ(e->series[0].id, "v2");           // the slowest first
+    EXPECT_EQ(e->series[e->partner].id, "v5");  // twice its speed
+    // An error linear in V is extrapolated exactly: 0.4 V g for the curve, 30 V for theta.
+    EXPECT_NEAR(e->load.error(), 0.4 * v * g, 1e-13);
+    ASSERT_EQ(e->metrics.size(), 1u);
+    EXPECT_NEAR(e->metrics[0].estimate.error(), 30.0 * v, 1e-12);
+  }
+  // The dx series of these runs has one value, and E is not a limit the estimate extrapolates to.
+  EXPECT_FALSE(estimate_limit(c, "scene.dx", "v2").has_value());
+  EXPECT_FALSE(estimate_limit(c, "material.E", "v2").has_value());
 }
 
 TEST_F(SeriesCatalog, AShortcutIsMeasuredAgainstTheRunTheSameButForItsKeyAtTheReference) {
