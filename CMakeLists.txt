@@ -103,10 +103,10 @@ if(CALDERA_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(AnalysisScripts.ThetaPsiScriptsReadARun
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
-  add_test(NAME AnalysisScripts.SpeedSeriesScriptReadsASeries
-           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/speed_series.sh $<TARGET_FILE:caldera>
+  add_test(NAME AnalysisScripts.SeriesScriptsReadTheirSeries
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/series_scripts.sh $<TARGET_FILE:caldera>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(AnalysisScripts.SpeedSeriesScriptReadsASeries
+  set_tests_properties(AnalysisScripts.SeriesScriptsReadTheirSeries
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   add_test(NAME AnalysisScripts.BadInputIsRefusedAndWritesNothing
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/analysis/bad_input.sh $<TARGET_FILE:caldera>

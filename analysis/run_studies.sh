@@ -36,7 +36,7 @@ if [[ -z ${ONLY_FIGURES:-} ]]; then
       theta_psi_viscosity_dx2 dilatancy_cutoff dilatancy_cutoff_kilauea paper_theta_psi_dx2_half paper_theta_psi_dx1 \
       paper_theta_psi_dx1_full \
       theta_psi_jitter theta_psi_jitter_small theta_psi_jitter_dx2 speed_accuracy_cs_starts speed_series_cs \
-      speed_series_cs_starts; do
+      speed_series_cs_starts stiffness_series_cs; do
     "$build/caldera" run "workflows/$study.toml" --catalog "$db" --jobs "$cores" --set numerics.threads=1 \
       --no-progress > /dev/null || status=1
   done
@@ -151,6 +151,9 @@ into analysis/results/speed_series_cs.md \
 into analysis/results/speed_series_cs_estimate.md \
   "$build/caldera" estimate 'study = speed_series_cs' --along stages.lowering.speed --catalog "$db" --format markdown \
   --metrics snapshot_1.theta,snapshot_1.theta_extent,Fy_final_ratio
+# Where a softer E stops mattering, at one viscous number (README, "A softer E").
+into analysis/results/stiffness_series_cs.md \
+  /usr/bin/python3 analysis/stiffness_series.py "$db" docs/figures/stiffness_series_cs.png
 into analysis/results/scaling.txt /usr/bin/python3 analysis/scaling.py "$db" docs/figures/scaling.png
 # The psi = 30 Kilauea run fails before 500 m (README, "Kilauea"): drawn at the last snapshot it
 # wrote. The second figure is every run at 200 m, its second snapshot.

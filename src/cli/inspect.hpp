@@ -1,9 +1,10 @@
 #pragma once
 // The commands that read the catalogue and the runs' results: `query`, `status`, `show`,
-// `table`, `estimate` and `measure`. None of them writes a run; `status`, `query` and `table`
-// first take in what runs recorded in their own directories (cli/cluster.hpp).
+// `table` and `measure` (`estimate` is cli/estimate.hpp). None of them writes a run; `status`, `query` and
+// `table` first take in what runs recorded in their own directories (cli/cluster.hpp).
 
 #include <string>
+#include <vector>
 
 #include "catalog/catalog.hpp"
 #include "catalog/query.hpp"
@@ -15,6 +16,13 @@ namespace caldera::cli {
 /// physics parameter that has one.
 catalog::Declared query_declarations();
 
+/// A parameter's last part (scene.dx -> dx), for a column's or a line's name.
+std::string short_key(const std::string& key);
+/// The names of a comma-separated list, spaces left out.
+std::vector<std::string> split_list(const std::string& text);
+/// Four significant digits: what an error estimate deserves.
+std::string format_number(double v);
+
 /// The full id of the run `id` names (the id or an unambiguous prefix of it); `catalog` is the
 /// catalogue's path, for the messages.
 std::string resolve_run(catalog::Catalog& c, const std::string& catalog, const std::string& id);
@@ -24,9 +32,6 @@ int query_command(const std::string& catalog, const std::string& expr, const std
 int status_command(const std::string& catalog, const std::string& study);
 int show_command(const std::string& catalog, const std::string& id);
 int table_command(const std::string& catalog, const std::string& spec_path, const std::string& format);
-int estimate_command(const std::string& catalog, const std::string& expr, const std::string& metrics,
-                     bool named, const std::string& format, const std::string& against = "",
-                     const std::string& along = "scene.dx");
 int measure_runs_command(const std::string& catalog, const std::string& expr, const MeasureSettings& settings,
                          double at, const std::string& format);
 int measure_command(const std::string& catalog, const std::string& run, const MeasureSettings& settings,

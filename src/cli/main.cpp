@@ -12,16 +12,34 @@
 #include <vector>
 
 #include "cli/cluster.hpp"
+#include "cli/estimate.hpp"
 #include "cli/inspect.hpp"
 #include "cli/report.hpp"
 #include "cli/run.hpp"
 #include "cli/verify.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "study/estimate.hpp"
 #include "study/measure.hpp"
 #include "study/signals.hpp"
 
 namespace cli = caldera::cli;
+
+namespace {
+
+/// The keys `estimate --along` and `--against` take, as study/estimate.hpp declares them.
+std::vector<std::string> limit_key_names() {
+  std::vector<std::string> out;
+  for (const caldera::LimitKey& k : caldera::limit_keys()) out.push_back(k.key);
+  return out;
+}
+std::vector<std::string> shortcut_key_names() {
+  std::vector<std::string> out;
+  for (const auto& [key, reference] : caldera::shortcut_keys()) out.push_back(key);
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // An empty --output would mean the default without saying so.
@@ -142,14 +160,14 @@ int main(int argc, char** argv) {
                        "Instead of the dx estimate, each run's measured difference from its reference run, "
                        "the same but for this shortcut's key: scene.symmetry (the full box), numerics.cfl "
                        "(the smallest), stages.lowering.speed (the slowest) or material.E (the stiffest)")
-          ->check(CLI::IsMember({"scene.symmetry", "numerics.cfl", "stages.lowering.speed", "material.E"}));
+          ->check(CLI::IsMember(shortcut_key_names()));
   std::string estimate_along = "scene.dx";
   estimate
       ->add_option("--along", estimate_along,
                    "The series the estimate extrapolates along, towards zero: scene.dx (default; the "
                    "discretisation's error) or stages.lowering.speed (the error against a trapdoor "
                    "lowered infinitely slowly)")
-      ->check(CLI::IsMember({"scene.dx", "stages.lowering.speed"}))
+      ->check(CLI::IsMember(limit_key_names()))
       ->excludes(estimate_against_opt);
 
   CLI::App* run = app.add_subcommand("run", "Run a study's stages and print its metrics");

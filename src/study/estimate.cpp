@@ -209,10 +209,10 @@ std::vector<std::string> companions(catalog::Catalog& c, const std::string& id, 
   return SeriesIndex(c, key).companions(id);
 }
 
-const std::vector<std::pair<std::string, std::string>>& limit_keys() {
-  static const std::vector<std::pair<std::string, std::string>> keys = {
-      {"scene.dx", "dx -> 0"},
-      {"stages.lowering.speed", "a trapdoor lowered infinitely slowly"},
+const std::vector<LimitKey>& limit_keys() {
+  static const std::vector<LimitKey> keys = {
+      {"scene.dx", "dx -> 0", "finest", "m"},
+      {"stages.lowering.speed", "a trapdoor lowered infinitely slowly", "slowest", "m/s"},
   };
   return keys;
 }
@@ -236,7 +236,7 @@ std::vector<std::string> unknown_metrics(catalog::Catalog& c, const std::vector<
 std::optional<LimitEstimate> estimate_limit(catalog::Catalog& c, const SeriesIndex& index,
                                             const std::string& id, const std::vector<std::string>& names) {
   if (std::none_of(limit_keys().begin(), limit_keys().end(),
-                   [&](const auto& k) { return k.first == index.key(); }))
+                   [&](const LimitKey& k) { return k.key == index.key(); }))
     return std::nullopt;
   const std::vector<std::string> others = index.companions(id);  // empty unless the run is done
   if (others.empty()) return std::nullopt;
@@ -261,19 +261,19 @@ std::optional<LimitEstimate> estimate_limit(catalog::Catalog& c, const SeriesInd
                  e.series.end());
   if (e.series.size() < 2) return std::nullopt;
   // The partner: the value nearest to twice run 1's (in ratio; the smaller of two as near).
-  const double finest = e.series[0].value;
+  const double v1 = e.series[0].value;  // run 1's value of the key
   for (std::size_t k = 2; k < e.series.size(); ++k) {
-    if (std::abs(std::log(e.series[k].value / (2.0 * finest))) <
-        std::abs(std::log(e.series[e.partner].value / (2.0 * finest))))
+    if (std::abs(std::log(e.series[k].value / (2.0 * v1))) <
+        std::abs(std::log(e.series[e.partner].value / (2.0 * v1))))
       e.partner = k;
   }
-  const double factor = 1.0 / (e.series[e.partner].value / finest - 1.0);
+  const double factor = 1.0 / (e.series[e.partner].value / v1 - 1.0);
   const std::size_t self = static_cast<std::size_t>(
       std::find_if(e.series.begin(), e.series.end(), [&](const SeriesRun& r) { return r.id == id; }) -
       e.series.begin());
   const SeriesRun& run = e.series[self];
-  e.load.vs_finest = self == 0 ? 0.0 : curve_difference(e.series[0], run);
-  e.load.finest_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
+  e.load.vs_first = self == 0 ? 0.0 : curve_difference(e.series[0], run);
+  e.load.first_error = curve_difference(e.series[0], e.series[e.partner]) * factor;
   const auto metric_of = [&](const SeriesRun& r, const std::string& name) {
     return metric_beside(run, r, name);
   };

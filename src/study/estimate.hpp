@@ -20,11 +20,10 @@
 // order 1 overestimates the error of a method converging that fast, and the partner at 2 dx
 // keeps the extrapolation's factor near 1. README, "The speed-accuracy chart".
 //
-// Why order 1 in the speed: past the ramp, the critical-state box's load falls in proportion
-// to the trapdoor's speed from 1.25 to 10 cm/s, each doubling lowering its mean over delta by
-// 0.46, 0.99 and 2.07 % of F0 (0.37, 0.40 and 0.41 % per cm/s), as a viscous stress linear in
-// the rate would make it; below 1.25 cm/s where the particles started moves it more than the
-// speed does. README, "The trapdoor's speed".
+// Why order 1 in the speed: where the critical-state box's load steps from one speed to the
+// next by more than the particles' start moves it (from 2.5 to 10 cm/s), the steps grow at an
+// order above 1 in the speed, so order 1 gives the slowest run the larger error; below that the
+// steps are within what the start moves. README, "The trapdoor's speed".
 
 #include <map>
 #include <optional>
@@ -56,9 +55,9 @@ struct SeriesRun {
 
 /// The estimate for one measure of one run.
 struct MeasureEstimate {
-  double vs_finest = 0.0;     ///< |X_k - X_1| (0 for run 1, the finest or the slowest)
-  double finest_error = 0.0;  ///< |X_1 - X_p| / (v_p / v_1 - 1)
-  double error() const { return vs_finest + finest_error; }
+  double vs_first = 0.0;     ///< |X_k - X_1| (0 for run 1, the finest or the slowest)
+  double first_error = 0.0;  ///< run 1's own, |X_1 - X_p| / (v_p / v_1 - 1)
+  double error() const { return vs_first + first_error; }
 };
 
 /// The RMS over the finer run's samples (up to the smaller of the two runs' largest delta) of
@@ -110,11 +109,18 @@ class SeriesIndex {
 /// (SeriesIndex). `id` itself is not among them.
 std::vector<std::string> companions(catalog::Catalog& catalog, const std::string& id, const std::string& key);
 
-/// The keys estimate_limit extrapolates along, each towards zero, with what its limit is, as
-/// text (for help and errors): scene.dx and stages.lowering.speed.
-const std::vector<std::pair<std::string, std::string>>& limit_keys();
+/// A key estimate_limit extrapolates along, towards zero.
+struct LimitKey {
+  std::string key;    ///< the parameter
+  std::string limit;  ///< what its limit is, as text
+  std::string first;  ///< what run 1 of a series is: the finest, the slowest
+  std::string unit;   ///< the parameter's unit
+};
 
-/// The estimate for a done run along index.key() (one of limit_keys()), or nothing when the run
+/// The keys estimate_limit extrapolates along: scene.dx and stages.lowering.speed.
+const std::vector<LimitKey>& limit_keys();
+
+/// The estimate for a done run along index.key() (one of limit_keys()'s), or nothing when the run
 /// is not done or has no companion along the key. Of other runs at one value (catalogued by
 /// different builds) the first by id counts. Besides the F/F0 curve it measures the metrics
 /// named in `names`, or, with `names` empty, theta, theta_extent, theta_velocity and their

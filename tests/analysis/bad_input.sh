@@ -34,7 +34,7 @@ expect_refused() {
   [[ -z $(ls -A out) ]] || fail "$script $*: wrote $(ls -A out)"
 }
 
-for script in theta_psi.py scaling.py eq36.py speed_series.py; do
+for script in theta_psi.py scaling.py eq36.py speed_series.py stiffness_series.py; do
   expect_refused "error: nothing.db: no catalogue here" "$script" nothing.db out/f.png
   expect_refused "error: folder: is a folder; expected the catalogue's file" "$script" folder out/f.png
   expect_refused "error: empty.db: an empty file, not a catalogue yet" "$script" empty.db out/f.png

@@ -1175,7 +1175,9 @@ TEST_F(CliCatalogTest, EstimateAlongTheSpeedExtrapolatesEachRunTowardsASlowerTra
   const Outcome dx = run({"estimate", "study = lowering", "--format", "csv"});
   ASSERT_EQ(dx.status, 0) << dx.err;
   EXPECT_EQ(std::count(dx.out.begin(), dx.out.end(), '\n'), 3) << dx.out;
-  EXPECT_NE(dx.out.find(",none"), std::string::npos) << dx.out;
+  const CsvByColumn dx_rows = csv_by_column(dx.out, 0);  // both at one dx: by id
+  ASSERT_EQ(dx_rows.rows.size(), 2u) << dx.out;
+  for (const auto& [id, row] : dx_rows.rows) EXPECT_EQ(row.at(3), "none") << id << ": " << dx.out;
   const Outcome s = run({"show", slow[0]});
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("speed error estimate (study/estimate.hpp), towards a trapdoor lowered infinitely "

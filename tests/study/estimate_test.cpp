@@ -108,8 +108,8 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   for (int k = 0; k <= 20; ++k) s += (k / 20.0) * (k / 20.0);
   const double rms_g = std::sqrt(s / 21.0);
   const double step = 2.0 * (std::pow(0.004, 1.5) - std::pow(0.002, 1.5)) * rms_g;
-  EXPECT_NEAR(e->load.vs_finest, step, 1e-14);
-  EXPECT_NEAR(e->load.finest_error, step, 1e-14);
+  EXPECT_NEAR(e->load.vs_first, step, 1e-14);
+  EXPECT_NEAR(e->load.first_error, step, 1e-14);
   // Order 1.5 converges faster than the order 1 assumed: the estimate is above the true error.
   const double truth = 2.0 * std::pow(0.004, 1.5) * rms_g;
   EXPECT_GT(e->load.error(), truth);
@@ -119,14 +119,14 @@ TEST_F(SeriesCatalog, FindsTheRunsTheSameButForDxAndEstimatesEach) {
   EXPECT_EQ(e->metrics[0].name, "snapshot_1.theta");
   EXPECT_EQ(e->metrics[0].estimate.error(), 0.0);  // the same at every dx
   EXPECT_EQ(e->metrics[1].name, "theta");
-  EXPECT_NEAR(e->metrics[1].estimate.vs_finest, 0.2, 1e-12);
+  EXPECT_NEAR(e->metrics[1].estimate.vs_first, 0.2, 1e-12);
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
   const std::optional<LimitEstimate> coarse = estimate_limit(c, "scene.dx", "c8");
   ASSERT_TRUE(coarse.has_value());
   EXPECT_NEAR(coarse->metrics[1].estimate.error(), 0.8, 1e-12);
   const std::optional<LimitEstimate> fine = estimate_limit(c, "scene.dx", "b2");
   ASSERT_TRUE(fine.has_value());
-  EXPECT_EQ(fine->metrics[1].estimate.vs_finest, 0.0);
+  EXPECT_EQ(fine->metrics[1].estimate.vs_first, 0.0);
   EXPECT_NEAR(fine->metrics[1].estimate.error(), 0.2, 1e-12);
 
   EXPECT_FALSE(estimate_limit(c, "scene.dx", "e4").has_value());  // no companion
@@ -162,8 +162,8 @@ TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacem
                                                   ? std::vector<std::string>{"snapshot_1.theta", "theta"}
                                                   : std::vector<std::string>{"snapshot_1.theta"};
     EXPECT_EQ(got, expected) << names.size() << " names";
-    EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.5, 1e-12);
-    EXPECT_NEAR(e->metrics[0].estimate.finest_error, 0.5, 1e-12);  // the partner is a4 itself
+    EXPECT_NEAR(e->metrics[0].estimate.vs_first, 0.5, 1e-12);
+    EXPECT_NEAR(e->metrics[0].estimate.first_error, 0.5, 1e-12);  // the partner is a4 itself
   }
   // Asked for one snapshot's theta, the estimate is of that one alone, though the runs hold
   // every snapshot's to meet the other's at one displacement.
@@ -187,7 +187,7 @@ TEST_F(SeriesCatalog, ASnapshotIsSetBesideTheOtherRunsSnapshotAtTheSameDisplacem
   ASSERT_TRUE(fine.has_value());
   ASSERT_EQ(fine->metrics.size(), 1u);
   EXPECT_EQ(fine->metrics[0].name, "snapshot_0.theta");
-  EXPECT_NEAR(fine->metrics[0].estimate.finest_error, 0.5, 1e-12);
+  EXPECT_NEAR(fine->metrics[0].estimate.first_error, 0.5, 1e-12);
 }
 
 TEST_F(SeriesCatalog, AParameterARunLacksIsTakenAtItsDefaultBothWays) {
@@ -227,7 +227,7 @@ TEST_F(SeriesCatalog, NamedMetricsAreEstimatedInTheirOwnUnitAndUnknownNamesAreFo
   ASSERT_EQ(e->metrics.size(), 3u);
   EXPECT_EQ(e->metrics[0].name, "Fy_final_ratio");
   EXPECT_EQ(e->metrics[0].unit, "");
-  EXPECT_NEAR(e->metrics[0].estimate.vs_finest, 0.02, 1e-12);  // 10 (4 - 2) mm
+  EXPECT_NEAR(e->metrics[0].estimate.vs_first, 0.02, 1e-12);  // 10 (4 - 2) mm
   EXPECT_NEAR(e->metrics[0].estimate.error(), 0.04, 1e-12);
   EXPECT_EQ(e->metrics[1].name, "theta");
   EXPECT_NEAR(e->metrics[1].estimate.error(), 0.4, 1e-12);
@@ -254,12 +254,10 @@ TEST_F(SeriesCatalog, AlongTheSpeedTheSlowestRunIsFirstAndALinearRateErrorComesO
   // A load that falls in proportion to the trapdoor's speed V, F/F0 = 1 - 0.4 V delta/0.02
   // (V in m/s), and theta = 20 + 30 V: order 1, as the critical-state box's load is past the
   // ramp. The V -> 0 answer is F/F0 = 1 and theta = 20.
-  const auto done = [&](const std::string& id, double v) {
-    c.add_run({id,
-               "s",
-               "s.toml",
-               "runs/" + id,
-               {{"scene.dx", 0.004, "real"}, {"stages.lowering.speed", v, "real"}}});
+  const auto done = [&](const std::string& id, double v, double e = 5e6) {
+    const std::vector<catalog::ParameterRow> params = {
+        {"scene.dx", 0.004, "real"}, {"stages.lowering.speed", v, "real"}, {"material.E", e, "real"}};
+    c.add_run({id, "s", "s.toml", "runs/" + id, params});
     catalog::Provenance me;
     me.pid = getpid();
     c.claim(id, me, 60);
@@ -275,6 +273,9 @@ TEST_F(SeriesCatalog, AlongTheSpeedTheSlowestRunIsFirstAndALinearRateErrorComesO
   done("v10", 0.1);
   done("v2", 0.025);
   done("v5", 0.05);
+  done("v5b", 0.05);            // the same speed again (another build's run): the first by id counts
+  done("v0", 0.0);              // no place in a series towards zero (the input check refuses it)
+  done("v2stiff", 0.025, 2e7);  // another E: a companion of v2 along material.E only
   double g = 0.0;  // the RMS of delta/0.02 over the 21 samples
   for (int k = 0; k <= 20; ++k) g += (k / 20.0) * (k / 20.0);
   g = std::sqrt(g / 21.0);
@@ -285,7 +286,7 @@ TEST_F(SeriesCatalog, AlongTheSpeedTheSlowestRunIsFirstAndALinearRateErrorComesO
     ASSERT_TRUE(e.has_value());
     EXPECT_EQ(e->key, "stages.lowering.speed");
     EXPECT_EQ(e->value, v);
-    ASSERT_EQ(e->series.size(), 3u);
+    ASSERT_EQ(e->series.size(), 3u);            // v0 left out, v5b not counted beside v5
     EXPECT_EQ(e->series[0].id, "v2");           // the slowest first
     EXPECT_EQ(e->series[e->partner].id, "v5");  // twice its speed
     // An error linear in V is extrapolated exactly: 0.4 V g for the curve, 30 V for theta.
@@ -293,9 +294,12 @@ TEST_F(SeriesCatalog, AlongTheSpeedTheSlowestRunIsFirstAndALinearRateErrorComesO
     ASSERT_EQ(e->metrics.size(), 1u);
     EXPECT_NEAR(e->metrics[0].estimate.error(), 30.0 * v, 1e-12);
   }
-  // The dx series of these runs has one value, and E is not a limit the estimate extrapolates to.
+  // The dx series of these runs has one value, and E is not a limit the estimate extrapolates to,
+  // though v2 has a companion along it.
   EXPECT_FALSE(estimate_limit(c, "scene.dx", "v2").has_value());
+  EXPECT_EQ(companions(c, "v2", "material.E"), std::vector<std::string>{"v2stiff"});
   EXPECT_FALSE(estimate_limit(c, "material.E", "v2").has_value());
+  EXPECT_FALSE(estimate_limit(c, speed, "v0").has_value());  // a speed of zero has no series
 }
 
 TEST_F(SeriesCatalog, AShortcutIsMeasuredAgainstTheRunTheSameButForItsKeyAtTheReference) {
