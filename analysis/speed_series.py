@@ -56,12 +56,14 @@ NOT_PHYSICS = {"study.name", "study.description", "numerics.threads"}
 
 def ramp(run):
     """The lowering's ramp (src/stage/stage.cpp, lowering_ramp): stages.lowering.ramp when given,
-    else the larger of delta_max/100 and pi V^2 / (0.4 g)."""
+    else the larger of delta_max/100 and pi V^2 / (0.4 g); capped at delta_max, as the lowering
+    caps it (src/stage/lowering.cpp)."""
     p = run["params"]
+    delta_max = float(p["stages.lowering.delta_max"])
     if p.get("stages.lowering.ramp") is not None:
-        return float(p["stages.lowering.ramp"])
+        return min(float(p["stages.lowering.ramp"]), delta_max)
     v, g = float(p["stages.lowering.speed"]), float(p["scene.g"])
-    return max(float(p["stages.lowering.delta_max"]) / 100.0, math.pi * v * v / (0.4 * g) if g > 0 else 0.0)
+    return min(max(delta_max / 100.0, math.pi * v * v / (0.4 * g) if g > 0 else 0.0), delta_max)
 
 
 def curve(run):
@@ -118,7 +120,7 @@ def richardson(series, k):
 def order(v1, v2, v3, s12, s23):
     """The p > 0 with (v3^p - v2^p) / (v2^p - v1^p) = s23 / s12, by bisection over 0.05-8; NaN when
     the two steps differ in sign or no such p lies there."""
-    if not s12 or not s23 or (s12 > 0) != (s23 > 0):
+    if not (math.isfinite(s12) and math.isfinite(s23)) or not s12 or not s23 or (s12 > 0) != (s23 > 0):
         return math.nan
     ratio = s23 / s12
     g = lambda p: (v3 ** p - v2 ** p) / (v2 ** p - v1 ** p) - ratio  # noqa: E731 (grows with p)
@@ -159,6 +161,12 @@ def main():
     speeds = [speed(r) for r in series]
     slowest = series[0]
     lo = max(ramp(r) for r in series)  # the window: past every run's ramp
+    if lo >= min(max(c[0] for c in r["curve"]) for r in series):
+        fail(f"{args.catalog}: study {args.study}'s longest ramp ({1000 * lo:.3g} mm) reaches the end of a run's "
+             "load curve, which leaves no displacement to compare the runs over")
+    lattice = dict(zip(speeds, zip(ids, series)))
+    if starts:
+        check_starts(args.catalog, starts, lattice)
     at = slowest["metrics"].get("snapshot_1.delta", math.nan)
     print(f"Against the slowest run {ids[0]} ({100 * speeds[0]:g} cm/s). Forces over F0, in per cent. Means "
           f"over δ ≥ {1000 * lo:.3g} mm, past every run's ramp; RMS differences over every δ (as `caldera estimate` "
@@ -188,7 +196,7 @@ def main():
         print(f"- the steps {100 * speeds[k - 2]:g} → {100 * speeds[k - 1]:g} → {100 * speeds[k]:g} cm/s "
               f"({100 * rows[k - 1][2]:+.2f} and {100 * rows[k][2]:+.2f} %) give the order {cell(p)} in the speed")
     if starts:
-        print_starts(args.catalog, starts, dict(zip(speeds, zip(ids, series))), lo)
+        print_starts(starts, lattice, lo)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -214,8 +222,22 @@ def main():
     save_figure(fig, args.figure, dpi=130)
 
 
-def print_starts(db, starts, lattice, lo):
-    """The starts' table (--starts): `lattice` is {speed: (id, run)} of the series, `lo` its window."""
+def check_starts(db, starts, lattice):
+    """Fails unless each start's run has a lattice run at its speed (`lattice`: {speed: (id, run)})
+    that differs from it only in the start."""
+    for rid, run in starts.items():
+        v = speed(run)
+        if v not in lattice:
+            fail(f"{db}: start run {rid} is at {100 * v:g} cm/s, where the series has no done run")
+        lid, lrun = lattice[v]
+        other = differences_beyond_start(lrun["params"], run["params"])
+        if other:
+            fail(f"{db}: start run {rid} differs from the lattice run {lid} in {', '.join(other)}, not only the start")
+
+
+def print_starts(starts, lattice, lo):
+    """The starts' table (--starts, checked by check_starts): `lattice` is {speed: (id, run)} of the
+    series, `lo` its window."""
     print("\nFrom starts off the lattice, against the series' lattice run at the same speed (means over the "
           "same window):\n")
     print("| run | speed (cm/s) | start | F/F0 mean shift (%) | RMS difference (%) | estimate from its start's runs (%) "
@@ -226,13 +248,7 @@ def print_starts(db, starts, lattice, lo):
     for rid in sorted(starts, key=lambda r: (speed(starts[r]), seed(r))):
         run = starts[rid]
         v = speed(run)
-        if v not in lattice:
-            fail(f"{db}: start run {rid} is at {100 * v:g} cm/s, where the series has no done run")
-        lid, lrun = lattice[v]
-        other = differences_beyond_start(lrun["params"], run["params"])
-        if other:
-            fail(f"{db}: start run {rid} differs from the lattice run {lid} in {', '.join(other)}, not only the start")
-        by_speed.setdefault(v, [(lid, lrun)]).append((rid, run))
+        by_speed.setdefault(v, [lattice[v]]).append((rid, run))
         key = (float(run["params"]["scene.jitter"]), seed(rid))
         by_start.setdefault(key, []).append(run)
     for rid in sorted(starts, key=lambda r: (speed(starts[r]), seed(r))):

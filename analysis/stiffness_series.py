@@ -80,6 +80,11 @@ def main():
         if not abs(vn - ref) <= 0.01 * abs(ref):
             fail(f"{args.catalog}: run {rid}'s viscous_number is {vn:.4g}, the stiffest run's {ref:.4g}; "
                  "the series keeps one (V in proportion to E^-1/2)")
+    by_e = {float(lattice[r]["params"]["material.E"]): lattice[r] for r in order}
+    for rid in set(runs) - set(lattice):
+        e = float(runs[rid]["params"]["material.E"])
+        if e not in by_e:
+            fail(f"{args.catalog}: start run {rid} has E = {e:g}, where the study has no done lattice run")
     top = float(stiffest["params"]["stages.lowering.delta_max"])
     heads = " | ".join(f"δ {1000 * lo * top:g}–{1000 * hi * top:g} mm: mean, RMS (%)" for lo, hi in WINDOWS)
     snaps = thetas(stiffest)
@@ -98,18 +103,15 @@ def main():
 
     print(f"At viscous_number {stiffest['metrics']['viscous_number']:.3f}. Lattice runs against the stiffest "
           f"({order[-1]}, E = {float(stiffest['params']['material.E']) / 1e6:g} MPa); starts off the lattice "
-          "against the lattice run of their E. F/F0 differences in per cent of F0, past both runs' ramps.\n")
+          "against the lattice run of their E. F/F0 differences in per cent of F0, over windows of δ (up to the "
+          "smaller of the two runs' largest δ) that begin no earlier than both runs' ramps end.\n")
     print(f"| run | E (MPa) | speed (cm/s) | start | δ at Λ_ep = 3 (mm) | {heads} | {theta_heads} |")
     print("|---|---|---|---|---|" + "---|" * (len(WINDOWS) + len(snaps)))
     for rid in order:
         print(row(rid, lattice[rid], stiffest))
-    by_e = {float(lattice[r]["params"]["material.E"]): lattice[r] for r in order}
     for rid in sorted(set(runs) - set(lattice), key=lambda r: (float(runs[r]["params"]["material.E"]),
                                                                 int(runs[r]["params"]["scene.jitter_seed"]))):
-        e = float(runs[rid]["params"]["material.E"])
-        if e not in by_e:
-            fail(f"{args.catalog}: start run {rid} has E = {e:g}, where the study has no done lattice run")
-        print(row(rid, runs[rid], by_e[e]))
+        print(row(rid, runs[rid], by_e[float(runs[rid]["params"]["material.E"])]))
 
     import matplotlib
     matplotlib.use("Agg")

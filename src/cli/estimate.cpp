@@ -29,7 +29,7 @@ void print_run_estimates(caldera::catalog::Catalog& c, const std::string& full) 
     std::printf("\n%s error estimate (study/estimate.hpp), towards %s: series in %s",
                 short_key(k.key).c_str(), k.limit.c_str(), k.key.c_str());
     for (const caldera::SeriesRun& s : e->series) std::printf(" %.6g", s.value);
-    std::printf(" %s, the partner of the %s %.6g %s\n", k.unit.c_str(), k.first.c_str(),
+    std::printf(" %s, the partner of the %s %.6g %s\n", k.unit.c_str(), k.run1.c_str(),
                 e->series[e->partner].value, k.unit.c_str());
     const auto label = [](const caldera::LimitEstimate::Metric& m) {
       return m.name + (m.unit.empty() ? "" : " (" + m.unit + ")");
@@ -37,8 +37,8 @@ void print_run_estimates(caldera::catalog::Catalog& c, const std::string& full) 
     int width = 34;  // the measures' column, as wide as its longest name
     for (const caldera::LimitEstimate::Metric& m : e->metrics)
       width = std::max(width, static_cast<int>(label(m).size()));
-    std::printf("  %-*s %-12s %-12s %s's error\n", width, "measure", "estimate", ("vs " + k.first).c_str(),
-                k.first.c_str());
+    std::printf("  %-*s %-12s %-12s %s's error\n", width, "measure", "estimate", ("vs " + k.run1).c_str(),
+                k.run1.c_str());
     const auto line = [width](const std::string& what, const caldera::MeasureEstimate& m) {
       std::printf("  %-*s %-12s %-12s %s\n", width, what.c_str(), format_number(m.error()).c_str(),
                   format_number(m.vs_first).c_str(), format_number(m.first_error).c_str());
@@ -143,7 +143,7 @@ int estimate_command(const std::string& catalog, const std::string& expr, const 
                                   [&](const caldera::LimitKey& k) { return k.key == along; });
   if (limit == caldera::limit_keys().end())
     throw caldera::InputError("estimate --along: " + along + " is not a key the estimate extrapolates along");
-  t.header = {"id", "study", name, "series_" + name, "partner_" + name, "F_error", "F_vs_" + limit->first};
+  t.header = {"id", "study", name, "series_" + name, "partner_" + name, "F_error", "F_vs_" + limit->run1};
   for (const std::string& n : names) t.header.push_back(n + "_error");
   const auto number = [&format](double v) { return estimate_cell(v, format); };
   for (const auto& row : selected.rows) {

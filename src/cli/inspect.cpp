@@ -20,7 +20,6 @@
 #include "cli/estimate.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
-#include "study/estimate.hpp"
 #include "study/execute.hpp"
 #include "study/identity.hpp"
 #include "study/measure.hpp"

@@ -118,22 +118,22 @@ double as_number(const catalog::Value& v) {
 
 }  // namespace
 
-double curve_difference(const SeriesRun& fine, const SeriesRun& coarse) {
-  if (fine.delta.empty() || coarse.delta.empty()) return kNaN;
-  const double reach = std::min(fine.delta.back(), coarse.delta.back());
+double curve_difference(const SeriesRun& near, const SeriesRun& far) {
+  if (near.delta.empty() || far.delta.empty()) return kNaN;
+  const double reach = std::min(near.delta.back(), far.delta.back());
   double sum = 0.0;
   std::size_t n = 0, j = 0;
-  for (std::size_t k = 0; k < fine.delta.size() && fine.delta[k] <= reach; ++k) {
-    const double d = fine.delta[k];
-    // The coarse curve at d, linearly, held at its first value before its first sample (as
+  for (std::size_t k = 0; k < near.delta.size() && near.delta[k] <= reach; ++k) {
+    const double d = near.delta[k];
+    // The far curve at d, linearly, held at its first value before its first sample (as
     // numpy.interp does).
-    while (j + 1 < coarse.delta.size() && coarse.delta[j + 1] < d) ++j;
-    double value = coarse.load[j];
-    if (d > coarse.delta[j] && j + 1 < coarse.delta.size()) {
-      const double t = (d - coarse.delta[j]) / (coarse.delta[j + 1] - coarse.delta[j]);
-      value = coarse.load[j] + t * (coarse.load[j + 1] - coarse.load[j]);
+    while (j + 1 < far.delta.size() && far.delta[j + 1] < d) ++j;
+    double value = far.load[j];
+    if (d > far.delta[j] && j + 1 < far.delta.size()) {
+      const double t = (d - far.delta[j]) / (far.delta[j + 1] - far.delta[j]);
+      value = far.load[j] + t * (far.load[j + 1] - far.load[j]);
     }
-    const double e = value - fine.load[k];
+    const double e = value - near.load[k];
     sum += e * e;
     ++n;
   }

@@ -20,10 +20,10 @@
 // order 1 overestimates the error of a method converging that fast, and the partner at 2 dx
 // keeps the extrapolation's factor near 1. README, "The speed-accuracy chart".
 //
-// Why order 1 in the speed: where the critical-state box's load steps from one speed to the
-// next by more than the particles' start moves it (from 2.5 to 10 cm/s), the steps grow at an
-// order above 1 in the speed, so order 1 gives the slowest run the larger error; below that the
-// steps are within what the start moves. README, "The trapdoor's speed".
+// Why order 1 in the speed: in the critical-state box the two triples of speeds that reach 5 and
+// 10 cm/s give the load an order of 1.7 and 1.3 in the speed, so order 1 gives the slowest run
+// the larger error; below 2.5 cm/s the load's steps are within what the particles' start moves
+// it. README, "The trapdoor's speed".
 
 #include <map>
 #include <optional>
@@ -60,10 +60,11 @@ struct MeasureEstimate {
   double error() const { return vs_first + first_error; }
 };
 
-/// The RMS over the finer run's samples (up to the smaller of the two runs' largest delta) of
-/// the difference between the coarser run's F/F0, interpolated linearly, and the finer's. The
-/// speed-accuracy chart's F/F0 error (analysis/speed_accuracy.py), the same arithmetic.
-double curve_difference(const SeriesRun& fine, const SeriesRun& coarse);
+/// The RMS over the samples of `near` (the run nearer the limit, or the reference; up to the
+/// smaller of the two runs' largest delta) of the difference between `far`'s F/F0, interpolated
+/// linearly, and `near`'s. The speed-accuracy chart's F/F0 error (analysis/speed_accuracy.py),
+/// the same arithmetic.
+double curve_difference(const SeriesRun& near, const SeriesRun& far);
 
 /// A run's series along a key and its estimates.
 struct LimitEstimate {
@@ -77,7 +78,7 @@ struct LimitEstimate {
     std::string name, unit;
     MeasureEstimate estimate;
   };
-  /// Each measured metric of the run that the finest run and the partner have too, by name.
+  /// Each measured metric of the run that run 1 and the partner have too, by name.
   std::vector<Metric> metrics;
 };
 
@@ -113,7 +114,7 @@ std::vector<std::string> companions(catalog::Catalog& catalog, const std::string
 struct LimitKey {
   std::string key;    ///< the parameter
   std::string limit;  ///< what its limit is, as text
-  std::string first;  ///< what run 1 of a series is: the finest, the slowest
+  std::string run1;   ///< what run 1 of a series is: the finest, the slowest
   std::string unit;   ///< the parameter's unit
 };
 
@@ -150,8 +151,9 @@ struct ShortcutEstimate {
   std::vector<Metric> metrics;
 };
 
-/// The keys a shortcut estimate is made for, with the reference each takes, as text (for help
-/// and errors): scene.symmetry, numerics.cfl, stages.lowering.speed, material.E.
+/// The keys a shortcut estimate is made for, with the reference each takes, as text (for
+/// `caldera show` and the command line's list of keys): scene.symmetry, numerics.cfl, stages.lowering.speed,
+/// material.E.
 const std::vector<std::pair<std::string, std::string>>& shortcut_keys();
 
 /// The shortcut estimate of a done run along index.key() (one of shortcut_keys()), or nothing

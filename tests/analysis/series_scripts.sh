@@ -45,14 +45,14 @@ stages.lowering.speed = [0.01, 0.025, 0.04]
 TOML
 "$caldera" run series.toml --catalog c.db --output runs --no-progress > /dev/null || fail "the series failed"
 sed -e 's/^name = "series_smoke"/name = "series_smoke_starts"/' -e '/^\[sweep\]/,$d' series.toml > starts.toml
-printf '[sweep]\nstages.lowering.speed = [0.01]\nscene.jitter = [0.1]\nscene.jitter_seed = [1]\n' >> starts.toml
-"$caldera" run starts.toml --catalog c.db --output runs --no-progress > /dev/null || fail "the start's run failed"
+printf '[sweep]\nstages.lowering.speed = [0.01, 0.025]\nscene.jitter = [0.1]\nscene.jitter_seed = [1]\n' >> starts.toml
+"$caldera" run starts.toml --catalog c.db --output runs --no-progress > /dev/null || fail "the starts' runs failed"
 
 /usr/bin/python3 "$source_dir/analysis/speed_series.py" c.db series.png --study series.toml --starts starts.toml \
   > series.md 2> series.err || fail "speed_series.py failed: $(cat series.err)"
 [[ -s series.png ]] || fail "speed_series.py drew no figure"
 rows() { grep -E '^\| [0-9a-f]{16} \| ' "$1"; }
-[[ $(rows series.md | wc -l) == 4 ]] || fail "expected three series rows and one start row: $(cat series.md)"
+[[ $(rows series.md | wc -l) == 5 ]] || fail "expected three series rows and two start rows: $(cat series.md)"
 # cell FILE ID N: the Nth column (1: the id) of the run's first row.
 cell() { awk -F' \\| ' -v id="$2" -v n="$3" '$1 == "| " id { print $n; exit }' "$1"; }
 # The estimate column is caldera's, each run's F_error in per cent (2.5 cm/s is the slowest's
@@ -85,9 +85,10 @@ for id in "$middle" "$fastest"; do
   [[ -n $want && $(cell series.md "$id" 15) == "$want" ]] \
     || fail "run $id: the held-out column is not $want: $(cat series.md) $(cat held.csv)"
 done
-# The fastest run's mean shift, computed here from the catalogue: its F/F0 (interpolated) less the
-# slowest's, over the slowest's samples past the fastest's ramp (pi V^2 / (0.4 g) at 4 cm/s).
-shift=$(python3 - c.db "$slowest" "$fastest" <<'PY'
+# The middle run's mean shift, computed here from the catalogue: its F/F0 (interpolated) less the
+# slowest's, over the slowest's samples past the longest ramp, the fastest's (pi V^2 / (0.4 g) at
+# 4 cm/s; the middle run's own is shorter).
+shift=$(python3 - c.db "$slowest" "$middle" <<'PY'
 import math, sqlite3, sys
 con = sqlite3.connect(sys.argv[1])
 def curve(rid):
@@ -104,7 +105,16 @@ diffs = [at(d) - f for d, f in slow if lo <= d <= min(slow[-1][0], fast[-1][0])]
 print(f"{100 * sum(diffs) / len(diffs):.2f}")
 PY
 ) || fail "could not compute the mean shift"
-[[ $(cell series.md "$fastest" 5) == "$shift" ]] || fail "the fastest run's mean shift is not $shift: $(cat series.md)"
+[[ $(cell series.md "$middle" 5) == "$shift" ]] || fail "the middle run's mean shift is not $shift: $(cat series.md)"
+# Each start's estimate from its own start's runs is caldera's for that series (the two starts,
+# at 1 and 2.5 cm/s, are one series along the speed).
+"$caldera" estimate 'study = series_smoke_starts' --along stages.lowering.speed --catalog c.db --format csv \
+  > starts_est.csv || fail "caldera estimate of the starts failed"
+[[ $(tail -n +2 starts_est.csv | wc -l) == 2 ]] || fail "caldera estimate gave no two start rows: $(cat starts_est.csv)"
+tail -n +2 starts_est.csv | while IFS=, read -r id study speed series partner error vs rest; do
+  want=$(awk -v e="$error" 'BEGIN { printf "%.2f", 100 * e }')
+  [[ $(cell series.md "$id" 6) == "$want" ]] || fail "start run $id: its estimate is not $want: $(cat series.md)"
+done
 [[ $(cell series.md "$slowest" 15) == "—" && $(cell series.md "$slowest" 5) == "0.00" ]] \
   || fail "the slowest run's row is not its own reference: $(cat series.md)"
 grep -q "^- at 1 cm/s the 2 starts' mean F/F0 differ by up to " series.md \
@@ -120,10 +130,10 @@ grep -q "differs from run .* in material.E, not only the speed" mixed.err \
   || fail "speed_series.py refused the series without naming material.E: $(cat mixed.err)"
 [[ ! -e mixed.png ]] || fail "speed_series.py drew the refused series"
 
-# stiffness_series.py: E = 1 and 4 MPa at 2 and 1 cm/s (one viscous number), and the 4 MPa run
-# from a start off the lattice.
+# stiffness_series.py: E = 1 and 4 MPa at 2 and 1 cm/s (one viscous number), and the 1 MPa run
+# from a start off the lattice, which is set against the 1 MPa lattice run, not the stiffest.
 sed -e 's/^name = "series_smoke"/name = "stiffness_smoke"/' -e '/^\[sweep\]/,$d' series.toml > stiff.toml
-printf '[[sweep.zip]]\nmaterial.E = [1.0e6, 4.0e6, 4.0e6]\nstages.lowering.speed = [0.02, 0.01, 0.01]\n' >> stiff.toml
+printf '[[sweep.zip]]\nmaterial.E = [1.0e6, 4.0e6, 1.0e6]\nstages.lowering.speed = [0.02, 0.01, 0.02]\n' >> stiff.toml
 printf 'scene.jitter = [0.0, 0.0, 0.1]\nscene.jitter_seed = [1, 1, 1]\n' >> stiff.toml
 "$caldera" run stiff.toml --catalog c.db --output runs --no-progress > /dev/null || fail "the stiffness series failed"
 /usr/bin/python3 "$source_dir/analysis/stiffness_series.py" c.db stiff.png --study stiff.toml > stiff.md 2> stiff.err \
@@ -137,6 +147,28 @@ stiff_ids=($("$caldera" run stiff.toml --dry-run --catalog c.db | grep -oE "^[0-
   || fail "the stiffest run is not the reference: $(cat stiff.md)"
 [[ $(cell stiff.md "${stiff_ids[0]}" 6) != "+0.00, 0.00" ]] || fail "the softer run equals the stiffer: $(cat stiff.md)"
 [[ $(cell stiff.md "${stiff_ids[2]}" 4) == "0.1 dx, seed 1" ]] || fail "the start's row is missing: $(cat stiff.md)"
+# The start's last window (delta 1.5-3 mm), computed here: its F/F0 less the 1 MPa lattice run's.
+window=$(python3 - c.db "${stiff_ids[0]}" "${stiff_ids[2]}" <<'PY'
+import sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+def curve(rid):
+    f0 = con.execute("SELECT value FROM metrics WHERE run_id = ? AND name = 'F0'", (rid,)).fetchone()[0]
+    return [(d, f / f0) for d, f in con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,))]
+ref, run = curve(sys.argv[2]), curve(sys.argv[3])
+def at(d):
+    for (d0, f0), (d1, f1) in zip(run, run[1:]):
+        if d0 <= d <= d1:
+            return f0 + (f1 - f0) * (d - d0) / (d1 - d0) if d1 > d0 else f0
+    return run[0][1] if d < run[0][0] else run[-1][1]
+top = min(ref[-1][0], run[-1][0])
+x = [at(d) - f for d, f in ref if 0.5 * top <= d <= top]
+mean = sum(x) / len(x)
+rms = (sum(v * v for v in x) / len(x)) ** 0.5
+print(f"{100 * mean:+.2f}, {100 * rms:.2f}")
+PY
+) || fail "could not compute the start's window"
+[[ $(cell stiff.md "${stiff_ids[2]}" 9) == "$window" ]] \
+  || fail "the start's last window is not $window against its own E's run: $(cat stiff.md)"
 # theta at each snapshot is the catalogue's.
 want=$("$caldera" query "study = stiffness_smoke" --catalog c.db --columns snapshot_0.theta --format csv \
   | awk -F, -v id="${stiff_ids[0]}" '$1 == id { printf "%.2f", $4 }')
