@@ -43,6 +43,19 @@ std::string stamp() {
 // sbatch's #SBATCH lines expand or read as a comment.
 bool has_space(const std::string& s) { return s.find_first_of(" \t\n'\"\\$`%#") != std::string::npos; }
 
+/// The folders `path` and those above it that do not exist yet: what creating `path` makes, for
+/// taking it back.
+std::vector<fs::path> missing_folders(const fs::path& path) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::path p = fs::absolute(path, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    out.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  return out;
+}
+
 }  // namespace
 
 void sync_quietly(catalog::Catalog& catalog, const std::string& study) {
@@ -337,6 +350,7 @@ int submit_command(const SubmitArgs& args) {
     return 0;
   }
   std::error_code ec;
+  std::vector<fs::path> made_folders = missing_folders(folder.parent_path());
   fs::create_directories(folder.parent_path(), ec);
   if (ec) throw RunError(folder.parent_path().string() + ": cannot create the folder: " + ec.message());
   for (int n = 2; !fs::create_directory(folder, ec); ++n) {
@@ -351,7 +365,8 @@ int submit_command(const SubmitArgs& args) {
   std::string id;  // the job's, once Slurm has it
 
   // What this submit adds, taken back if it fails before Slurm has the job: the runs new to the
-  // catalogue, the run directories it made (holding only their run.toml) and its folder.
+  // catalogue, the run directories it made (holding only their run.toml), its folder, and the
+  // folders above those that it made (slurm/, the runs' parent).
   std::vector<std::string> added_runs, made_dirs;
   // Best effort: a step that fails here leaves the rest, and the error that stopped the submit
   // is the one reported.
@@ -368,6 +383,11 @@ int submit_command(const SubmitArgs& args) {
       fs::remove(d, e);  // only if empty: nothing else is touched
     }
     fs::remove_all(folder, e);
+    // The folders above, deepest first, each only if empty.
+    std::sort(made_folders.begin(), made_folders.end(), [](const fs::path& a, const fs::path& b) {
+      return std::distance(a.begin(), a.end()) > std::distance(b.begin(), b.end());
+    });
+    for (const fs::path& f : made_folders) fs::remove(f, e);
   };
   bool asked_slurm = false;  // past this, only sbatch's own refusal means no job was taken
   try {
@@ -377,6 +397,7 @@ int submit_command(const SubmitArgs& args) {
       if (catalog->add_run({c.id, c.run->name, c.run->path, c.dir, parameter_rows(c.run->params)}))
         added_runs.push_back(c.id);
       if (!fs::exists(c.dir, ec)) made_dirs.push_back(c.dir);
+      for (const fs::path& f : missing_folders(fs::path(c.dir).parent_path())) made_folders.push_back(f);
       io::create_directories_durably(c.dir, "run directory");
       if (args.fresh) {
         catalog->forget_checkpoints(c.id);  // the records first: none may name a file gone

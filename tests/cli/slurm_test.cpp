@@ -469,10 +469,10 @@ TEST_F(SyncTest, ASubmitSbatchRefusesTakesBackWhatItAdded) {
       std::string::npos)
       << o.err;
   EXPECT_TRUE(rows().empty());
-  EXPECT_TRUE(run_dirs().empty());
-  std::error_code ec;
-  EXPECT_TRUE(fs::is_empty(dir_ / "slurm", ec) || !fs::exists(dir_ / "slurm"))
-      << "a submission folder is left";
+  // Nothing it made is left: not the runs' folders, nor the folders above them and the
+  // submission's, which it made too.
+  EXPECT_FALSE(fs::exists(dir_ / "runs")) << "the runs' folder is left";
+  EXPECT_FALSE(fs::exists(dir_ / "slurm")) << "the submissions' folder is left";
   // An sbatch that exits 0 naming no job may have queued one: nothing is taken back, and the
   // error says to look.
   std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
@@ -483,6 +483,7 @@ TEST_F(SyncTest, ASubmitSbatchRefusesTakesBackWhatItAdded) {
   EXPECT_NE(unclear.err.find("the job may be queued: see squeue"), std::string::npos) << unclear.err;
   EXPECT_EQ(rows().size(), 6u);
   EXPECT_EQ(run_dirs().size(), 6u);
+  std::error_code ec;
   EXPECT_FALSE(fs::is_empty(dir_ / "slurm", ec));
   // A job id among warnings, or before a bad end, is the job Slurm took: the runs are its.
   std::ofstream(root_ / "bin" / "sbatch", std::ios::trunc)
