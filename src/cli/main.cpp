@@ -9,6 +9,7 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/cluster.hpp"
@@ -36,6 +37,23 @@ std::vector<std::string> limit_key_names() {
 std::vector<std::string> shortcut_key_names() {
   std::vector<std::string> out;
   for (const auto& [key, reference] : caldera::shortcut_keys()) out.push_back(key);
+  return out;
+}
+
+/// "a (what a is), b (what b is) or c (what c is)", for an option's help.
+std::string listed(const std::vector<std::pair<std::string, std::string>>& items) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    out += (i == 0                  ? ""
+            : i + 1 == items.size() ? " or "
+                                    : ", ") +
+           items[i].first + " (" + items[i].second + ")";
+  }
+  return out;
+}
+std::vector<std::pair<std::string, std::string>> limit_key_help() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const caldera::LimitKey& k : caldera::limit_keys()) out.emplace_back(k.key, "towards " + k.limit);
   return out;
 }
 
@@ -158,15 +176,14 @@ int main(int argc, char** argv) {
       estimate
           ->add_option("--against", estimate_against,
                        "Instead of the dx estimate, each run's measured difference from its reference run, "
-                       "the same but for this shortcut's key: scene.symmetry (the full box), numerics.cfl "
-                       "(the smallest), stages.lowering.speed (the slowest) or material.E (the stiffest)")
+                       "the same but for this shortcut's key: " +
+                           listed(caldera::shortcut_keys()))
           ->check(CLI::IsMember(shortcut_key_names()));
   std::string estimate_along = "scene.dx";
   estimate
-      ->add_option("--along", estimate_along,
-                   "The series the estimate extrapolates along, towards zero: scene.dx (default; the "
-                   "discretisation's error) or stages.lowering.speed (the error against a trapdoor "
-                   "lowered infinitely slowly)")
+      ->add_option(
+          "--along", estimate_along,
+          "The series the estimate extrapolates along (default scene.dx): " + listed(limit_key_help()))
       ->check(CLI::IsMember(limit_key_names()))
       ->excludes(estimate_against_opt);
 
