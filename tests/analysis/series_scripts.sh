@@ -88,23 +88,9 @@ done
 # The middle run's mean shift, computed here from the catalogue: its F/F0 (interpolated) less the
 # slowest's, over the slowest's samples past the longest ramp, the fastest's (pi V^2 / (0.4 g) at
 # 4 cm/s; the middle run's own is shorter).
-shift=$(python3 - c.db "$slowest" "$middle" <<'PY'
-import math, sqlite3, sys
-con = sqlite3.connect(sys.argv[1])
-def curve(rid):
-    f0 = con.execute("SELECT value FROM metrics WHERE run_id = ? AND name = 'F0'", (rid,)).fetchone()[0]
-    return [(d, f / f0) for d, f in con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,))]
-slow, fast = curve(sys.argv[2]), curve(sys.argv[3])
-def at(d):
-    for (d0, f0), (d1, f1) in zip(fast, fast[1:]):
-        if d0 <= d <= d1:
-            return f0 + (f1 - f0) * (d - d0) / (d1 - d0) if d1 > d0 else f0
-    return fast[0][1] if d < fast[0][0] else fast[-1][1]
-lo = max(0.003 / 100, math.pi * 0.04 ** 2 / (0.4 * 9.81))
-diffs = [at(d) - f for d, f in slow if lo <= d <= min(slow[-1][0], fast[-1][0])]
-print(f"{100 * sum(diffs) / len(diffs):.2f}")
-PY
-) || fail "could not compute the mean shift"
+lo=$(awk 'BEGIN { printf "%.17g", 3.141592653589793 * 0.04 * 0.04 / (0.4 * 9.81) }')
+shift=$(python3 "$source_dir/tests/analysis/curve_difference.py" c.db "$slowest" "$middle" --from "$lo" \
+  | awk '{ printf "%.2f", 100 * $1 }') || fail "could not compute the mean shift"
 [[ $(cell series.md "$middle" 5) == "$shift" ]] || fail "the middle run's mean shift is not $shift: $(cat series.md)"
 # Each start's estimate from its own start's runs is caldera's for that series (the two starts,
 # at 1 and 2.5 cm/s, are one series along the speed).
@@ -148,25 +134,8 @@ stiff_ids=($("$caldera" run stiff.toml --dry-run --catalog c.db | grep -oE "^[0-
 [[ $(cell stiff.md "${stiff_ids[0]}" 6) != "+0.00, 0.00" ]] || fail "the softer run equals the stiffer: $(cat stiff.md)"
 [[ $(cell stiff.md "${stiff_ids[2]}" 4) == "0.1 dx, seed 1" ]] || fail "the start's row is missing: $(cat stiff.md)"
 # The start's last window (delta 1.5-3 mm), computed here: its F/F0 less the 1 MPa lattice run's.
-window=$(python3 - c.db "${stiff_ids[0]}" "${stiff_ids[2]}" <<'PY'
-import sqlite3, sys
-con = sqlite3.connect(sys.argv[1])
-def curve(rid):
-    f0 = con.execute("SELECT value FROM metrics WHERE run_id = ? AND name = 'F0'", (rid,)).fetchone()[0]
-    return [(d, f / f0) for d, f in con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,))]
-ref, run = curve(sys.argv[2]), curve(sys.argv[3])
-def at(d):
-    for (d0, f0), (d1, f1) in zip(run, run[1:]):
-        if d0 <= d <= d1:
-            return f0 + (f1 - f0) * (d - d0) / (d1 - d0) if d1 > d0 else f0
-    return run[0][1] if d < run[0][0] else run[-1][1]
-top = min(ref[-1][0], run[-1][0])
-x = [at(d) - f for d, f in ref if 0.5 * top <= d <= top]
-mean = sum(x) / len(x)
-rms = (sum(v * v for v in x) / len(x)) ** 0.5
-print(f"{100 * mean:+.2f}, {100 * rms:.2f}")
-PY
-) || fail "could not compute the start's window"
+window=$(python3 "$source_dir/tests/analysis/curve_difference.py" c.db "${stiff_ids[0]}" "${stiff_ids[2]}" \
+  --from-fraction 0.5 | awk '{ printf "%+.2f, %.2f", 100 * $1, 100 * $2 }') || fail "could not compute the start's window"
 [[ $(cell stiff.md "${stiff_ids[2]}" 9) == "$window" ]] \
   || fail "the start's last window is not $window against its own E's run: $(cat stiff.md)"
 # theta at each snapshot is the catalogue's.

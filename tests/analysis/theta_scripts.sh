@@ -185,23 +185,8 @@ printf '\n[[sweep.zip]]\nscene.jitter = [0.0, 0.1]\nscene.jitter_seed = [1, 1]\n
   || fail "the starts study's runs are not the runs above: $("$caldera" run starts.toml --dry-run --catalog c.db)"
 # The F/F0 curves' RMS difference, computed here on its own from the catalogue's load curves:
 # each over its own F0, the off-lattice curve interpolated onto the lattice run's samples.
-rms=$(python3 - c.db "$id" "${jitter_ids[0]}" <<'PY'
-import math, sqlite3, sys
-con = sqlite3.connect(sys.argv[1])
-def curve(rid):
-    f0 = con.execute("SELECT value FROM metrics WHERE run_id = ? AND name = 'F0'", (rid,)).fetchone()[0]
-    return [(d, f / f0) for d, f in con.execute("SELECT delta, fy FROM load_curve WHERE run_id = ? ORDER BY sample", (rid,))]
-ref, run = curve(sys.argv[2]), curve(sys.argv[3])
-def at(d):
-    for (d0, f0), (d1, f1) in zip(run, run[1:]):
-        if d0 <= d <= d1:
-            return f0 + (f1 - f0) * (d - d0) / (d1 - d0) if d1 > d0 else f0
-    return run[0][1] if d < run[0][0] else run[-1][1]
-reach = min(ref[-1][0], run[-1][0])
-diffs = [(at(d) - f) ** 2 for d, f in ref if d <= reach]
-print(f"{100 * math.sqrt(sum(diffs) / len(diffs)):.2f}")
-PY
-) || fail "could not compute the F/F0 difference"
+rms=$(python3 "$source_dir/tests/analysis/curve_difference.py" c.db "$id" "${jitter_ids[0]}" \
+  | awk '{ printf "%.2f", 100 * $2 }') || fail "could not compute the F/F0 difference"
 awk -v r="$rms" 'BEGIN { exit !(r > 0) }' || fail "the off-lattice run's F/F0 curve is the lattice run's ($rms %)"
 # At the end and at the snapshot (2 mm): every cell of both rows, and the summary's distances.
 for at in final 0; do
